@@ -1,0 +1,1 @@
+"""Virtual-leader trajectory tracking with artificial potential field collision avoidance (SPEC Secs. 9-10)."""

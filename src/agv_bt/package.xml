@@ -1,0 +1,20 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>agv_bt</name>
+  <version>0.1.0</version>
+  <description>Perception behaviour tree (py_trees) deciding where the rotating camera looks, with the platform PID (SPEC Secs. 8, 11).</description>
+  <maintainer email="agv_ws@example.org">agv_ws maintainers</maintainer>
+  <license>BSD</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+  <build_depend>python3-setuptools</build_depend>
+  <exec_depend>agv_common</exec_depend>
+  <exec_depend>agv_msgs</exec_depend>
+  <exec_depend>rospy</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <test_depend>rostest</test_depend>
+  <test_depend>python3-pytest</test_depend>
+</package>

@@ -1,0 +1,90 @@
+"""Rigid transforms in 2D and 3D as plain numpy arrays.
+
+Conventions: ``T_a_b`` is the 4x4 homogeneous pose of frame b expressed in frame a, so a point
+``p_b`` in b is ``T_a_b @ [p_b, 1]`` in a, and ``T_a_c = T_a_b @ T_b_c``.
+A planar pose is a tuple ``(x, y, theta)`` in m, m, rad.
+"""
+import math
+
+import numpy as np
+
+from agv_common.angles import wrap_angle
+
+
+def rot_z(yaw_rad):
+    """Rotation matrix (3x3) about z by ``yaw_rad``."""
+    c, s = math.cos(yaw_rad), math.sin(yaw_rad)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def make_T(R, t):
+    """Homogeneous 4x4 from a 3x3 rotation and a translation of shape (3,)."""
+    T = np.eye(4)
+    T[:3, :3] = R
+    T[:3, 3] = np.asarray(t, dtype=float).reshape(3)
+    return T
+
+
+def inv_T(T):
+    """Inverse of a rigid 4x4 transform (uses R' instead of a general inverse)."""
+    R = T[:3, :3]
+    return make_T(R.T, -R.T @ T[:3, 3])
+
+
+def T_from_pose2d(pose, z_m=0.0):
+    """4x4 of a planar pose ``(x, y, theta)`` lifted to height ``z_m``."""
+    x, y, theta = pose
+    return make_T(rot_z(theta), (x, y, z_m))
+
+
+def pose2d_from_T(T):
+    """Planar pose ``(x, y, yaw)`` of a 4x4 whose z axis is (nearly) vertical."""
+    return (float(T[0, 3]), float(T[1, 3]), yaw_of(T[:3, :3]))
+
+
+def yaw_of(R):
+    """Heading of the x axis of rotation ``R`` projected on the xy plane, rad."""
+    return math.atan2(R[1, 0], R[0, 0])
+
+
+def compose2d(a, b):
+    """Planar pose ``b`` (given in frame a) expressed in a's parent: a (+) b."""
+    ax, ay, ath = a
+    bx, by, bth = b
+    c, s = math.cos(ath), math.sin(ath)
+    return (ax + c * bx - s * by, ay + s * bx + c * by, wrap_angle(ath + bth))
+
+
+def inverse2d(a):
+    """Inverse planar pose: ``compose2d(inverse2d(a), a) == (0, 0, 0)``."""
+    ax, ay, ath = a
+    c, s = math.cos(ath), math.sin(ath)
+    return (-c * ax - s * ay, s * ax - c * ay, wrap_angle(-ath))
+
+
+def relative2d(a, b):
+    """Pose of ``b`` in the frame of ``a`` (both in the same parent frame)."""
+    return compose2d(inverse2d(a), b)
+
+
+def upright_face_rotation(normal_yaw_rad):
+    """Rotation of an upright face whose outward normal has heading ``normal_yaw_rad``.
+
+    The face frame is OpenCV's marker frame (SPEC Sec. 2): z out of the face, y up (+z of the
+    parent), x = y cross z, which is to the right of a viewer looking at the face.
+    Columns are the face axes expressed in the parent frame.
+    """
+    z_axis = np.array([math.cos(normal_yaw_rad), math.sin(normal_yaw_rad), 0.0])
+    y_axis = np.array([0.0, 0.0, 1.0])
+    x_axis = np.cross(y_axis, z_axis)
+    return np.column_stack([x_axis, y_axis, z_axis])
+
+
+def quaternion_from_yaw(yaw_rad):
+    """Quaternion (x, y, z, w) of a rotation about z."""
+    return (0.0, 0.0, math.sin(yaw_rad / 2.0), math.cos(yaw_rad / 2.0))
+
+
+def yaw_from_quaternion(x, y, z, w):
+    """Heading (rad) of the x axis of the rotation given by quaternion (x, y, z, w)."""
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
