@@ -2,7 +2,7 @@
 # make test: lint, Python 3.8 check, pytest over every package's core tests, then the rostests
 # through catkin_make run_tests. Prints one closing line "N passed, M failed" and exits non-zero
 # when anything failed or when no test ran.
-set -uo pipefail
+set -o pipefail
 WS_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$WS_ROOT"
 # shellcheck disable=SC1091
@@ -17,7 +17,7 @@ record() {  # record NAME STATUS(0 ok) MESSAGE -> one JUnit file per lint step
   local name=$1 status=$2 message=$3
   local failure=""
   [ "$status" = 0 ] || failure="<failure message=\"$name failed\"><![CDATA[$message]]></failure>"
-  printf '<?xml version="1.0"?>\n<testsuite name="lint" tests="1" failures="%d"><testcase classname="lint" name="%s">%s</testcase></testsuite>\n' \
+  printf '<?xml version="1.0"?>\n<testsuite name="lint" tests="1" errors="0" failures="%d"><testcase classname="lint" name="%s">%s</testcase></testsuite>\n' \
     "$([ "$status" = 0 ] && echo 0 || echo 1)" "$name" "$failure" > "$RESULTS/lint/$name.xml"
 }
 

@@ -1,1 +1,3 @@
-"""Virtual-leader trajectory tracking with artificial potential field collision avoidance (SPEC Secs. 9-10)."""
+"""Virtual-leader trajectory tracking with artificial potential field collision avoidance (SPEC
+Secs. 9-10).
+"""

@@ -1,1 +1,3 @@
-"""ArUco vision: relative poses of other robots' rotating devices and the robot's global pose from ChArUco diamond landmarks (SPEC Secs. 3-6)."""
+"""ArUco vision: relative poses of other robots' rotating devices and the robot's global pose from
+ChArUco diamond landmarks (SPEC Secs. 3-6).
+"""

@@ -1,1 +1,3 @@
-"""Perception behaviour tree (py_trees) deciding where the rotating camera looks, with the platform PID (SPEC Secs. 8, 11)."""
+"""Perception behaviour tree (py_trees) deciding where the rotating camera looks, with the platform
+PID (SPEC Secs. 8, 11).
+"""

@@ -24,8 +24,8 @@ def _get(d, key, where, kind=None):
     if kind is float:
         try:
             value = float(value)
-        except (TypeError, ValueError):
-            raise ConfigError("parameter '%s.%s' must be a number, got %r" % (where, key, value))
+        except (TypeError, ValueError) as err:
+            raise ConfigError("parameter '%s.%s' must be a number, got %r" % (where, key, value)) from err
         if not math.isfinite(value):
             raise ConfigError("parameter '%s.%s' must be finite, got %r" % (where, key, value))
     return value

@@ -1,1 +1,3 @@
-"""EKF fusing wheel encoders and landmark poses, with the TF map -> odom -> base_link (SPEC Sec. 7)."""
+"""EKF fusing wheel encoders and landmark poses, with the TF map -> odom -> base_link (SPEC Sec.
+7).
+"""
