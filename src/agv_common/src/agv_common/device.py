@@ -139,8 +139,8 @@ def diamond_inner_corners_local(landmark_set):
     """The four inner chessboard corners of a diamond in its own frame (4, 3).
 
     Order: the texture's top-left, top-right, bottom-right, bottom-left inner corner (x right,
-    y up, z out). Which of these OpenCV's diamond detector returns first is established in
-    agv_aruco against images made by ``diamond_texture`` (see its tests).
+    y up, z out), which is the order OpenCV's diamond detector reports for images made by
+    ``textures.diamond_texture`` (checked in test_textures.py).
     """
     h = landmark_set.square_length_m / 2.0
     return np.array([[-h, h, 0.0], [h, h, 0.0], [h, -h, 0.0], [-h, -h, 0.0]])
