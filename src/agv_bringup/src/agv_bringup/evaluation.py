@@ -1,0 +1,272 @@
+"""Metrics of one recorded run (SPEC Sec. 12), computed from plain time series (no ROS).
+
+A run is a ``RunData``: per robot, time-stamped arrays of the ground truth (OptiTrack or the
+simulator), the EKF estimate, the virtual robot, the controller's state and the detection counts.
+``agv_bringup.bag_io`` fills it from a rosbag; tests fill it with synthetic numbers.
+Times are seconds (float), positions m, headings rad.
+"""
+import math
+from dataclasses import dataclass
+from typing import Dict
+
+import numpy as np
+
+from agv_common.angles import angle_diff, wrap_angle
+
+
+@dataclass
+class PoseSeries:
+    """Poses over time: t (s), x, y (m), theta (rad); arrays of equal length, t increasing."""
+    t: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    theta: np.ndarray
+
+    @staticmethod
+    def from_rows(rows):
+        """From an iterable of (t, x, y, theta); sorted by t, duplicates of t dropped."""
+        a = np.asarray(list(rows), dtype=float).reshape(-1, 4)
+        a = a[np.argsort(a[:, 0], kind="stable")]
+        if len(a):
+            keep = np.concatenate([[True], np.diff(a[:, 0]) > 0.0])
+            a = a[keep & np.all(np.isfinite(a), axis=1)]
+        return PoseSeries(a[:, 0], a[:, 1], a[:, 2], a[:, 3])
+
+    def __len__(self):
+        return len(self.t)
+
+    def window(self, t0, t1):
+        """The samples with t0 <= t <= t1."""
+        m = (self.t >= t0) & (self.t <= t1)
+        return PoseSeries(self.t[m], self.x[m], self.y[m], self.theta[m])
+
+    def at(self, t_query):
+        """Linear interpolation at times ``t_query`` (heading interpolated unwrapped, then wrapped).
+
+        Returns (x, y, theta) arrays; NaN outside [t[0], t[-1]].
+        """
+        tq = np.asarray(t_query, dtype=float)
+        if len(self) == 0:
+            nan = np.full(tq.shape, np.nan)
+            return nan, nan.copy(), nan.copy()
+        inside = (tq >= self.t[0]) & (tq <= self.t[-1])
+        x = np.where(inside, np.interp(tq, self.t, self.x), np.nan)
+        y = np.where(inside, np.interp(tq, self.t, self.y), np.nan)
+        th = np.where(inside, wrap_angle(np.interp(tq, self.t, np.unwrap(self.theta))), np.nan)
+        return x, y, th
+
+
+@dataclass
+class Series:
+    """Named scalar channels over time (e.g. the ControlState fields): t (s) and {name: array}."""
+    t: np.ndarray
+    values: Dict[str, np.ndarray]
+
+    @staticmethod
+    def from_rows(names, rows):
+        a = np.asarray(list(rows), dtype=float).reshape(-1, len(names) + 1)
+        a = a[np.argsort(a[:, 0], kind="stable")]
+        return Series(a[:, 0], {n: a[:, i + 1] for i, n in enumerate(names)})
+
+    def __len__(self):
+        return len(self.t)
+
+
+@dataclass
+class RobotRun:
+    """Everything recorded about one robot. Detection series: t (s) and a count per message."""
+    robot_id: int
+    moving: bool
+    truth: PoseSeries
+    ekf: PoseSeries
+    virtual: PoseSeries
+    control: Series
+    landmarks_seen: Series        # channel "id": one row per diamond observation (landmark id)
+    devices_seen: Series          # channel "id": one row per detected device (its robot id)
+
+
+@dataclass
+class RunData:
+    scenario: str
+    start_time_s: float           # the experiment start signal (virtual robots leave)
+    end_time_s: float             # last recorded time
+    robots: Dict[int, RobotRun]
+
+
+@dataclass(frozen=True)
+class EvalParams:
+    """Thresholds of the evaluation, from the robot and scenario files (no defaults in code).
+
+    body_radius_m: footprint radius; two robots touch when their centres are closer than twice it.
+    sample_dt_s: grid step for pairwise distances.
+    """
+    body_radius_m: float
+    sample_dt_s: float
+
+    def __post_init__(self):
+        for name in ("body_radius_m", "sample_dt_s"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError("evaluation parameter '%s' must be > 0, got %r" % (name, value))
+
+
+def _rms(a):
+    a = np.asarray(a, dtype=float)
+    a = a[np.isfinite(a)]
+    return float(math.sqrt(np.mean(a * a))) if len(a) else float("nan")
+
+
+def _max(a):
+    a = np.asarray(a, dtype=float)
+    a = a[np.isfinite(a)]
+    return float(np.max(a)) if len(a) else float("nan")
+
+
+def ekf_errors(truth, ekf):
+    """Position error |p_ekf - p_true| (m) and heading error (rad) at the EKF's stamps.
+
+    The ground truth is interpolated to each EKF stamp; stamps outside the truth's span are dropped.
+    Returns (t, e_xy, e_theta).
+    """
+    x, y, th = truth.at(ekf.t)
+    ok = np.isfinite(x)
+    e_xy = np.hypot(ekf.x[ok] - x[ok], ekf.y[ok] - y[ok])
+    e_th = angle_diff(ekf.theta[ok], th[ok])
+    return ekf.t[ok], e_xy, np.asarray(e_th, dtype=float)
+
+
+def tracking_errors(truth, virtual):
+    """Distance (m) from the true robot position to its virtual robot, at the virtual robot's stamps.
+
+    Returns (t, e) with e = |p_virtual - p_true| (SPEC Eq. 54, position part, measured truly).
+    """
+    x, y, _ = truth.at(virtual.t)
+    ok = np.isfinite(x)
+    return virtual.t[ok], np.hypot(virtual.x[ok] - x[ok], virtual.y[ok] - y[ok])
+
+
+def pairwise_distance(a, b, t0, t1, dt):
+    """Centre distance (m) of two robots' true paths on a grid of step dt over [t0, t1].
+
+    A robot with a single truth sample (a static robot) is taken as standing there.
+    Returns (t, d); samples where either truth is undefined are dropped.
+    """
+    t = np.arange(t0, t1 + 0.5 * dt, dt)
+    xa, ya = _positions(a, t)
+    xb, yb = _positions(b, t)
+    d = np.hypot(xa - xb, ya - yb)
+    ok = np.isfinite(d)
+    return t[ok], d[ok]
+
+
+def _positions(series, t):
+    if len(series) == 1:
+        return np.full(t.shape, series.x[0]), np.full(t.shape, series.y[0])
+    x, y, _ = series.at(t)
+    return x, y
+
+
+def count_contacts(d, contact_distance_m):
+    """Number of contact events: entries of the distance signal into d < contact_distance_m."""
+    inside = np.asarray(d) < contact_distance_m
+    if not len(inside):
+        return 0
+    return int(inside[0]) + int(np.count_nonzero(inside[1:] & ~inside[:-1]))
+
+
+def robot_metrics(run, robot, params):
+    """The metrics of one robot (keys of metrics.json), over the experiment [start, end]."""
+    t0, t1 = run.start_time_s, run.end_time_s
+    _, e_xy, e_th = ekf_errors(robot.truth.window(t0, t1), robot.ekf.window(t0, t1))
+    m = {"moving": bool(robot.moving),
+         "ekf_rmse_xy_m": _rms(e_xy), "ekf_max_xy_m": _max(e_xy),
+         "ekf_rmse_theta_deg": math.degrees(_rms(e_th)) if len(e_th) else float("nan"),
+         "ekf_max_theta_deg": math.degrees(_max(np.abs(e_th))) if len(e_th) else float("nan"),
+         "ekf_samples": int(len(e_xy))}
+    if robot.moving:
+        _, e_tr = tracking_errors(robot.truth, robot.virtual.window(t0, t1))
+        m["track_rmse_m"] = _rms(e_tr)
+        m["track_final_m"] = float(e_tr[-1]) if len(e_tr) else float("nan")
+        m["track_max_m"] = _max(e_tr)
+    m.update(_proximity(run, robot, params))
+    m["landmark_detections"] = len(robot.landmarks_seen)
+    m["robot_detections"] = len(robot.devices_seen)
+    return m
+
+
+def _proximity(run, robot, params):
+    """Minimum centre distance to every other robot (m) and the number of contacts."""
+    t0, t1 = run.start_time_s, run.end_time_s
+    per_robot, contacts, overall = {}, 0, float("inf")
+    for other_id, other in sorted(run.robots.items()):
+        if other_id == robot.robot_id:
+            continue
+        _, d = pairwise_distance(robot.truth, other.truth, t0, t1, params.sample_dt_s)
+        if not len(d):
+            continue
+        per_robot["robot%d" % other_id] = float(np.min(d))
+        overall = min(overall, float(np.min(d)))
+        contacts += count_contacts(d, 2.0 * params.body_radius_m)
+    return {"min_distance_m": overall if per_robot else float("nan"),
+            "min_distance_to_m": per_robot, "contacts": int(contacts)}
+
+
+def evaluate(run, params, real_time_factor=None, extra=None):
+    """metrics.json of a run: scenario, duration, real-time factor and per-robot metrics."""
+    out = {"scenario": run.scenario,
+           "duration_s": float(run.end_time_s - run.start_time_s),
+           "real_time_factor": float(real_time_factor) if real_time_factor is not None else float("nan"),
+           "robots": {"robot%d" % rid: robot_metrics(run, r, params) for rid, r in sorted(run.robots.items())}}
+    if extra:
+        out.update(extra)
+    return out
+
+
+def check_done_criteria(metrics, bounds):
+    """The issue's acceptance checks on metrics.json; returns a list of (name, ok, text).
+
+    bounds: {"ekf_rmse_xy_m": max, "track_final_m": max, "min_distance_m": min}.
+    """
+    checks = []
+    for name, m in sorted(metrics["robots"].items()):
+        if not m["moving"]:
+            continue
+        checks.append((name + " EKF RMSE", m["ekf_rmse_xy_m"] <= bounds["ekf_rmse_xy_m"],
+                       "%.3f m <= %.3f m" % (m["ekf_rmse_xy_m"], bounds["ekf_rmse_xy_m"])))
+        checks.append((name + " final tracking error", m["track_final_m"] <= bounds["track_final_m"],
+                       "%.3f m <= %.3f m" % (m["track_final_m"], bounds["track_final_m"])))
+        checks.append((name + " contacts", m["contacts"] == 0, "%d == 0" % m["contacts"]))
+        checks.append((name + " min distance", m["min_distance_m"] >= bounds["min_distance_m"],
+                       "%.3f m >= %.3f m" % (m["min_distance_m"], bounds["min_distance_m"])))
+    return checks
+
+
+def summary_rows(metrics):
+    """Rows (robot, moving, ekf rmse cm, ekf max cm, theta deg, track rmse cm, final cm, dmin m, contacts,
+    landmark det., robot det.) for the printed table and report.md."""
+    rows = []
+    for name, m in sorted(metrics["robots"].items()):
+        def cm(key, mm=m):
+            v = mm.get(key)
+            return "-" if v is None or not math.isfinite(v) else "%.1f" % (100.0 * v)
+        rows.append([name, "yes" if m["moving"] else "no", cm("ekf_rmse_xy_m"), cm("ekf_max_xy_m"),
+                     "-" if not math.isfinite(m["ekf_rmse_theta_deg"]) else "%.2f" % m["ekf_rmse_theta_deg"],
+                     cm("track_rmse_m"), cm("track_final_m"),
+                     "-" if not math.isfinite(m["min_distance_m"]) else "%.3f" % m["min_distance_m"],
+                     str(m["contacts"]), str(m["landmark_detections"]), str(m["robot_detections"])])
+    return rows
+
+
+SUMMARY_HEADER = ["robot", "moving", "EKF RMSE xy [cm]", "EKF max xy [cm]", "EKF RMSE theta [deg]",
+                  "track RMSE [cm]", "track final [cm]", "min dist [m]", "contacts", "landmark det.", "robot det."]
+
+
+def format_table(rows, header=None, markdown=False):
+    """A fixed-width text table (or a Markdown one)."""
+    header = header or SUMMARY_HEADER
+    if markdown:
+        lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+        return "\n".join(lines + ["| " + " | ".join(r) + " |" for r in rows])
+    widths = [max(len(str(c)) for c in col) for col in zip(header, *rows)]
+    fmt = "  ".join("%%-%ds" % w for w in widths)
+    return "\n".join([fmt % tuple(header), fmt % tuple("-" * w for w in widths)] + [fmt % tuple(r) for r in rows])

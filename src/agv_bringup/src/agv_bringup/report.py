@@ -1,0 +1,113 @@
+"""From a bag to results/<run>/: metrics.json, the Figure 8 panels and report.md (no rospy).
+
+``evaluate_bag`` is what ``scripts/evaluate BAG`` and ``scripts/run_experiment`` call.
+Settings come from ``config/evaluation.yaml`` (``EvaluationConfig``), the robot's body radius from
+``config/robot.yaml`` and the APF radii r, R from ``agv_apf_control/config/control.yaml``.
+"""
+import json
+import math
+import os
+from dataclasses import dataclass
+from typing import Dict
+
+from agv_common import config
+
+from agv_bringup import evaluation, figures
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+CONFIG_DIR = os.path.normpath(os.path.join(HERE, "..", "..", "config"))
+
+
+@dataclass(frozen=True)
+class EvaluationConfig:
+    """config/evaluation.yaml, validated. Bounds are the issue's acceptance criteria."""
+    sample_dt_s: float
+    figure_dpi: int
+    apf_params_file: str
+    apf_r_key: str
+    apf_R_key: str
+    bounds: Dict[str, float]
+
+    @staticmethod
+    def from_dict(d, base_dir):
+        where = "evaluation"
+        bounds = config._get(d, "done_criteria", where)
+        for key in ("ekf_rmse_xy_m", "track_final_m", "min_distance_m"):
+            config._positive(bounds, key, where + ".done_criteria")
+        path = str(config._get(d, "apf_params_file", where))
+        return EvaluationConfig(config._positive(d, "sample_dt_s", where), int(config._positive(d, "figure_dpi", where)),
+                                os.path.normpath(os.path.join(base_dir, path)), str(config._get(d, "apf_r_key", where)),
+                                str(config._get(d, "apf_R_key", where)), {k: float(v) for k, v in bounds.items()})
+
+
+def load_evaluation_config(path=None):
+    path = path or os.path.join(CONFIG_DIR, "evaluation.yaml")
+    return EvaluationConfig.from_dict(config.load_yaml(path), os.path.dirname(os.path.abspath(path)))
+
+
+def apf_radii(cfg):
+    """(r, R) in m from the controller's parameter file."""
+    d = config.load_yaml(cfg.apf_params_file)
+    return (config._positive(d, cfg.apf_r_key, cfg.apf_params_file),
+            config._positive(d, cfg.apf_R_key, cfg.apf_params_file))
+
+
+def figure_context(scenario, hardware, cfg):
+    r, R = apf_radii(cfg)
+    a = scenario.arena
+    return figures.FigureContext(r, R, hardware.body_radius_m,
+                                 [(lm.id, lm.x, lm.y) for lm in scenario.landmarks.items],
+                                 (a.x_min, a.x_max, a.y_min, a.y_max), cfg.figure_dpi)
+
+
+def _json_clean(value):
+    """NaN/inf -> None so that metrics.json is strict JSON."""
+    if isinstance(value, dict):
+        return {k: _json_clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_clean(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def write_metrics(metrics, path):
+    with open(path, "w") as stream:
+        json.dump(_json_clean(metrics), stream, indent=2, sort_keys=False)
+        stream.write("\n")
+
+
+def report_markdown(metrics, checks, figure_paths, out_dir, bag_name):
+    rows = evaluation.summary_rows(metrics)
+    rtf = metrics.get("real_time_factor")
+    lines = ["# Experiment %s" % metrics["scenario"], "",
+             "Bag: `%s`; evaluated time %.1f s (from the start signal); real-time factor %s." % (
+                 bag_name, metrics["duration_s"], "-" if rtf is None or not math.isfinite(rtf) else "%.2f" % rtf),
+             "", "## Metrics", "", evaluation.format_table(rows, markdown=True), "",
+             "Position errors against ground truth (OptiTrack or the simulator's truth); tracking error is the "
+             "true robot position against its virtual robot; contact = centre distance below two body radii.",
+             "", "## Acceptance (issue 8)", ""]
+    lines += ["- %s: %s (%s)" % (name, "PASS" if ok else "FAIL", text) for name, ok, text in checks]
+    lines += ["", "## Figure 8", ""]
+    combined = [p for p in figure_paths if os.path.basename(p) == "fig8.png"]
+    lines += ["![combined](%s)" % os.path.relpath(p, out_dir) for p in combined]
+    lines += ["", "Panels: " + ", ".join("[%s](%s)" % (os.path.basename(p)[5:-4], os.path.relpath(p, out_dir))
+                                         for p in figure_paths if p not in combined), ""]
+    return "\n".join(lines)
+
+
+def evaluate_bag(bag_path, out_dir, scenario_path, robot_path, cfg=None, real_time_factor=None, extra=None):
+    """Evaluate one bag into ``out_dir``; returns (metrics dict, acceptance checks)."""
+    from agv_bringup import bag_io
+    cfg = cfg or load_evaluation_config()
+    scenario, hardware = config.load_scenario(scenario_path), config.load_robot(robot_path)
+    run = bag_io.read_bag(bag_path, scenario)
+    params = evaluation.EvalParams(hardware.body_radius_m, cfg.sample_dt_s)
+    metrics = evaluation.evaluate(run, params, real_time_factor, extra)
+    checks = evaluation.check_done_criteria(metrics, cfg.bounds)
+    os.makedirs(out_dir, exist_ok=True)
+    write_metrics(metrics, os.path.join(out_dir, "metrics.json"))
+    paths = figures.write_figures(run, figure_context(scenario, hardware, cfg), os.path.join(out_dir, "figures"))
+    with open(os.path.join(out_dir, "report.md"), "w") as stream:
+        stream.write(report_markdown(metrics, checks, paths, out_dir, os.path.basename(bag_path)))
+    return metrics, checks

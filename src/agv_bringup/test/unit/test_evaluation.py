@@ -1,0 +1,94 @@
+"""Metrics of agv_bringup.evaluation on synthetic runs whose answers are known by construction."""
+import math
+
+import numpy as np
+import pytest
+from synthetic_run import EKF_HEADING_OFFSET_RAD, EKF_OFFSET_M, FINAL_LAG_M, expected_min_distance, two_robot_run
+
+from agv_bringup import evaluation
+from agv_bringup.evaluation import EvalParams, PoseSeries
+
+PARAMS = EvalParams(body_radius_m=0.2, sample_dt_s=0.05)
+
+
+def test_interpolation_wraps_heading_across_pi():
+    s = PoseSeries.from_rows([(0.0, 0.0, 0.0, math.pi - 0.1), (1.0, 1.0, 2.0, -math.pi + 0.1)])
+    x, y, th = s.at([0.5, 2.0])
+    assert x[0] == pytest.approx(0.5) and y[0] == pytest.approx(1.0)
+    assert abs(th[0]) == pytest.approx(math.pi)      # through pi, not through 0
+    assert math.isnan(x[1])                          # outside the span
+
+
+def test_from_rows_sorts_and_drops_duplicates_and_nan():
+    s = PoseSeries.from_rows([(2.0, 2, 0, 0), (1.0, 1, 0, 0), (1.0, 9, 0, 0), (3.0, float("nan"), 0, 0)])
+    assert list(s.t) == [1.0, 2.0] and list(s.x) == [1.0, 2.0]
+
+
+def test_metrics_of_the_synthetic_run():
+    m = evaluation.evaluate(two_robot_run(), PARAMS, real_time_factor=0.8)
+    r1 = m["robots"]["robot1"]
+    assert m["duration_s"] == pytest.approx(60.0)
+    assert m["real_time_factor"] == pytest.approx(0.8)
+    assert r1["ekf_rmse_xy_m"] == pytest.approx(math.hypot(*EKF_OFFSET_M), abs=1e-9)
+    assert r1["ekf_max_xy_m"] == pytest.approx(math.hypot(*EKF_OFFSET_M), abs=1e-9)
+    assert r1["ekf_rmse_theta_deg"] == pytest.approx(math.degrees(EKF_HEADING_OFFSET_RAD), abs=1e-9)
+    assert r1["track_final_m"] == pytest.approx(FINAL_LAG_M, abs=1e-9)
+    assert r1["track_rmse_m"] == pytest.approx(FINAL_LAG_M, abs=1e-9)
+    assert r1["min_distance_m"] == pytest.approx(expected_min_distance(), abs=2e-3)
+    assert r1["min_distance_to_m"]["robot4"] == pytest.approx(expected_min_distance(), abs=2e-3)
+    assert r1["contacts"] == 0
+    assert r1["landmark_detections"] == 3 and r1["robot_detections"] == 2
+    r4 = m["robots"]["robot4"]
+    assert r4["moving"] is False and "track_rmse_m" not in r4
+    assert r4["ekf_rmse_xy_m"] == pytest.approx(0.0)
+
+
+def test_contacts_count_entries_below_two_radii():
+    d = np.array([1.0, 0.5, 0.39, 0.35, 0.41, 0.38, 0.6])
+    assert evaluation.count_contacts(d, 0.4) == 2
+    assert evaluation.count_contacts(np.array([0.1, 0.1]), 0.4) == 1
+    assert evaluation.count_contacts(np.array([]), 0.4) == 0
+
+
+def test_a_collision_is_a_contact_and_fails_the_criteria():
+    run = two_robot_run()
+    truth = run.robots[4].truth
+    truth.y[:] = 1.25                   # robot 4 now stands on robot 1's path (0.05 m beside it)
+    m = evaluation.evaluate(run, PARAMS)
+    assert m["robots"]["robot1"]["contacts"] == 1
+    assert m["robots"]["robot1"]["min_distance_m"] == pytest.approx(0.05, abs=1e-6)
+    checks = evaluation.check_done_criteria(m, {"ekf_rmse_xy_m": 0.03, "track_final_m": 0.05,
+                                                "min_distance_m": 0.45})
+    failed = [name for name, ok, _ in checks if not ok]
+    assert failed == ["robot1 contacts", "robot1 min distance"]
+
+
+def test_criteria_catch_large_estimation_error():
+    run = two_robot_run()
+    run.robots[1].ekf.x[:] += 0.05
+    m = evaluation.evaluate(run, PARAMS)
+    assert m["robots"]["robot1"]["ekf_rmse_xy_m"] == pytest.approx(0.07, abs=1e-9)
+    checks = dict((n, ok) for n, ok, _ in evaluation.check_done_criteria(
+        m, {"ekf_rmse_xy_m": 0.03, "track_final_m": 0.05, "min_distance_m": 0.1}))
+    assert checks == {"robot1 EKF RMSE": False, "robot1 final tracking error": True, "robot1 contacts": True,
+                      "robot1 min distance": True}
+
+
+def test_static_robot_with_one_truth_sample_stands_still():
+    a = PoseSeries.from_rows([(0.0, 0.0, 0.0, 0.0), (10.0, 10.0, 0.0, 0.0)])
+    b = PoseSeries.from_rows([(3.0, 5.0, 1.0, 0.0)])
+    t, d = evaluation.pairwise_distance(a, b, 0.0, 10.0, 0.5)
+    assert len(t) == 21 and np.min(d) == pytest.approx(1.0)
+
+
+def test_summary_table_has_every_robot():
+    rows = evaluation.summary_rows(evaluation.evaluate(two_robot_run(), PARAMS))
+    assert [r[0] for r in rows] == ["robot1", "robot4"]
+    assert rows[0][2] == "2.0" and rows[0][6] == "3.0" and rows[1][5] == "-"
+    text = evaluation.format_table(rows)
+    assert text.splitlines()[0].startswith("robot") and len(text.splitlines()) == 4
+
+
+def test_bad_params_fail_clearly():
+    with pytest.raises(ValueError, match="body_radius_m"):
+        EvalParams(body_radius_m=float("nan"), sample_dt_s=0.05)
