@@ -1,0 +1,19 @@
+# Private parameters of agv_apf_control/control_node (SPEC Secs. 9-10), loaded inside the <node>
+# tag, so every top-level key is ~key. Units in the key names; every value must be > 0 unless
+# noted. Tuned on the closed-loop kinematic run of paper_experiment (test_scenario.py, bench).
+k1: 0.5                  # Eq. 60: v gain on the forward error E_x, 1/s (paper's value lost; ours)
+k2: 100.0                # Eq. 61: omega gain on v_d E_y, 1/m^2 (lateral stiffness k2 v_d^2 = 0.25 1/s^2 at v_d 0.05 m/s)
+k3: 0.5                  # Eq. 61: omega gain on the heading error E_theta, 1/s
+r_m: 0.45                # Eq. 50: centre distance of two robots where V becomes infinite, m (0.2 m bodies + margin)
+R_m: 1.0                 # Eq. 50: activation radius between two robots, V = 0 beyond it, m
+apf_gain: 0.02           # scale of the potential, gain * V, dimensionless (1 = Eq. 52 as written; the paper's
+                         # scale was lost). 0.1 and more lock robots 1 and 2 in front of each other (README)
+max_slope_per_m: 50.0    # saturation of |gain dV/dl| near l = r (SPEC Sec. 9), 1/m; also the push inside r
+max_v_m_s: null          # |v| limit of the scaling, m/s; null = the robot's drive.max_v_m_s (robot.yaml)
+max_omega_rad_s: null    # |omega| limit of the scaling, rad/s; null = the robot's drive.max_omega_rad_s
+rate_hz: 20.0            # control loop, cmd_vel, virtual_robot/pose and control/state rate, Hz
+odom_timeout_s: 0.5      # ekf/odom older than this (or NaN) -> zero cmd_vel, s
+obstacle_memory_s: 6.0   # a robot stays an obstacle this long after its last report, s (camera looks away 5 s)
+obstacle_source: vision  # where other robots' positions come from: vision (aruco/devices, the paper) |
+                         # network (their /robotM/ekf/odom, beyond the paper) | both (newest of the two)
+log_throttle_s: 2.0      # period of repeated warnings (stale odom, rejected detections), s

@@ -1,0 +1,70 @@
+"""Parameters of the controller node (``config/control.yaml``), validated, no ROS.
+
+``params_from_dict`` takes the node's private parameters (the YAML's top-level keys) and the
+robot hardware (agv_common.config.RobotHardware) for the default velocity limits, and raises
+``ParamError`` naming the key on any missing or invalid value.
+"""
+import math
+from dataclasses import dataclass
+
+OBSTACLE_SOURCES = ("vision", "network", "both")
+
+
+class ParamError(ValueError):
+    """A controller parameter is missing or invalid; the message names the key."""
+
+
+@dataclass(frozen=True)
+class ControlParams:
+    k1: float                   # Eq. 60 gain on E_x, 1/s
+    k2: float                   # Eq. 61 gain on v_d E_y, 1/m^2
+    k3: float                   # Eq. 61 gain on E_theta, 1/s
+    r_m: float                  # Eq. 50 r between two robot centres, m
+    R_m: float                  # Eq. 50 R (activation radius) between two robot centres, m
+    apf_gain: float             # scale of V (1 = Eq. 52 as written), dimensionless
+    max_slope_per_m: float      # saturation of |dV/dl| near l = r, 1/m
+    max_v_m_s: float            # |v| limit for the scaling, m/s
+    max_omega_rad_s: float      # |omega| limit for the scaling, rad/s
+    rate_hz: float              # control loop and publishing rate, Hz
+    odom_timeout_s: float       # ekf/odom older than this -> zero cmd_vel, s
+    obstacle_memory_s: float    # how long a robot is remembered after its last sighting, s
+    obstacle_source: str        # vision | network | both
+    log_throttle_s: float       # period of repeated warnings, s
+
+
+_REQUIRED_POSITIVE = ("k1", "k2", "k3", "r_m", "R_m", "apf_gain", "max_slope_per_m", "rate_hz", "odom_timeout_s",
+                      "obstacle_memory_s", "log_throttle_s")
+
+
+def _number(d, key):
+    if key not in d:
+        raise ParamError("missing parameter '~%s'" % key)
+    try:
+        value = float(d[key])
+    except (TypeError, ValueError) as err:
+        raise ParamError("parameter '~%s' must be a number, got %r" % (key, d[key])) from err
+    if not math.isfinite(value) or value <= 0.0:
+        raise ParamError("parameter '~%s' must be a finite number > 0, got %r" % (key, d[key]))
+    return value
+
+
+def _limit(d, key, default):
+    """An optional velocity limit: null/absent -> the robot's drive limit."""
+    if d.get(key) is None:
+        return float(default)
+    return _number(d, key)
+
+
+def params_from_dict(d, hardware):
+    """Validate the private parameters ``d`` (dict) against ``hardware`` (RobotHardware)."""
+    if not isinstance(d, dict):
+        raise ParamError("the controller parameters must be a dict, got %r" % (d,))
+    values = {key: _number(d, key) for key in _REQUIRED_POSITIVE}
+    if values["R_m"] <= values["r_m"]:
+        raise ParamError("parameter '~R_m' (%g) must exceed '~r_m' (%g)" % (values["R_m"], values["r_m"]))
+    source = d.get("obstacle_source")
+    if source not in OBSTACLE_SOURCES:
+        raise ParamError("parameter '~obstacle_source' must be one of %s, got %r" % ("|".join(OBSTACLE_SOURCES), source))
+    return ControlParams(max_v_m_s=_limit(d, "max_v_m_s", hardware.drive.max_v_m_s),
+                         max_omega_rad_s=_limit(d, "max_omega_rad_s", hardware.drive.max_omega_rad_s),
+                         obstacle_source=source, **values)

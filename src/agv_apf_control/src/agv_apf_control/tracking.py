@@ -1,0 +1,57 @@
+"""Tracking of the virtual robot with APF avoidance (SPEC Sec. 10, paper Sec. 6.3, Eqs. 54-63;
+Canudas de Wit et al. 1994, Kowalczyk et al. 2012).
+
+Poses (x_m, y_m, theta_rad) in map; velocities in m/s and rad/s.
+"""
+import math
+from dataclasses import dataclass
+
+from agv_common.angles import wrap_angle
+
+
+@dataclass(frozen=True)
+class TrackingError:
+    """Eqs. 54-59: E in the robot frame (e_x_m, e_y_m, e_theta_rad)."""
+    e_x_m: float
+    e_y_m: float
+    e_theta_rad: float
+
+
+def sinc(a_rad):
+    """sin(a)/a with sinc(0) = 1 (Eq. 61)."""
+    if abs(a_rad) < 1e-6:
+        return 1.0 - a_rad * a_rad / 6.0
+    return math.sin(a_rad) / a_rad
+
+
+def tracking_error(virtual_pose, robot_pose, apf_gradient=(0.0, 0.0)):
+    """Eqs. 54-59.
+
+    p = q_virtual - q_robot (Eq. 54); P = [p_x - sum dV/dx, p_y - sum dV/dy, p_theta] (Eq. 56-58);
+    E_x = cos(th) P_x + sin(th) P_y, E_y = -sin(th) P_x + cos(th) P_y, E_th = wrap(P_theta) (Eq. 59),
+    th = the robot's estimated heading. The APF does not change the heading error.
+    """
+    p_x = virtual_pose[0] - robot_pose[0] - apf_gradient[0]
+    p_y = virtual_pose[1] - robot_pose[1] - apf_gradient[1]
+    c, s = math.cos(robot_pose[2]), math.sin(robot_pose[2])
+    return TrackingError(c * p_x + s * p_y, -s * p_x + c * p_y, wrap_angle(virtual_pose[2] - robot_pose[2]))
+
+
+def tracking_law(error, v_d_m_s, omega_d_rad_s, k1, k2, k3):
+    """Eqs. 60-63: v = v_d cos(E_th) + k1 E_x; omega = omega_d + k2 v_d sinc(E_th) E_y + k3 E_th.
+
+    Gains k1 (1/s), k2 (1/m^2), k3 (1/s), all > 0. Returns (v_m_s, omega_rad_s), unsaturated.
+    """
+    e_th = error.e_theta_rad
+    v = v_d_m_s * math.cos(e_th) + k1 * error.e_x_m
+    omega = omega_d_rad_s + k2 * v_d_m_s * sinc(e_th) * error.e_y_m + k3 * e_th
+    return v, omega
+
+
+def scale_velocity(v_m_s, omega_rad_s, max_v_m_s, max_omega_rad_s):
+    """Scale (v, omega) by one factor so that |v| <= max_v and |omega| <= max_omega (SPEC Sec. 10).
+
+    Keeps omega / v, i.e. the turning radius of the commanded arc, unlike clipping each one.
+    """
+    factor = max(abs(v_m_s) / max_v_m_s, abs(omega_rad_s) / max_omega_rad_s, 1.0)
+    return v_m_s / factor, omega_rad_s / factor

@@ -1,0 +1,30 @@
+"""control.yaml defaults, robot-derived limits and clear failures."""
+import pytest
+
+from agv_apf_control.params import ParamError, params_from_dict
+
+
+def test_yaml_defaults(params, hardware):
+    assert (params.k1, params.k2, params.k3) == (0.5, 100.0, 0.5)
+    assert (params.r_m, params.R_m) == (0.45, 1.0)
+    assert params.obstacle_source == "vision"
+    assert params.max_v_m_s == hardware.drive.max_v_m_s == 0.25
+    assert params.max_omega_rad_s == hardware.drive.max_omega_rad_s == 1.5
+
+
+def test_explicit_limits_override_robot(control_dict, hardware):
+    p = params_from_dict(dict(control_dict, max_v_m_s=0.1, max_omega_rad_s=0.8), hardware)
+    assert (p.max_v_m_s, p.max_omega_rad_s) == (0.1, 0.8)
+
+
+@pytest.mark.parametrize("key, value, words", [
+    ("k2", None, "~k2"), ("k1", -1.0, "~k1"), ("rate_hz", "fast", "~rate_hz"), ("apf_gain", float("nan"), "~apf_gain"),
+    ("R_m", 0.4, "~R_m"), ("obstacle_source", "radio", "vision|network|both"), ("max_v_m_s", 0.0, "~max_v_m_s")])
+def test_bad_values_fail_clearly(control_dict, hardware, key, value, words):
+    d = dict(control_dict)
+    if value is None:
+        del d[key]
+    else:
+        d[key] = value
+    with pytest.raises(ParamError, match=words.replace("|", r"\|")):
+        params_from_dict(d, hardware)
