@@ -64,7 +64,8 @@ def params_from_dict(d, hardware):
         raise ParamError("parameter '~R_m' (%g) must exceed '~r_m' (%g)" % (values["R_m"], values["r_m"]))
     source = d.get("obstacle_source")
     if source not in OBSTACLE_SOURCES:
-        raise ParamError("parameter '~obstacle_source' must be one of %s, got %r" % ("|".join(OBSTACLE_SOURCES), source))
+        raise ParamError("parameter '~obstacle_source' must be one of %s, got %r"
+                         % ("|".join(OBSTACLE_SOURCES), source))
     return ControlParams(max_v_m_s=_limit(d, "max_v_m_s", hardware.drive.max_v_m_s),
                          max_omega_rad_s=_limit(d, "max_omega_rad_s", hardware.drive.max_omega_rad_s),
                          obstacle_source=source, **values)

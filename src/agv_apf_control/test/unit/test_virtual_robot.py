@@ -54,7 +54,8 @@ def test_segments_run_one_after_another():
 def test_unicycle_motion_matches_fine_euler():
     pose = (0.3, -0.2, 2.5)
     for _ in range(10000):
-        pose = (pose[0] + 1e-3 * 0.2 * math.cos(pose[2]), pose[1] + 1e-3 * 0.2 * math.sin(pose[2]), pose[2] + 1e-3 * 0.7)
+        step = 1e-3 * 0.2
+        pose = (pose[0] + step * math.cos(pose[2]), pose[1] + step * math.sin(pose[2]), pose[2] + 1e-3 * 0.7)
     exact = unicycle_motion((0.3, -0.2, 2.5), 0.2, 0.7, 10.0)
     assert exact[:2] == pytest.approx(pose[:2], abs=1e-3)
     assert math.cos(exact[2] - pose[2]) == pytest.approx(1.0)
