@@ -1,0 +1,62 @@
+# agv_aruco / aruco_node private parameters (SPEC Secs. 3-6). Loaded inside the <node> tag, so
+# every top-level key is ~key. Lengths m, angles rad, image quantities px, times s.
+# The geometry (marker sizes, apothems, camera mount, landmark map) is NOT here: it comes from
+# /scenario and robot (agv_common.config), so the simulator and the detector share it.
+
+dictionary: DICT_5X5_1000     # OpenCV ArUco dictionary of every marker (SPEC Sec. 2)
+method: paper                 # paper: per-marker centres averaged by area (Eqs. 8-18, the default)
+                              # rigid: one solvePnP over all corners of a device's faces (beyond the paper)
+
+detector:
+  corner_refine_win_size_px: 5      # half window of the sub-pixel corner refinement (CORNER_REFINE_SUBPIX)
+  corner_refine_max_iterations: 30  # iterations of the sub-pixel refinement
+  corner_refine_min_accuracy_px: 0.01  # stop the refinement when a corner moves less than this
+  min_marker_perimeter_rate: 0.02   # smallest marker perimeter as a fraction of the image's larger side
+                                    # (OpenCV's minMarkerPerimeterRate; 0.02 x 640 = 12.8 px)
+  edge_refine_passes: 2             # passes of agv_aruco.refine (border edge lines) after OpenCV's refinement;
+                                    # 0 = OpenCV's corners only (biased ~5 % small on 12 px markers)
+
+min_marker_area_px: 40.0      # Shoelace area (Eq. 13) below which a marker is ignored and counted
+max_reprojection_error_px: 2.0   # a marker or diamond pose whose RMS reprojection error exceeds this is rejected
+ambiguity_ratio: 0.6          # IPPE: flag ambiguous when best_error / second_error > this (0..1; 1 = never)
+rigid_planar_fit: true        # method rigid: after the 6-DOF solvePnP, fit only (x, y, theta) of the observed
+                              # robot (it stands on the floor; tried from both IPPE branches of its largest face)
+planar_fit_iterations: 8      # Gauss-Newton steps of the planar fits (rigid devices, landmark refinement)
+ambiguous_heading: false      # false: an ambiguous hexagon marker never sets the heading when another face does
+
+landmark:
+  use_marker_corners: true    # solvePnP on the 4 inner corners plus the 16 corners of the diamond's markers
+                              # (false: the 4 inner corners only, IPPE_SQUARE)
+  planar_refine: true         # refine (x, y, theta) of base_link with the camera's known height/tilt
+                              # (beyond the paper; false = the exact 6-DOF chain of Eqs. 19-23 only)
+
+covariance:
+  # Per-output standard deviations grow with distance and shrink with pixel area (SPEC Sec. 4/6):
+  #   sigma_px   = max(reprojection_error_px, pixel_noise_floor_px)
+  #   s          = sigma_px / sqrt(area_px)            (relative size of the corner noise)
+  #   sigma_depth   = depth_gain   * distance_m * s + position_floor_m     (along the camera ray)
+  #   sigma_lateral = lateral_gain * distance_m * s + position_floor_m     (across it)
+  #   sigma_heading = heading_gain * s + heading_floor_rad
+  # The gains were fitted so that the normalized errors on rendered frames have unit spread
+  # (see README "Covariance check"); sigmas are capped at max_sigma_m / max_sigma_rad.
+  pixel_noise_floor_px: 0.3
+  device:
+    depth_gain: 6.0
+    lateral_gain: 1.0
+    heading_gain: 4.0
+    position_floor_m: 0.005
+    heading_floor_rad: 0.02
+  landmark:
+    depth_gain: 3.0
+    lateral_gain: 3.0
+    heading_gain: 1.0
+    position_floor_m: 0.005
+    heading_floor_rad: 0.005
+  max_sigma_m: 5.0
+  max_sigma_rad: 3.14
+
+timing:
+  angle_history_s: 2.0        # how much platform/angle history is kept to interpolate to the image stamp
+  angle_max_gap_s: 0.25       # an image further than this from any platform/angle sample: frame skipped, counted
+  odom_max_age_s: 0.5         # ekf/odom older than this (vs. the image stamp): the `global` fields are not filled
+  log_throttle_s: 5.0         # minimum time between two log lines of one kind

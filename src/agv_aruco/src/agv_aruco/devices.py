@@ -1,0 +1,196 @@
+"""Relative pose of another robot's device (SPEC Secs. 4-5, paper Secs. 4.2-4.3, Eqs. 14-18).
+
+Two methods, selected by the ``method`` parameter:
+- ``paper``: each marker gives a device centre (Eq. 11); the centres are averaged with their
+  pixel areas as weights (Eqs. 14-16); the heading comes from the largest hexagon face (Eq. 18).
+- ``rigid`` (beyond the paper): one solvePnP over all corners of the visible faces of one part
+  against the device's 3D model (agv_common.device faces), started from the best marker's pose.
+"""
+import math
+from dataclasses import dataclass, field
+from typing import List, Optional
+
+import cv2
+import numpy as np
+
+from agv_common.angles import wrap_angle
+from agv_common.device import HEXAGON, T_base_camera, marker_corners_local
+from agv_common.transforms import inv_T, make_T, pose2d_from_T, yaw_of
+
+from agv_aruco.covariance import planar_covariance
+from agv_aruco.markers import device_centre, face_pitch, heading_closed_form
+from agv_aruco.planar import camera_from_relative_pose, fit_planar
+
+
+@dataclass
+class FaceObservation:
+    """A detected marker matched to its face, with the device centre it implies (Eq. 11)."""
+    pose: object            # markers.MarkerPose
+    face: object            # agv_common.device.Face
+    centre_camera: np.ndarray
+    pitch: float
+
+
+@dataclass
+class DeviceEstimate:
+    """One observed device. ``relative`` (x, y, theta) [m, m, rad] is the observed robot's base_link
+    in the observer's base_link; ``covariance`` (3, 3) of it; ``global_pose`` in map or None."""
+    robot_id: int
+    method: str
+    centre_camera: np.ndarray
+    bearing: float
+    relative: tuple
+    heading_valid: bool
+    covariance: np.ndarray
+    distance_m: float
+    area_px: float
+    reprojection_error_px: float
+    faces: List[FaceObservation] = field(default_factory=list)
+    global_pose: Optional[tuple] = None
+
+
+def observe_face(pose, face):
+    """Eqs. 7-12 for one marker: its pitch and the device centre behind it (camera frame, m)."""
+    return FaceObservation(pose, face, device_centre(pose.R, pose.t, face.apothem_m), face_pitch(pose.R))
+
+
+def area_weighted_centre(centres, areas):
+    """Eqs. 14-16: A = sum A_i, c_bar = (1/A) sum A_i c_i; centres (N, 3) m, areas (N,) px^2."""
+    centres = np.asarray(centres, dtype=float).reshape(-1, 3)
+    areas = np.asarray(areas, dtype=float).reshape(-1)
+    return (areas[:, None] * centres).sum(axis=0) / areas.sum()
+
+
+def bearing_of(centre_camera):
+    """atan2(x, z) of a point in the camera frame, rad (the platform PID's input, SPEC Sec. 8)."""
+    return math.atan2(float(centre_camera[0]), float(centre_camera[2]))
+
+
+def relative_position(centre_camera, theta_p_rad, hardware):
+    """Eq. 17, exact: the centre in the observer's base_link, T_base_camera(theta_p) @ c -> (x, y) m."""
+    p = T_base_camera(theta_p_rad, hardware) @ np.append(np.asarray(centre_camera, dtype=float), 1.0)
+    return float(p[0]), float(p[1])
+
+
+def relative_position_paper(centre_camera, theta_p_rad, hardware):
+    """Eq. 17, the paper's form: in the platform frame p = [z_bar, -x_bar] + mount offset, then rotate
+    by theta_p and add the platform axis. Equal to ``relative_position`` (the camera is level)."""
+    mx, my, _ = hardware.camera.mount_xyz_m
+    px, py = float(centre_camera[2]) + mx, -float(centre_camera[0]) + my
+    c, s = math.cos(theta_p_rad), math.sin(theta_p_rad)
+    ax, ay = hardware.axis_xy_m
+    return ax + c * px - s * py, ay + s * px + c * py
+
+
+def heading_face(faces, ambiguous_heading):
+    """The largest-area hexagon face (Eq. 18); unambiguous ones first unless ``ambiguous_heading``."""
+    hexagon = [f for f in faces if f.face.part == HEXAGON]
+    if not ambiguous_heading and any(not f.pose.ambiguous for f in hexagon):
+        hexagon = [f for f in hexagon if not f.pose.ambiguous]
+    return max(hexagon, key=lambda f: f.pose.area_px) if hexagon else None
+
+
+def body_from_centre(centre_xy, heading_rad, hardware):
+    """The observed robot's base_link origin from its device axis point: axis - R(heading) axis_xy."""
+    ax, ay = hardware.axis_xy_m
+    c, s = math.cos(heading_rad), math.sin(heading_rad)
+    return centre_xy[0] - (c * ax - s * ay), centre_xy[1] - (s * ax + c * ay)
+
+
+def _estimate(robot_id, method, centre_camera, heading, faces, theta_p_rad, hardware, params, reproj_px):
+    """Common tail of both methods: relative pose, bearing and covariance."""
+    xy = relative_position(centre_camera, theta_p_rad, hardware)
+    heading_valid = heading is not None
+    if heading_valid:
+        xy = body_from_centre(xy, heading, hardware)
+    area = float(sum(f.pose.area_px for f in faces))
+    distance = float(np.linalg.norm(centre_camera))
+    ray = wrap_angle(theta_p_rad - bearing_of(centre_camera))
+    cov = planar_covariance(params.covariance.device, params.covariance, distance, ray, area, reproj_px)
+    return DeviceEstimate(robot_id, method, np.asarray(centre_camera, dtype=float), bearing_of(centre_camera),
+                          (xy[0], xy[1], heading if heading_valid else 0.0), heading_valid, cov, distance, area,
+                          reproj_px, faces)
+
+
+def estimate_paper(robot_id, faces, theta_p_rad, hardware, params):
+    """SPEC Secs. 4-5 (paper): area-weighted centre (Eqs. 14-16), heading of the largest hexagon face
+    (Eq. 18 closed form, equal to the region table: markers.heading_paper)."""
+    centre = area_weighted_centre([f.centre_camera for f in faces], [f.pose.area_px for f in faces])
+    best = heading_face(faces, params.ambiguous_heading)
+    heading = None if best is None else heading_closed_form(best.pose.R, best.face.normal_yaw, theta_p_rad)
+    reproj = float(np.average([f.pose.reprojection_error_px for f in faces], weights=[f.pose.area_px for f in faces]))
+    return _estimate(robot_id, "paper", centre, heading, faces, theta_p_rad, hardware, params, reproj)
+
+
+def _part_model(faces):
+    """Object points (4N, 3) in the part's frame and image points (4N, 2) of the faces of one part."""
+    obj, img = [], []
+    for f in faces:
+        local = np.column_stack([marker_corners_local(f.face.marker_size_m), np.ones(4)])
+        obj.append((f.face.T_part_face @ local.T).T[:, :3])
+        img.append(f.pose.corners_px)
+    return np.vstack(obj), np.vstack(img)
+
+
+def rigid_part_pose(faces, K, D):
+    """One solvePnP (iterative, from the largest face's IPPE pose) over all corners of one part.
+
+    Returns (T_camera_part 4x4, rms reprojection error px)."""
+    best = max(faces, key=lambda f: f.pose.area_px)
+    T0 = make_T(best.pose.R, best.pose.t) @ inv_T(best.face.T_part_face)
+    obj, img = _part_model(faces)
+    rvec0, _ = cv2.Rodrigues(T0[:3, :3])
+    ok, rvec, tvec = cv2.solvePnP(obj, img.reshape(-1, 1, 2), K, D, rvec0.copy(), T0[:3, 3].copy().reshape(3, 1),
+                                  useExtrinsicGuess=True, flags=cv2.SOLVEPNP_ITERATIVE)
+    if not ok:
+        rvec, tvec = rvec0, T0[:3, 3].reshape(3, 1)
+    proj, _ = cv2.projectPoints(obj, rvec, tvec, K, D)
+    rms = float(np.sqrt(np.mean(np.sum((proj.reshape(-1, 2) - img) ** 2, axis=1))))
+    R, _ = cv2.Rodrigues(rvec)
+    return make_T(R, np.asarray(tvec, dtype=float).reshape(3)), rms
+
+
+def planar_candidates(faces, T_cam_part, theta_p_rad, hardware):
+    """Start poses (x, y, theta) of the observed base_link in the observer's base_link for the planar
+    fit: the 6-DOF rigid pose and both IPPE branches of the largest hexagon face."""
+    T_base_cam = T_base_camera(theta_p_rad, hardware)
+    starts = [pose2d_from_T(T_base_cam @ T_cam_part)]
+    best = max(faces, key=lambda f: f.pose.area_px)
+    for R, t in ((best.pose.R, best.pose.t), (best.pose.R_second, best.pose.t_second)):
+        if R is not None:
+            starts.append(pose2d_from_T(T_base_cam @ make_T(R, t) @ inv_T(best.face.T_part_face)))
+    return starts
+
+
+def fit_rigid_planar(faces, T_cam_part, theta_p_rad, hardware, K, D, iterations):
+    """Beyond the paper: fit only (x, y, theta) of the observed robot (on the floor) to all hexagon
+    corners, from each start of ``planar_candidates``; the lowest RMS wins. Returns (T_cam_part, rms)."""
+    obj, img = _part_model(faces)
+    model = camera_from_relative_pose(T_base_camera(theta_p_rad, hardware))
+    fits = [fit_planar(model, obj, img, K, D, start, iterations)
+            for start in planar_candidates(faces, T_cam_part, theta_p_rad, hardware)]
+    pose, rms = min(fits, key=lambda f: f[1])
+    return model(pose), rms
+
+
+def estimate_rigid(robot_id, faces, theta_p_rad, hardware, K, D, params):
+    """Beyond the paper: the hexagon faces (if any, fixed to the observed body) or else the cube faces
+    as one rigid board; centre = the part's axis point at its face-centre height, heading = yaw of
+    the observed base_link in the observer's base_link (exact chain, hexagon only). With
+    ``rigid_planar_fit`` the hexagon pose is then fitted in (x, y, theta) only."""
+    hexagon = [f for f in faces if f.face.part == HEXAGON]
+    part_faces = hexagon if hexagon else faces
+    T_cam_part, rms = rigid_part_pose(part_faces, K, D)
+    if hexagon and params.rigid_planar_fit:
+        T_cam_part, rms = fit_rigid_planar(hexagon, T_cam_part, theta_p_rad, hardware, K, D,
+                                           params.planar_fit_iterations)
+    part = hardware.hexagon if hexagon else hardware.cube
+    if hexagon:
+        axis = np.array([hardware.axis_xy_m[0], hardware.axis_xy_m[1], part.center_z_m, 1.0])
+    else:
+        axis = np.array([0.0, 0.0, part.center_z_m - hardware.platform_z_m, 1.0])
+    centre = (T_cam_part @ axis)[:3]
+    heading = None
+    if hexagon:
+        heading = wrap_angle(yaw_of((T_base_camera(theta_p_rad, hardware) @ T_cam_part)[:3, :3]))
+    return _estimate(robot_id, "rigid", centre, heading, faces, theta_p_rad, hardware, params, rms)

@@ -1,0 +1,122 @@
+"""Global pose of the observing robot from a ChArUco diamond (SPEC Sec. 6, Eqs. 19-23, 45).
+
+The diamond frame (agv_common.device.T_map_landmark): origin at its centre, x right, y up, z out of
+the face into the arena. The chain: T_map_camera = T_map_landmark inv(T_camera_landmark),
+T_map_base = T_map_camera inv(T_base_camera(theta_p)).
+"""
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from agv_common.angles import wrap_angle
+from agv_common.device import T_base_camera, T_map_landmark, diamond_inner_corners_local
+from agv_common.transforms import T_from_pose2d, inv_T, make_T, pose2d_from_T
+
+from agv_aruco.covariance import planar_covariance
+from agv_aruco.markers import face_pitch, shoelace_area
+from agv_aruco.planar import camera_from_map_pose, fit_planar
+
+
+@dataclass
+class LandmarkEstimate:
+    """The observer's base_link in map from one diamond: ``robot_pose`` (x, y, theta) [m, m, rad]."""
+    landmark_id: int
+    robot_pose: tuple
+    covariance: np.ndarray
+    distance_m: float
+    reprojection_error_px: float
+    T_camera_landmark: np.ndarray
+    corners_px: np.ndarray
+
+
+def diamond_marker_corners_local(landmark_set, marker_ids):
+    """Corners (4, 4, 3) of the diamond's 4 markers in the diamond frame, in ``marker_ids`` order.
+
+    OpenCV's CharucoBoard places them with the origin at the board's top-left and y down; the
+    diamond frame has its origin at the centre and y up.
+    """
+    board = cv2.aruco.CharucoBoard((3, 3), landmark_set.square_length_m, landmark_set.marker_length_m,
+                                   cv2.aruco.getPredefinedDictionary(cv2.aruco.DICT_4X4_50),
+                                   np.arange(4, dtype=np.int32))
+    half = 1.5 * landmark_set.square_length_m
+    pts = np.asarray(board.getObjPoints(), dtype=float).reshape(4, 4, 3)
+    local = np.zeros_like(pts)
+    local[:, :, 0] = pts[:, :, 0] - half
+    local[:, :, 1] = half - pts[:, :, 1]
+    return local
+
+
+def solve_planar_pose(obj_pts, img_pts, K, D):
+    """Best IPPE pose of planar points (z = 0 in the target frame): (T_camera_target, rms px)."""
+    flags = cv2.SOLVEPNP_IPPE_SQUARE if len(obj_pts) == 4 else cv2.SOLVEPNP_IPPE
+    count, rvecs, tvecs, errors = cv2.solvePnPGeneric(np.asarray(obj_pts, dtype=np.float64),
+                                                      np.asarray(img_pts, dtype=np.float64).reshape(-1, 1, 2),
+                                                      K, D, flags=flags)
+    if count == 0:
+        return None, float("inf")
+    errors = np.asarray(errors).reshape(-1)
+    i = int(np.argmin(errors))
+    R, _ = cv2.Rodrigues(rvecs[i])
+    return make_T(R, np.asarray(tvecs[i], dtype=float).reshape(3)), float(errors[i])
+
+
+def robot_pose_from_landmark(T_camera_landmark, landmark, theta_p_rad, hardware):
+    """Eqs. 19-23, exact chain: T_map_base = T_map_lm inv(T_cam_lm) inv(T_base_cam(theta_p)) -> (x, y, theta)."""
+    T_map_camera = T_map_landmark(landmark) @ inv_T(T_camera_landmark)
+    return pose2d_from_T(T_map_camera @ inv_T(T_base_camera(theta_p_rad, hardware)))
+
+
+def heading_eq45(T_camera_landmark, landmark, theta_p_rad):
+    """Eq. 45 (paper): robot heading = camera heading - theta_p + a constant offset per wall.
+
+    The camera heading seen from the diamond is -pitch (Eq. 7 pitch of the diamond's face), and the
+    offset is normal_yaw - pi (+pi/2 for the +y wall, for a robot driving along +x with the camera
+    turned left as for one driving along -x with it turned right).
+    """
+    return wrap_angle(-face_pitch(T_camera_landmark[:3, :3]) - theta_p_rad + wall_offset(landmark))
+
+
+def wall_offset(landmark):
+    """The constant of Eq. 45 for a landmark's wall: its normal heading minus pi, rad."""
+    return wrap_angle(landmark.normal_yaw - math.pi)
+
+
+def refine_planar(pose, obj_local, img_pts, landmark, theta_p_rad, hardware, K, D, iterations):
+    """Beyond the paper: fit (x, y, theta) of base_link in map with the camera's height and tilt fixed
+    by the mount (the robot stands on the floor), from the 6-DOF chain's pose. Returns (pose, rms px)."""
+    obj_map = (T_map_landmark(landmark) @ np.column_stack([obj_local, np.ones(len(obj_local))]).T).T[:, :3]
+    model = camera_from_map_pose(T_base_camera(theta_p_rad, hardware))
+    return fit_planar(model, obj_map, img_pts, K, D, pose, iterations)
+
+
+def estimate_landmark(landmark, landmark_set, inner_px, marker_px, theta_p_rad, hardware, K, D, params):
+    """One diamond -> LandmarkEstimate, or None when its pose cannot be solved.
+
+    ``inner_px`` (4, 2) the inner corners TL, TR, BR, BL; ``marker_px`` dict marker id -> (4, 2)
+    corners of the diamond's markers (used when ``landmark.use_marker_corners``).
+    """
+    obj = [diamond_inner_corners_local(landmark_set)]
+    img = [np.asarray(inner_px, dtype=float).reshape(4, 2)]
+    if params.landmark.use_marker_corners:
+        local = diamond_marker_corners_local(landmark_set, landmark.marker_ids)
+        for i, marker_id in enumerate(landmark.marker_ids):
+            if marker_id in marker_px:
+                obj.append(local[i])
+                img.append(np.asarray(marker_px[marker_id], dtype=float).reshape(4, 2))
+    obj, img = np.vstack(obj), np.vstack(img)
+    T_cam_lm, rms = solve_planar_pose(obj, img, K, D)
+    if T_cam_lm is None:
+        return None
+    pose = robot_pose_from_landmark(T_cam_lm, landmark, theta_p_rad, hardware)
+    if params.landmark.planar_refine:
+        pose, rms = refine_planar(pose, obj, img, landmark, theta_p_rad, hardware, K, D,
+                                  params.planar_fit_iterations)
+    distance = float(np.linalg.norm(T_cam_lm[:3, 3]))
+    cam_xy = (T_from_pose2d(pose) @ T_base_camera(theta_p_rad, hardware))[:2, 3]
+    ray = math.atan2(landmark.y - cam_xy[1], landmark.x - cam_xy[0])
+    area = 9.0 * shoelace_area(inner_px)   # the whole 3x3 diamond
+    cov = planar_covariance(params.covariance.landmark, params.covariance, distance, ray, area, rms)
+    return LandmarkEstimate(landmark.id, pose, cov, distance, rms, T_cam_lm, img[:4])
+

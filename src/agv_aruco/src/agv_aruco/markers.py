@@ -1,0 +1,151 @@
+"""Per-marker geometry (SPEC Sec. 3, paper Sec. 4.1, Eqs. 3-13 and the region table of Eq. 18).
+
+Camera frame: OpenCV's optical frame (z forward, x right, y down). Marker frame: x right along
+the face, y up, z out of the face towards the camera (agv_common.device). A marker pose is the
+marker frame in the camera frame: ``p_cam = R @ p_marker + t``.
+"""
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from agv_common.angles import wrap_angle
+from agv_common.device import marker_corners_local
+
+
+@dataclass
+class MarkerPose:
+    """One detected marker with its IPPE pose (the better of the two solutions).
+
+    ``corners_px`` (4, 2) TL, TR, BR, BL; ``R`` (3, 3) and ``t`` (3,) [m] marker in camera;
+    ``reprojection_error_px`` RMS of the chosen solution, ``second_error_px`` of the other one.
+    """
+    marker_id: int
+    corners_px: np.ndarray
+    area_px: float
+    R: np.ndarray
+    t: np.ndarray
+    reprojection_error_px: float
+    second_error_px: float
+    ambiguous: bool
+    R_second: object = None     # rotation of the other IPPE solution (None if there was one only)
+    t_second: object = None
+
+
+def shoelace_area(corners_px):
+    """Eq. 13: A = 1/2 |sum_k (x_k y_(k+1) - x_(k+1) y_k)| of a polygon (N, 2) [px] -> px^2."""
+    pts = np.asarray(corners_px, dtype=float).reshape(-1, 2)
+    x, y = pts[:, 0], pts[:, 1]
+    return 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y)))
+
+
+def rodrigues(rvec):
+    """Eqs. 3-6: theta = |r|, k = r/theta, R = I + sin(theta)[k]x + (1 - cos(theta))[k]x^2."""
+    r = np.asarray(rvec, dtype=float).reshape(3)
+    theta = float(np.linalg.norm(r))
+    if theta < 1e-12:
+        return np.eye(3)
+    k = r / theta
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + math.sin(theta) * K + (1.0 - math.cos(theta)) * (K @ K)
+
+
+def ippe_solutions(corners_px, marker_size_m, K, D):
+    """Both IPPE_SQUARE solutions for one marker: list of (R, t, rms_error_px), best first."""
+    obj = marker_corners_local(marker_size_m).astype(np.float64)
+    img = np.asarray(corners_px, dtype=np.float64).reshape(4, 1, 2)
+    count, rvecs, tvecs, errors = cv2.solvePnPGeneric(obj, img, K, D, flags=cv2.SOLVEPNP_IPPE_SQUARE)
+    solutions = []
+    for i in range(count):
+        err = float(np.asarray(errors).reshape(-1)[i]) if errors is not None else float("nan")
+        solutions.append((rodrigues(rvecs[i]), np.asarray(tvecs[i], dtype=float).reshape(3), err))
+    solutions.sort(key=lambda s: s[2])
+    return solutions
+
+
+def marker_pose(marker_id, corners_px, marker_size_m, K, D, ambiguity_ratio):
+    """SPEC Sec. 3: the IPPE solution with the lower reprojection error, flagged ``ambiguous`` when
+    best_error / second_error > ``ambiguity_ratio`` (the two explain the corners about equally well).
+    Returns None when solvePnP gives no solution.
+    """
+    solutions = ippe_solutions(corners_px, marker_size_m, K, D)
+    if not solutions:
+        return None
+    R, t, best = solutions[0]
+    second = solutions[1][2] if len(solutions) > 1 else float("inf")
+    R2, t2 = (solutions[1][0], solutions[1][1]) if len(solutions) > 1 else (None, None)
+    ambiguous = second <= 0.0 or (math.isfinite(second) and best / second > ambiguity_ratio)
+    corners = np.asarray(corners_px, dtype=float).reshape(4, 2)
+    return MarkerPose(int(marker_id), corners, shoelace_area(corners), R, t, best, second, bool(ambiguous), R2, t2)
+
+
+def device_centre(R, t, apothem_m):
+    """Eqs. 10-12, exact form: c = t - d R[:, 2], the device axis point behind the face (camera frame, m).
+
+    ``apothem_m`` is d_z: 4.808 cm for a hexagon face, 1.5 cm for a cube face (paper).
+    """
+    return np.asarray(t, dtype=float).reshape(3) - apothem_m * np.asarray(R, dtype=float)[:, 2]
+
+
+def face_pitch(R):
+    """Eq. 7: the face's rotation about the camera's vertical axis, rad.
+
+    The paper reads it from the transposed rotation; with the face normal n = R[:, 2] it is
+    pitch = atan2(n_x, -n_z): 0 when the face looks straight at the camera, positive when the face
+    normal turns towards the image's right (+x of the camera).
+    """
+    n = np.asarray(R, dtype=float)[:, 2]
+    return math.atan2(n[0], -n[2])
+
+
+def rot_y(angle_rad):
+    """Rotation (3x3) about the camera's y axis."""
+    c, s = math.cos(angle_rad), math.sin(angle_rad)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def device_centre_paper(t, pitch_rad, apothem_m):
+    """Eqs. 8-11, the paper's form: rotate virtually by the pitch so that the face is parallel to
+    the image plane, then add d = [0, 0, d_z] along the rotated axis: c = t + R_y(-pitch) d.
+
+    Equal to ``device_centre`` when the face normal is horizontal in the camera (upright face,
+    level camera), which the paper assumes.
+    """
+    return np.asarray(t, dtype=float).reshape(3) + rot_y(-pitch_rad) @ np.array([0.0, 0.0, apothem_m])
+
+
+# Eq. 18 region table (paper): offset theta_o by the face index seen. Face 1 looks backwards, so
+# an observer behind the device sees it: theta_o = 0. Faces follow CCW (SPEC Sec. 2), so face k
+# seen means the device is turned by -(k - 1) * 60 deg. Face 4 (the front) is +pi or -pi.
+REGION_OFFSET_DEG = {1: 0.0, 2: -60.0, 3: -120.0, 4: None, 5: 120.0, 6: 60.0,
+                     7: 0.0, 8: -90.0, 9: None, 10: 90.0}
+
+
+def region_offset(face_index, pitch_rad):
+    """theta_o of Eq. 18 for face ``face_index`` (1..6 hexagon, 7..10 cube), rad.
+
+    The face opposite face 1 (4, or 9 on the cube) gives -pi when the pitch is positive and +pi
+    otherwise, so that pitch + theta_o stays in (-pi, pi] (paper).
+    """
+    if face_index not in REGION_OFFSET_DEG:
+        raise ValueError("face index must be 1..10, got %r" % face_index)
+    offset = REGION_OFFSET_DEG[face_index]
+    if offset is None:
+        return -math.pi if pitch_rad > 0.0 else math.pi
+    return math.radians(offset)
+
+
+def heading_paper(pitch_rad, face_index, theta_p_rad):
+    """Eq. 18: heading of the observed part in the observer's base_link = pitch + theta_o + theta_p."""
+    return wrap_angle(pitch_rad + region_offset(face_index, pitch_rad) + theta_p_rad)
+
+
+def heading_closed_form(R, normal_yaw_rad, theta_p_rad):
+    """Eq. 18, closed form: wrap(psi_n - alpha_k) + theta_p with psi_n = atan2(-n_x, n_z), n = R[:, 2].
+
+    psi_n is the face normal's heading in the camera's horizontal plane (forward = z, left = -x),
+    alpha_k (``normal_yaw_rad``) the face's outward-normal heading in its part's frame.
+    """
+    n = np.asarray(R, dtype=float)[:, 2]
+    return wrap_angle(math.atan2(-n[0], n[2]) - normal_yaw_rad + theta_p_rad)

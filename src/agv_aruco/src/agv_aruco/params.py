@@ -1,0 +1,157 @@
+"""Parameters of agv_aruco (``config/aruco.yaml``) as a validated dataclass, no ROS.
+
+``params_from_dict`` takes the node's private parameters (or the parsed YAML) and raises
+``ParamError`` naming the key when a value is missing or out of range.
+"""
+import math
+import os
+from dataclasses import dataclass
+
+import yaml
+
+METHODS = ("paper", "rigid")
+
+
+class ParamError(ValueError):
+    """A parameter of agv_aruco is missing or invalid; the message names it."""
+
+
+@dataclass(frozen=True)
+class DetectorParams:
+    corner_refine_win_size_px: int
+    corner_refine_max_iterations: int
+    corner_refine_min_accuracy_px: float
+    min_marker_perimeter_rate: float
+    edge_refine_passes: int
+
+
+@dataclass(frozen=True)
+class LandmarkParams:
+    use_marker_corners: bool
+    planar_refine: bool
+
+
+@dataclass(frozen=True)
+class SigmaModel:
+    """sigma = gain * distance * s + floor (position), gain * s + floor (heading); SPEC Secs. 4, 6."""
+    depth_gain: float
+    lateral_gain: float
+    heading_gain: float
+    position_floor_m: float
+    heading_floor_rad: float
+
+
+@dataclass(frozen=True)
+class CovarianceParams:
+    pixel_noise_floor_px: float
+    device: SigmaModel
+    landmark: SigmaModel
+    max_sigma_m: float
+    max_sigma_rad: float
+
+
+@dataclass(frozen=True)
+class TimingParams:
+    angle_history_s: float
+    angle_max_gap_s: float
+    odom_max_age_s: float
+    log_throttle_s: float
+
+
+@dataclass(frozen=True)
+class ArucoParams:
+    dictionary: str
+    method: str
+    detector: DetectorParams
+    min_marker_area_px: float
+    max_reprojection_error_px: float
+    ambiguity_ratio: float
+    ambiguous_heading: bool
+    rigid_planar_fit: bool
+    planar_fit_iterations: int
+    landmark: LandmarkParams
+    covariance: CovarianceParams
+    timing: TimingParams
+
+
+def _get(d, key, where):
+    if not isinstance(d, dict) or key not in d:
+        raise ParamError("missing parameter '%s%s'" % (where, key))
+    return d[key]
+
+
+def _number(d, key, where, low=None, high=None, low_open=False):
+    value = _get(d, key, where)
+    if isinstance(value, bool):
+        raise ParamError("parameter '%s%s' must be a number, got %r" % (where, key, value))
+    try:
+        value = float(value)
+    except (TypeError, ValueError) as err:
+        raise ParamError("parameter '%s%s' must be a number, got %r" % (where, key, value)) from err
+    bad_low = low is not None and (value <= low if low_open else value < low)
+    if not math.isfinite(value) or bad_low or (high is not None and value > high):
+        raise ParamError("parameter '%s%s' = %r is out of range [%s, %s]%s" % (
+            where, key, value, low, high, " (lower bound excluded)" if low_open else ""))
+    return value
+
+
+def _positive(d, key, where):
+    return _number(d, key, where, 0.0, None, low_open=True)
+
+
+def _nonneg(d, key, where):
+    return _number(d, key, where, 0.0)
+
+
+def _flag(d, key, where):
+    value = _get(d, key, where)
+    if not isinstance(value, bool):
+        raise ParamError("parameter '%s%s' must be true or false, got %r" % (where, key, value))
+    return value
+
+
+def _sigma_model(d, where):
+    return SigmaModel(*(_nonneg(d, k, where) for k in ("depth_gain", "lateral_gain", "heading_gain")),
+                      _positive(d, "position_floor_m", where), _positive(d, "heading_floor_rad", where))
+
+
+def params_from_dict(d):
+    """Validate the private parameters of ``aruco_node`` (the keys of config/aruco.yaml)."""
+    method = _get(d, "method", "")
+    if method not in METHODS:
+        raise ParamError("parameter 'method' must be one of %s, got %r" % (METHODS, method))
+    det = _get(d, "detector", "")
+    detector = DetectorParams(int(_number(det, "corner_refine_win_size_px", "detector.", 1, 50)),
+                              int(_number(det, "corner_refine_max_iterations", "detector.", 1, 1000)),
+                              _positive(det, "corner_refine_min_accuracy_px", "detector."),
+                              _number(det, "min_marker_perimeter_rate", "detector.", 0.0, 4.0, low_open=True),
+                              int(_number(det, "edge_refine_passes", "detector.", 0, 10)))
+    lm = _get(d, "landmark", "")
+    landmark = LandmarkParams(_flag(lm, "use_marker_corners", "landmark."), _flag(lm, "planar_refine", "landmark."))
+    cov = _get(d, "covariance", "")
+    covariance = CovarianceParams(_positive(cov, "pixel_noise_floor_px", "covariance."),
+                                  _sigma_model(_get(cov, "device", "covariance."), "covariance.device."),
+                                  _sigma_model(_get(cov, "landmark", "covariance."), "covariance.landmark."),
+                                  _positive(cov, "max_sigma_m", "covariance."),
+                                  _positive(cov, "max_sigma_rad", "covariance."))
+    tim = _get(d, "timing", "")
+    timing = TimingParams(*(_positive(tim, k, "timing.") for k in
+                            ("angle_history_s", "angle_max_gap_s", "odom_max_age_s", "log_throttle_s")))
+    dictionary = str(_get(d, "dictionary", ""))
+    return ArucoParams(dictionary, method, detector, _nonneg(d, "min_marker_area_px", ""),
+                       _positive(d, "max_reprojection_error_px", ""),
+                       _number(d, "ambiguity_ratio", "", 0.0, 1.0, low_open=True),
+                       _flag(d, "ambiguous_heading", ""), _flag(d, "rigid_planar_fit", ""),
+                       int(_number(d, "planar_fit_iterations", "", 1, 100)), landmark, covariance, timing)
+
+
+def default_params_path():
+    """``config/aruco.yaml`` of this package in the source tree."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    return os.path.normpath(os.path.join(here, "..", "..", "config", "aruco.yaml"))
+
+
+def load_params(path=None):
+    """Read and validate ``config/aruco.yaml`` (or ``path``)."""
+    with open(path or default_params_path()) as stream:
+        return params_from_dict(yaml.safe_load(stream))

@@ -1,0 +1,164 @@
+"""One frame in, devices and landmark poses out (SPEC Secs. 3-6), no ROS.
+
+``VisionPipeline.process`` detects every marker once (ArUco, sub-pixel corners), sorts them into
+other robots' devices, the landmark diamonds' markers, this robot's own markers and unknown IDs,
+then runs the per-device method (``paper`` or ``rigid``) and the diamond detector on the
+landmark markers only.
+"""
+import collections
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional
+
+import cv2
+import numpy as np
+
+from agv_common.device import device_faces, robot_of_marker
+from agv_common.textures import dictionary as aruco_dictionary
+from agv_common.transforms import compose2d
+
+from agv_aruco.devices import estimate_paper, estimate_rigid, observe_face
+from agv_aruco.landmarks import estimate_landmark
+from agv_aruco.markers import marker_pose, shoelace_area
+from agv_aruco.refine import refine_corners
+
+
+@dataclass
+class FrameResult:
+    """What one image gave: device estimates, landmark estimates, and the raw detections."""
+    devices: list = field(default_factory=list)
+    landmarks: list = field(default_factory=list)
+    marker_corners: List[np.ndarray] = field(default_factory=list)
+    marker_ids: List[int] = field(default_factory=list)
+    rejections: Dict[str, int] = field(default_factory=dict)
+
+
+def make_detector(params):
+    """cv2.aruco.ArucoDetector with CORNER_REFINE_SUBPIX and the detector.* parameters."""
+    det = cv2.aruco.DetectorParameters()
+    det.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_SUBPIX
+    det.cornerRefinementWinSize = params.detector.corner_refine_win_size_px
+    det.cornerRefinementMaxIterations = params.detector.corner_refine_max_iterations
+    det.cornerRefinementMinAccuracy = params.detector.corner_refine_min_accuracy_px
+    det.minMarkerPerimeterRate = params.detector.min_marker_perimeter_rate
+    return cv2.aruco.ArucoDetector(aruco_dictionary(params.dictionary), det)
+
+
+class VisionPipeline:
+    """Detector state for one observing robot ``robot_id`` (its own markers are ignored)."""
+
+    def __init__(self, params, robot_id, hardware, scenario):
+        self.params = params
+        self.robot_id = int(robot_id)
+        self.hardware = hardware
+        self.landmarks = scenario.landmarks
+        self.detector = make_detector(params)
+        self.modules = aruco_dictionary(params.dictionary).markerSize + 2
+        board = cv2.aruco.CharucoBoard((3, 3), self.landmarks.square_length_m, self.landmarks.marker_length_m,
+                                       aruco_dictionary(self.landmarks.dictionary))
+        self.diamond_detector = cv2.aruco.CharucoDetector(board)
+        self.faces = {}
+        for spec in scenario.robots:
+            for face in device_faces(spec.id, hardware):
+                self.faces[face.marker_id] = face
+        self.landmark_marker_ids = {m for lm in self.landmarks.items for m in lm.marker_ids}
+        self.landmark_by_ids = {tuple(lm.marker_ids): lm for lm in self.landmarks.items}
+        self.counters = collections.Counter()
+
+    def detect(self, gray):
+        """Bare marker detection (the speed floor): (list of (4, 2) corners, list of ids)."""
+        corners, ids, _ = self.detector.detectMarkers(gray)
+        if ids is None:
+            return [], []
+        return [np.asarray(c, dtype=float).reshape(4, 2) for c in corners], [int(i) for i in ids.reshape(-1)]
+
+    def process(self, gray, K, D, theta_p_rad, ekf_pose=None, method=None):
+        """Run the whole pipeline on one grey image. ``ekf_pose`` (x, y, theta) in map or None."""
+        result = FrameResult()
+        counts = collections.Counter()
+        corners, ids = self.detect(gray)
+        if self.params.detector.edge_refine_passes > 0:
+            corners = refine_corners(gray, corners, self.modules, self.params.detector.edge_refine_passes)
+        result.marker_corners, result.marker_ids = corners, ids
+        device_markers, landmark_markers = self._sort(corners, ids, counts)
+        for robot_id, items in sorted(device_markers.items()):
+            estimate = self._device(robot_id, items, K, D, theta_p_rad, method or self.params.method, counts)
+            if estimate is not None:
+                if ekf_pose is not None:
+                    estimate.global_pose = compose2d(ekf_pose, estimate.relative)
+                result.devices.append(estimate)
+        if landmark_markers:
+            result.landmarks = self._landmarks(gray, landmark_markers, K, D, theta_p_rad, counts)
+        self.counters.update(counts)
+        result.rejections = dict(counts)
+        return result
+
+    def _sort(self, corners, ids, counts):
+        devices = collections.defaultdict(list)
+        landmarks = {}
+        for c, marker_id in zip(corners, ids):
+            if marker_id in self.landmark_marker_ids:
+                landmarks[marker_id] = c
+                continue
+            owner = robot_of_marker(marker_id, self.hardware.ids_per_robot)
+            if marker_id not in self.faces or owner is None:
+                counts["unknown_marker"] += 1
+            elif owner[0] == self.robot_id:
+                counts["own_marker"] += 1
+            elif shoelace_area(c) < self.params.min_marker_area_px:
+                counts["small_marker"] += 1
+            else:
+                devices[owner[0]].append((marker_id, c))
+        return devices, landmarks
+
+    def _device(self, robot_id, items, K, D, theta_p_rad, method, counts):
+        observations = []
+        for marker_id, c in items:
+            face = self.faces[marker_id]
+            pose = marker_pose(marker_id, c, face.marker_size_m, K, D, self.params.ambiguity_ratio)
+            if pose is None or not pose.reprojection_error_px <= self.params.max_reprojection_error_px:
+                counts["bad_marker_pose"] += 1
+                continue
+            if pose.ambiguous:
+                counts["ambiguous_marker"] += 1
+            observations.append(observe_face(pose, face))
+        if not observations:
+            return None
+        if method == "rigid":
+            return estimate_rigid(robot_id, observations, theta_p_rad, self.hardware, K, D, self.params)
+        return estimate_paper(robot_id, observations, theta_p_rad, self.hardware, self.params)
+
+    def _landmarks(self, gray, markers, K, D, theta_p_rad, counts):
+        ids = list(markers)
+        corners = tuple(markers[i].reshape(1, 4, 2).astype(np.float32) for i in ids)
+        diamonds, diamond_ids, _, _ = self.diamond_detector.detectDiamonds(
+            gray, markerCorners=corners, markerIds=np.asarray(ids, dtype=np.int32).reshape(-1, 1))
+        estimates = []
+        if diamond_ids is None:
+            return estimates
+        for inner, dids in zip(diamonds, np.asarray(diamond_ids).reshape(-1, 4)):
+            landmark = self.landmark_by_ids.get(tuple(int(i) for i in dids))
+            if landmark is None:
+                counts["unknown_diamond"] += 1
+                continue
+            est = estimate_landmark(landmark, self.landmarks, np.asarray(inner).reshape(4, 2), markers,
+                                    theta_p_rad, self.hardware, K, D, self.params)
+            if est is None or not est.reprojection_error_px <= self.params.max_reprojection_error_px:
+                counts["bad_diamond_pose"] += 1
+                continue
+            estimates.append(est)
+        return estimates
+
+
+def gray_image(image):
+    """A uint8 grey view of a mono (H, W) or BGR (H, W, 3) image."""
+    if image.ndim == 2:
+        return image
+    return cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+
+
+def estimate_for(result, robot_id) -> Optional[object]:
+    """The DeviceEstimate of ``robot_id`` in a FrameResult, or None."""
+    for est in result.devices:
+        if est.robot_id == robot_id:
+            return est
+    return None

@@ -1,0 +1,94 @@
+"""Edge-line refinement of marker corners (beyond the paper; SPEC Sec. 3 needs sub-pixel corners).
+
+OpenCV's CORNER_REFINE_SUBPIX is biased on small markers (its window reaches the inner bits: a
+12 px marker comes out some 5 % too small, i.e. 12 cm too far at 2.5 m). Here each side of the
+marker's black border is located to sub-pixel precision where the intensity profile across it
+crosses half-way between the black border and the white quiet zone, a line is fitted through those
+edge points (total least squares), and the corners are the intersections of neighbouring lines.
+All markers of a frame are refined together (one remap, batched fits).
+"""
+import cv2
+import numpy as np
+
+
+def _edge_offsets(profiles, offsets):
+    """Offset (along the normal) of the half-way crossing of each profile (..., S), dark to bright."""
+    lo, hi = profiles.min(axis=-1, keepdims=True), profiles.max(axis=-1, keepdims=True)
+    level = (profiles - (lo + hi) / 2.0) / np.maximum(hi - lo, 1e-6)
+    first = np.clip(np.argmax(level >= 0.0, axis=-1), 1, profiles.shape[-1] - 1)
+    l0 = np.take_along_axis(level, (first - 1)[..., None], axis=-1)[..., 0]
+    l1 = np.take_along_axis(level, first[..., None], axis=-1)[..., 0]
+    frac = np.clip(-l0 / np.where(np.abs(l1 - l0) > 1e-9, l1 - l0, 1.0), 0.0, 1.0)
+    o0 = np.take_along_axis(offsets, (first - 1)[..., None], axis=-1)[..., 0]
+    o1 = np.take_along_axis(offsets, first[..., None], axis=-1)[..., 0]
+    return o0 + frac * (o1 - o0), (hi - lo)[..., 0]
+
+
+def _sides(corners):
+    """Side start points, vectors and outward unit normals of markers (M, 4, 2) in image order."""
+    a = corners
+    d = np.roll(corners, -1, axis=1) - a
+    length = np.linalg.norm(d, axis=-1, keepdims=True)
+    n = np.stack([-d[..., 1], d[..., 0]], axis=-1) / np.maximum(length, 1e-9)
+    centre = corners.mean(axis=1, keepdims=True)
+    outward = np.sign(np.sum(n * (a + d / 2.0 - centre), axis=-1, keepdims=True))
+    return a, d, n * np.where(outward == 0, 1.0, outward), length[..., 0]
+
+
+def _fit_lines(points, weights):
+    """Weighted total-least-squares lines through points (L, P, 2): (mean (L, 2), direction (L, 2))."""
+    w = weights / np.maximum(weights.sum(axis=-1, keepdims=True), 1e-9)
+    mean = np.sum(points * w[..., None], axis=1)
+    q = (points - mean[:, None, :]) * np.sqrt(w)[..., None]
+    cov = np.einsum("lpi,lpj->lij", q, q)
+    _, vecs = np.linalg.eigh(cov)
+    return mean, vecs[:, :, 1]
+
+
+def _intersect(p, u, q, v):
+    """Intersections of lines p + s u and q + r v (batched (L, 2)); NaN when parallel."""
+    det = u[:, 0] * (-v[:, 1]) - (-v[:, 0]) * u[:, 1]
+    rhs = q - p
+    s = (rhs[:, 0] * (-v[:, 1]) - (-v[:, 0]) * rhs[:, 1]) / np.where(np.abs(det) > 1e-9, det, np.nan)
+    return p + s[:, None] * u
+
+
+def refine_pass(gray, corners, modules, fraction_range, points_per_side, min_contrast):
+    """One refinement pass over markers (M, 4, 2); markers that fail keep their corners."""
+    M = len(corners)
+    a, d, n, length = _sides(corners)
+    half = 0.5 * length.mean(axis=1) / modules                         # (M,) half a module, px
+    steps = np.linspace(-1.0, 1.0, 9)
+    offsets = half[:, None, None, None] * np.broadcast_to(steps, (M, 4, points_per_side, len(steps)))
+    t = np.linspace(fraction_range[0], fraction_range[1], points_per_side)
+    bases = a[:, :, None, :] + t[None, None, :, None] * d[:, :, None, :]          # (M, 4, P, 2)
+    pts = bases[..., None, :] + offsets[..., None] * n[:, :, None, None, :]        # (M, 4, P, S, 2)
+    flat = pts.reshape(1, -1, 2).astype(np.float32)
+    profiles = cv2.remap(gray, flat[..., 0], flat[..., 1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+    profiles = profiles.reshape(pts.shape[:4]).astype(float)
+    edge, contrast = _edge_offsets(profiles, offsets)
+    edge_pts = bases + edge[..., None] * n[:, :, None, :]
+    weights = (contrast >= min_contrast).astype(float)
+    mean, direction = _fit_lines(edge_pts.reshape(M * 4, points_per_side, 2), weights.reshape(M * 4, -1))
+    mean, direction = mean.reshape(M, 4, 2), direction.reshape(M, 4, 2)
+    prev = np.roll(np.arange(4), 1)                                   # corner i joins side i-1 and side i
+    new = _intersect(mean[:, prev].reshape(-1, 2), direction[:, prev].reshape(-1, 2),
+                     mean.reshape(-1, 2), direction.reshape(-1, 2)).reshape(M, 4, 2)
+    moved = np.linalg.norm(new - corners, axis=-1).max(axis=1)
+    ok = np.isfinite(moved) & (moved <= 2.0 * half + 1.0) & (weights.sum(axis=-1).min(axis=1) >= 3)
+    return np.where(ok[:, None, None], new, corners)
+
+
+def refine_corners(gray, corners_list, modules, passes=2, fraction_range=(0.2, 0.8), points_per_side=8,
+                   min_contrast=20.0):
+    """Corners of markers (list of (4, 2)) refined on their outer border edges, in the same order.
+
+    ``modules`` is a marker's side in modules (bits + 2 border); each profile across a side spans
+    half a module inside (the black border) and half a module outside (the white quiet zone).
+    """
+    if len(corners_list) == 0:
+        return []
+    corners = np.asarray(corners_list, dtype=float).reshape(-1, 4, 2)
+    for _ in range(passes):
+        corners = refine_pass(gray, corners, modules, fraction_range, points_per_side, min_contrast)
+    return list(corners)
