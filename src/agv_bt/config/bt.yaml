@@ -1,0 +1,37 @@
+# Perception behaviour tree of one robot (agv_bt, SPEC Secs. 8 and 11; paper Secs. 2 and 6.1).
+# Loaded inside the bt node's <node> tag, so every top-level key is a private parameter (~key).
+# Times in s, angles in rad, rates in Hz. Validated at start-up by agv_bt.params.BtParams.
+# The servo range and the camera mount come from the robot's hardware (~robot, robot.yaml), the
+# landmark map from /scenario: neither is repeated here.
+
+tick_rate_hz: 10.0            # tree ticks and platform/goal_angle messages per second (contract: 10-20 Hz); default 10
+landmarks_duration_s: 5.0     # "Look towards Landmarks" holds this long, then SUCCESS (paper: 5 s)
+straight_duration_s: 5.0      # "Look straight" holds theta_p = 0 this long, then SUCCESS (paper: 5 s)
+track_duration_s: 5.0         # "Look towards Closest Robot" returns SUCCESS after this long (chosen, SPEC Sec. 11: 5 s)
+robot_lost_timeout_s: 1.0     # a robot not seen for longer than this is lost: "Robot Detected" reads 0 and the
+                              # tracking returns FAILURE (chosen, SPEC Sec. 11: 1 s); > 0
+
+# Choosing the landmark to look at (SPEC Sec. 11: reachable inside the servo range, best visible).
+# A landmark is a candidate when all three hold; the candidate seen most squarely (least view
+# angle) is chosen at the start of the phase and kept while it stays a candidate.
+landmark_max_distance_m: 5.0        # camera-to-diamond distance at most this (the diamond stays detectable); default 5
+landmark_max_view_angle_rad: 1.05   # angle between the diamond's normal and the line to the camera at most this
+                                    # (about 60 deg: flatter views are not detected reliably); in (0, pi/2)
+servo_margin_rad: 0.05              # the needed platform angle lies this far inside the servo limits; >= 0
+
+platform_history_s: 2.0       # how much platform/angle history the node keeps to look up theta_p at an image's
+                              # stamp (the PID adds its correction to the angle the image was taken at); > 0
+
+pid:                          # platform PID of SPEC Sec. 8 on e = 0 - bearing, run once per new detection.
+                              # Tuned on a simulated loop (servo 3 rad/s, camera 15 Hz, 40 ms latency, tick 10 Hz):
+                              # a 2 rad step settles within 1 s, overshoot < 0.02 rad (the camera noise); a robot
+                              # circling the observer at 0.4 rad/s is followed with a mean lag of 0.015 rad
+                              # (0.084 rad with ki = 0) (test_bt_pid.py)
+  kp: 0.8                     # proportional gain, rad/rad; in (0, 1]: 1 jumps straight to the target, < 1 approaches
+                              # it without overshoot even while the image lags the moving platform
+  ki: 1.0                     # integral gain, 1/s: removes the lag when the tracked robot (or the observer) turns
+  kd: 0.0                     # derivative gain, s; the servo's speed limit already damps the loop; >= 0
+  integral_limit_rad_s: 0.25  # anti-windup: |integral of e dt| is kept below this, rad*s; > 0
+  integral_band_rad: 0.1      # anti-windup: integrate only while |e| is below this, rad; > 0 (a larger error is a
+                              # slew paced by the servo speed; integrating it overshoots by ki * the wound-up sum)
+  max_dt_s: 0.5               # a gap between two detections longer than this restarts the PID (no I or D across it)

@@ -1,0 +1,137 @@
+"""What the tree knows: blackboard keys, device sightings and the platform-angle history (no ROS).
+
+The ROS node's subscribers (and the unit tests) write the inputs with ``InputWriter``; the
+tree's leaves only read them through their own blackboard clients. All keys live under the
+``/bt`` namespace of py_trees' blackboard:
+
+| key | type | written by | meaning |
+|---|---|---|---|
+| ``now_s`` | float | tick driver, before each tick | current time, s (ROS time or a fake clock) |
+| ``pose`` | (x, y, theta) or None | ``ekf/odom`` | EKF pose of this robot in map, m, m, rad |
+| ``platform_angle_rad`` | float or None | ``platform/angle`` | measured theta_p, rad |
+| ``sightings`` | dict robot_id -> DeviceSighting | ``aruco/devices`` | last sighting of each other robot |
+| ``goal_angle_rad`` | float or None | the running action | platform goal to publish, rad |
+| ``active`` | str | the running action | its name (published on ``bt/active``) |
+"""
+import bisect
+import math
+from dataclasses import dataclass
+from typing import Optional
+
+import py_trees
+
+NAMESPACE = "/bt"
+NOW = "now_s"
+POSE = "pose"
+PLATFORM_ANGLE = "platform_angle_rad"
+SIGHTINGS = "sightings"
+GOAL = "goal_angle_rad"
+ACTIVE = "active"
+INPUT_KEYS = (NOW, POSE, PLATFORM_ANGLE, SIGHTINGS)
+OUTPUT_KEYS = (GOAL, ACTIVE)
+
+
+@dataclass(frozen=True)
+class DeviceSighting:
+    """One other robot's device in one image (from ``agv_msgs/DeviceDetection``).
+
+    ``bearing_rad``: atan2(x, z) of its centre in the camera frame (the PID input).
+    ``distance_m``: |relative (x, y)| in this robot's base_link ("closest" is decided on it).
+    ``theta_p_rad``: this robot's platform angle when the image was taken, or None if unknown.
+    """
+    robot_id: int
+    stamp_s: float
+    bearing_rad: float
+    distance_m: float
+    theta_p_rad: Optional[float] = None
+
+
+def blackboard_client(name, read=(), write=()):
+    """A py_trees blackboard client on the ``/bt`` namespace with the given key access."""
+    client = py_trees.blackboard.Client(name=name, namespace=NAMESPACE)
+    for key in read:
+        client.register_key(key=key, access=py_trees.common.Access.READ)
+    for key in write:
+        client.register_key(key=key, access=py_trees.common.Access.WRITE)
+    return client
+
+
+def is_finite(*values):
+    return all(isinstance(v, (int, float)) and math.isfinite(v) for v in values)
+
+
+class InputWriter:
+    """Writes the tree's inputs; rejects non-finite values (returns False) instead of storing them."""
+
+    def __init__(self, name="inputs"):
+        self.client = blackboard_client(name, write=INPUT_KEYS + OUTPUT_KEYS)
+        self.client.set(NOW, 0.0)
+        self.client.set(POSE, None)
+        self.client.set(PLATFORM_ANGLE, None)
+        self.client.set(SIGHTINGS, {})
+        self.client.set(GOAL, None)
+        self.client.set(ACTIVE, "")
+
+    def set_now(self, now_s):
+        self.client.set(NOW, float(now_s))
+
+    def set_pose(self, x_m, y_m, theta_rad):
+        if not is_finite(x_m, y_m, theta_rad):
+            return False
+        self.client.set(POSE, (float(x_m), float(y_m), float(theta_rad)))
+        return True
+
+    def set_platform_angle(self, theta_p_rad):
+        if not is_finite(theta_p_rad):
+            return False
+        self.client.set(PLATFORM_ANGLE, float(theta_p_rad))
+        return True
+
+    def add_sighting(self, sighting):
+        """Store the newest sighting of its robot (an older stamp than the stored one is ignored)."""
+        if not is_finite(sighting.stamp_s, sighting.bearing_rad, sighting.distance_m):
+            return False
+        if sighting.theta_p_rad is not None and not is_finite(sighting.theta_p_rad):
+            return False
+        sightings = dict(self.client.get(SIGHTINGS))  # copy on write: readers never see a half-updated dict
+        old = sightings.get(sighting.robot_id)
+        if old is None or sighting.stamp_s >= old.stamp_s:
+            sightings[sighting.robot_id] = sighting
+        self.client.set(SIGHTINGS, sightings)
+        return True
+
+    def outputs(self):
+        """(goal_angle_rad or None, active name) written by the last tick."""
+        return self.client.get(GOAL), self.client.get(ACTIVE)
+
+
+class AngleHistory:
+    """Recent (stamp s, theta_p rad) samples; ``at(t)`` interpolates the platform angle at t."""
+
+    def __init__(self, max_age_s):
+        self.max_age_s = max_age_s
+        self.stamps = []
+        self.angles = []
+
+    def add(self, stamp_s, angle_rad):
+        if self.stamps and stamp_s < self.stamps[-1]:  # time went back (sim restart): start over
+            self.stamps, self.angles = [], []
+        self.stamps.append(stamp_s)
+        self.angles.append(angle_rad)
+        first = bisect.bisect_left(self.stamps, stamp_s - self.max_age_s)
+        if first > 0:
+            del self.stamps[:first]
+            del self.angles[:first]
+
+    def at(self, stamp_s):
+        """Platform angle at ``stamp_s`` (linear between samples, the end value outside), or None."""
+        if not self.stamps:
+            return None
+        i = bisect.bisect_left(self.stamps, stamp_s)
+        if i == 0:
+            return self.angles[0]
+        if i == len(self.stamps):
+            return self.angles[-1]
+        t0, t1 = self.stamps[i - 1], self.stamps[i]
+        a0, a1 = self.angles[i - 1], self.angles[i]
+        return a1 if t1 == t0 else a0 + (a1 - a0) * (stamp_s - t0) / (t1 - t0)

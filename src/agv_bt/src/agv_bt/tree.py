@@ -1,0 +1,64 @@
+"""The perception tree of the paper's Fig. 2 (SPEC Sec. 11) and a driver that ticks it (no ROS).
+
+    Root (repeat forever)
+    └── Sequence 1 (memory)
+        ├── Look towards Landmarks
+        └── Fallback (memory)
+            ├── Sequence 2 (memory): Robot Detected = 1 -> Look towards Closest Robot
+            └── Sequence 3 (memory): Robot Detected = 0 -> Look straight
+
+Every composite keeps its memory, so a running action is not re-checked by the conditions in
+front of it: each hold (5 s) runs to its end unless the action itself fails.
+"""
+import py_trees
+
+from agv_bt import behaviours, inputs
+from agv_bt.pid import servo_limits_rad
+
+REPEAT_FOREVER = -1  # py_trees.decorators.Repeat: never stop after any number of successes
+
+
+def create_root(params, landmarks, hardware):
+    """Root behaviour of the tree for ``BtParams``, the scenario's landmarks and ``RobotHardware``.
+
+    Needs no robot and no ROS: ``py_trees.display.ascii_tree(create_root(...))`` renders it.
+    """
+    limits = servo_limits_rad(hardware.servo, params.servo_margin_rad)
+    sequence_2 = py_trees.composites.Sequence("Sequence 2", memory=True, children=[
+        behaviours.RobotDetected(params, expected=True),
+        behaviours.LookTowardsClosestRobot(params, limits)])
+    sequence_3 = py_trees.composites.Sequence("Sequence 3", memory=True, children=[
+        behaviours.RobotDetected(params, expected=False),
+        behaviours.LookStraight(params)])
+    fallback = py_trees.composites.Selector("Fallback", memory=True, children=[sequence_2, sequence_3])
+    sequence_1 = py_trees.composites.Sequence("Sequence 1", memory=True, children=[
+        behaviours.LookTowardsLandmarks(params, landmarks, hardware, limits), fallback])
+    return py_trees.decorators.Repeat("Root", child=sequence_1, num_success=REPEAT_FOREVER)
+
+
+class PerceptionTree:
+    """The tree plus its input writer; ``tick(now_s)`` returns (goal angle rad or None, active name).
+
+    The ROS node calls ``tick`` from its timer with ROS time, the tests with a fake clock.
+    """
+
+    def __init__(self, params, landmarks, hardware):
+        self.params = params
+        self.inputs = inputs.InputWriter()
+        self.root = create_root(params, landmarks, hardware)
+        self.cycle = self.root.decorated
+        self.tree = py_trees.trees.BehaviourTree(self.root)
+        self.tree.setup(timeout=params.tick_period_s)
+
+    def tick(self, now_s):
+        """One tick at ``now_s`` (s). When the cycle (Sequence 1) ends with it, by SUCCESS or
+        FAILURE, the tree is ticked once more at the same time, so the next cycle's first action
+        already sets this step's goal (no tick is lost with a stale goal at the wrap-around)."""
+        self.inputs.set_now(now_s)
+        self.tree.tick()
+        if self.cycle.status != py_trees.common.Status.RUNNING:
+            self.tree.tick()
+        return self.inputs.outputs()
+
+    def ascii(self, show_status=False):
+        return py_trees.display.ascii_tree(self.root, show_status=show_status)

@@ -1,0 +1,200 @@
+"""The tree of the paper's Fig. 2 (SPEC Sec. 11), ticked at 10 Hz by a fake clock, tick by tick."""
+import math
+
+import py_trees
+import pytest
+
+from agv_bt import behaviours as b
+from agv_bt.inputs import AngleHistory, DeviceSighting
+from agv_bt.params import BtParams
+from agv_bt.tree import PerceptionTree, create_root
+from agv_common.config import default_paths, load_robot, load_scenario
+
+HW = load_robot(default_paths()["robot"])
+LANDMARKS = load_scenario(default_paths()["scenario"]).landmarks.items
+POSE = (0.5, 1.2, 0.0)                      # robot 1's start: landmark 1 is the squarest
+LANDMARK_1_RAD = math.atan2(1.8, 0.1)
+TICK_S = 0.1
+
+
+class FakeClock:
+    """Integer ticks of 0.1 s: time never drifts, and no test sleeps."""
+
+    def __init__(self):
+        self.ticks = 0
+
+    @property
+    def now_s(self):
+        return self.ticks * TICK_S
+
+
+@pytest.fixture(autouse=True)
+def clean_blackboard():
+    py_trees.blackboard.Blackboard.clear()
+    yield
+    py_trees.blackboard.Blackboard.clear()
+
+
+def make_tree(**overrides):
+    tree = PerceptionTree(BtParams(**overrides), LANDMARKS, HW)
+    tree.inputs.set_pose(*POSE)
+    tree.inputs.set_platform_angle(0.0)
+    return tree
+
+
+def run(tree, clock, seconds, robots=lambda t: {}):
+    """Tick for ``seconds``; ``robots(t)`` gives {robot_id: (bearing, distance)} seen at t."""
+    log = []
+    for _ in range(int(round(seconds / TICK_S))):
+        t = clock.now_s
+        for rid, (bearing, distance) in robots(t).items():
+            tree.inputs.add_sighting(DeviceSighting(rid, t, bearing, distance, 0.5))
+        goal, active = tree.tick(t)
+        log.append((round(t, 3), active, goal))
+        clock.ticks += 1
+    return log
+
+
+def phases(log):
+    """[(name, first t, last t)] of consecutive runs of the same active action."""
+    out = []
+    for t, active, _ in log:
+        if out and out[-1][0] == active:
+            out[-1][2] = t
+        else:
+            out.append([active, t, t])
+    return [tuple(p) for p in out]
+
+
+def test_py_trees_is_the_pinned_2_2_line_with_the_api_in_use():
+    assert py_trees.version.__version__.startswith("2.2.")
+    for name in ("Sequence", "Selector"):
+        assert "memory" in getattr(py_trees.composites, name).__init__.__code__.co_varnames
+    assert "num_success" in py_trees.decorators.Repeat.__init__.__code__.co_varnames
+    assert callable(py_trees.blackboard.Client.register_key)
+    assert hasattr(py_trees.common.Access, "READ") and hasattr(py_trees.common.Access, "WRITE")
+    assert callable(py_trees.display.ascii_tree) and callable(py_trees.display.dot_tree)
+
+
+def test_tree_is_the_one_of_fig_2():
+    root = create_root(BtParams(), LANDMARKS, HW)
+    assert root.name == "Root" and isinstance(root, py_trees.decorators.Repeat)
+    seq1 = root.children[0]
+    assert isinstance(seq1, py_trees.composites.Sequence) and seq1.memory
+    assert [c.name for c in seq1.children] == [b.LOOK_LANDMARKS, "Fallback"]
+    fallback = seq1.children[1]
+    assert isinstance(fallback, py_trees.composites.Selector)
+    assert [[g.name for g in c.children] for c in fallback.children] == [
+        [b.ROBOT_DETECTED, b.LOOK_CLOSEST_ROBOT], [b.NO_ROBOT_DETECTED, b.LOOK_STRAIGHT]]
+    text = py_trees.display.ascii_tree(root)
+    assert text.index("Look towards Landmarks") < text.index("Fallback") < text.index("Look straight")
+
+
+def test_cycle_without_robots_landmarks_then_straight_then_landmarks():
+    tree, clock = make_tree(), FakeClock()
+    log = run(tree, clock, 20.3)
+    assert phases(log) == [(b.LOOK_LANDMARKS, 0.0, 4.9), (b.LOOK_STRAIGHT, 5.0, 9.9),
+                           (b.LOOK_LANDMARKS, 10.0, 14.9), (b.LOOK_STRAIGHT, 15.0, 19.9),
+                           (b.LOOK_LANDMARKS, 20.0, 20.2)]
+    for t, active, goal in log:
+        expected = LANDMARK_1_RAD if active == b.LOOK_LANDMARKS else 0.0
+        assert goal == pytest.approx(expected, abs=1e-9), t
+
+
+def test_cycle_with_a_robot_tracks_it_then_landmarks_again():
+    tree, clock = make_tree(), FakeClock()
+    log = run(tree, clock, 15.3, robots=lambda t: {4: (0.2, 0.8)})
+    assert phases(log) == [(b.LOOK_LANDMARKS, 0.0, 4.9), (b.LOOK_CLOSEST_ROBOT, 5.0, 9.9),
+                           (b.LOOK_LANDMARKS, 10.0, 14.9), (b.LOOK_CLOSEST_ROBOT, 15.0, 15.2)]
+    tracking = [goal for t, active, goal in log if active == b.LOOK_CLOSEST_ROBOT]
+    # first PID step: theta_p at the image (0.5) - kp * bearing, no integral yet
+    assert tracking[0] == pytest.approx(0.5 - 0.8 * 0.2)
+    # |e| = 0.2 > integral band: P only, the same absolute goal every tick (not accumulated)
+    assert tracking[20] == pytest.approx(0.5 - 0.8 * 0.2)
+
+
+def test_closest_of_two_robots_is_tracked():
+    tree, clock = make_tree(), FakeClock()
+    log = run(tree, clock, 5.5, robots=lambda t: {3: (0.05, 1.5), 4: (-0.05, 0.9)})
+    track = [(t, goal) for t, active, goal in log if active == b.LOOK_CLOSEST_ROBOT]
+    assert track[0][1] == pytest.approx(0.5 + 0.8 * 0.05)            # robot 4 (0.9 m), bearing -0.05
+    assert tree.root.tip().feedback_message.startswith("tracking robot 4")
+
+
+def test_robot_lost_mid_track_goes_to_the_straight_branch():
+    tree, clock = make_tree(), FakeClock()
+    log = run(tree, clock, 14.5, robots=lambda t: {4: (0.1, 1.0)} if t <= 7.0 + 1e-9 else {})
+    # last seen at 7.0; lost when more than 1.0 s old, i.e. at 8.1; then 5 s straight
+    assert phases(log) == [(b.LOOK_LANDMARKS, 0.0, 4.9), (b.LOOK_CLOSEST_ROBOT, 5.0, 8.0),
+                           (b.LOOK_STRAIGHT, 8.1, 13.0), (b.LOOK_LANDMARKS, 13.1, 14.4)]
+    assert all(goal == 0.0 for t, active, goal in log if active == b.LOOK_STRAIGHT)
+
+
+def test_lost_while_another_robot_is_seen_restarts_at_landmarks():
+    """Neither branch holds (Robot Detected = 1 for the other robot, the tracked one lost): Fig. 2
+    then fails the Fallback and the root starts again with the landmarks."""
+    def seen(t):
+        robots = {3: (0.3, 2.0)}
+        if t <= 6.0 + 1e-9:
+            robots[4] = (0.1, 1.0)
+        return robots
+    tree, clock = make_tree(), FakeClock()
+    log = run(tree, clock, 7.5, robots=seen)
+    assert phases(log) == [(b.LOOK_LANDMARKS, 0.0, 4.9), (b.LOOK_CLOSEST_ROBOT, 5.0, 7.0),
+                           (b.LOOK_LANDMARKS, 7.1, 7.4)]
+    assert [g for t, a, g in log if t == 7.1] == [pytest.approx(LANDMARK_1_RAD)]   # fresh goal, same tick
+
+
+def test_robot_seen_during_landmarks_but_stale_at_the_decision_goes_straight():
+    tree, clock = make_tree(), FakeClock()
+    log = run(tree, clock, 5.3, robots=lambda t: {2: (0.0, 1.0)} if t <= 3.9 + 1e-9 else {})
+    assert phases(log) == [(b.LOOK_LANDMARKS, 0.0, 4.9), (b.LOOK_STRAIGHT, 5.0, 5.2)]
+
+
+def test_durations_come_from_params():
+    tree, clock = make_tree(landmarks_duration_s=1.0, straight_duration_s=2.0), FakeClock()
+    log = run(tree, clock, 4.5)
+    assert phases(log) == [(b.LOOK_LANDMARKS, 0.0, 0.9), (b.LOOK_STRAIGHT, 1.0, 2.9), (b.LOOK_LANDMARKS, 3.0, 3.9),
+                           (b.LOOK_STRAIGHT, 4.0, 4.4)]
+
+
+def test_without_pose_the_platform_holds_its_angle():
+    tree = PerceptionTree(BtParams(), LANDMARKS, HW)
+    tree.inputs.set_platform_angle(0.3)
+    assert tree.tick(0.0) == (pytest.approx(0.3), b.LOOK_LANDMARKS)
+
+
+def test_no_landmark_in_range_aims_at_the_nearest_clamped():
+    tree = PerceptionTree(BtParams(), LANDMARKS, HW)
+    tree.inputs.set_pose(2.0, 0.2, -math.pi / 2)          # back to the wall: all landmarks behind
+    goal, _ = tree.tick(0.0)
+    assert abs(goal) == pytest.approx(math.radians(150.0) - 0.05)
+    # landmark 3 (x = 2.0) is nearest, straight behind: the angle is +-pi, clamped either side
+    assert "nearest (3)" in tree.root.tip().feedback_message
+
+
+def test_bad_inputs_are_rejected_not_stored():
+    tree = make_tree()
+    assert not tree.inputs.set_pose(float("nan"), 0.0, 0.0)
+    assert not tree.inputs.set_platform_angle(float("inf"))
+    assert not tree.inputs.add_sighting(DeviceSighting(2, 0.0, float("nan"), 1.0))
+    assert tree.tick(0.0) == (pytest.approx(LANDMARK_1_RAD), b.LOOK_LANDMARKS)   # the good pose is kept
+
+
+def test_older_sighting_does_not_replace_a_newer_one():
+    tree = make_tree()
+    tree.inputs.add_sighting(DeviceSighting(2, 2.0, 0.1, 1.0))
+    tree.inputs.add_sighting(DeviceSighting(2, 1.0, 0.3, 1.0))
+    assert tree.inputs.client.get("sightings")[2].bearing_rad == 0.1
+
+
+def test_angle_history_interpolates_and_forgets():
+    h = AngleHistory(max_age_s=1.0)
+    assert h.at(0.0) is None
+    for k in range(30):
+        h.add(0.1 * k, 0.2 * k)
+    assert h.at(2.05) == pytest.approx(4.1)
+    assert h.at(10.0) == pytest.approx(5.8)                 # after the newest: the newest
+    assert h.stamps[0] >= 2.9 - 1.0 - 1e-9                  # older than max_age dropped
+    h.add(0.5, 1.0)                                          # time went back: start over
+    assert h.stamps == [0.5] and h.at(3.0) == 1.0
