@@ -1,0 +1,93 @@
+"""From cumulative wheel ticks to encoder measurements [v, omega] (SPEC Eqs. 37-43), with checks.
+
+Each reading after the first yields the mean speeds over the interval since the previous one.
+Readings that are not finite, not later than the previous one, or whose step no wheel can make
+are rejected and counted (``counters``); the filter only ever sees checked intervals.
+"""
+import math
+import numbers
+from dataclasses import dataclass
+from typing import Optional
+
+from agv_ekf.models import body_velocity, max_tick_step, tick_delta, wheel_angular_speed
+
+FIRST = "first"
+OK = "ok"
+NONFINITE = "nonfinite"
+OUT_OF_ORDER = "out_of_order"
+JUMP = "jump"
+REJECTIONS = (NONFINITE, OUT_OF_ORDER, JUMP)
+
+
+@dataclass(frozen=True)
+class EncoderInterval:
+    """Mean body speeds over [t_start_s, t_end_s]: v (m/s), omega (rad/s) (Eqs. 37-42)."""
+    t_start_s: float
+    t_end_s: float
+    v_m_s: float
+    omega_rad_s: float
+
+    @property
+    def dt_s(self):
+        return self.t_end_s - self.t_start_s
+
+
+@dataclass(frozen=True)
+class TickResult:
+    status: str
+    interval: Optional[EncoderInterval] = None
+    detail: str = ""
+
+
+class TickConverter:
+    """Turns a stream of (stamp, left, right) cumulative int32 ticks into EncoderIntervals."""
+
+    def __init__(self, drive, jump_margin, jump_slack_ticks):
+        self.drive = drive
+        self.jump_margin = jump_margin
+        self.jump_slack_ticks = jump_slack_ticks
+        self.counters = {"ticks_" + name: 0 for name in (OK,) + REJECTIONS}
+        self._last = None  # (t_s, left, right) of the reference reading
+
+    def reset(self):
+        """Forget the reference reading (the next one starts a new interval chain)."""
+        self._last = None
+
+    def push(self, t_s, left, right):
+        """Add one reading; returns a TickResult (status OK carries the interval)."""
+        result = self._check(t_s, left, right)
+        key = "ticks_" + result.status
+        if key in self.counters:
+            self.counters[key] += 1
+        return result
+
+    def _check(self, t_s, left, right):
+        if not _finite(t_s) or not _integral(left) or not _integral(right):
+            return TickResult(NONFINITE, detail="stamp %r, ticks %r, %r" % (t_s, left, right))
+        if self._last is None:
+            self._last = (t_s, int(left), int(right))
+            return TickResult(FIRST)
+        t0, left0, right0 = self._last
+        dt = t_s - t0
+        if dt <= 0.0:
+            return TickResult(OUT_OF_ORDER, detail="stamp %.6f not after %.6f" % (t_s, t0))
+        d_left, d_right = tick_delta(left0, left), tick_delta(right0, right)
+        self._last = (t_s, int(left), int(right))
+        limit = max_tick_step(self.drive, dt, self.jump_margin, self.jump_slack_ticks)
+        if abs(d_left) > limit or abs(d_right) > limit:
+            return TickResult(JUMP, detail="steps %d, %d ticks in %.3f s exceed %.1f" % (d_left, d_right, dt, limit))
+        n = self.drive.ticks_per_revolution
+        v, omega = body_velocity(wheel_angular_speed(d_left, n, dt), wheel_angular_speed(d_right, n, dt),
+                                 self.drive.wheel_radius_m, self.drive.wheel_separation_m)
+        return TickResult(OK, EncoderInterval(t0, t_s, v, omega))
+
+
+def _finite(value):
+    try:
+        return math.isfinite(float(value))
+    except (TypeError, ValueError):
+        return False
+
+
+def _integral(value):
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool) and -2 ** 31 <= value < 2 ** 31

@@ -1,0 +1,123 @@
+"""Parameters of the EKF (config/ekf.yaml) and of the drive it needs, validated (no ROS).
+
+``ekf_params_from_dict`` takes the node's private parameters (the YAML's top-level keys) and
+fails with ``ParamsError`` naming the key; ``drive_from_robot`` extracts the wheel geometry from
+the robot hardware (``agv_common.config.RobotHardware``).
+"""
+import math
+from dataclasses import dataclass
+from typing import Tuple
+
+INIT_SOURCES = ("scenario", "landmark")
+LANDMARK_COVARIANCE_SOURCES = ("message", "param")
+
+
+class ParamsError(ValueError):
+    """An EKF parameter is missing or invalid; the message names the key."""
+
+
+@dataclass(frozen=True)
+class DriveGeometry:
+    """Wheel geometry of Eqs. 37-42: r_w (m), L (m), N_ticks, and the wheel speed limit (m/s)."""
+    wheel_radius_m: float
+    wheel_separation_m: float
+    ticks_per_revolution: int
+    max_wheel_speed_m_s: float
+
+
+@dataclass(frozen=True)
+class EkfParams:
+    """Validated contents of config/ekf.yaml (meanings and units are documented there)."""
+    init_from: str
+    initial_std: Tuple[float, float, float, float, float]
+    process_noise_density: Tuple[float, float, float, float, float]
+    encoder_std: Tuple[float, float]
+    landmark_covariance: str
+    landmark_std: Tuple[float, float, float]
+    gate_chi2: float
+    history_s: float
+    tick_jump_margin: float
+    tick_jump_slack_ticks: int
+    min_variance: float
+    unobserved_variance: float
+    map_frame: str
+    diagnostics_period_s: float
+    log_throttle_s: float
+
+
+def _require(d, key):
+    if not isinstance(d, dict) or key not in d:
+        raise ParamsError("missing EKF parameter '~%s' (config/ekf.yaml)" % key)
+    return d[key]
+
+
+def _number(d, key, positive=True):
+    value = _require(d, key)
+    try:
+        value = float(value)
+    except (TypeError, ValueError) as err:
+        raise ParamsError("EKF parameter '~%s' must be a number, got %r" % (key, value)) from err
+    if not math.isfinite(value) or (positive and value <= 0.0):
+        raise ParamsError("EKF parameter '~%s' must be a finite number > 0, got %r" % (key, value))
+    return value
+
+
+def _vector(d, key, length):
+    value = _require(d, key)
+    if not isinstance(value, (list, tuple)) or len(value) != length:
+        raise ParamsError("EKF parameter '~%s' must be a list of %d numbers, got %r" % (key, length, value))
+    return tuple(_number({key: v}, key) for v in value)
+
+
+def _choice(d, key, choices):
+    value = _require(d, key)
+    if value not in choices:
+        raise ParamsError("EKF parameter '~%s' must be one of %s, got %r" % (key, ", ".join(choices), value))
+    return value
+
+
+def ekf_params_from_dict(d):
+    """Validate the private parameter dict of ekf_node; raises ParamsError naming a bad key."""
+    slack = _number(d, "tick_jump_slack_ticks", positive=False)
+    if slack < 0 or slack != int(slack):
+        raise ParamsError("EKF parameter '~tick_jump_slack_ticks' must be an integer >= 0, got %r" % slack)
+    map_frame = _require(d, "map_frame")
+    if not isinstance(map_frame, str) or not map_frame or map_frame.startswith("/"):
+        raise ParamsError("EKF parameter '~map_frame' must be a non-empty frame id without '/', got %r" % map_frame)
+    return EkfParams(
+        init_from=_choice(d, "init_from", INIT_SOURCES),
+        initial_std=_vector(d, "initial_std", 5),
+        process_noise_density=_vector(d, "process_noise_density", 5),
+        encoder_std=_vector(d, "encoder_std", 2),
+        landmark_covariance=_choice(d, "landmark_covariance", LANDMARK_COVARIANCE_SOURCES),
+        landmark_std=_vector(d, "landmark_std", 3),
+        gate_chi2=_number(d, "gate_chi2"),
+        history_s=_number(d, "history_s"),
+        tick_jump_margin=_number(d, "tick_jump_margin"),
+        tick_jump_slack_ticks=int(slack),
+        min_variance=_number(d, "min_variance"),
+        unobserved_variance=_number(d, "unobserved_variance"),
+        map_frame=map_frame,
+        diagnostics_period_s=_number(d, "diagnostics_period_s"),
+        log_throttle_s=_number(d, "log_throttle_s"),
+    )
+
+
+def drive_from_robot(robot):
+    """DriveGeometry from an ``agv_common.config.RobotHardware`` (already validated there)."""
+    drive = robot.drive
+    return DriveGeometry(drive.wheel_radius_m, drive.wheel_separation_m, int(drive.ticks_per_revolution),
+                         drive.max_wheel_speed_m_s)
+
+
+def default_params_path():
+    """config/ekf.yaml of this package in the source tree (tests, bench)."""
+    import os
+    here = os.path.dirname(os.path.abspath(__file__))
+    return os.path.normpath(os.path.join(here, "..", "..", "config", "ekf.yaml"))
+
+
+def load_default_params():
+    """EkfParams from config/ekf.yaml (tests, bench)."""
+    from agv_common.config import load_yaml
+    return ekf_params_from_dict(load_yaml(default_params_path()))

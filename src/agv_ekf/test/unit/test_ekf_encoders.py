@@ -1,0 +1,88 @@
+"""TickConverter: cumulative ticks to checked encoder intervals (Eqs. 37-43)."""
+import math
+
+import numpy as np
+import pytest
+
+from agv_ekf import encoders
+from agv_ekf.encoders import TickConverter
+from agv_ekf.params import DriveGeometry
+
+DRIVE = DriveGeometry(wheel_radius_m=0.035, wheel_separation_m=0.24, ticks_per_revolution=4096,
+                      max_wheel_speed_m_s=0.4)
+
+
+def ticks_for(distance_m):
+    return int(round(distance_m / (2 * math.pi * DRIVE.wheel_radius_m) * DRIVE.ticks_per_revolution))
+
+
+def converter():
+    return TickConverter(DRIVE, jump_margin=1.5, jump_slack_ticks=4)
+
+
+def test_interval_speeds():
+    c = converter()
+    assert c.push(10.0, 0, 0).status == encoders.FIRST
+    left, right = ticks_for(0.002), ticks_for(0.004)   # 2 mm and 4 mm in 20 ms
+    result = c.push(10.02, left, right)
+    assert result.status == encoders.OK
+    step = 2 * math.pi * DRIVE.wheel_radius_m / DRIVE.ticks_per_revolution
+    v_left, v_right = left * step / 0.02, right * step / 0.02
+    assert result.interval.t_start_s == 10.0
+    assert result.interval.t_end_s == 10.02
+    assert result.interval.v_m_s == pytest.approx(0.5 * (v_left + v_right))
+    assert result.interval.omega_rad_s == pytest.approx((v_right - v_left) / 0.24)
+    assert result.interval.v_m_s == pytest.approx(0.15, abs=0.003)
+
+
+def test_counter_wrap_is_a_normal_step():
+    c = converter()
+    c.push(1.0, 2 ** 31 - 20, -2 ** 31 + 3)
+    result = c.push(1.02, -2 ** 31 + 20, 2 ** 31 - 3)   # +40 left, -6 right
+    assert result.status == encoders.OK
+    step = 2 * math.pi * DRIVE.wheel_radius_m / DRIVE.ticks_per_revolution
+    assert result.interval.v_m_s == pytest.approx(0.5 * (40 - 6) * step / 0.02)
+
+
+def test_impossible_jump_rejected_then_rebased():
+    c = converter()
+    c.push(1.0, 0, 0)
+    assert c.push(1.02, 5000, 0).status == encoders.JUMP        # 5000 ticks in 20 ms: 13 m/s
+    result = c.push(1.04, 5010, 10)                               # continues from the new reading
+    assert result.status == encoders.OK
+    assert result.interval.t_start_s == 1.02
+    assert c.counters["ticks_jump"] == 1
+    assert c.counters["ticks_ok"] == 1
+
+
+def test_fastest_legal_step_accepted():
+    c = converter()
+    c.push(1.0, 0, 0)
+    legal = ticks_for(0.4 * 0.02)    # the wheel speed limit itself
+    assert c.push(1.02, legal, -legal).status == encoders.OK
+
+
+def test_out_of_order_and_duplicate_stamps_rejected():
+    c = converter()
+    c.push(1.0, 0, 0)
+    assert c.push(1.0, 5, 5).status == encoders.OUT_OF_ORDER
+    assert c.push(0.98, 5, 5).status == encoders.OUT_OF_ORDER
+    assert c.push(1.02, 5, 5).interval.t_start_s == 1.0
+    assert c.counters["ticks_out_of_order"] == 2
+
+
+@pytest.mark.parametrize("stamp, left, right", [
+    (float("nan"), 0, 0), (float("inf"), 0, 0), (1.02, 1.5, 0), (1.02, 0, None), (1.02, 2 ** 31, 0),
+])
+def test_non_finite_or_malformed_rejected(stamp, left, right):
+    c = converter()
+    c.push(1.0, 0, 0)
+    assert c.push(stamp, left, right).status == encoders.NONFINITE
+    assert c.counters["ticks_nonfinite"] == 1
+    assert c.push(1.04, 1, 1).status == encoders.OK   # the reference reading survived
+
+
+def test_numpy_integers_accepted():
+    c = converter()
+    c.push(1.0, np.int32(0), np.int32(0))
+    assert c.push(1.02, np.int32(7), np.int32(7)).status == encoders.OK
