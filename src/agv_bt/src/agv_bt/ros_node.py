@@ -1,0 +1,118 @@
+"""``bt_node``: the perception tree of one robot on ROS (the only module of agv_bt importing rospy).
+
+Subscribes ``ekf/odom``, ``aruco/devices``, ``platform/angle`` (relative names, in the robot's
+namespace) and writes them to the tree's blackboard; ticks the tree at ``~tick_rate_hz`` and
+publishes ``platform/goal_angle`` (std_msgs/Float32, every tick) and ``bt/active``
+(std_msgs/String, latched, on change). Reads ``/scenario`` (landmarks, robot ids, this robot's
+initial pose as the pose prior until the EKF speaks), ``robot`` (servo range, camera mount) and
+``robot_id``. Never reads ground truth. Bad input is logged (throttled), counted and dropped.
+"""
+import collections
+import math
+import threading
+
+import rospy
+from agv_msgs.msg import DeviceDetectionArray
+from nav_msgs.msg import Odometry
+from std_msgs.msg import Float32, String
+
+from agv_bt.inputs import AngleHistory, DeviceSighting
+from agv_bt.params import BtParams
+from agv_bt.tree import PerceptionTree
+from agv_common.config import ConfigError, robot_from_dict, scenario_from_dict
+from agv_common.transforms import yaw_from_quaternion
+
+LOG_THROTTLE_S = 5.0     # at most one warning per reason this often
+MAP_FRAMES = ("map", "")  # ekf/odom must be in map (INTERFACES.md); an empty frame id is tolerated
+
+
+class BtNode:
+    def __init__(self):
+        private = rospy.get_param("~", {})
+        if "tick_rate_hz" not in private:
+            rospy.logwarn("bt: ~tick_rate_hz not set (config/bt.yaml not loaded?): using the built-in defaults")
+        self.params = BtParams.from_dict(private)
+        scenario = scenario_from_dict(rospy.get_param("/scenario"))
+        hardware = robot_from_dict(rospy.get_param("robot"))
+        self.robot_id = int(rospy.get_param("robot_id"))
+        self.other_ids = {r.id for r in scenario.robots} - {self.robot_id}
+        self.tree = PerceptionTree(self.params, scenario.landmarks.items, hardware)
+        self.tree.inputs.set_pose(*scenario.robot(self.robot_id).initial_pose)   # prior until ekf/odom
+        self.history = AngleHistory(self.params.platform_history_s)
+        self.lock = threading.Lock()
+        self.rejected = collections.Counter()
+        self.last_warned = {}
+        self.last_active = None
+        self.goal_pub = rospy.Publisher("platform/goal_angle", Float32, queue_size=1)
+        self.active_pub = rospy.Publisher("bt/active", String, queue_size=1, latch=True)
+        rospy.Subscriber("ekf/odom", Odometry, self.on_odom, queue_size=1)
+        rospy.Subscriber("aruco/devices", DeviceDetectionArray, self.on_devices, queue_size=5)
+        rospy.Subscriber("platform/angle", Float32, self.on_platform_angle, queue_size=5)
+        self.timer = rospy.Timer(rospy.Duration(self.params.tick_period_s), self.on_tick)
+        rospy.loginfo("bt: robot %d, ticking at %.1f Hz, %d landmarks, other robots %s", self.robot_id,
+                      self.params.tick_rate_hz, len(scenario.landmarks.items), sorted(self.other_ids))
+
+    def reject(self, reason, detail=""):
+        """Count a dropped input; warn at most every LOG_THROTTLE_S per reason (rospy's throttle is per line)."""
+        self.rejected[reason] += 1
+        now = rospy.get_time()
+        if now - self.last_warned.get(reason, -math.inf) >= LOG_THROTTLE_S or now < self.last_warned[reason]:
+            self.last_warned[reason] = now
+            rospy.logwarn("bt: rejected %s (%d so far) %s", reason, self.rejected[reason], detail)
+
+    def on_odom(self, msg):
+        if msg.header.frame_id.lstrip("/") not in MAP_FRAMES:
+            self.reject("odom_frame", "frame_id '%s' is not map" % msg.header.frame_id)
+            return
+        q = msg.pose.pose.orientation
+        p = msg.pose.pose.position
+        with self.lock:
+            ok = self.tree.inputs.set_pose(p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
+        if not ok:
+            self.reject("odom_nan", "non-finite pose")
+
+    def on_platform_angle(self, msg):
+        if not math.isfinite(msg.data):
+            self.reject("platform_angle_nan")
+            return
+        with self.lock:
+            self.history.add(rospy.get_time(), msg.data)
+            self.tree.inputs.set_platform_angle(msg.data)
+
+    def on_devices(self, msg):
+        stamp = msg.header.stamp.to_sec() or rospy.get_time()
+        with self.lock:
+            theta_p = self.history.at(stamp)
+            for d in msg.detections:
+                self.add_detection(d, stamp, theta_p)
+
+    def add_detection(self, d, stamp, theta_p):
+        if d.robot_id not in self.other_ids:
+            self.reject("device_unknown_id", "robot_id %d is not another robot of the scenario" % d.robot_id)
+            return
+        distance = math.hypot(d.relative.x, d.relative.y)
+        if not self.tree.inputs.add_sighting(DeviceSighting(d.robot_id, stamp, d.bearing, distance, theta_p)):
+            self.reject("device_nan", "robot %d: non-finite bearing or relative pose" % d.robot_id)
+
+    def on_tick(self, event):
+        try:
+            with self.lock:
+                goal, active = self.tree.tick(rospy.get_time())
+        except Exception as err:  # a node never dies on input: log, count, keep ticking
+            self.reject("tick_error", repr(err))
+            return
+        if goal is not None:
+            self.goal_pub.publish(Float32(goal))
+        if active and active != self.last_active:
+            self.active_pub.publish(String(active))
+            self.last_active = active
+
+
+def main():
+    rospy.init_node("bt")
+    try:
+        BtNode()
+    except (ConfigError, KeyError, ValueError) as err:
+        rospy.logfatal("bt: bad configuration: %s", err)
+        raise SystemExit(1) from err
+    rospy.spin()
