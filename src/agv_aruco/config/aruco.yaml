@@ -13,7 +13,7 @@ detector:
   corner_refine_min_accuracy_px: 0.01  # stop the refinement when a corner moves less than this
   min_marker_perimeter_rate: 0.02   # smallest marker perimeter as a fraction of the image's larger side
                                     # (OpenCV's minMarkerPerimeterRate; 0.02 x 640 = 12.8 px)
-  edge_refine_passes: 2             # passes of agv_aruco.refine (border edge lines) after OpenCV's refinement;
+  edge_refine_passes: 2             # passes of agv_aruco.refine (border edge lines) on device markers;
                                     # 0 = OpenCV's corners only (biased ~5 % small on 12 px markers)
 
 min_marker_area_px: 40.0      # Shoelace area (Eq. 13) below which a marker is ignored and counted
@@ -21,7 +21,7 @@ max_reprojection_error_px: 2.0   # a marker or diamond pose whose RMS reprojecti
 ambiguity_ratio: 0.6          # IPPE: flag ambiguous when best_error / second_error > this (0..1; 1 = never)
 rigid_planar_fit: true        # method rigid: after the 6-DOF solvePnP, fit only (x, y, theta) of the observed
                               # robot (it stands on the floor; tried from both IPPE branches of its largest face)
-planar_fit_iterations: 8      # Gauss-Newton steps of the planar fits (rigid devices, landmark refinement)
+planar_fit_iterations: 5      # Gauss-Newton steps of the planar fits (rigid devices, landmark refinement)
 ambiguous_heading: false      # false: an ambiguous hexagon marker never sets the heading when another face does
 
 landmark:
@@ -40,18 +40,24 @@ covariance:
   # The gains were fitted so that the normalized errors on rendered frames have unit spread
   # (see README "Covariance check"); sigmas are capped at max_sigma_m / max_sigma_rad.
   pixel_noise_floor_px: 0.3
-  device:
-    depth_gain: 6.0
-    lateral_gain: 1.0
+  device_paper:               # method paper (per-marker IPPE; heavy-tailed heading errors far away)
+    depth_gain: 1.2
+    lateral_gain: 0.3
     heading_gain: 4.0
-    position_floor_m: 0.005
+    position_floor_m: 0.002
+    heading_floor_rad: 0.03
+  device_rigid:               # method rigid (planar fit over all hexagon corners)
+    depth_gain: 0.3
+    lateral_gain: 0.1
+    heading_gain: 2.0
+    position_floor_m: 0.001
     heading_floor_rad: 0.02
   landmark:
-    depth_gain: 3.0
-    lateral_gain: 3.0
-    heading_gain: 1.0
-    position_floor_m: 0.005
-    heading_floor_rad: 0.005
+    depth_gain: 1.6
+    lateral_gain: 1.6
+    heading_gain: 0.55
+    position_floor_m: 0.003
+    heading_floor_rad: 0.003
   max_sigma_m: 5.0
   max_sigma_rad: 3.14
 

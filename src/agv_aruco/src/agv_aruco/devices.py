@@ -106,7 +106,8 @@ def _estimate(robot_id, method, centre_camera, heading, faces, theta_p_rad, hard
     area = float(sum(f.pose.area_px for f in faces))
     distance = float(np.linalg.norm(centre_camera))
     ray = wrap_angle(theta_p_rad - bearing_of(centre_camera))
-    cov = planar_covariance(params.covariance.device, params.covariance, distance, ray, area, reproj_px)
+    model = params.covariance.device_rigid if method == "rigid" else params.covariance.device_paper
+    cov = planar_covariance(model, params.covariance, distance, ray, area, reproj_px)
     return DeviceEstimate(robot_id, method, np.asarray(centre_camera, dtype=float), bearing_of(centre_camera),
                           (xy[0], xy[1], heading if heading_valid else 0.0), heading_valid, cov, distance, area,
                           reproj_px, faces)

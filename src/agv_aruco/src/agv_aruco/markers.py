@@ -19,7 +19,8 @@ class MarkerPose:
     """One detected marker with its IPPE pose (the better of the two solutions).
 
     ``corners_px`` (4, 2) TL, TR, BR, BL; ``R`` (3, 3) and ``t`` (3,) [m] marker in camera;
-    ``reprojection_error_px`` RMS of the chosen solution, ``second_error_px`` of the other one.
+    ``reprojection_error_px`` RMS of the chosen solution, ``second_error_px`` of the other one
+    (the chosen one is the lower-error one unless the upright prior resolved an ambiguity).
     """
     marker_id: int
     corners_px: np.ndarray
@@ -64,20 +65,27 @@ def ippe_solutions(corners_px, marker_size_m, K, D):
     return solutions
 
 
-def marker_pose(marker_id, corners_px, marker_size_m, K, D, ambiguity_ratio):
+def marker_pose(marker_id, corners_px, marker_size_m, K, D, ambiguity_ratio, up_camera=None):
     """SPEC Sec. 3: the IPPE solution with the lower reprojection error, flagged ``ambiguous`` when
     best_error / second_error > ``ambiguity_ratio`` (the two explain the corners about equally well).
-    Returns None when solvePnP gives no solution.
+
+    Every marker is mounted upright (SPEC Sec. 2), so when ``up_camera`` (the world's up in the
+    camera frame) is given, an ambiguous pair is resolved in favour of the solution whose face
+    normal is closer to horizontal. Returns None when solvePnP gives no solution.
     """
     solutions = ippe_solutions(corners_px, marker_size_m, K, D)
     if not solutions:
         return None
-    R, t, best = solutions[0]
-    second = solutions[1][2] if len(solutions) > 1 else float("inf")
-    R2, t2 = (solutions[1][0], solutions[1][1]) if len(solutions) > 1 else (None, None)
+    best, second = solutions[0][2], (solutions[1][2] if len(solutions) > 1 else float("inf"))
     ambiguous = second <= 0.0 or (math.isfinite(second) and best / second > ambiguity_ratio)
+    if ambiguous and up_camera is not None and len(solutions) > 1:
+        tilt = [abs(float(np.dot(R[:, 2], up_camera))) for R, _, _ in solutions[:2]]
+        if tilt[1] < tilt[0]:
+            solutions = [solutions[1], solutions[0]] + solutions[2:]
+    R, t, err = solutions[0]
+    R2, t2, err2 = solutions[1] if len(solutions) > 1 else (None, None, float("inf"))
     corners = np.asarray(corners_px, dtype=float).reshape(4, 2)
-    return MarkerPose(int(marker_id), corners, shoelace_area(corners), R, t, best, second, bool(ambiguous), R2, t2)
+    return MarkerPose(int(marker_id), corners, shoelace_area(corners), R, t, err, err2, bool(ambiguous), R2, t2)
 
 
 def device_centre(R, t, apothem_m):

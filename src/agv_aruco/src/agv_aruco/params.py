@@ -44,7 +44,8 @@ class SigmaModel:
 @dataclass(frozen=True)
 class CovarianceParams:
     pixel_noise_floor_px: float
-    device: SigmaModel
+    device_paper: SigmaModel
+    device_rigid: SigmaModel
     landmark: SigmaModel
     max_sigma_m: float
     max_sigma_rad: float
@@ -130,7 +131,8 @@ def params_from_dict(d):
     landmark = LandmarkParams(_flag(lm, "use_marker_corners", "landmark."), _flag(lm, "planar_refine", "landmark."))
     cov = _get(d, "covariance", "")
     covariance = CovarianceParams(_positive(cov, "pixel_noise_floor_px", "covariance."),
-                                  _sigma_model(_get(cov, "device", "covariance."), "covariance.device."),
+                                  _sigma_model(_get(cov, "device_paper", "covariance."), "covariance.device_paper."),
+                                  _sigma_model(_get(cov, "device_rigid", "covariance."), "covariance.device_rigid."),
                                   _sigma_model(_get(cov, "landmark", "covariance."), "covariance.landmark."),
                                   _positive(cov, "max_sigma_m", "covariance."),
                                   _positive(cov, "max_sigma_rad", "covariance."))

@@ -12,7 +12,7 @@ from typing import Dict, List, Optional
 import cv2
 import numpy as np
 
-from agv_common.device import device_faces, robot_of_marker
+from agv_common.device import R_PLATFORM_OPTICAL, device_faces, robot_of_marker
 from agv_common.textures import dictionary as aruco_dictionary
 from agv_common.transforms import compose2d
 
@@ -20,6 +20,9 @@ from agv_aruco.devices import estimate_paper, estimate_rigid, observe_face
 from agv_aruco.landmarks import estimate_landmark
 from agv_aruco.markers import marker_pose, shoelace_area
 from agv_aruco.refine import refine_corners
+
+# The world's up in the optical frame of the level camera (y points down; agv_common.device).
+UP_CAMERA = R_PLATFORM_OPTICAL.T @ np.array([0.0, 0.0, 1.0])
 
 
 @dataclass
@@ -76,10 +79,9 @@ class VisionPipeline:
         result = FrameResult()
         counts = collections.Counter()
         corners, ids = self.detect(gray)
-        if self.params.detector.edge_refine_passes > 0:
-            corners = refine_corners(gray, corners, self.modules, self.params.detector.edge_refine_passes)
         result.marker_corners, result.marker_ids = corners, ids
         device_markers, landmark_markers = self._sort(corners, ids, counts)
+        self._refine(gray, device_markers)
         for robot_id, items in sorted(device_markers.items()):
             estimate = self._device(robot_id, items, K, D, theta_p_rad, method or self.params.method, counts)
             if estimate is not None:
@@ -110,11 +112,23 @@ class VisionPipeline:
                 devices[owner[0]].append((marker_id, c))
         return devices, landmarks
 
+    def _refine(self, gray, device_markers):
+        """Edge-line refinement (agv_aruco.refine) of the device markers, all in one batch. The
+        diamonds' markers keep OpenCV's corners: they are large and the diamond pose is already
+        fitted on the chessboard corners too."""
+        if self.params.detector.edge_refine_passes <= 0 or not device_markers:
+            return
+        keys = [(rid, i) for rid, items in device_markers.items() for i in range(len(items))]
+        refined = refine_corners(gray, [device_markers[rid][i][1] for rid, i in keys], self.modules,
+                                 self.params.detector.edge_refine_passes)
+        for (rid, i), c in zip(keys, refined):
+            device_markers[rid][i] = (device_markers[rid][i][0], c)
+
     def _device(self, robot_id, items, K, D, theta_p_rad, method, counts):
         observations = []
         for marker_id, c in items:
             face = self.faces[marker_id]
-            pose = marker_pose(marker_id, c, face.marker_size_m, K, D, self.params.ambiguity_ratio)
+            pose = marker_pose(marker_id, c, face.marker_size_m, K, D, self.params.ambiguity_ratio, UP_CAMERA)
             if pose is None or not pose.reprojection_error_px <= self.params.max_reprojection_error_px:
                 counts["bad_marker_pose"] += 1
                 continue
