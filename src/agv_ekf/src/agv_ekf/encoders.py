@@ -46,7 +46,8 @@ class TickConverter:
         self.drive = drive
         self.jump_margin = jump_margin
         self.jump_slack_ticks = jump_slack_ticks
-        self.counters = {"ticks_" + name: 0 for name in (OK,) + REJECTIONS}
+        self.counters = {"ticks_accepted": 0}
+        self.counters.update({"ticks_rejected_" + name: 0 for name in REJECTIONS})
         self._last = None  # (t_s, left, right) of the reference reading
 
     def reset(self):
@@ -56,9 +57,10 @@ class TickConverter:
     def push(self, t_s, left, right):
         """Add one reading; returns a TickResult (status OK carries the interval)."""
         result = self._check(t_s, left, right)
-        key = "ticks_" + result.status
-        if key in self.counters:
-            self.counters[key] += 1
+        if result.status == OK:
+            self.counters["ticks_accepted"] += 1
+        elif result.status in REJECTIONS:
+            self.counters["ticks_rejected_" + result.status] += 1
         return result
 
     def _check(self, t_s, left, right):

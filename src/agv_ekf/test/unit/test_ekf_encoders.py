@@ -51,8 +51,8 @@ def test_impossible_jump_rejected_then_rebased():
     result = c.push(1.04, 5010, 10)                               # continues from the new reading
     assert result.status == encoders.OK
     assert result.interval.t_start_s == 1.02
-    assert c.counters["ticks_jump"] == 1
-    assert c.counters["ticks_ok"] == 1
+    assert c.counters["ticks_rejected_jump"] == 1
+    assert c.counters["ticks_accepted"] == 1
 
 
 def test_fastest_legal_step_accepted():
@@ -68,7 +68,7 @@ def test_out_of_order_and_duplicate_stamps_rejected():
     assert c.push(1.0, 5, 5).status == encoders.OUT_OF_ORDER
     assert c.push(0.98, 5, 5).status == encoders.OUT_OF_ORDER
     assert c.push(1.02, 5, 5).interval.t_start_s == 1.0
-    assert c.counters["ticks_out_of_order"] == 2
+    assert c.counters["ticks_rejected_out_of_order"] == 2
 
 
 @pytest.mark.parametrize("stamp, left, right", [
@@ -78,7 +78,7 @@ def test_non_finite_or_malformed_rejected(stamp, left, right):
     c = converter()
     c.push(1.0, 0, 0)
     assert c.push(stamp, left, right).status == encoders.NONFINITE
-    assert c.counters["ticks_nonfinite"] == 1
+    assert c.counters["ticks_rejected_nonfinite"] == 1
     assert c.push(1.04, 1, 1).status == encoders.OK   # the reference reading survived
 
 

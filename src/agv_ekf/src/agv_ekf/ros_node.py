@@ -1,0 +1,187 @@
+"""ekf_node: ROS adapter of the EKF (the only module of agv_ekf importing rospy or messages).
+
+Subscribes (relative): wheel_ticks (agv_msgs/WheelTicks), aruco/landmarks
+(agv_msgs/LandmarkObservationArray), set_pose (geometry_msgs/PoseWithCovarianceStamped).
+Publishes: ekf/odom (nav_msgs/Odometry, one per accepted wheel_ticks reading, i.e. 50 Hz),
+TF map -> robotN/odom and robotN/odom -> robotN/base_link, /diagnostics (DiagnosticArray).
+Parameters: private ones from config/ekf.yaml; `robot` (robot.yaml), `robot_id`, `/scenario`.
+"""
+import math
+import threading
+
+import numpy as np
+import rospy
+import tf2_ros
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PoseWithCovarianceStamped, TransformStamped
+from nav_msgs.msg import Odometry
+
+from agv_common.config import ConfigError, robot_from_dict, robot_name, scenario_from_dict
+from agv_common.transforms import quaternion_from_yaw, yaw_from_quaternion
+from agv_ekf import encoders
+from agv_ekf.filter import ACCEPTED
+from agv_ekf.models import OMEGA, THETA, V, X, Y
+from agv_ekf.params import ParamsError, drive_from_robot, ekf_params_from_dict
+from agv_ekf.pipeline import EkfPipeline, LandmarkFix
+from agv_msgs.msg import LandmarkObservationArray, WheelTicks
+
+POSE_INDEX = (0, 1, 5)    # x, y, yaw in a 6x6 ROS pose covariance
+TWIST_INDEX = (0, 5)      # linear x, angular z in a 6x6 ROS twist covariance
+
+
+def covariance6(P_block, index, unobserved_variance):
+    """A row-major 6x6 ROS covariance holding ``P_block`` at rows/cols ``index``, large elsewhere."""
+    C = np.diag(np.full(6, unobserved_variance))
+    for i, a in enumerate(index):
+        for j, b in enumerate(index):
+            C[a, b] = P_block[i, j]
+    return C.reshape(36).tolist()
+
+
+def pose3_covariance(cov36):
+    """The (x, y, yaw) 3x3 block of a row-major 6x6 ROS pose covariance."""
+    C = np.asarray(cov36, dtype=float).reshape(6, 6)
+    return C[np.ix_(POSE_INDEX, POSE_INDEX)]
+
+
+class EkfNode:
+    def __init__(self):
+        self.params = ekf_params_from_dict(rospy.get_param("~", {}))
+        hardware = robot_from_dict(rospy.get_param("robot"))
+        self.name = robot_name(int(rospy.get_param("robot_id")))
+        initial_pose, landmark_ids = None, None
+        if rospy.has_param("/scenario") or self.params.init_from == "scenario":
+            scenario = scenario_from_dict(rospy.get_param("/scenario"))
+            landmark_ids = [lm.id for lm in scenario.landmarks.items]
+            initial_pose = scenario.robot(int(rospy.get_param("robot_id"))).initial_pose
+        self.pipeline = EkfPipeline(self.params, drive_from_robot(hardware), initial_pose, landmark_ids)
+        self.odom_frame = self.name + "/odom"
+        self.base_frame = self.name + "/base_link"
+        self.lock = threading.Lock()
+        self.last_published_s = None
+        self.last_rejections = 0
+        self.odom_pub = rospy.Publisher("ekf/odom", Odometry, queue_size=10)
+        self.diag_pub = rospy.Publisher("/diagnostics", DiagnosticArray, queue_size=2)
+        self.tf = tf2_ros.TransformBroadcaster()
+        rospy.Subscriber("wheel_ticks", WheelTicks, self.on_ticks, queue_size=50)
+        rospy.Subscriber("aruco/landmarks", LandmarkObservationArray, self.on_landmarks, queue_size=20)
+        rospy.Subscriber("set_pose", PoseWithCovarianceStamped, self.on_set_pose, queue_size=2)
+        rospy.Timer(rospy.Duration(self.params.diagnostics_period_s), self.publish_diagnostics)
+        rospy.loginfo("ekf: %s, init_from %s, frames %s -> %s -> %s", self.name, self.params.init_from,
+                      self.params.map_frame, self.odom_frame, self.base_frame)
+
+    # ------------------------------------------------------------------ callbacks
+
+    def warn(self, what, detail):
+        rospy.logwarn_throttle(self.params.log_throttle_s, "ekf: %s rejected (%s); %d inputs rejected so far",
+                               what, detail, self.pipeline.rejection_count())
+
+    def on_ticks(self, msg):
+        try:
+            t_s = msg.header.stamp.to_sec()
+            with self.lock:
+                result = self.pipeline.on_ticks(t_s if t_s > 0.0 else float("nan"), msg.left, msg.right)
+                output = self.pipeline.output() if result.status == encoders.OK else None
+            if result.status in encoders.REJECTIONS:
+                self.warn("wheel_ticks", "%s: %s" % (result.status, result.detail))
+            if output is not None:
+                self.publish(output)
+        except Exception as err:  # a node never crashes on input
+            self.warn("wheel_ticks", "%s: %s" % (type(err).__name__, err))
+
+    def on_landmarks(self, msg):
+        try:
+            fixes = [LandmarkFix(int(o.landmark_id), (o.robot_pose.x, o.robot_pose.y, o.robot_pose.theta),
+                                 tuple(o.covariance)) for o in msg.observations]
+            with self.lock:
+                statuses = self.pipeline.on_landmarks(msg.header.stamp.to_sec(), fixes, msg.header.frame_id)
+            for fix, status in zip(fixes, statuses):
+                if status != ACCEPTED:
+                    self.warn("landmark %d" % fix.landmark_id, status)
+        except Exception as err:
+            self.warn("aruco/landmarks", "%s: %s" % (type(err).__name__, err))
+
+    def on_set_pose(self, msg):
+        try:
+            q = msg.pose.pose.orientation
+            pose = (msg.pose.pose.position.x, msg.pose.pose.position.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
+            with self.lock:
+                ok = self.pipeline.on_set_pose(msg.header.stamp.to_sec(), pose,
+                                               pose3_covariance(msg.pose.covariance))
+            if ok:
+                rospy.loginfo("ekf: set_pose to (%.3f, %.3f, %.3f)", *pose)
+            else:
+                self.warn("set_pose", "not finite or covariance not positive definite")
+        except Exception as err:
+            self.warn("set_pose", "%s: %s" % (type(err).__name__, err))
+
+    # ------------------------------------------------------------------ outputs
+
+    def publish(self, out):
+        if self.last_published_s is not None and out.t_s <= self.last_published_s:
+            return   # TF refuses repeated stamps
+        self.last_published_s = out.t_s
+        stamp = rospy.Time.from_sec(out.t_s)
+        odom = Odometry()
+        odom.header.stamp = stamp
+        odom.header.frame_id = self.params.map_frame
+        odom.child_frame_id = self.base_frame
+        odom.pose.pose.position.x, odom.pose.pose.position.y = out.x[X], out.x[Y]
+        self._set_yaw(odom.pose.pose.orientation, out.x[THETA])
+        odom.pose.covariance = covariance6(out.P[np.ix_((X, Y, THETA), (X, Y, THETA))], POSE_INDEX,
+                                           self.params.unobserved_variance)
+        odom.twist.twist.linear.x, odom.twist.twist.angular.z = out.x[V], out.x[OMEGA]
+        odom.twist.covariance = covariance6(out.P[np.ix_((V, OMEGA), (V, OMEGA))], TWIST_INDEX,
+                                            self.params.unobserved_variance)
+        self.odom_pub.publish(odom)
+        self.tf.sendTransform([self._transform(stamp, self.params.map_frame, self.odom_frame, out.map_to_odom),
+                               self._transform(stamp, self.odom_frame, self.base_frame, out.odom_pose)])
+
+    @staticmethod
+    def _set_yaw(orientation, yaw):
+        orientation.x, orientation.y, orientation.z, orientation.w = quaternion_from_yaw(yaw)
+
+    def _transform(self, stamp, parent, child, pose):
+        t = TransformStamped()
+        t.header.stamp = stamp
+        t.header.frame_id = parent
+        t.child_frame_id = child
+        t.transform.translation.x, t.transform.translation.y = pose[0], pose[1]
+        self._set_yaw(t.transform.rotation, pose[2])
+        return t
+
+    def publish_diagnostics(self, _event=None):
+        with self.lock:
+            counters = self.pipeline.counters
+            rejections = self.pipeline.rejection_count()
+            output = self.pipeline.output()
+            mahalanobis = self.pipeline.localizer.last_mahalanobis_sq
+        status = DiagnosticStatus(name="%s/ekf" % self.name, hardware_id=self.name)
+        if output is None:
+            status.level = DiagnosticStatus.WARN
+            status.message = "not initialised (init_from %s)" % self.params.init_from
+        elif rejections > self.last_rejections:
+            status.level, status.message = DiagnosticStatus.WARN, "%d inputs rejected in the last period" % (
+                rejections - self.last_rejections)
+        else:
+            status.level, status.message = DiagnosticStatus.OK, "running"
+        self.last_rejections = rejections
+        values = sorted(counters.items()) + [("rejected_total", rejections),
+                                             ("last_landmark_mahalanobis_sq", mahalanobis)]
+        if output is not None:
+            values += [("std_x_m", math.sqrt(output.P[X, X])), ("std_y_m", math.sqrt(output.P[Y, Y])),
+                       ("std_theta_rad", math.sqrt(output.P[THETA, THETA]))]
+        status.values = [KeyValue(key=k, value=str(v)) for k, v in values]
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = rospy.Time.now()
+        self.diag_pub.publish(array)
+
+
+def main():
+    rospy.init_node("ekf")
+    try:
+        EkfNode()
+    except (ParamsError, ConfigError, KeyError, ValueError) as err:
+        rospy.logfatal("ekf: cannot start: %s", err)
+        raise SystemExit(1) from err
+    rospy.spin()

@@ -1,0 +1,50 @@
+"""config/ekf.yaml loads, and every kind of bad value fails with the key's name."""
+import pytest
+
+from agv_common.config import load_yaml
+from agv_ekf.params import ParamsError, default_params_path, ekf_params_from_dict, load_default_params
+
+
+def defaults():
+    return load_yaml(default_params_path())
+
+
+def test_defaults_load():
+    p = load_default_params()
+    assert p.init_from == "scenario"
+    assert p.landmark_covariance == "message"
+    assert len(p.process_noise_density) == 5 and len(p.encoder_std) == 2 and len(p.landmark_std) == 3
+    assert p.gate_chi2 == pytest.approx(16.266)
+    assert p.history_s == pytest.approx(1.0)
+    assert p.map_frame == "map"
+
+
+@pytest.mark.parametrize("key", sorted(load_yaml(default_params_path())))
+def test_missing_key_named(key):
+    d = defaults()
+    del d[key]
+    with pytest.raises(ParamsError, match="'~%s'" % key):
+        ekf_params_from_dict(d)
+
+
+@pytest.mark.parametrize("key, value", [
+    ("init_from", "gps"),
+    ("initial_std", [0.1, 0.1]),
+    ("initial_std", [0.1, 0.1, 0.1, 0.1, -0.1]),
+    ("process_noise_density", [0.0, 1, 1, 1, 1]),
+    ("encoder_std", "0.1"),
+    ("landmark_covariance", "both"),
+    ("landmark_std", [0.1, float("nan"), 0.1]),
+    ("gate_chi2", 0),
+    ("history_s", "long"),
+    ("tick_jump_slack_ticks", 2.5),
+    ("tick_jump_slack_ticks", -1),
+    ("map_frame", "/map"),
+    ("map_frame", ""),
+    ("log_throttle_s", float("inf")),
+])
+def test_bad_values_named(key, value):
+    d = defaults()
+    d[key] = value
+    with pytest.raises(ParamsError, match="'~%s'" % key):
+        ekf_params_from_dict(d)

@@ -1,0 +1,125 @@
+"""EkfPipeline: initialisation modes, odom dead reckoning, the map->odom->base_link chain, bad input."""
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from agv_common.config import load_robot, load_scenario, default_paths
+from agv_common.transforms import compose2d
+from agv_ekf import filter as ekf_filter
+from agv_ekf.params import drive_from_robot, load_default_params
+from agv_ekf.pipeline import REJECTED_MALFORMED, REJECTED_UNKNOWN_ID, EkfPipeline, LandmarkFix
+
+SCENARIO = load_scenario(default_paths()["scenario"])
+DRIVE = drive_from_robot(load_robot(default_paths()["robot"]))
+START = SCENARIO.robot(1).initial_pose
+IDS = [lm.id for lm in SCENARIO.landmarks.items]
+COV = (4e-4, 0, 0, 0, 4e-4, 0, 0, 0, 4e-4)
+DT = 0.02
+
+
+def ticks_per_step(v_m_s):
+    return int(round(v_m_s * DT / (2 * math.pi * DRIVE.wheel_radius_m) * DRIVE.ticks_per_revolution))
+
+
+def pipeline(**changes):
+    return EkfPipeline(dataclasses.replace(load_default_params(), **changes), DRIVE, START, IDS)
+
+
+def feed(p, steps, left_step, right_step, k0=0, left0=0, right0=0):
+    for k in range(k0, k0 + steps):
+        p.on_ticks(k * DT, left0 + (k - k0) * left_step, right0 + (k - k0) * right_step)
+
+
+def test_scenario_init_and_straight_drive():
+    p = pipeline()
+    assert p.output() is None
+    step = ticks_per_step(0.1)
+    feed(p, 51, step, step)     # 1 s at ~0.1 m/s
+    out = p.output()
+    distance = 50 * step * 2 * math.pi * DRIVE.wheel_radius_m / DRIVE.ticks_per_revolution
+    assert out.t_s == pytest.approx(1.0)
+    assert out.odom_pose == pytest.approx((distance, 0.0, 0.0), abs=1e-12)
+    assert out.x[0] == pytest.approx(START[0] + distance, abs=1e-4)
+    assert out.x[1] == pytest.approx(START[1], abs=1e-9)
+    assert out.map_to_odom == pytest.approx(START, abs=1e-4)
+
+
+def test_chain_equals_fused_pose_after_landmark():
+    p = pipeline()
+    step = ticks_per_step(0.1)
+    feed(p, 26, step, step + 3)   # a gentle left turn
+    odom_before = p.output().odom_pose
+    fused = p.output().x
+    statuses = p.on_landmarks(0.4, [LandmarkFix(2, (fused[0] + 0.05, fused[1] - 0.04, fused[2] + 0.03), COV)], "map")
+    assert statuses == [ekf_filter.ACCEPTED]
+    out = p.output()
+    assert out.odom_pose == odom_before    # odom stays encoder-only
+    assert compose2d(out.map_to_odom, out.odom_pose) == pytest.approx(tuple(out.x[:3]), abs=1e-12)
+    assert out.x[0] > fused[0] + 0.02     # pulled towards the fix
+
+
+def test_landmark_init_waits_for_first_fix():
+    p = pipeline(init_from="landmark")
+    feed(p, 10, 5, 5)
+    assert p.output() is None
+    assert p.on_landmarks(0.15, [LandmarkFix(1, (2.0, 1.0, 0.5), (1e-4, 0, 0, 0, -1, 0, 0, 0, 1e-4))], "map") == [
+        ekf_filter.REJECTED_COVARIANCE]
+    assert p.output() is None
+    assert p.on_landmarks(0.17, [LandmarkFix(1, (2.0, 1.0, 0.5), COV)], "map") == [ekf_filter.ACCEPTED]
+    feed(p, 5, 0, 0, k0=10, left0=45, right0=45)   # standing still
+    out = p.output()
+    assert out.x[:3] == pytest.approx((2.0, 1.0, 0.5), abs=1e-9)
+    assert out.P[0, 0] == pytest.approx(4e-4, rel=0.01)
+
+
+def test_bad_landmark_messages_counted():
+    p = pipeline()
+    feed(p, 5, 5, 5)
+    fix = LandmarkFix(1, tuple(p.output().x[:3]), COV)
+    assert p.on_landmarks(0.05, [fix, fix], "robot1/base_link") == [REJECTED_MALFORMED] * 2
+    assert p.on_landmarks(0.05, [LandmarkFix(99, fix.pose, COV)], "map") == [REJECTED_UNKNOWN_ID]
+    assert p.on_landmarks(0.05, [LandmarkFix(1, fix.pose, COV[:4])], "map") == [REJECTED_MALFORMED]
+    assert p.on_landmarks(0.05, [LandmarkFix(1, (math.nan, 1.0, 0.0), COV)], "map") == [
+        ekf_filter.REJECTED_NONFINITE]
+    assert p.rejection_count() == 5
+    assert p.counters["landmark_rejected_malformed"] == 3
+
+
+def test_param_covariance_ignores_message():
+    p = pipeline(landmark_covariance="param", landmark_std=(0.5, 0.5, 0.5))
+    feed(p, 5, 5, 5)
+    x = p.output().x
+    # the message claims a negative variance, but the param R is used: accepted, and a weak pull
+    assert p.on_landmarks(0.06, [LandmarkFix(1, (x[0] + 0.1, x[1], x[2]), (-1, 0, 0, 0, -1, 0, 0, 0, -1))],
+                          "map") == [ekf_filter.ACCEPTED]
+    assert p.output().x[0] - x[0] == pytest.approx(0.1 * 0.01 / (0.01 + 0.25), rel=0.05)
+
+
+def test_set_pose_reinitialises_and_rejects_bad_covariance():
+    p = pipeline()
+    feed(p, 10, 5, 5)
+    assert not p.on_set_pose(0.0, (1.0, 1.0, 0.0), np.diag([1e-4, -1e-4, 1e-4]))
+    assert p.on_set_pose(0.0, (3.0, 2.0, -1.0), np.diag([1e-4, 1e-4, 1e-4]))
+    out = p.output()
+    assert out.x[:3] == pytest.approx((3.0, 2.0, -1.0))
+    assert compose2d(out.map_to_odom, out.odom_pose) == pytest.approx((3.0, 2.0, -1.0), abs=1e-12)
+    assert p.counters["set_pose_rejected"] == 1 and p.counters["set_pose_accepted"] == 1
+
+
+def test_tick_glitch_rejected_and_estimate_stays_finite():
+    p = pipeline()
+    feed(p, 10, 5, 5)
+    p.on_ticks(10 * DT, 2 ** 30, 45)   # a wild jump
+    p.on_ticks(11 * DT, 50, 50)        # back to normal: a jump again relative to the glitch
+    p.on_ticks(12 * DT, 55, 55)
+    assert p.counters["ticks_rejected_jump"] == 2
+    out = p.output()
+    assert np.all(np.isfinite(out.x)) and np.all(np.isfinite(out.P))
+    assert out.odom_pose[0] == pytest.approx(10 * 5 * 2 * math.pi * DRIVE.wheel_radius_m / 4096, rel=1e-9)
+
+
+def test_scenario_init_requires_initial_pose():
+    with pytest.raises(ValueError, match="initial_pose"):
+        EkfPipeline(load_default_params(), DRIVE, None, IDS)
