@@ -9,8 +9,10 @@ R_m: 1.0                 # Eq. 50: activation radius between two robots, V = 0 b
 apf_gain: 0.02           # scale of the potential, gain * V, dimensionless (1 = Eq. 52 as written; the paper's
                          # scale was lost). 0.1 and more lock robots 1 and 2 in front of each other (README)
 max_slope_per_m: 50.0    # saturation of |gain dV/dl| near l = r (SPEC Sec. 9), 1/m; also the push inside r
-max_v_m_s: null          # |v| limit of the scaling, m/s; null = the robot's drive.max_v_m_s (robot.yaml)
-max_omega_rad_s: null    # |omega| limit of the scaling, rad/s; null = the robot's drive.max_omega_rad_s
+# Velocity limits of the scaling (SPEC Sec. 10). Absent = the robot's drive.max_v_m_s / max_omega_rad_s
+# from the namespace param `robot` (robot.yaml: 0.25 m/s, 1.5 rad/s). Uncomment to override (> 0):
+# max_v_m_s: 0.25        # |v| limit, m/s
+# max_omega_rad_s: 1.5   # |omega| limit, rad/s
 rate_hz: 20.0            # control loop, cmd_vel, virtual_robot/pose and control/state rate, Hz
 odom_timeout_s: 0.5      # ekf/odom older than this (or NaN) -> zero cmd_vel, s
 obstacle_memory_s: 6.0   # a robot stays an obstacle this long after its last report, s (camera looks away 5 s)

@@ -1,0 +1,212 @@
+"""ROS side of agv_apf_control: ``control_node`` (the only module importing rospy and messages).
+
+One node per moving robot, in its namespace ``/robotN``:
+- subscribes ``ekf/odom`` (nav_msgs/Odometry, map), ``aruco/devices`` (agv_msgs/DeviceDetectionArray),
+  ``/experiment/start`` (std_msgs/Time, latched; the common start signal) and, with
+  ``~obstacle_source`` network|both, ``/robotM/ekf/odom`` of every other scenario robot M (the one
+  documented exception to relative names);
+- publishes ``cmd_vel`` (geometry_msgs/Twist), ``virtual_robot/pose`` (geometry_msgs/PoseStamped,
+  map) and ``control/state`` (agv_msgs/ControlState) at ``~rate_hz``.
+Safety: no, stale (> ``~odom_timeout_s``) or non-finite ``ekf/odom`` -> zero cmd_vel and a
+throttled warning; zero cmd_vel on shutdown. Bad input is counted and logged, never raised.
+"""
+import math
+import sys
+import time
+from collections import Counter
+
+import rospy
+from geometry_msgs.msg import Pose2D, PoseStamped, Twist
+from nav_msgs.msg import Odometry
+from std_msgs.msg import Time as TimeMsg
+
+from agv_apf_control.controller import Controller
+from agv_apf_control.obstacles import ObstacleTracker, robot_obstacles, static_obstacles
+from agv_apf_control.params import ParamError, params_from_dict
+from agv_apf_control.virtual_robot import VirtualRobot
+from agv_common import config
+from agv_common.transforms import quaternion_from_yaw, yaw_from_quaternion
+from agv_msgs.msg import ControlState, DeviceDetectionArray
+
+START_TOPIC = "/experiment/start"
+MAP_FRAME = "map"
+#: Wall time given to the publisher thread to send the last zero command before the topics close, s.
+_SHUTDOWN_FLUSH_S = 0.1
+
+
+def _param(name):
+    if not rospy.has_param(name):
+        raise config.ConfigError("missing parameter '%s'" % rospy.resolve_name(name))
+    return rospy.get_param(name)
+
+
+def pose_from_odometry(msg):
+    """(x_m, y_m, theta_rad) of an ekf/odom message, or a string saying why it is unusable."""
+    if msg.header.frame_id not in ("", MAP_FRAME):
+        return "frame '%s' is not '%s'" % (msg.header.frame_id, MAP_FRAME)
+    if msg.header.stamp.is_zero():
+        return "zero stamp"
+    p, q = msg.pose.pose.position, msg.pose.pose.orientation
+    values = (p.x, p.y, q.x, q.y, q.z, q.w)
+    if not all(math.isfinite(v) for v in values):
+        return "non-finite pose"
+    if q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w < 1e-12:
+        return "zero quaternion"
+    return (p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
+
+
+class ControlNode:
+    """Virtual-leader tracking with APF avoidance for robot ``robot_id`` (SPEC Secs. 9-10)."""
+
+    def __init__(self):
+        self.robot_id = int(_param("robot_id"))
+        scenario = config.scenario_from_dict(_param("/scenario"))
+        hardware = config.robot_from_dict(_param("robot"))
+        self.params = params_from_dict(rospy.get_param("~", {}), hardware)
+        spec = scenario.robot(self.robot_id)
+        if not spec.moving:
+            raise config.ConfigError("robot %d is static in scenario '%s': it needs no control node"
+                                     % (spec.id, scenario.name))
+        self.controller = Controller(self.params, VirtualRobot(spec.trajectory),
+                                     static_obstacles(scenario.static_obstacles))
+        others = [r.id for r in scenario.robots if r.id != self.robot_id]
+        self.tracker = ObstacleTracker(self.robot_id, [r.id for r in scenario.robots], self.params.obstacle_source,
+                                       self.params.obstacle_memory_s)
+        self.rejected = Counter()
+        self._last_warning = {}     # what -> monotonic time of its last warning
+        self.odom = None            # (pose, rospy.Time)
+        self.start = None           # rospy.Time of the start signal
+        self.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=1)
+        self.virtual_pub = rospy.Publisher("virtual_robot/pose", PoseStamped, queue_size=1)
+        self.state_pub = rospy.Publisher("control/state", ControlState, queue_size=1)
+        rospy.Subscriber("ekf/odom", Odometry, self.on_odom, queue_size=1)
+        rospy.Subscriber("aruco/devices", DeviceDetectionArray, self.on_devices, queue_size=5)
+        rospy.Subscriber(START_TOPIC, TimeMsg, self.on_start, queue_size=1)
+        if self.params.obstacle_source in ("network", "both"):
+            for other in others:
+                topic = "/%s/ekf/odom" % config.robot_name(other)
+                rospy.Subscriber(topic, Odometry, self.on_network_odom, callback_args=other, queue_size=1)
+        rospy.on_shutdown(self.stop)
+        self.timer = rospy.Timer(rospy.Duration.from_sec(1.0 / self.params.rate_hz), self.on_timer)
+        rospy.loginfo("control: robot %d, obstacles from %s, %d static obstacles, leader lasts %.1f s",
+                      self.robot_id, self.params.obstacle_source, len(scenario.static_obstacles),
+                      self.controller.virtual_robot.duration_s)
+
+    # ------------------------------------------------------------------ input
+    def warn(self, what, text, *args):
+        """A warning throttled per kind ``what`` (rospy's throttle is per call site, which would let one
+        kind of bad input hide another)."""
+        now = time.monotonic()
+        if now - self._last_warning.get(what, -math.inf) >= self.params.log_throttle_s:
+            self._last_warning[what] = now
+            rospy.logwarn("control: " + text, *args)
+
+    def reject(self, what, reason):
+        self.rejected[what] += 1
+        self.warn(what, "rejected %s (%s); %d rejected so far", what, reason, self.rejected[what])
+
+    def on_odom(self, msg):
+        pose = pose_from_odometry(msg)
+        if isinstance(pose, str):
+            self.odom = None        # a broken estimate must stop the robot, not leave the last good one
+            self.reject("ekf/odom", pose)
+            return
+        self.odom = (pose, msg.header.stamp)
+
+    def on_network_odom(self, msg, robot_id):
+        pose = pose_from_odometry(msg)
+        if isinstance(pose, str):
+            self.reject("/robot%d/ekf/odom" % robot_id, pose)
+            return
+        reason = self.tracker.update("network", robot_id, pose[0], pose[1], msg.header.stamp.to_sec())
+        if reason is not None:
+            self.reject("/robot%d/ekf/odom" % robot_id, reason)
+
+    def on_devices(self, msg):
+        stamp = msg.header.stamp if not msg.header.stamp.is_zero() else rospy.Time.now()
+        for detection in msg.detections:
+            where = detection.global_
+            reason = self.tracker.update("vision", detection.robot_id, where.x, where.y, stamp.to_sec())
+            if reason is not None:
+                self.reject("aruco/devices detection", reason)
+
+    def on_start(self, msg):
+        if msg.data.is_zero():
+            self.reject(START_TOPIC, "zero time")
+            return
+        if self.start is None or msg.data != self.start:
+            rospy.loginfo("control: start signal, the virtual robot leaves at t=%.2f s", msg.data.to_sec())
+        self.start = msg.data
+
+    # ------------------------------------------------------------------ output
+    def odom_problem(self, now):
+        if self.odom is None:
+            return "no valid ekf/odom"
+        age = (now - self.odom[1]).to_sec()
+        if age > self.params.odom_timeout_s:
+            return "ekf/odom is %.2f s old (timeout %.2f s)" % (age, self.params.odom_timeout_s)
+        return None
+
+    def on_timer(self, _event):
+        now = rospy.Time.now()
+        t_s = (now - self.start).to_sec() if self.start is not None else None
+        if t_s is not None and t_s < 0.0:
+            t_s = None
+        problem = self.odom_problem(now)
+        if problem is not None:
+            self.publish_cmd(0.0, 0.0)
+            self.publish_virtual(now, self.controller.virtual_robot.reference(t_s))
+            self.warn("odom", "%s -> zero cmd_vel", problem)
+            return
+        pose = self.odom[0]
+        obstacles = robot_obstacles(self.tracker.positions(now.to_sec()), self.params.r_m, self.params.R_m)
+        out = self.controller.step(pose, t_s, obstacles)
+        self.publish_cmd(out.v_m_s, out.omega_rad_s)
+        self.publish_virtual(now, out.reference)
+        self.publish_state(now, pose, out)
+
+    def publish_cmd(self, v_m_s, omega_rad_s):
+        msg = Twist()
+        msg.linear.x = v_m_s
+        msg.angular.z = omega_rad_s
+        self.cmd_pub.publish(msg)
+
+    def publish_virtual(self, now, reference):
+        msg = PoseStamped()
+        msg.header.stamp = now
+        msg.header.frame_id = MAP_FRAME
+        msg.pose.position.x, msg.pose.position.y = reference.x_m, reference.y_m
+        qx, qy, qz, qw = quaternion_from_yaw(reference.theta_rad)
+        msg.pose.orientation.x, msg.pose.orientation.y = qx, qy
+        msg.pose.orientation.z, msg.pose.orientation.w = qz, qw
+        self.virtual_pub.publish(msg)
+
+    def publish_state(self, now, pose, out):
+        msg = ControlState()
+        msg.header.stamp = now
+        msg.header.frame_id = MAP_FRAME
+        msg.virtual_pose = Pose2D(*out.reference.pose)
+        msg.estimate = Pose2D(*pose)
+        msg.e_x, msg.e_y, msg.e_theta = out.error.e_x_m, out.error.e_y_m, out.error.e_theta_rad
+        msg.apf_x, msg.apf_y = out.apf_gradient
+        msg.v, msg.omega = out.v_m_s, out.omega_rad_s
+        msg.active_obstacles = list(out.active_obstacles)
+        self.state_pub.publish(msg)
+
+    def stop(self):
+        """Shutdown hook: stop the timer and command zero velocity."""
+        self.timer.shutdown()
+        self.publish_cmd(0.0, 0.0)
+        time.sleep(_SHUTDOWN_FLUSH_S)
+        if self.rejected:
+            rospy.loginfo("control: rejected inputs: %s", dict(self.rejected))
+
+
+def main():
+    rospy.init_node("control")
+    try:
+        ControlNode()
+    except (config.ConfigError, ParamError, ValueError) as err:
+        rospy.logfatal("control: %s", err)
+        sys.exit(1)
+    rospy.spin()
