@@ -1,0 +1,112 @@
+#!/usr/bin/env python3
+"""rostest of ekf_node: 2 s of fake 50 Hz ticks (straight at ~0.1 m/s from the scenario's start
+pose), one late landmark fix 3 cm to the left, one with an unknown id; asserts ekf/odom, TF, diagnostics."""
+import math
+import threading
+import unittest
+
+import rospy
+import rostest
+import tf2_ros
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import Pose2D
+from nav_msgs.msg import Odometry
+
+from agv_common.config import robot_from_dict, scenario_from_dict
+from agv_common.transforms import yaw_from_quaternion
+from agv_msgs.msg import LandmarkObservation, LandmarkObservationArray, WheelTicks
+
+RATE_HZ, SECONDS, SPEED = 50.0, 2.0, 0.1
+
+
+class EkfNodeIO(unittest.TestCase):
+    def setUp(self):
+        self.odom, self.diag = [], []
+        self.lock = threading.Lock()
+        rospy.Subscriber("ekf/odom", Odometry, self._keep(self.odom))
+        rospy.Subscriber("/diagnostics", DiagnosticArray, self._keep(self.diag))
+        self.ticks = rospy.Publisher("wheel_ticks", WheelTicks, queue_size=100)
+        self.landmarks = rospy.Publisher("aruco/landmarks", LandmarkObservationArray, queue_size=10)
+        self.buffer = tf2_ros.Buffer()
+        self.listener = tf2_ros.TransformListener(self.buffer)
+        drive = robot_from_dict(rospy.get_param("robot")).drive
+        self.start = scenario_from_dict(rospy.get_param("/scenario")).robot(1).initial_pose
+        self.step = int(round(SPEED / RATE_HZ / (2 * math.pi * drive.wheel_radius_m) * drive.ticks_per_revolution))
+        self.step_m = self.step * 2 * math.pi * drive.wheel_radius_m / drive.ticks_per_revolution
+        deadline = rospy.Time.now() + rospy.Duration(10.0)
+        while self.ticks.get_num_connections() == 0 or self.landmarks.get_num_connections() == 0:
+            self.assertLess(rospy.Time.now(), deadline, "ekf_node did not subscribe")
+            rospy.sleep(0.05)
+
+    def _keep(self, store):
+        def callback(msg):
+            with self.lock:
+                store.append(msg)
+        return callback
+
+    def fix(self, stamp, landmark_id, pose):
+        msg = LandmarkObservationArray()
+        msg.header.stamp, msg.header.frame_id = stamp, "map"
+        msg.observations = [LandmarkObservation(landmark_id=landmark_id, robot_pose=Pose2D(*pose),
+                                                covariance=[1e-4, 0, 0, 0, 1e-4, 0, 0, 0, 1e-4])]
+        self.landmarks.publish(msg)
+
+    def test_odom_tf_and_diagnostics(self):
+        rate = rospy.Rate(RATE_HZ)
+        n = int(SECONDS * RATE_HZ)
+        stamps = []
+        for k in range(n + 1):
+            stamps.append(rospy.Time.now())
+            self.ticks.publish(WheelTicks(header=rospy.Header(stamp=stamps[-1]), left=k * self.step,
+                                          right=k * self.step))
+            if k == 55:   # a fix of the instant of reading 50, arriving 5 readings (100 ms) late
+                x_at_50 = self.start[0] + 50 * self.step_m
+                self.fix(stamps[50], 3, (x_at_50, self.start[1] + 0.03, 0.0))
+                self.fix(stamps[50], 42, (x_at_50, self.start[1] + 0.5, 0.0))
+            rate.sleep()
+        rospy.sleep(1.5)   # the last odom and one more diagnostics period
+        with self.lock:
+            odom, diag = list(self.odom), list(self.diag)
+
+        # one ekf/odom per interval (the first reading only starts the chain)
+        self.assertGreaterEqual(len(odom), n - 2)
+        span = (odom[-1].header.stamp - odom[0].header.stamp).to_sec()
+        self.assertAlmostEqual((len(odom) - 1) / span, RATE_HZ, delta=5.0)
+        last = odom[-1]
+        self.assertEqual(last.header.frame_id, "map")
+        self.assertEqual(last.child_frame_id, "robot1/base_link")
+        self.assertEqual(last.header.stamp, stamps[-1])
+        # straight along +x from the start; pulled to the left by most of the 3 cm fix
+        self.assertAlmostEqual(last.pose.pose.position.x, self.start[0] + n * self.step_m, delta=0.005)
+        self.assertGreater(last.pose.pose.position.y - self.start[1], 0.02)
+        self.assertLess(last.pose.pose.position.y - self.start[1], 0.032)
+        self.assertAlmostEqual(last.twist.twist.linear.x, n * self.step_m / (stamps[-1] - stamps[0]).to_sec(),
+                               delta=0.01)
+        cov = last.pose.covariance
+        self.assertTrue(0.0 < cov[0] < 1e-3 and 0.0 < cov[7] < 1e-3 and 0.0 < cov[35] < 0.1)
+        self.assertEqual(cov[14], 1e6)
+        self.assertEqual(last.twist.covariance[7], 1e6)
+
+        # TF chain map -> robot1/odom -> robot1/base_link equals the fused pose at its stamp
+        tf = self.buffer.lookup_transform("map", "robot1/base_link", last.header.stamp, rospy.Duration(2.0))
+        self.assertAlmostEqual(tf.transform.translation.x, last.pose.pose.position.x, places=6)
+        self.assertAlmostEqual(tf.transform.translation.y, last.pose.pose.position.y, places=6)
+        q, p = tf.transform.rotation, last.pose.pose.orientation
+        self.assertAlmostEqual(yaw_from_quaternion(q.x, q.y, q.z, q.w), yaw_from_quaternion(p.x, p.y, p.z, p.w),
+                               places=6)
+        odom_tf = self.buffer.lookup_transform("robot1/odom", "robot1/base_link", last.header.stamp)
+        self.assertAlmostEqual(odom_tf.transform.translation.x, n * self.step_m, places=6)
+        self.assertAlmostEqual(odom_tf.transform.translation.y, 0.0, places=9)
+
+        statuses = [s for a in diag for s in a.status if s.name == "robot1/ekf"]
+        self.assertTrue(statuses, "no robot1/ekf diagnostics")
+        values = {kv.key: kv.value for kv in statuses[-1].values}
+        self.assertEqual(values["landmark_rejected_unknown_id"], "1")
+        self.assertEqual(values["landmark_accepted"], "1")
+        self.assertEqual(values["landmark_out_of_sequence"], "1")
+        self.assertEqual(values["ticks_accepted"], str(n))
+
+
+if __name__ == "__main__":
+    rospy.init_node("ekf_node_io")
+    rostest.rosrun("agv_ekf", "ekf_node_io", EkfNodeIO)
