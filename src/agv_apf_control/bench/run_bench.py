@@ -1,0 +1,93 @@
+"""Safety, accuracy and speed of agv_apf_control in the closed-loop kinematic paper experiment.
+
+    python3 src/agv_apf_control/bench/run_bench.py --out FILE.json [--seeds 10]
+
+Robots 1 and 2 of paper_experiment.yaml drive the unicycle (Eq. 53) under this controller at
+20 Hz, with the static robots 3, 4 and each other as APF obstacles (agv_apf_control.simulation).
+"clean": true poses. "noisy": 4 cm / 0.04 rad white noise on the pose the controller sees, 0.2 s
+command delay, 3 cm / 0.05 rad placement error, the other robot frozen 5 s of every 10 s (camera
+on the landmarks), over ``--seeds`` seeds (worst case reported). "gain1": the same clean run with
+the potential of Eq. 52 unscaled (apf_gain 1), showing why the default scales it. Distances are
+centre to centre over the whole run (r = 0.45 m); final errors at duration_s against the virtual
+robot's end pose. Speed: median wall time of one Controller.step with 3 obstacles.
+"""
+import argparse
+import json
+import math
+import os
+import sys
+import time
+
+import numpy as np
+import yaml
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "src"))
+sys.path.insert(0, os.path.join(HERE, "..", "..", "agv_common", "src"))
+
+from agv_common import config  # noqa: E402
+
+from agv_apf_control.controller import Controller  # noqa: E402
+from agv_apf_control.obstacles import robot_obstacles  # noqa: E402
+from agv_apf_control.params import params_from_dict  # noqa: E402
+from agv_apf_control.simulation import simulate  # noqa: E402
+from agv_apf_control.virtual_robot import VirtualRobot  # noqa: E402
+
+
+def summary(result):
+    """(min distance m, worst final position error m, worst final heading error deg, max tracking error m)."""
+    finals = [result.final_error(i) for i in result.poses]
+    tracking = max(float(np.hypot(*(result.poses[i][:, :2] - result.virtual[i][:, :2]).T).max()) for i in result.poses)
+    return (result.min_distance_m(), max(f[0] for f in finals), math.degrees(max(f[1] for f in finals)), tracking)
+
+
+def noisy(scenario, params, seeds):
+    worst_d, worst_e = math.inf, 0.0
+    for seed in range(seeds):
+        rng = np.random.default_rng(100 + seed)
+        offsets = {i: (rng.normal(0, 0.03), rng.normal(0, 0.03), rng.normal(0, 0.05)) for i in (1, 2)}
+        d, e, _, _ = summary(simulate(scenario, params, seed=seed, noise_xy_m=0.04, noise_theta_rad=0.04,
+                                      delay_steps=4, initial_offsets=offsets, blind_s=5.0, seen_s=5.0))
+        worst_d, worst_e = min(worst_d, d), max(worst_e, e)
+    return worst_d, worst_e
+
+
+def step_time_us(scenario, params, repeats=2000):
+    spec = scenario.robot(1)
+    controller = Controller(params, VirtualRobot(spec.trajectory))
+    obstacles = robot_obstacles({2: (1.9, 1.7), 3: (2.7, 2.1), 4: (1.3, 1.0)}, params.r_m, params.R_m)
+    samples = []
+    for k in range(repeats):
+        start = time.perf_counter()
+        controller.step((1.5, 1.4, 0.1), 0.01 * k, obstacles)
+        samples.append(time.perf_counter() - start)
+    return float(np.median(samples)) * 1e6
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", required=True)
+    parser.add_argument("--seeds", type=int, default=10)
+    args = parser.parse_args()
+    paths = config.default_paths()
+    scenario, hardware = config.load_scenario(paths["scenario"]), config.load_robot(paths["robot"])
+    with open(os.path.join(HERE, "..", "config", "control.yaml")) as stream:
+        control = yaml.safe_load(stream)
+    params = params_from_dict(control, hardware)
+    d, e, h, tracking = summary(simulate(scenario, params))
+    nd, ne = noisy(scenario, params, args.seeds)
+    gd, ge, _, _ = summary(simulate(scenario, params_from_dict(dict(control, apf_gain=1.0), hardware)))
+    figures = {
+        "control.clean_min_distance_m": d, "control.clean_final_pos_err_max_m": e,
+        "control.clean_final_heading_err_max_deg": h, "control.clean_max_tracking_err_m": tracking,
+        "control.noisy_min_distance_min_m": nd, "control.noisy_final_pos_err_max_m": ne,
+        "control.gain1_min_distance_m": gd, "control.gain1_final_pos_err_max_m": ge,
+        "control.step_us_median": step_time_us(scenario, params),
+    }
+    with open(args.out, "w") as stream:
+        json.dump(figures, stream, indent=1, sort_keys=True)
+    print(json.dumps(figures, indent=1, sort_keys=True))
+
+
+if __name__ == "__main__":
+    main()
