@@ -48,18 +48,27 @@ def diamond_marker_corners_local(landmark_set, marker_ids):
     return local
 
 
-def solve_planar_pose(obj_pts, img_pts, K, D):
-    """Best IPPE pose of planar points (z = 0 in the target frame): (T_camera_target, rms px)."""
-    flags = cv2.SOLVEPNP_IPPE_SQUARE if len(obj_pts) == 4 else cv2.SOLVEPNP_IPPE
-    count, rvecs, tvecs, errors = cv2.solvePnPGeneric(np.asarray(obj_pts, dtype=np.float64),
-                                                      np.asarray(img_pts, dtype=np.float64).reshape(-1, 1, 2),
-                                                      K, D, flags=flags)
-    if count == 0:
-        return None, float("inf")
-    errors = np.asarray(errors).reshape(-1)
-    i = int(np.argmin(errors))
-    R, _ = cv2.Rodrigues(rvecs[i])
-    return make_T(R, np.asarray(tvecs[i], dtype=float).reshape(3)), float(errors[i])
+def planar_pose_solutions(obj_pts, img_pts, K, D):
+    """Candidate poses of planar points (z = 0 in the target frame), lowest RMS first: both IPPE
+    solutions, plus SQPnP's global optimum for more than 4 points (IPPE can fail on an exactly
+    fronto-parallel view). List of (T_camera_target, rms px)."""
+    obj = np.asarray(obj_pts, dtype=np.float64)
+    img = np.asarray(img_pts, dtype=np.float64).reshape(-1, 1, 2)
+    methods = [cv2.SOLVEPNP_IPPE_SQUARE] if len(obj) == 4 else [cv2.SOLVEPNP_IPPE, cv2.SOLVEPNP_SQPNP]
+    out = []
+    for flags in methods:
+        count, rvecs, tvecs, errors = cv2.solvePnPGeneric(obj, img, K, D, flags=flags)
+        errors = np.asarray(errors).reshape(-1)
+        for i in range(count):
+            R, _ = cv2.Rodrigues(rvecs[i])
+            out.append((make_T(R, np.asarray(tvecs[i], dtype=float).reshape(3)), float(errors[i])))
+    return sorted(out, key=lambda s: s[1])
+
+
+def upright_tilt(T_camera_landmark, theta_p_rad, hardware):
+    """|vertical component| of the diamond's normal seen through the level camera (0 = upright)."""
+    n_base = T_base_camera(theta_p_rad, hardware)[:3, :3] @ T_camera_landmark[:3, 2]
+    return abs(float(n_base[2]))
 
 
 def robot_pose_from_landmark(T_camera_landmark, landmark, theta_p_rad, hardware):
@@ -91,6 +100,16 @@ def refine_planar(pose, obj_local, img_pts, landmark, theta_p_rad, hardware, K, 
     return fit_planar(model, obj_map, img_pts, K, D, pose, iterations)
 
 
+def choose_candidate(candidates, ambiguity_ratio, theta_p_rad, hardware):
+    """The (T_cam_lm, pose, rms) with the lowest RMS; when the two are ambiguous (best / second >
+    ``ambiguity_ratio``) the one whose diamond stands upright, as every landmark hangs on a wall.
+    With the planar refinement the RMS already includes that constraint."""
+    ranked = sorted(candidates, key=lambda c: c[2])
+    if len(ranked) < 2 or ranked[1][2] <= 0.0 or ranked[0][2] / ranked[1][2] <= ambiguity_ratio:
+        return ranked[0]
+    return min(ranked[:2], key=lambda c: upright_tilt(c[0], theta_p_rad, hardware))
+
+
 def estimate_landmark(landmark, landmark_set, inner_px, marker_px, theta_p_rad, hardware, K, D, params):
     """One diamond -> LandmarkEstimate, or None when its pose cannot be solved.
 
@@ -106,13 +125,18 @@ def estimate_landmark(landmark, landmark_set, inner_px, marker_px, theta_p_rad, 
                 obj.append(local[i])
                 img.append(np.asarray(marker_px[marker_id], dtype=float).reshape(4, 2))
     obj, img = np.vstack(obj), np.vstack(img)
-    T_cam_lm, rms = solve_planar_pose(obj, img, K, D)
-    if T_cam_lm is None:
+    solutions = planar_pose_solutions(obj, img, K, D)
+    if not solutions:
         return None
-    pose = robot_pose_from_landmark(T_cam_lm, landmark, theta_p_rad, hardware)
-    if params.landmark.planar_refine:
-        pose, rms = refine_planar(pose, obj, img, landmark, theta_p_rad, hardware, K, D,
-                                  params.planar_fit_iterations)
+    candidates = []
+    for T_cam_lm, rms in solutions:
+        pose = robot_pose_from_landmark(T_cam_lm, landmark, theta_p_rad, hardware)
+        if params.landmark.planar_refine:
+            pose, rms = refine_planar(pose, obj, img, landmark, theta_p_rad, hardware, K, D,
+                                      params.planar_fit_iterations)
+        candidates.append((T_cam_lm, pose, rms))
+    best = choose_candidate(candidates, params.ambiguity_ratio, theta_p_rad, hardware)
+    T_cam_lm, pose, rms = best
     distance = float(np.linalg.norm(T_cam_lm[:3, 3]))
     cam_xy = (T_from_pose2d(pose) @ T_base_camera(theta_p_rad, hardware))[:2, 3]
     ray = math.atan2(landmark.y - cam_xy[1], landmark.x - cam_xy[0])

@@ -52,15 +52,30 @@ def rodrigues(rvec):
     return np.eye(3) + math.sin(theta) * K + (1.0 - math.cos(theta)) * (K @ K)
 
 
+def _solve(obj, img, K, D, flags):
+    """(R, t, rms px) of every solution cv2.solvePnPGeneric returns with ``flags``."""
+    count, rvecs, tvecs, errors = cv2.solvePnPGeneric(obj, img, K, D, flags=flags)
+    errors = np.asarray(errors).reshape(-1)
+    return [(rodrigues(rvecs[i]), np.asarray(tvecs[i], dtype=float).reshape(3), float(errors[i]))
+            for i in range(count)]
+
+
 def ippe_solutions(corners_px, marker_size_m, K, D):
-    """Both IPPE_SQUARE solutions for one marker: list of (R, t, rms_error_px), best first."""
+    """Both IPPE_SQUARE solutions for one marker: list of (R, t, rms_error_px), best first.
+
+    OpenCV 4.10's IPPE is not exact on some oblique views (0.4 px on noise-free corners, which
+    Levenberg-Marquardt does not repair), so SQPnP's global optimum replaces the IPPE branch
+    with the nearer face normal when it fits better; the other branch stays as the alternative.
+    """
     obj = marker_corners_local(marker_size_m).astype(np.float64)
     img = np.asarray(corners_px, dtype=np.float64).reshape(4, 1, 2)
-    count, rvecs, tvecs, errors = cv2.solvePnPGeneric(obj, img, K, D, flags=cv2.SOLVEPNP_IPPE_SQUARE)
-    solutions = []
-    for i in range(count):
-        err = float(np.asarray(errors).reshape(-1)[i]) if errors is not None else float("nan")
-        solutions.append((rodrigues(rvecs[i]), np.asarray(tvecs[i], dtype=float).reshape(3), err))
+    solutions = _solve(obj, img, K, D, cv2.SOLVEPNP_IPPE_SQUARE)
+    sqpnp = _solve(obj, img, K, D, cv2.SOLVEPNP_SQPNP)
+    if solutions and sqpnp:
+        R, t, err = sqpnp[0]
+        i = int(np.argmax([float(np.dot(R[:, 2], s[0][:, 2])) for s in solutions]))
+        if err < solutions[i][2]:
+            solutions[i] = (R, t, err)
     solutions.sort(key=lambda s: s[2])
     return solutions
 

@@ -1,0 +1,41 @@
+"""A short history of the platform angle, interpolated to an image's stamp (no ROS; times in s)."""
+import bisect
+import math
+
+
+class AngleHistory:
+    """Samples (t s, theta_p rad) in time order, kept for ``span_s``; linear interpolation."""
+
+    def __init__(self, span_s):
+        self.span_s = float(span_s)
+        self.times = []
+        self.angles = []
+
+    def add(self, t_s, angle_rad):
+        """Add a sample; returns False (and ignores it) when it is not finite or older than the last."""
+        if not (math.isfinite(t_s) and math.isfinite(angle_rad)):
+            return False
+        if self.times and t_s < self.times[-1]:
+            return False
+        self.times.append(float(t_s))
+        self.angles.append(float(angle_rad))
+        cut = bisect.bisect_left(self.times, t_s - self.span_s)
+        if cut > 0:
+            del self.times[:cut]
+            del self.angles[:cut]
+        return True
+
+    def at(self, t_s, max_gap_s):
+        """theta_p at ``t_s``: interpolated between neighbours, or the nearest sample within
+        ``max_gap_s`` outside the history; None when no sample is close enough."""
+        if not self.times:
+            return None
+        i = bisect.bisect_left(self.times, t_s)
+        if 0 < i < len(self.times):
+            t0, t1 = self.times[i - 1], self.times[i]
+            if t1 - t0 > 2.0 * max_gap_s and min(t_s - t0, t1 - t_s) > max_gap_s:
+                return None
+            w = (t_s - t0) / (t1 - t0) if t1 > t0 else 0.0
+            return self.angles[i - 1] + w * (self.angles[i] - self.angles[i - 1])
+        j = 0 if i == 0 else len(self.times) - 1
+        return self.angles[j] if abs(self.times[j] - t_s) <= max_gap_s else None

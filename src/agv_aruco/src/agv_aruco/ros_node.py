@@ -1,0 +1,177 @@
+"""aruco_node: the ROS adapter of agv_aruco (the only module importing rospy and messages).
+
+Subscribes camera/color/image_raw, camera/color/camera_info, platform/angle, ekf/odom; publishes
+aruco/devices and aruco/landmarks for every processed frame (empty arrays when nothing is seen)
+and aruco/debug_image only while someone subscribes. Only the newest frame is processed
+(queue_size=1); skipped and rejected frames are counted and reported in throttled logs.
+"""
+import collections
+import math
+
+import numpy as np
+import rospy
+from agv_msgs.msg import DeviceDetection, DeviceDetectionArray, LandmarkObservation, LandmarkObservationArray
+from agv_msgs.msg import MarkerObservation
+from geometry_msgs.msg import Point, Pose2D
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import CameraInfo, Image
+from std_msgs.msg import Float32
+
+from agv_common.config import ConfigError, robot_from_dict, robot_name, scenario_from_dict
+from agv_common.transforms import yaw_from_quaternion
+
+from agv_aruco.history import AngleHistory
+from agv_aruco.imaging import ImageError, camera_model, decode_gray, draw_debug, encode_bgr
+from agv_aruco.params import ParamError, params_from_dict
+from agv_aruco.pipeline import VisionPipeline
+
+NAN_POSE = (float("nan"), float("nan"), float("nan"))
+
+
+def _point(v):
+    return Point(float(v[0]), float(v[1]), float(v[2]))
+
+
+def _pose2d(p):
+    return Pose2D(float(p[0]), float(p[1]), float(p[2]))
+
+
+def device_msg(est):
+    """DeviceDetection from a devices.DeviceEstimate; ``global`` is NaN without a fresh EKF pose."""
+    msg = DeviceDetection(robot_id=est.robot_id, method=est.method, center_camera=_point(est.centre_camera),
+                          bearing=est.bearing, relative=_pose2d(est.relative), heading_valid=est.heading_valid,
+                          covariance=[float(v) for v in np.asarray(est.covariance).ravel()])
+    msg.global_ = _pose2d(est.global_pose if est.global_pose is not None else NAN_POSE)
+    msg.markers = [MarkerObservation(id=f.pose.marker_id, area_px=f.pose.area_px, center=_point(f.centre_camera),
+                                     pitch=f.pitch, reprojection_error_px=f.pose.reprojection_error_px,
+                                     ambiguous=f.pose.ambiguous) for f in est.faces]
+    return msg
+
+
+def landmark_msg(est):
+    return LandmarkObservation(landmark_id=est.landmark_id, robot_pose=_pose2d(est.robot_pose),
+                               covariance=[float(v) for v in np.asarray(est.covariance).ravel()],
+                               distance=est.distance_m, reprojection_error_px=est.reprojection_error_px)
+
+
+class ArucoNode:
+    """State of one robot's vision node."""
+
+    def __init__(self):
+        self.robot_id = int(rospy.get_param("robot_id"))
+        self.hardware = robot_from_dict(rospy.get_param("robot"))
+        self.scenario = scenario_from_dict(rospy.get_param("/scenario"))
+        self.params = params_from_dict(rospy.get_param("~"))
+        self.base_frame = robot_name(self.robot_id) + "/base_link"
+        self.pipeline = VisionPipeline(self.params, self.robot_id, self.hardware, self.scenario)
+        self.angles = AngleHistory(self.params.timing.angle_history_s)
+        self.camera_info = None
+        self.odom = None          # (stamp s, (x, y, theta))
+        self.last_stamp = None
+        self.last_seq = None
+        self.counts = collections.Counter()
+        self.pub_devices = rospy.Publisher("aruco/devices", DeviceDetectionArray, queue_size=5)
+        self.pub_landmarks = rospy.Publisher("aruco/landmarks", LandmarkObservationArray, queue_size=5)
+        self.pub_debug = rospy.Publisher("aruco/debug_image", Image, queue_size=1)
+        rospy.Subscriber("camera/color/camera_info", CameraInfo, self.on_camera_info, queue_size=1)
+        rospy.Subscriber("platform/angle", Float32, self.on_angle, queue_size=50)
+        rospy.Subscriber("ekf/odom", Odometry, self.on_odom, queue_size=5)
+        rospy.Subscriber("camera/color/image_raw", Image, self.on_image, queue_size=1, buff_size=2 ** 24)
+        rospy.loginfo("aruco_node: robot %d, method %s, %d landmarks", self.robot_id, self.params.method,
+                      len(self.scenario.landmarks.items))
+
+    # ------------------------------------------------------------------ inputs
+
+    def reject(self, reason, text):
+        self.counts[reason] += 1
+        rospy.logerr_throttle(self.params.timing.log_throttle_s, "aruco_node: frame skipped (%s): %s [counts %s]"
+                              % (reason, text, dict(self.counts)))
+
+    def on_camera_info(self, msg):
+        self.camera_info = msg
+
+    def on_angle(self, msg):
+        stamp = rospy.get_time()
+        if not self.angles.add(stamp, float(msg.data)):
+            self.counts["bad_platform_angle"] += 1
+            rospy.logwarn_throttle(self.params.timing.log_throttle_s,
+                                   "aruco_node: platform/angle %r ignored (not finite or out of order)" % msg.data)
+
+    def on_odom(self, msg):
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        pose = (p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
+        if not all(math.isfinite(v) for v in pose):
+            self.counts["bad_odom"] += 1
+            rospy.logwarn_throttle(self.params.timing.log_throttle_s, "aruco_node: ekf/odom with NaN ignored")
+            return
+        self.odom = (msg.header.stamp.to_sec(), pose)
+
+    def ekf_pose(self, stamp_s):
+        if self.odom is None or abs(stamp_s - self.odom[0]) > self.params.timing.odom_max_age_s:
+            return None
+        return self.odom[1]
+
+    def check_frame(self, msg):
+        """Stamp order and dropped-frame count; returns the stamp (s) or None when rejected."""
+        stamp = msg.header.stamp.to_sec()
+        if self.last_stamp is not None and stamp < self.last_stamp:
+            self.reject("old_image", "stamp %.3f older than the last frame's %.3f" % (stamp, self.last_stamp))
+            return None
+        if self.last_seq is not None and msg.header.seq > self.last_seq + 1:
+            self.counts["dropped_frames"] += msg.header.seq - self.last_seq - 1
+        self.last_seq = msg.header.seq
+        self.last_stamp = stamp
+        return stamp
+
+    def on_image(self, msg):
+        try:
+            self.process(msg)
+        except (ImageError, ValueError) as err:
+            self.reject("bad_image", str(err))
+        except Exception as err:   # a node never crashes on input; the count shows it happened
+            self.reject("internal_error", "%s: %s" % (type(err).__name__, err))
+
+    def process(self, msg):
+        stamp = self.check_frame(msg)
+        if stamp is None:
+            return
+        if self.camera_info is None:
+            self.reject("no_camera_info", "no camera_info received yet")
+            return
+        K, D = camera_model(self.camera_info.K, self.camera_info.D)
+        gray = decode_gray(msg.encoding, msg.height, msg.width, msg.step, msg.data)
+        theta_p = self.angles.at(rospy.get_time() if stamp == 0.0 else stamp, self.params.timing.angle_max_gap_s)
+        if theta_p is None:
+            self.reject("no_platform_angle", "no platform/angle near the image stamp %.3f" % stamp)
+            return
+        result = self.pipeline.process(gray, K, D, theta_p, self.ekf_pose(stamp))
+        self.counts.update(result.rejections)
+        self.counts["processed"] += 1
+        self.publish(msg.header.stamp, result)
+        if self.pub_debug.get_num_connections() > 0:
+            self.publish_debug(msg.header, gray, result)
+
+    # ------------------------------------------------------------------ outputs
+
+    def publish(self, stamp, result):
+        devices = DeviceDetectionArray(detections=[device_msg(e) for e in result.devices])
+        devices.header.stamp, devices.header.frame_id = stamp, self.base_frame
+        landmarks = LandmarkObservationArray(observations=[landmark_msg(e) for e in result.landmarks])
+        landmarks.header.stamp, landmarks.header.frame_id = stamp, "map"
+        self.pub_devices.publish(devices)
+        self.pub_landmarks.publish(landmarks)
+
+    def publish_debug(self, header, gray, result):
+        encoding, h, w, step, data = encode_bgr(draw_debug(gray, result))
+        self.pub_debug.publish(Image(header=header, height=h, width=w, encoding=encoding, is_bigendian=0,
+                                     step=step, data=data))
+
+
+def main():
+    rospy.init_node("aruco")
+    try:
+        ArucoNode()
+    except (ConfigError, ParamError, KeyError) as err:
+        rospy.logfatal("aruco_node: configuration error: %s" % err)
+        raise SystemExit(1) from err
+    rospy.spin()
