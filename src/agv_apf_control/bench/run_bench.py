@@ -6,7 +6,8 @@ Robots 1 and 2 of paper_experiment.yaml drive the unicycle (Eq. 53) under this c
 20 Hz, with the static robots 3, 4 and each other as APF obstacles (agv_apf_control.simulation).
 "clean": true poses. "noisy": 4 cm / 0.04 rad white noise on the pose the controller sees, 0.2 s
 command delay, 3 cm / 0.05 rad placement error, the other robot frozen 5 s of every 10 s (camera
-on the landmarks), over ``--seeds`` seeds (worst case reported). "gain1": the same clean run with
+on the landmarks), over ``--seeds`` seeds (worst case reported). "latency": as noisy with 3 cm / 0.03 rad noise,
+but a 0.3 s first-order drive lag and a 0.3 s command delay. "gain1": the same clean run with
 the potential of Eq. 52 unscaled (apf_gain 1), showing why the default scales it. Distances are
 centre to centre over the whole run (r = 0.45 m); final errors at duration_s against the virtual
 robot's end pose. Speed: median wall time of one Controller.step with 3 obstacles.
@@ -41,13 +42,16 @@ def summary(result):
     return (result.min_distance_m(), max(f[0] for f in finals), math.degrees(max(f[1] for f in finals)), tracking)
 
 
-def noisy(scenario, params, seeds):
+NOISY = dict(noise_xy_m=0.04, noise_theta_rad=0.04, delay_steps=4, blind_s=5.0, seen_s=5.0)
+LATENCY = dict(noise_xy_m=0.03, noise_theta_rad=0.03, delay_steps=6, lag_s=0.3, blind_s=5.0, seen_s=5.0)
+
+
+def worst_case(scenario, params, seeds, conditions):
     worst_d, worst_e = math.inf, 0.0
     for seed in range(seeds):
         rng = np.random.default_rng(100 + seed)
         offsets = {i: (rng.normal(0, 0.03), rng.normal(0, 0.03), rng.normal(0, 0.05)) for i in (1, 2)}
-        d, e, _, _ = summary(simulate(scenario, params, seed=seed, noise_xy_m=0.04, noise_theta_rad=0.04,
-                                      delay_steps=4, initial_offsets=offsets, blind_s=5.0, seen_s=5.0))
+        d, e, _, _ = summary(simulate(scenario, params, seed=seed, initial_offsets=offsets, **conditions))
         worst_d, worst_e = min(worst_d, d), max(worst_e, e)
     return worst_d, worst_e
 
@@ -75,12 +79,14 @@ def main():
         control = yaml.safe_load(stream)
     params = params_from_dict(control, hardware)
     d, e, h, tracking = summary(simulate(scenario, params))
-    nd, ne = noisy(scenario, params, args.seeds)
+    nd, ne = worst_case(scenario, params, args.seeds, NOISY)
+    ld, le = worst_case(scenario, params, args.seeds, LATENCY)
     gd, ge, _, _ = summary(simulate(scenario, params_from_dict(dict(control, apf_gain=1.0), hardware)))
     figures = {
         "control.clean_min_distance_m": d, "control.clean_final_pos_err_max_m": e,
         "control.clean_final_heading_err_max_deg": h, "control.clean_max_tracking_err_m": tracking,
         "control.noisy_min_distance_min_m": nd, "control.noisy_final_pos_err_max_m": ne,
+        "control.latency_min_distance_min_m": ld, "control.latency_final_pos_err_max_m": le,
         "control.gain1_min_distance_m": gd, "control.gain1_final_pos_err_max_m": ge,
         "control.step_us_median": step_time_us(scenario, params),
     }

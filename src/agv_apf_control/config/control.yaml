@@ -1,14 +1,18 @@
 # Private parameters of agv_apf_control/control_node (SPEC Secs. 9-10), loaded inside the <node>
 # tag, so every top-level key is ~key. Units in the key names; every value must be > 0 unless
 # noted. Tuned on the closed-loop kinematic run of paper_experiment (test_scenario.py, bench).
-k1: 0.5                  # Eq. 60: v gain on the forward error E_x, 1/s (paper's value lost; ours)
-k2: 100.0                # Eq. 61: omega gain on v_d E_y, 1/m^2 (lateral stiffness k2 v_d^2 = 0.25 1/s^2 at v_d 0.05 m/s)
+k1: 0.25                 # Eq. 60: v gain on the forward error E_x, 1/s (paper's value lost; ours)
+k2: 50.0                 # Eq. 61: omega gain on v_d E_y, 1/m^2 (lateral stiffness k2 v_d^2 = 0.125 1/s^2 at v_d 0.05 m/s)
 k3: 0.5                  # Eq. 61: omega gain on the heading error E_theta, 1/s
 r_m: 0.45                # Eq. 50: centre distance of two robots where V becomes infinite, m (0.2 m bodies + margin)
 R_m: 1.0                 # Eq. 50: activation radius between two robots, V = 0 beyond it, m
 apf_gain: 0.02           # scale of the potential, gain * V, dimensionless (1 = Eq. 52 as written; the paper's
                          # scale was lost). 0.1 and more lock robots 1 and 2 in front of each other (README)
-max_slope_per_m: 50.0    # saturation of |gain dV/dl| near l = r (SPEC Sec. 9), 1/m; also the push inside r
+max_slope_per_m: 1.0     # saturation of |gain dV/dl| near l = r (SPEC Sec. 9), 1/m; also the push inside r.
+                         # Low on purpose: 50 drove the robots at full speed near r and, with 0.6 s of drive
+                         # lag + command delay, chattered into r (README, bench 'latency')
+max_position_error_m: 0.5  # beyond the paper: |p| of Eq. 54 limited to this before the APF is subtracted, m;
+                         # must stay below max_slope_per_m so the saturated APF always wins near r
 # Velocity limits of the scaling (SPEC Sec. 10). Absent = the robot's drive.max_v_m_s / max_omega_rad_s
 # from the namespace param `robot` (robot.yaml: 0.25 m/s, 1.5 rad/s). Uncomment to override (> 0):
 # max_v_m_s: 0.25        # |v| limit, m/s

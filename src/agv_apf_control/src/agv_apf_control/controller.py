@@ -40,7 +40,7 @@ class Controller:
         reference = self.virtual_robot.reference(t_s)
         gx, gy, active = total_gradient(robot_pose[:2], list(self.fixed_obstacles) + list(moving_obstacles),
                                         p.max_slope_per_m, p.apf_gain)
-        error = tracking_error(reference.pose, robot_pose, (gx, gy))
+        error = tracking_error(reference.pose, robot_pose, (gx, gy), p.max_position_error_m)
         if t_s is None:
             return ControlOutput(reference, error, (gx, gy), 0.0, 0.0, active)
         v, omega = tracking_law(error, reference.v_m_s, reference.omega_rad_s, p.k1, p.k2, p.k3)

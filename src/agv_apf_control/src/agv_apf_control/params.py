@@ -22,7 +22,8 @@ class ControlParams:
     r_m: float                  # Eq. 50 r between two robot centres, m
     R_m: float                  # Eq. 50 R (activation radius) between two robot centres, m
     apf_gain: float             # scale of V (1 = Eq. 52 as written), dimensionless
-    max_slope_per_m: float      # saturation of |dV/dl| near l = r, 1/m
+    max_slope_per_m: float      # saturation of |gain dV/dl| near l = r, 1/m
+    max_position_error_m: float  # limit of |p| (Eq. 54 position part) before the APF, m; < max_slope_per_m
     max_v_m_s: float            # |v| limit for the scaling, m/s
     max_omega_rad_s: float      # |omega| limit for the scaling, rad/s
     rate_hz: float              # control loop and publishing rate, Hz
@@ -32,8 +33,8 @@ class ControlParams:
     log_throttle_s: float       # period of repeated warnings, s
 
 
-_REQUIRED_POSITIVE = ("k1", "k2", "k3", "r_m", "R_m", "apf_gain", "max_slope_per_m", "rate_hz", "odom_timeout_s",
-                      "obstacle_memory_s", "log_throttle_s")
+_REQUIRED_POSITIVE = ("k1", "k2", "k3", "r_m", "R_m", "apf_gain", "max_slope_per_m", "max_position_error_m",
+                      "rate_hz", "odom_timeout_s", "obstacle_memory_s", "log_throttle_s")
 
 
 def _number(d, key):
@@ -62,6 +63,10 @@ def params_from_dict(d, hardware):
     values = {key: _number(d, key) for key in _REQUIRED_POSITIVE}
     if values["R_m"] <= values["r_m"]:
         raise ParamError("parameter '~R_m' (%g) must exceed '~r_m' (%g)" % (values["R_m"], values["r_m"]))
+    if values["max_position_error_m"] >= values["max_slope_per_m"]:
+        raise ParamError("parameter '~max_position_error_m' (%g) must be below '~max_slope_per_m' (%g): else the "
+                         "virtual robot could pull the robot into an obstacle"
+                         % (values["max_position_error_m"], values["max_slope_per_m"]))
     source = d.get("obstacle_source")
     if source not in OBSTACLE_SOURCES:
         raise ParamError("parameter '~obstacle_source' must be one of %s, got %r"

@@ -58,10 +58,12 @@ def _observed(pose, rng, noise_xy_m, noise_theta_rad):
 
 def simulate(scenario, params, duration_s: Optional[float] = None, seed: Optional[int] = None,
              noise_xy_m=0.0, noise_theta_rad=0.0, delay_steps=0, initial_offsets=None,
-             blind_s=0.0, seen_s=1.0) -> SimulationResult:
+             blind_s=0.0, seen_s=1.0, lag_s=0.0, bias=None) -> SimulationResult:
     """Run every moving robot of ``scenario`` with ``params`` from t = 0 to ``duration_s``.
 
     ``initial_offsets``: robot id -> (dx_m, dy_m, dtheta_rad) added to the initial pose.
+    ``lag_s``: first-order time constant of the drive (the robot's speeds follow the commands).
+    ``bias``: robot id -> (dx_m, dy_m, dtheta_rad), a constant error of the pose its controller sees.
     """
     duration_s = scenario.duration_s if duration_s is None else duration_s
     dt_s = 1.0 / params.rate_hz
@@ -73,6 +75,9 @@ def simulate(scenario, params, duration_s: Optional[float] = None, seed: Optiona
     offsets = initial_offsets or {}
     pose = {s.id: np.add(s.initial_pose, offsets.get(s.id, (0.0, 0.0, 0.0))) for s in movers}
     pending = {s.id: [(0.0, 0.0)] * delay_steps for s in movers}
+    speed = {s.id: np.zeros(2) for s in movers}
+    bias = bias or {}
+    follow = 1.0 - math.exp(-dt_s / lag_s) if lag_s > 0.0 else 1.0
     steps = int(round(duration_s / dt_s)) + 1
     log: Dict[str, Dict[int, List]] = {"pose": {}, "virtual": {}, "cmd": {}}
     for s in movers:
@@ -89,15 +94,17 @@ def simulate(scenario, params, duration_s: Optional[float] = None, seed: Optiona
             others = {i: tuple(xy) for i, xy in statics.items()}
             others.update({i: xy for i, xy in sighted.items() if i != robot_id})
             obstacles = robot_obstacles(others, params.r_m, params.R_m)
-            seen = _observed(pose[robot_id], rng, noise_xy_m, noise_theta_rad)
+            seen = _observed(np.add(pose[robot_id], bias.get(robot_id, (0.0, 0.0, 0.0))), rng, noise_xy_m,
+                             noise_theta_rad)
             out = controller.step(seen, since_start, obstacles)
             pending[robot_id].append((out.v_m_s, out.omega_rad_s))
             commands[robot_id] = pending[robot_id].pop(0)
             log["pose"][robot_id].append(tuple(pose[robot_id]))
             log["virtual"][robot_id].append(out.reference.pose)
             log["cmd"][robot_id].append(commands[robot_id])
-        for robot_id, (v, omega) in commands.items():
-            pose[robot_id] = np.array(unicycle_motion(pose[robot_id], v, omega, dt_s))
+        for robot_id, command in commands.items():
+            speed[robot_id] += follow * (np.asarray(command) - speed[robot_id])
+            pose[robot_id] = np.array(unicycle_motion(pose[robot_id], speed[robot_id][0], speed[robot_id][1], dt_s))
     return SimulationResult(np.arange(steps) * dt_s, {i: np.array(p) for i, p in log["pose"].items()},
                             {i: np.array(p) for i, p in log["virtual"].items()},
                             {i: np.array(p) for i, p in log["cmd"].items()}, statics)

@@ -24,15 +24,27 @@ def sinc(a_rad):
     return math.sin(a_rad) / a_rad
 
 
-def tracking_error(virtual_pose, robot_pose, apf_gradient=(0.0, 0.0)):
+def limit_norm(x, y, max_norm):
+    """(x, y) scaled down to length ``max_norm`` if longer (direction kept)."""
+    norm = math.hypot(x, y)
+    if norm <= max_norm:
+        return x, y
+    return x * max_norm / norm, y * max_norm / norm
+
+
+def tracking_error(virtual_pose, robot_pose, apf_gradient=(0.0, 0.0), max_position_error_m=math.inf):
     """Eqs. 54-59.
 
     p = q_virtual - q_robot (Eq. 54); P = [p_x - sum dV/dx, p_y - sum dV/dy, p_theta] (Eq. 56-58);
     E_x = cos(th) P_x + sin(th) P_y, E_y = -sin(th) P_x + cos(th) P_y, E_th = wrap(P_theta) (Eq. 59),
     th = the robot's estimated heading. The APF does not change the heading error.
+    Beyond the paper: the position part of p is limited to ``max_position_error_m`` (direction
+    kept) before the APF is subtracted, so a saturated APF gradient larger than it always wins
+    near l = r, however far the virtual robot has gone.
     """
-    p_x = virtual_pose[0] - robot_pose[0] - apf_gradient[0]
-    p_y = virtual_pose[1] - robot_pose[1] - apf_gradient[1]
+    p_x, p_y = limit_norm(virtual_pose[0] - robot_pose[0], virtual_pose[1] - robot_pose[1], max_position_error_m)
+    p_x -= apf_gradient[0]
+    p_y -= apf_gradient[1]
     c, s = math.cos(robot_pose[2]), math.sin(robot_pose[2])
     return TrackingError(c * p_x + s * p_y, -s * p_x + c * p_y, wrap_angle(virtual_pose[2] - robot_pose[2]))
 

@@ -45,7 +45,7 @@ def test_static_obstacle_next_to_path_is_avoided_and_path_rejoined(params):
     result = simulate(scenario, params)
     q = result.poses[1]
     distance = np.hypot(q[:, 0] - obstacle[0], q[:, 1] - obstacle[1])
-    assert distance.min() > params.r_m + 0.1                     # measured 0.582 m
+    assert distance.min() > params.r_m + 0.1                     # measured 0.566 m
     assert np.abs(q[:, 1]).max() > 0.3                           # it really swerved (right side, -y)
     left_region = np.argmax((distance >= params.R_m) & (q[:, 0] > obstacle[0]))
     assert left_region > 0
@@ -55,12 +55,16 @@ def test_static_obstacle_next_to_path_is_avoided_and_path_rejoined(params):
 
 
 def test_obstacle_exactly_on_path_is_never_entered(params):
-    # the symmetric case is the APF's local minimum: the robot stops behind the obstacle but never enters r
+    # the symmetric case is the APF's local minimum: the robot stops behind the obstacle and, with the
+    # virtual robot 2.5 m ahead at the end, is still not pulled into r (max_position_error_m < max_slope_per_m)
     obstacle = (1.5, 0.0, params.r_m, params.R_m)
     scenario = one_robot_scenario((0.0, 0.0, 0.0), [LINE], 80.0, static_obstacles=[obstacle])
-    q = simulate(scenario, params).poses[1]
+    result = simulate(scenario, params)
+    q = result.poses[1]
     distance = np.hypot(q[:, 0] - obstacle[0], q[:, 1] - obstacle[1])
-    assert params.r_m < distance.min() < params.r_m + 0.1
+    assert distance.min() > params.r_m + 0.05
+    assert q[-1, 0] < obstacle[0] - params.r_m                  # stalled in front of it
+    assert result.virtual[1][-1][0] - q[-1, 0] > 2.0
 
 
 def test_static_robot_is_an_obstacle_with_robot_radii(params):

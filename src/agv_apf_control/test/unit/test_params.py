@@ -5,7 +5,8 @@ from agv_apf_control.params import ParamError, params_from_dict
 
 
 def test_yaml_defaults(params, hardware):
-    assert (params.k1, params.k2, params.k3) == (0.5, 100.0, 0.5)
+    assert (params.k1, params.k2, params.k3) == (0.25, 50.0, 0.5)
+    assert params.max_position_error_m < params.max_slope_per_m
     assert (params.r_m, params.R_m) == (0.45, 1.0)
     assert params.obstacle_source == "vision"
     assert params.max_v_m_s == hardware.drive.max_v_m_s == 0.25
@@ -19,7 +20,8 @@ def test_explicit_limits_override_robot(control_dict, hardware):
 
 @pytest.mark.parametrize("key, value, words", [
     ("k2", None, "~k2"), ("k1", -1.0, "~k1"), ("rate_hz", "fast", "~rate_hz"), ("apf_gain", float("nan"), "~apf_gain"),
-    ("R_m", 0.4, "~R_m"), ("obstacle_source", "radio", "vision|network|both"), ("max_v_m_s", 0.0, "~max_v_m_s")])
+    ("R_m", 0.4, "~R_m"), ("max_position_error_m", 1.0, "~max_position_error_m"),
+    ("obstacle_source", "radio", "vision|network|both"), ("max_v_m_s", 0.0, "~max_v_m_s")])
 def test_bad_values_fail_clearly(control_dict, hardware, key, value, words):
     d = dict(control_dict)
     if value is None:

@@ -65,3 +65,13 @@ def test_scaling_leaves_small_commands_alone():
     # clipping each would give (0.25, 1.5) with radius 0.167 m; scaling keeps the 0.5 m radius
     vs, ws = scale_velocity(1.0, 2.0, 0.25, 1.5)
     assert (vs, ws) == pytest.approx((0.25, 0.5))
+
+
+def test_position_error_limit_keeps_direction_and_spares_the_apf():
+    # virtual robot 3 m ahead (+x), limit 0.5 m; APF gradient (0, 0.2) subtracted after the limit
+    e = tracking_error((3.0, 0.0, 0.0), (0.0, 0.0, 0.0), apf_gradient=(0.0, 0.2), max_position_error_m=0.5)
+    assert (e.e_x_m, e.e_y_m) == pytest.approx((0.5, -0.2))
+    e = tracking_error((0.3, 0.4, 0.0), (0.0, 0.0, 0.0), max_position_error_m=0.25)
+    assert (e.e_x_m, e.e_y_m) == pytest.approx((0.15, 0.2))
+    e = tracking_error((0.3, 0.4, 0.0), (0.0, 0.0, 0.0), max_position_error_m=0.6)   # under the limit
+    assert (e.e_x_m, e.e_y_m) == pytest.approx((0.3, 0.4))
