@@ -8,8 +8,13 @@ tick_rate_hz: 10.0            # tree ticks and platform/goal_angle messages per 
 landmarks_duration_s: 5.0     # "Look towards Landmarks" holds this long, then SUCCESS (paper: 5 s)
 straight_duration_s: 5.0      # "Look straight" holds theta_p = 0 this long, then SUCCESS (paper: 5 s)
 track_duration_s: 5.0         # "Look towards Closest Robot" returns SUCCESS after this long (chosen, SPEC Sec. 11: 5 s)
-robot_lost_timeout_s: 1.0     # a robot not seen for longer than this is lost: "Robot Detected" reads 0 and the
-                              # tracking returns FAILURE (chosen, SPEC Sec. 11: 1 s); > 0
+robot_lost_timeout_s: 1.0     # the tracked robot not seen for longer than this is lost: the tracking returns
+                              # FAILURE and forgets it (chosen, SPEC Sec. 11: 1 s); > 0
+detection_memory_s: 10.0      # "Robot Detected = 1" while another robot was seen within this long and not lost since
+                              # (one cycle: robots seen while looking straight or at the wall count at the next
+                              # decision); >= robot_lost_timeout_s
+reacquire_timeout_s: 2.0      # a remembered robot out of view: the tracking first turns to where it was seen (its map
+                              # position from the EKF pose) and fails if it is not seen again within this long; > 0
 
 # Choosing the landmark to look at (SPEC Sec. 11: reachable inside the servo range, best visible).
 # A landmark is a candidate when all three hold; the candidate seen most squarely (least view

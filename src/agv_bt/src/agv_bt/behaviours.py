@@ -4,11 +4,13 @@ Each leaf reads its inputs from the blackboard (``agv_bt.inputs``), never from R
 actions write the platform goal and their own name there. Time is the blackboard's ``now_s``, so
 a fake clock drives them in tests exactly as ROS time does on a robot.
 """
+import math
+
 import py_trees
 from py_trees.common import Status
 
 from agv_bt import inputs
-from agv_bt.aiming import candidate_aims, landmark_aim
+from agv_bt.aiming import aim_angle, candidate_aims, landmark_aim, point_in_base
 from agv_bt.pid import PlatformPid, clamp
 
 LOOK_LANDMARKS = "Look towards Landmarks"
@@ -18,11 +20,6 @@ ROBOT_DETECTED = "Robot Detected = 1"
 NO_ROBOT_DETECTED = "Robot Detected = 0"
 STRAIGHT_ANGLE_RAD = 0.0  # "look straight" is theta_p = 0 by definition (SPEC Secs. 2, 11)
 TIME_EPSILON_S = 1e-6     # float tolerance of "held for duration_s" (stamps like 10.1 are not exact)
-
-
-def fresh_sightings(sightings, now_s, timeout_s):
-    """The sightings not older than ``timeout_s`` at ``now_s`` (robot_id -> DeviceSighting)."""
-    return {rid: s for rid, s in sightings.items() if now_s - s.stamp_s <= timeout_s}
 
 
 class _Action(py_trees.behaviour.Behaviour):
@@ -106,51 +103,103 @@ class LookStraight(_Action):
 
 
 class LookTowardsClosestRobot(_Action):
-    """PID (SPEC Sec. 8) on the bearing of the nearest robot seen; FAILURE once it is lost.
+    """PID (SPEC Sec. 8) on the bearing of the nearest robot remembered; FAILURE once it is lost.
 
-    The target is the closest fresh sighting when the action starts; it stays the target until
-    SUCCESS (``track_duration_s``) or FAILURE (not seen for ``robot_lost_timeout_s``).
+    The target is the closest remembered robot when the action starts (distance from this
+    robot's pose to where it was seen, else its distance when seen); it stays the target until
+    SUCCESS (``track_duration_s``) or FAILURE. While its last sighting is fresh (at most
+    ``robot_lost_timeout_s`` old) the PID follows its bearing. When the action starts with a
+    stale sighting (the robot was seen before the camera turned away), the platform first aims
+    at its remembered map position, for up to ``reacquire_timeout_s``. FAILURE when the robot is
+    not found in time, or once found, when it is not seen for ``robot_lost_timeout_s``
+    (the robot disappeared mid-track). The lost robot is then forgotten
+    (blackboard ``lost``), so "Robot Detected" reads 0 unless another robot is remembered.
     """
 
-    def __init__(self, params, limits_rad):
+    def __init__(self, params, limits_rad, hardware):
         super().__init__(LOOK_CLOSEST_ROBOT, params.track_duration_s)
-        self.timeout_s = params.robot_lost_timeout_s
+        self.params = params
+        self.limits_rad = limits_rad
+        self.hardware = hardware
+        self.device_height_m = hardware.hexagon.center_z_m   # the other robot's markers (same hardware)
         self.pid = PlatformPid(params.pid, *limits_rad)
         self.target_id = None
+        self.acquired = False      # seen (fresh) since this action started: from then on, no reacquiring
 
     def initialise(self):
         super().initialise()
         self.pid.reset()
-        fresh = fresh_sightings(self.bb.get(inputs.SIGHTINGS), self.bb.get(inputs.NOW), self.timeout_s)
-        self.target_id = min(fresh.values(), key=lambda s: s.distance_m).robot_id if fresh else None
+        self.acquired = False
+        candidates = remembered_robots(self.bb, self.params.detection_memory_s)
+        pose = self.bb.get(inputs.POSE)
+        closest = min(candidates.values(), key=lambda s: robot_distance(pose, s)) if candidates else None
+        self.target_id = None if closest is None else closest.robot_id
 
     def update(self):
+        now = self.bb.get(inputs.NOW)
         sighting = self.bb.get(inputs.SIGHTINGS).get(self.target_id)
-        if sighting is None or self.bb.get(inputs.NOW) - sighting.stamp_s > self.timeout_s:
+        if sighting is not None and now - sighting.stamp_s <= self.params.robot_lost_timeout_s:
+            self.acquired = True
+            self.publish(self._track(sighting))
+        elif sighting is not None and not self.acquired and self.elapsed_s() <= self.params.reacquire_timeout_s \
+                and self._can_aim(sighting):
+            self.pid.reset()
+            self.publish(self._reacquire(sighting))
+        else:
             self.feedback_message = "robot %s lost" % self.target_id
+            if sighting is not None:
+                lost = dict(self.bb.get(inputs.LOST))
+                lost[self.target_id] = sighting.stamp_s
+                self.bb.set(inputs.LOST, lost)
             return Status.FAILURE
+        return Status.SUCCESS if self.done() else Status.RUNNING
+
+    def _track(self, sighting):
         theta_p = sighting.theta_p_rad
         if theta_p is None:
             theta_p = self.bb.get(inputs.PLATFORM_ANGLE)
         theta_p = STRAIGHT_ANGLE_RAD if theta_p is None else theta_p
-        self.publish(self.pid.update(sighting.bearing_rad, theta_p, sighting.stamp_s))
         self.feedback_message = "tracking robot %d, bearing %.3f rad" % (self.target_id, sighting.bearing_rad)
-        return Status.SUCCESS if self.done() else Status.RUNNING
+        return self.pid.update(sighting.bearing_rad, theta_p, sighting.stamp_s)
+
+    def _can_aim(self, sighting):
+        return sighting.position_map is not None and self.bb.get(inputs.POSE) is not None
+
+    def _reacquire(self, sighting):
+        x, y = sighting.position_map
+        point = point_in_base(self.bb.get(inputs.POSE), (x, y, self.device_height_m))
+        self.feedback_message = "turning to robot %d, last seen at (%.2f, %.2f)" % (self.target_id, x, y)
+        return clamp(aim_angle(point, self.hardware), *self.limits_rad)
 
     def terminate(self, new_status):
         self.pid.reset()
 
 
+def remembered_robots(bb, memory_s):
+    """Robots seen within ``memory_s`` and not lost since (robot_id -> DeviceSighting)."""
+    return inputs.remembered(bb.get(inputs.SIGHTINGS), bb.get(inputs.LOST), bb.get(inputs.NOW), memory_s)
+
+
+def robot_distance(pose, sighting):
+    """Distance (m) from this robot's pose to where ``sighting`` put the other robot."""
+    if pose is None or sighting.position_map is None:
+        return sighting.distance_m
+    return math.hypot(sighting.position_map[0] - pose[0], sighting.position_map[1] - pose[1])
+
+
 class RobotDetected(py_trees.behaviour.Behaviour):
-    """Condition "Robot Detected = 1" (``expected=True``) or "= 0": another robot seen recently."""
+    """Condition "Robot Detected = 1" (``expected=True``) or "= 0": another robot remembered.
+
+    Remembered: seen within ``detection_memory_s`` and not declared lost since.
+    """
 
     def __init__(self, params, expected):
         super().__init__(name=ROBOT_DETECTED if expected else NO_ROBOT_DETECTED)
         self.expected = expected
-        self.timeout_s = params.robot_lost_timeout_s
-        self.bb = inputs.blackboard_client(self.name, read=inputs.INPUT_KEYS)
+        self.memory_s = params.detection_memory_s
+        self.bb = inputs.blackboard_client(self.name, read=inputs.INPUT_KEYS + (inputs.LOST,))
 
     def update(self):
-        fresh = fresh_sightings(self.bb.get(inputs.SIGHTINGS), self.bb.get(inputs.NOW), self.timeout_s)
-        self.feedback_message = "robots seen: %s" % sorted(fresh)
-        return Status.SUCCESS if bool(fresh) == self.expected else Status.FAILURE
+        robots = remembered_robots(self.bb, self.memory_s)
+        self.feedback_message = "robots remembered: %s" % sorted(robots)
+        return Status.SUCCESS if bool(robots) == self.expected else Status.FAILURE

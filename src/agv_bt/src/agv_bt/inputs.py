@@ -12,11 +12,12 @@ tree's leaves only read them through their own blackboard clients. All keys live
 | ``sightings`` | dict robot_id -> DeviceSighting | ``aruco/devices`` | last sighting of each other robot |
 | ``goal_angle_rad`` | float or None | the running action | platform goal to publish, rad |
 | ``active`` | str | the running action | its name (published on ``bt/active``) |
+| ``lost`` | dict robot_id -> stamp s | "Look towards Closest Robot" | sightings up to this stamp are forgotten |
 """
 import bisect
 import math
 from dataclasses import dataclass
-from typing import Optional
+from typing import Optional, Tuple
 
 import py_trees
 
@@ -27,8 +28,9 @@ PLATFORM_ANGLE = "platform_angle_rad"
 SIGHTINGS = "sightings"
 GOAL = "goal_angle_rad"
 ACTIVE = "active"
+LOST = "lost"
 INPUT_KEYS = (NOW, POSE, PLATFORM_ANGLE, SIGHTINGS)
-OUTPUT_KEYS = (GOAL, ACTIVE)
+OUTPUT_KEYS = (GOAL, ACTIVE, LOST)
 
 
 @dataclass(frozen=True)
@@ -38,12 +40,21 @@ class DeviceSighting:
     ``bearing_rad``: atan2(x, z) of its centre in the camera frame (the PID input).
     ``distance_m``: |relative (x, y)| in this robot's base_link ("closest" is decided on it).
     ``theta_p_rad``: this robot's platform angle when the image was taken, or None if unknown.
+    ``position_map``: (x, y) of the seen robot in map (this robot's EKF pose + relative), m, or
+    None without a pose: where to look again for a robot remembered but out of view.
     """
     robot_id: int
     stamp_s: float
     bearing_rad: float
     distance_m: float
     theta_p_rad: Optional[float] = None
+    position_map: Optional[Tuple[float, float]] = None
+
+
+def remembered(sightings, lost, now_s, memory_s):
+    """Sightings at most ``memory_s`` old and newer than their robot's ``lost`` stamp (id -> sighting)."""
+    return {rid: s for rid, s in sightings.items()
+            if now_s - s.stamp_s <= memory_s and s.stamp_s > lost.get(rid, -math.inf)}
 
 
 def blackboard_client(name, read=(), write=()):
@@ -71,6 +82,7 @@ class InputWriter:
         self.client.set(SIGHTINGS, {})
         self.client.set(GOAL, None)
         self.client.set(ACTIVE, "")
+        self.client.set(LOST, {})
 
     def set_now(self, now_s):
         self.client.set(NOW, float(now_s))
@@ -93,12 +105,18 @@ class InputWriter:
             return False
         if sighting.theta_p_rad is not None and not is_finite(sighting.theta_p_rad):
             return False
+        if sighting.position_map is not None and not is_finite(*sighting.position_map):
+            return False
         sightings = dict(self.client.get(SIGHTINGS))  # copy on write: readers never see a half-updated dict
         old = sightings.get(sighting.robot_id)
         if old is None or sighting.stamp_s >= old.stamp_s:
             sightings[sighting.robot_id] = sighting
         self.client.set(SIGHTINGS, sightings)
         return True
+
+    def pose(self):
+        """The stored EKF pose (x, y, theta) or None."""
+        return self.client.get(POSE)
 
     def outputs(self):
         """(goal_angle_rad or None, active name) written by the last tick."""

@@ -56,6 +56,8 @@ class BtParams:
     straight_duration_s: float = 5.0
     track_duration_s: float = 5.0
     robot_lost_timeout_s: float = 1.0
+    detection_memory_s: float = 10.0
+    reacquire_timeout_s: float = 2.0
     landmark_max_distance_m: float = 5.0
     landmark_max_view_angle_rad: float = 1.05
     servo_margin_rad: float = 0.05
@@ -72,6 +74,8 @@ class BtParams:
                 _check(value >= 0.0, "~", key, value, ">= 0")
             else:
                 _check(value > 0.0, "~", key, value, "> 0")
+        _check(values["detection_memory_s"] >= values["robot_lost_timeout_s"], "~", "detection_memory_s",
+               values["detection_memory_s"], ">= ~robot_lost_timeout_s")
         angle = values["landmark_max_view_angle_rad"]
         _check(angle < math.pi / 2.0, "~", "landmark_max_view_angle_rad", angle, "in (0, pi/2)")
         return cls(pid=PidGains.from_dict(d.get("pid", {}) or {}, "~pid."), **values)

@@ -20,7 +20,7 @@ from agv_bt.inputs import AngleHistory, DeviceSighting
 from agv_bt.params import BtParams
 from agv_bt.tree import PerceptionTree
 from agv_common.config import ConfigError, robot_from_dict, scenario_from_dict
-from agv_common.transforms import yaw_from_quaternion
+from agv_common.transforms import compose2d, yaw_from_quaternion
 
 LOG_THROTTLE_S = 5.0     # at most one warning per reason this often
 MAP_FRAMES = ("map", "")  # ekf/odom must be in map (INTERFACES.md); an empty frame id is tolerated
@@ -91,7 +91,9 @@ class BtNode:
             self.reject("device_unknown_id", "robot_id %d is not another robot of the scenario" % d.robot_id)
             return
         distance = math.hypot(d.relative.x, d.relative.y)
-        if not self.tree.inputs.add_sighting(DeviceSighting(d.robot_id, stamp, d.bearing, distance, theta_p)):
+        sighting = DeviceSighting(d.robot_id, stamp, d.bearing, distance, theta_p,
+                                  position_in_map(self.tree.inputs.pose(), d.relative))
+        if not self.tree.inputs.add_sighting(sighting):
             self.reject("device_nan", "robot %d: non-finite bearing or relative pose" % d.robot_id)
 
     def on_tick(self, event):
@@ -106,6 +108,14 @@ class BtNode:
         if active and active != self.last_active:
             self.active_pub.publish(String(active))
             self.last_active = active
+
+
+def position_in_map(pose, relative):
+    """(x, y) in map of a device seen at ``relative`` (geometry_msgs/Pose2D, base_link), or None without a pose."""
+    if pose is None:
+        return None
+    x, y, _ = compose2d(pose, (relative.x, relative.y, 0.0))
+    return (x, y)
 
 
 def main():

@@ -26,7 +26,7 @@ def create_root(params, landmarks, hardware):
     limits = servo_limits_rad(hardware.servo, params.servo_margin_rad)
     sequence_2 = py_trees.composites.Sequence("Sequence 2", memory=True, children=[
         behaviours.RobotDetected(params, expected=True),
-        behaviours.LookTowardsClosestRobot(params, limits)])
+        behaviours.LookTowardsClosestRobot(params, limits, hardware)])
     sequence_3 = py_trees.composites.Sequence("Sequence 3", memory=True, children=[
         behaviours.RobotDetected(params, expected=False),
         behaviours.LookStraight(params)])

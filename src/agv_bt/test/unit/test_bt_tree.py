@@ -42,13 +42,15 @@ def make_tree(**overrides):
     return tree
 
 
-def run(tree, clock, seconds, robots=lambda t: {}):
-    """Tick for ``seconds``; ``robots(t)`` gives {robot_id: (bearing, distance)} seen at t."""
+def run(tree, clock, seconds, robots=lambda t: {}, positions=None):
+    """Tick for ``seconds``; ``robots(t)`` gives {robot_id: (bearing, distance)} seen at t, and
+    ``positions`` {robot_id: (x, y)} their map positions (else unknown)."""
     log = []
+    positions = positions or {}
     for _ in range(int(round(seconds / TICK_S))):
         t = clock.now_s
         for rid, (bearing, distance) in robots(t).items():
-            tree.inputs.add_sighting(DeviceSighting(rid, t, bearing, distance, 0.5))
+            tree.inputs.add_sighting(DeviceSighting(rid, t, bearing, distance, 0.5, positions.get(rid)))
         goal, active = tree.tick(t)
         log.append((round(t, 3), active, goal))
         clock.ticks += 1
@@ -145,10 +147,67 @@ def test_lost_while_another_robot_is_seen_restarts_at_landmarks():
     assert [g for t, a, g in log if t == 7.1] == [pytest.approx(LANDMARK_1_RAD)]   # fresh goal, same tick
 
 
-def test_robot_seen_during_landmarks_but_stale_at_the_decision_goes_straight():
+def test_robot_seen_longer_ago_than_the_memory_goes_straight():
     tree, clock = make_tree(), FakeClock()
-    log = run(tree, clock, 5.3, robots=lambda t: {2: (0.0, 1.0)} if t <= 3.9 + 1e-9 else {})
+    tree.inputs.add_sighting(DeviceSighting(2, -5.5, 0.0, 1.0, 0.0, (1.5, 1.2)))   # 10.5 s old at the decision
+    log = run(tree, clock, 5.3)
     assert phases(log) == [(b.LOOK_LANDMARKS, 0.0, 4.9), (b.LOOK_STRAIGHT, 5.0, 5.2)]
+
+
+def test_robot_remembered_out_of_view_is_turned_to_then_tracked():
+    """Robot 4 was seen at t = 1 at (1.5, 0.2) in map; at the decision (t = 5) the camera looks at
+    the wall, so the platform first turns to where it was, the robot is seen again at t = 5.5
+    and the PID takes over."""
+    def seen(t):
+        if abs(t - 1.0) < 1e-9 or t >= 5.5 - 1e-9:
+            return {4: (0.1, 1.0)}
+        return {}
+    tree, clock = make_tree(), FakeClock()
+    log = []
+    for _ in range(80):
+        t = clock.now_s
+        for rid, (bearing, distance) in seen(t).items():
+            tree.inputs.add_sighting(DeviceSighting(rid, t, bearing, distance, 0.5, (1.5, 0.2)))
+        goal, active = tree.tick(t)
+        log.append((round(t, 3), active, goal))
+        clock.ticks += 1
+    assert phases(log) == [(b.LOOK_LANDMARKS, 0.0, 4.9), (b.LOOK_CLOSEST_ROBOT, 5.0, 7.9)]
+    turn = [g for t, a, g in log if 5.0 <= t < 5.5]
+    assert turn == [pytest.approx(math.atan2(0.2 - 1.2, 1.5 - 0.5), abs=1e-9)] * 5   # azimuth of (1.5, 0.2)
+    pid = [g for t, a, g in log if t >= 5.5]
+    assert pid[0] == pytest.approx(0.5 - 0.8 * 0.1)                  # the PID once it is seen again
+
+
+def test_remembered_robot_not_found_again_is_forgotten_and_straight_follows():
+    tree, clock = make_tree(), FakeClock()
+    tree.inputs.add_sighting(DeviceSighting(4, 1.0, 0.1, 1.0, 0.5, (1.5, 0.2)))
+    log = run(tree, clock, 8.5)
+    # turns to it for reacquire_timeout_s = 2 s (5.0 .. 7.0), then FAILURE: forgotten, so "Robot Detected = 0"
+    assert phases(log) == [(b.LOOK_LANDMARKS, 0.0, 4.9), (b.LOOK_CLOSEST_ROBOT, 5.0, 7.0),
+                           (b.LOOK_STRAIGHT, 7.1, 8.4)]
+    assert tree.inputs.client.get("lost") == {4: 1.0}
+    # a newer sighting of the same robot (at 8.5) makes it count again at the next decision (17.1)
+    tree.inputs.add_sighting(DeviceSighting(4, clock.now_s, 0.1, 1.0, 0.5, (1.5, 0.2)))
+    log = run(tree, clock, 9.0)
+    assert phases(log) == [(b.LOOK_STRAIGHT, 8.5, 12.0), (b.LOOK_LANDMARKS, 12.1, 17.0),
+                           (b.LOOK_CLOSEST_ROBOT, 17.1, 17.4)]
+
+
+def test_closest_is_judged_from_the_remembered_map_positions():
+    tree, clock = make_tree(), FakeClock()
+    tree.inputs.add_sighting(DeviceSighting(2, 2.0, 0.0, 0.5, 0.0, (3.0, 1.2)))   # 2.5 m away now
+    tree.inputs.add_sighting(DeviceSighting(3, 2.0, 0.0, 3.0, 0.0, (1.0, 1.2)))   # 0.5 m away now
+    log = run(tree, clock, 5.2)
+    assert tree.root.tip().name == b.LOOK_CLOSEST_ROBOT
+    assert tree.root.tip().feedback_message.startswith("turning to robot 3")
+    assert log[-1][2] == pytest.approx(0.0, abs=1e-9)                      # (1.0, 1.2) is straight ahead
+
+
+def test_found_robot_gone_for_the_lost_timeout_fails_without_reacquiring():
+    """Once seen in this action, a gap of robot_lost_timeout_s is a loss even with time left to reacquire."""
+    tree, clock = make_tree(), FakeClock()
+    log = run(tree, clock, 7.0, robots=lambda t: {4: (0.1, 1.0)} if t <= 5.2 + 1e-9 else {}, positions={4: (1.5, 1.0)})
+    assert phases(log) == [(b.LOOK_LANDMARKS, 0.0, 4.9), (b.LOOK_CLOSEST_ROBOT, 5.0, 6.2), (b.LOOK_STRAIGHT, 6.3, 6.9)]
 
 
 def test_durations_come_from_params():
@@ -178,6 +237,7 @@ def test_bad_inputs_are_rejected_not_stored():
     assert not tree.inputs.set_pose(float("nan"), 0.0, 0.0)
     assert not tree.inputs.set_platform_angle(float("inf"))
     assert not tree.inputs.add_sighting(DeviceSighting(2, 0.0, float("nan"), 1.0))
+    assert not tree.inputs.add_sighting(DeviceSighting(2, 0.0, 0.1, 1.0, 0.0, (float("nan"), 1.0)))
     assert tree.tick(0.0) == (pytest.approx(LANDMARK_1_RAD), b.LOOK_LANDMARKS)   # the good pose is kept
 
 
