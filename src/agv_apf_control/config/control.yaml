@@ -13,10 +13,12 @@ max_slope_per_m: 1.0     # saturation of |gain dV/dl| near l = r (SPEC Sec. 9), 
                          # lag + command delay, chattered into r (README, bench 'latency')
 max_position_error_m: 0.5  # beyond the paper: |p| of Eq. 54 limited to this before the APF is subtracted, m;
                          # must stay below max_slope_per_m so the saturated APF always wins near r
-# Velocity limits of the scaling (SPEC Sec. 10). Absent = the robot's drive.max_v_m_s / max_omega_rad_s
-# from the namespace param `robot` (robot.yaml: 0.25 m/s, 1.5 rad/s). Uncomment to override (> 0):
+# Velocity limits of the scaling (SPEC Sec. 10; one factor for all, so omega/v is kept). Absent = the
+# robot's drive.max_v_m_s / max_omega_rad_s / max_wheel_speed_m_s from the namespace param `robot`
+# (robot.yaml: 0.25 m/s, 1.5 rad/s, 0.40 m/s per wheel). Uncomment to override (> 0):
 # max_v_m_s: 0.25        # |v| limit, m/s
 # max_omega_rad_s: 1.5   # |omega| limit, rad/s
+# max_wheel_speed_m_s: 0.40  # |v| + |omega| L/2 limit (each wheel's rim speed), m/s
 rate_hz: 20.0            # control loop, cmd_vel, virtual_robot/pose and control/state rate, Hz
 odom_timeout_s: 0.5      # ekf/odom older than this (or NaN) -> zero cmd_vel, s
 obstacle_memory_s: 6.0   # a robot stays an obstacle this long after its last report, s (camera looks away 5 s)

@@ -44,5 +44,6 @@ class Controller:
         if t_s is None:
             return ControlOutput(reference, error, (gx, gy), 0.0, 0.0, active)
         v, omega = tracking_law(error, reference.v_m_s, reference.omega_rad_s, p.k1, p.k2, p.k3)
-        v, omega = scale_velocity(v, omega, p.max_v_m_s, p.max_omega_rad_s)
+        v, omega = scale_velocity(v, omega, p.max_v_m_s, p.max_omega_rad_s, p.max_wheel_speed_m_s,
+                                  p.wheel_separation_m)
         return ControlOutput(reference, error, (gx, gy), v, omega, active)

@@ -26,6 +26,8 @@ class ControlParams:
     max_position_error_m: float  # limit of |p| (Eq. 54 position part) before the APF, m; < max_slope_per_m
     max_v_m_s: float            # |v| limit for the scaling, m/s
     max_omega_rad_s: float      # |omega| limit for the scaling, rad/s
+    max_wheel_speed_m_s: float  # rim speed limit of each wheel for the scaling, m/s
+    wheel_separation_m: float   # L of Eq. 42 (robot.yaml, not a tuning value), m
     rate_hz: float              # control loop and publishing rate, Hz
     odom_timeout_s: float       # ekf/odom older than this -> zero cmd_vel, s
     obstacle_memory_s: float    # how long a robot is remembered after its last sighting, s
@@ -73,4 +75,6 @@ def params_from_dict(d, hardware):
                          % ("|".join(OBSTACLE_SOURCES), source))
     return ControlParams(max_v_m_s=_limit(d, "max_v_m_s", hardware.drive.max_v_m_s),
                          max_omega_rad_s=_limit(d, "max_omega_rad_s", hardware.drive.max_omega_rad_s),
+                         max_wheel_speed_m_s=_limit(d, "max_wheel_speed_m_s", hardware.drive.max_wheel_speed_m_s),
+                         wheel_separation_m=float(hardware.drive.wheel_separation_m),
                          obstacle_source=source, **values)

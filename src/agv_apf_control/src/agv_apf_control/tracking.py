@@ -60,10 +60,14 @@ def tracking_law(error, v_d_m_s, omega_d_rad_s, k1, k2, k3):
     return v, omega
 
 
-def scale_velocity(v_m_s, omega_rad_s, max_v_m_s, max_omega_rad_s):
-    """Scale (v, omega) by one factor so that |v| <= max_v and |omega| <= max_omega (SPEC Sec. 10).
+def scale_velocity(v_m_s, omega_rad_s, max_v_m_s, max_omega_rad_s, max_wheel_speed_m_s=math.inf,
+                   wheel_separation_m=0.0):
+    """Scale (v, omega) by one factor so that |v| <= max_v and |omega| <= max_omega (SPEC Sec. 10),
+    and each wheel's rim speed |v| + |omega| L / 2 (inverse of Eq. 42) <= max_wheel_speed.
 
-    Keeps omega / v, i.e. the turning radius of the commanded arc, unlike clipping each one.
+    Keeps omega / v, i.e. the turning radius of the commanded arc, unlike clipping each one (or
+    letting the motor driver clip one wheel).
     """
-    factor = max(abs(v_m_s) / max_v_m_s, abs(omega_rad_s) / max_omega_rad_s, 1.0)
+    wheel = abs(v_m_s) + abs(omega_rad_s) * wheel_separation_m / 2.0
+    factor = max(abs(v_m_s) / max_v_m_s, abs(omega_rad_s) / max_omega_rad_s, wheel / max_wheel_speed_m_s, 1.0)
     return v_m_s / factor, omega_rad_s / factor

@@ -11,6 +11,8 @@ def test_yaml_defaults(params, hardware):
     assert params.obstacle_source == "vision"
     assert params.max_v_m_s == hardware.drive.max_v_m_s == 0.25
     assert params.max_omega_rad_s == hardware.drive.max_omega_rad_s == 1.5
+    assert params.max_wheel_speed_m_s == hardware.drive.max_wheel_speed_m_s == 0.40
+    assert params.wheel_separation_m == hardware.drive.wheel_separation_m
 
 
 def test_explicit_limits_override_robot(control_dict, hardware):

@@ -75,3 +75,11 @@ def test_position_error_limit_keeps_direction_and_spares_the_apf():
     assert (e.e_x_m, e.e_y_m) == pytest.approx((0.15, 0.2))
     e = tracking_error((0.3, 0.4, 0.0), (0.0, 0.0, 0.0), max_position_error_m=0.6)   # under the limit
     assert (e.e_x_m, e.e_y_m) == pytest.approx((0.3, 0.4))
+
+
+def test_scaling_respects_wheel_speed():
+    # v 0.25, omega 1.5 would need 0.25 + 1.5 * 0.12 = 0.43 m/s on the outer wheel (limit 0.40)
+    vs, ws = scale_velocity(0.25, 1.5, 0.25, 1.5, max_wheel_speed_m_s=0.40, wheel_separation_m=0.24)
+    assert abs(vs) + abs(ws) * 0.12 == pytest.approx(0.40)
+    assert ws / vs == pytest.approx(6.0)
+    assert scale_velocity(0.2, -1.0, 0.25, 1.5, 0.40, 0.24) == (0.2, -1.0)     # 0.32 m/s: untouched
