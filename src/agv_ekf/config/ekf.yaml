@@ -31,6 +31,9 @@ encoder_std: [0.001, 0.005]
 #   param:   use diag(landmark_std^2) for every observation
 landmark_covariance: message
 landmark_std: [0.02, 0.02, 0.02]   # [m, m, rad], used when landmark_covariance is param
+# Factor on the covariance sent with each observation (landmark_covariance: message), > 0.
+# 1 trusts agv_aruco's covariance model as it is; > 1 inflates it if the fixes prove noisier.
+landmark_covariance_scale: 1.0
 
 # Mahalanobis gate of a landmark update: reject when y' S^-1 y exceeds this value. 16.266 is the
 # chi-square 99.9% quantile for 3 degrees of freedom (SPEC Sec. 7). Must be > 0.

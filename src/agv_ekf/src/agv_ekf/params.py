@@ -34,6 +34,7 @@ class EkfParams:
     encoder_std: Tuple[float, float]
     landmark_covariance: str
     landmark_std: Tuple[float, float, float]
+    landmark_covariance_scale: float
     gate_chi2: float
     history_s: float
     tick_jump_margin: float
@@ -91,6 +92,7 @@ def ekf_params_from_dict(d):
         encoder_std=_vector(d, "encoder_std", 2),
         landmark_covariance=_choice(d, "landmark_covariance", LANDMARK_COVARIANCE_SOURCES),
         landmark_std=_vector(d, "landmark_std", 3),
+        landmark_covariance_scale=_number(d, "landmark_covariance_scale"),
         gate_chi2=_number(d, "gate_chi2"),
         history_s=_number(d, "history_s"),
         tick_jump_margin=_number(d, "tick_jump_margin"),

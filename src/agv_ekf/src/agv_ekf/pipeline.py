@@ -95,7 +95,7 @@ class EkfPipeline:
         if len(fix.covariance) != 9 or len(fix.pose) != 3:
             self.extra_counters["landmark_" + REJECTED_MALFORMED] += 1
             return REJECTED_MALFORMED
-        covariance = np.asarray(fix.covariance, dtype=float).reshape(3, 3)
+        covariance = np.asarray(fix.covariance, dtype=float).reshape(3, 3) * self.params.landmark_covariance_scale
         if self.params.landmark_covariance == "param":
             covariance = None
         if not self.localizer.initialised and self.params.init_from == "landmark":

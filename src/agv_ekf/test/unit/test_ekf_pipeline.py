@@ -123,3 +123,15 @@ def test_tick_glitch_rejected_and_estimate_stays_finite():
 def test_scenario_init_requires_initial_pose():
     with pytest.raises(ValueError, match="initial_pose"):
         EkfPipeline(load_default_params(), DRIVE, None, IDS)
+
+
+def test_message_covariance_scaled():
+    p1, p4 = pipeline(), pipeline(landmark_covariance_scale=4.0)
+    for p in (p1, p4):
+        feed(p, 5, 5, 5)
+    x, P = p1.output().x, p1.output().P
+    fix = [LandmarkFix(1, (x[0] + 0.02, x[1], x[2]), COV)]
+    assert p1.on_landmarks(0.06, fix, "map") == p4.on_landmarks(0.06, fix, "map") == [ekf_filter.ACCEPTED]
+    pull1, pull4 = p1.output().x[0] - x[0], p4.output().x[0] - x[0]
+    assert pull1 == pytest.approx(0.02 * P[0, 0] / (P[0, 0] + 4e-4), rel=0.02)
+    assert pull4 == pytest.approx(0.02 * P[0, 0] / (P[0, 0] + 16e-4), rel=0.02)
