@@ -25,6 +25,7 @@ class RenderParams:
     texture_px_per_module: int = 16     # marker bitmap resolution before mip-mapping
     diamond_px_per_square: int = 120    # diamond bitmap resolution before mip-mapping
     mip_oversample: float = 1.5         # texture px per image px of the chosen mip level
+    supersample: int = 3                # faces are warped this many times finer, then area-averaged
     min_view_cos: float = 0.05          # faces seen more edge-on than this are culled
     noise_std_gray: float = 2.5         # Gaussian sensor noise, gray levels (noisy renders only)
     blur_sigma_px: float = 0.0          # optical blur (Gaussian), px; 0 = none
@@ -77,6 +78,8 @@ class WorldParams:
     startup_timeout_s: float = 60.0     # wall s to wait for all robots before starting the clock
     resend_period_s: float = 0.2        # while waiting, the current /clock is republished this often
     contact_margin_m: float = 0.0       # bodies closer than r_a + r_b + margin are in contact
+    contact_release_m: float = 0.01     # a contact ends once the gap exceeds margin + this (hysteresis)
+    robots: Tuple[float, ...] = ()      # robot ids the world waits for; empty = every scenario robot
 
 
 @dataclass(frozen=True)
@@ -93,7 +96,7 @@ def _convert(section, key, default, value):
     try:
         if isinstance(default, tuple):
             value = tuple(float(v) for v in value)
-            if len(value) != len(default):
+            if default and len(value) != len(default):
                 raise ValueError
             return value
         if isinstance(default, str):
@@ -138,6 +141,7 @@ def validate(p):
     _check(r.body_facets >= 6, "parameter 'render.body_facets' must be >= 6")
     _check(r.texture_px_per_module >= 4, "parameter 'render.texture_px_per_module' must be >= 4")
     _check(r.diamond_px_per_square >= 20, "parameter 'render.diamond_px_per_square' must be >= 20")
+    _check(1 <= r.supersample <= 8, "parameter 'render.supersample' must be in 1..8")
     _check(r.mip_oversample >= 1.0, "parameter 'render.mip_oversample' must be >= 1")
     _check(0.0 <= r.min_view_cos < 1.0, "parameter 'render.min_view_cos' must be in [0, 1)")
     _check(r.noise_std_gray >= 0.0 and r.blur_sigma_px >= 0.0, "render noise and blur must be >= 0")
@@ -160,6 +164,7 @@ def validate(p):
     _check(h.image_encoding in ("mono8", "bgr8"), "parameter 'hardware.image_encoding' must be mono8 or bgr8")
     for key in ("clock_step_s", "vrpn_rate_hz", "step_timeout_s", "startup_timeout_s", "resend_period_s"):
         _check(getattr(w, key) > 0.0, "parameter 'world.%s' must be > 0" % key)
+    _check(w.contact_release_m >= 0.0, "parameter 'world.contact_release_m' must be >= 0")
     _check(w.clock_step_s <= 0.01 + 1e-12, "parameter 'world.clock_step_s' must be <= 0.01 (physics >= 100 Hz)")
     _check(d.physics_rate_hz >= 100.0, "parameter 'drive.physics_rate_hz' must be >= 100")
     return p

@@ -25,7 +25,8 @@ and parts are stacked upwards, so the order is exact for a camera above the othe
 tops (every robot has the same hardware). Marker bitmaps (agv_common.textures) are warped onto
 their faces with the homography of their four corners projected by ``cv2.projectPoints``
 (exact perspective for a distortion-free camera, the D435 colour stream's default), into a
-small image region only; a mip level close to the on-screen size avoids aliasing.
+small image region only, ``supersample`` times finer and then averaged over each pixel's area (as a
+camera pixel integrates light); a mip level close to the on-screen size avoids aliasing.
 """
 import math
 
@@ -210,17 +211,22 @@ class CameraRenderer:
         x1, y1 = int(min(math.ceil(px[:, 0].max()) + 2, w)), int(min(math.ceil(px[:, 1].max()) + 2, h))
         if x1 <= x0 or y1 <= y0:
             return False
-        screen_px = max(np.linalg.norm(px[1] - px[0]), np.linalg.norm(px[3] - px[0]), 1.0)
+        s = self.params.supersample
+        screen_px = max(np.linalg.norm(px[1] - px[0]), np.linalg.norm(px[3] - px[0]), 1.0) * s
         tex = texture.level_for(screen_px, self.params.mip_oversample)
         n = tex.shape[0]
-        # OpenCV's warps address pixel centres at integers; the texture's edges sit at -0.5 and n-0.5.
+        # OpenCV's warps address pixel centres at integers; the texture's edges sit at -0.5 and n-0.5,
+        # and pixel u of the image is (u + 0.5) * s - 0.5 of the s-times finer grid.
         src = np.array([[-0.5, -0.5], [n - 0.5, -0.5], [n - 0.5, n - 0.5], [-0.5, n - 0.5]], dtype=np.float32)
-        dst = (px - np.array([x0, y0])).astype(np.float32)
+        dst = ((px - np.array([x0, y0]) + 0.5) * s - 0.5).astype(np.float32)
         H = cv2.getPerspectiveTransform(src, dst)
-        roi = image[y0:y1, x0:x1].copy()
-        cv2.warpPerspective(tex, H, (x1 - x0, y1 - y0), dst=roi, flags=cv2.INTER_LINEAR,
+        roi = image[y0:y1, x0:x1]
+        # nearest-neighbour up then area down by the same integer factor is the identity on what
+        # is already drawn; the new face is integrated over each pixel's area (a camera's pixel)
+        fine = cv2.resize(roi, None, fx=s, fy=s, interpolation=cv2.INTER_NEAREST) if s > 1 else roi.copy()
+        cv2.warpPerspective(tex, H, (fine.shape[1], fine.shape[0]), dst=fine, flags=cv2.INTER_LINEAR,
                             borderMode=cv2.BORDER_TRANSPARENT)
-        image[y0:y1, x0:x1] = roi
+        image[y0:y1, x0:x1] = cv2.resize(fine, (x1 - x0, y1 - y0), interpolation=cv2.INTER_AREA) if s > 1 else fine
         return True
 
     def _faces_camera(self, T_cam_part, normal_part, centre_part):

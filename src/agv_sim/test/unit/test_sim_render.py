@@ -1,0 +1,217 @@
+"""The renderer draws what a camera at a known pose sees: poses recovered from its frames by
+cv2.aruco + solvePnP match the truth, and hidden, outside or turned-away markers are absent."""
+import dataclasses
+import math
+import time
+
+import cv2
+import numpy as np
+import pytest
+
+from agv_common import config, device
+from agv_common.transforms import inv_T, make_T, upright_face_rotation
+
+from agv_sim.params import RenderParams
+from agv_sim.render import CameraRenderer, camera_pose_in_map
+from sim_vision_helpers import (aruco_detector, detected_ids, diamond_pose, marker_pose, marker_poses, refine_quad,
+                                rotation_error_deg)
+
+
+@pytest.fixture(scope="module")
+def hw():
+    return config.load_robot(config.default_paths()["robot"])
+
+
+@pytest.fixture(scope="module")
+def scenario():
+    return config.load_scenario(config.default_paths()["scenario"])
+
+
+@pytest.fixture(scope="module")
+def renderer(hw, scenario):
+    return CameraRenderer(hw, scenario)
+
+
+def K_D(hw):
+    return device.camera_matrix(hw.camera)
+
+
+def camera_at(x, y, z, yaw):
+    """An optical frame at (x, y, z) in map looking horizontally along heading ``yaw``."""
+    R_map_base = np.array([[math.cos(yaw), -math.sin(yaw), 0.0], [math.sin(yaw), math.cos(yaw), 0.0], [0, 0, 1.0]])
+    return make_T(R_map_base @ device.R_PLATFORM_OPTICAL, (x, y, z))
+
+
+def heading_error_deg(R, R_true):
+    """Error of the face normal's heading about the camera's vertical axis (psi_n of SPEC Sec. 5),
+    the orientation the planar system uses (Eqs. 7, 18, 45)."""
+    psi = lambda M: math.atan2(-M[0, 2], M[2, 2])
+    return abs(math.degrees(math.remainder(psi(R) - psi(R_true), 2.0 * math.pi)))
+
+
+def wall_marker(position, normal_yaw):
+    return make_T(upright_face_rotation(normal_yaw), position)
+
+
+# ----------------------------------------------------------------------------- geometry of the image
+
+@pytest.mark.parametrize("distance_m", [0.25, 0.5, 1.0])
+@pytest.mark.parametrize("yaw", [0.0, 0.2, 0.5])
+def test_marker_corners_land_where_projectPoints_puts_them(hw, distance_m, yaw):
+    T_mc = camera_at(0.0, 0.0, 0.3, 0.0)
+    T_map_marker = wall_marker((distance_m, 0.02, 0.31), math.pi + yaw)
+    image = CameraRenderer(hw, None, wall_markers=[(7, T_map_marker, 0.05)]).render(T_mc, [])
+    corners, ids, _ = aruco_detector().detectMarkers(image)
+    assert ids is not None and ids.ravel().tolist() == [7]
+    T_cm = inv_T(T_mc) @ T_map_marker
+    K, D = K_D(hw)
+    expected, _ = cv2.projectPoints(device.marker_corners_local(0.05), cv2.Rodrigues(T_cm[:3, :3])[0], T_cm[:3, 3],
+                                    K, D)
+    error = refine_quad(image, corners[0]) - expected.reshape(4, 2)
+    assert np.abs(error).max() < 0.2                        # px, each corner
+    assert np.linalg.norm(error.mean(axis=0)) < 0.1         # px, the marker as a whole
+
+
+def test_render_equals_a_four_times_finer_render_averaged(hw, scenario):
+    """Pixel-centre conventions: the frame matches an area-averaged 4x finer render of the scene."""
+    cam = hw.camera
+    fine_cam = dataclasses.replace(cam, width_px=4 * cam.width_px, height_px=4 * cam.height_px, fx_px=4 * cam.fx_px,
+                                   fy_px=4 * cam.fy_px, cx_px=4 * cam.cx_px + 1.5, cy_px=4 * cam.cy_px + 1.5)
+    lm = scenario.landmarks.items[2]
+    T_mc = camera_pose_in_map((lm.x + 0.05, lm.y - 1.5, math.pi / 2 + 0.1), 0.0, hw)
+    robots = [(2, (lm.x + 0.1, lm.y - 0.8, 0.7), 0.3)]
+    coarse = CameraRenderer(hw, scenario).render(T_mc, robots).astype(np.float64)
+    fine = CameraRenderer(dataclasses.replace(hw, camera=fine_cam), scenario).render(T_mc, robots)
+    fine = cv2.resize(fine, (cam.width_px, cam.height_px), interpolation=cv2.INTER_AREA).astype(np.float64)
+    shift, _ = cv2.phaseCorrelate(coarse, fine, cv2.createHanningWindow((cam.width_px, cam.height_px), cv2.CV_64F))
+    assert abs(shift[0]) < 0.03 and abs(shift[1]) < 0.03      # px
+    assert np.abs(coarse - fine).mean() < 0.5                # gray levels
+
+
+# ----------------------------------------------------------------------------- recovered poses
+
+@pytest.mark.parametrize("noisy", [False, True])
+@pytest.mark.parametrize("lateral_m, heading_tol_deg", [(0.013, 3.0), (-0.2, 1.0)])
+def test_5cm_marker_at_1m_facing_the_camera(hw, noisy, lateral_m, heading_tol_deg):
+    """Position within 5 mm. Heading within 1 deg once the line of sight is 11 deg off the normal;
+    seen exactly face-on a 31 px square's heading is barely observable (1 deg changes its edge
+    heights by 0.03 px), so there the bound is 3 deg."""
+    T_mc = camera_at(0.0, 0.0, 0.3, 0.0)
+    T_map_marker = wall_marker((1.0, lateral_m, 0.32), math.pi)
+    r = CameraRenderer(hw, None, wall_markers=[(42, T_map_marker, 0.05)])
+    image = r.render(T_mc, [], rng=np.random.default_rng(4) if noisy else None)
+    R, t = marker_pose(image, 42, 0.05, *K_D(hw))
+    T_true = inv_T(T_mc) @ T_map_marker
+    assert np.linalg.norm(t - T_true[:3, 3]) <= 0.005
+    assert heading_error_deg(R, T_true[:3, :3]) <= heading_tol_deg
+    assert rotation_error_deg(R, T_true[:3, :3]) <= 6.0
+
+
+@pytest.mark.parametrize("noisy", [False, True])
+@pytest.mark.parametrize("yaw", [0.0, 0.3, -0.3])
+def test_diamond_at_2m(hw, scenario, renderer, noisy, yaw):
+    lm = scenario.landmarks.items[2]
+    T_mc = camera_pose_in_map((lm.x + 0.1, lm.y - 2.0, math.pi / 2 + yaw), 0.0, hw)
+    image = renderer.render(T_mc, [], rng=np.random.default_rng(9) if noisy else None)
+    R, t = diamond_pose(image, lm, scenario.landmarks, *K_D(hw))
+    T_true = inv_T(T_mc) @ device.T_map_landmark(lm)
+    assert 1.9 < np.linalg.norm(T_true[:3, 3]) < 2.1
+    assert np.linalg.norm(t - T_true[:3, 3]) <= 0.005
+    assert heading_error_deg(R, T_true[:3, :3]) <= 1.0
+    assert rotation_error_deg(R, T_true[:3, :3]) <= 2.0
+
+
+def test_device_face_gives_device_centre(hw, renderer):
+    """Hexagon face 1 of robot 2 at 1 m: the centre c = t - d_z R[:, 2] (SPEC Eq. 11) is right.
+
+    A near face-on 5 cm face has two IPPE solutions about 7 deg apart; with sensor noise the
+    wrong one sometimes has the lower reprojection error (the vision node's ``ambiguous`` flag),
+    so the test checks that one of the two is right in every noisy frame."""
+    T_mc = camera_pose_in_map((1.0, 1.0, 0.0), 0.0, hw)
+    other = (T_mc[0, 3] + 1.0, 1.0 + 0.01, 0.05)
+    true_centre = (inv_T(T_mc) @ np.array([other[0], other[1], hw.hexagon.center_z_m, 1.0]))[:3]
+    for seed in range(6):
+        image = renderer.render(T_mc, [(2, other, 0.4)], rng=np.random.default_rng(seed))
+        poses = marker_poses(image, 11, hw.hexagon.marker_size_m, *K_D(hw))
+        errors = [np.linalg.norm(t - hw.hexagon.apothem_m * R[:, 2] - true_centre) for R, t in poses]
+        assert min(errors) < 0.003
+
+
+# ----------------------------------------------------------------------------- what must be absent
+
+def test_robot_outside_the_field_of_view_is_absent(hw, renderer):
+    T_mc = camera_pose_in_map((1.0, 1.0, 0.0), 0.0, hw)
+    ahead = [(2, (2.0, 1.0, 0.0), 0.0)]
+    assert {11, 17} <= detected_ids(renderer.render(T_mc, ahead))
+    for pose in ((1.0, 2.0, 0.0), (0.0, 1.0, 0.0), (1.0, 0.0, math.pi)):   # left, behind, right
+        drawn = []
+        assert detected_ids(renderer.render(T_mc, [(2, pose, 0.0)], drawn=drawn)) == set()
+        assert drawn == []
+
+
+def test_faces_turned_away_are_absent(hw, renderer):
+    T_mc = camera_pose_in_map((1.0, 1.0, 0.0), 0.0, hw)
+    for yaw in np.linspace(-math.pi, math.pi, 9):
+        ids = detected_ids(renderer.render(T_mc, [(2, (1.9, 1.0, yaw), 0.0)]))
+        for face in device.device_faces(2, hw):
+            if face.marker_id in ids:
+                normal_map = yaw + face.normal_yaw
+                assert math.cos(normal_map - math.pi) > 0.0      # its normal points back to the camera
+    back = wall_marker((1.0, 0.0, 0.3), 0.0)                         # normal +x, camera at x = 0 looks +x
+    r = CameraRenderer(hw, None, wall_markers=[(42, back, 0.05)])
+    assert detected_ids(r.render(camera_at(0.0, 0.0, 0.3, 0.0), [])) == set()
+
+
+def test_landmark_seen_from_behind_the_wall_is_absent(hw, scenario, renderer):
+    lm = scenario.landmarks.items[2]
+    front = camera_at(lm.x, lm.y - 1.5, lm.z, math.pi / 2)
+    behind = camera_at(lm.x, lm.y + 1.5, lm.z, -math.pi / 2)
+    assert set(lm.marker_ids) <= detected_ids(renderer.render(front, []))
+    assert detected_ids(renderer.render(behind, [])) == set()
+
+
+def test_device_behind_another_device_is_absent(hw, renderer):
+    """A camera at device height: robot 3 behind robot 2 on the line of sight is hidden."""
+    T_mc = camera_at(0.0, 1.0, hw.hexagon.center_z_m, 0.0)
+    far = (3, (1.6, 1.0, 0.0), 0.0)
+    alone = detected_ids(renderer.render(T_mc, [far]))
+    assert 21 in alone                                                # robot 3's face 1, unoccluded
+    both = detected_ids(renderer.render(T_mc, [far, (2, (1.0, 1.0, 0.0), 0.0)]))
+    assert 11 in both and not any(21 <= i <= 26 for i in both)       # robot 2 hides robot 3's hexagon
+
+
+def test_landmark_behind_a_robot_is_absent(hw, scenario, renderer):
+    lm = scenario.landmarks.items[2]
+    T_mc = camera_at(lm.x, lm.y - 2.0, hw.hexagon.center_z_m, math.pi / 2)
+    assert set(lm.marker_ids) <= detected_ids(renderer.render(T_mc, []))
+    blocked = detected_ids(renderer.render(T_mc, [(2, (lm.x, lm.y - 1.6, 0.0), 0.0)]))
+    assert not set(lm.marker_ids) <= blocked
+
+
+# ----------------------------------------------------------------------------- noise and speed
+
+def test_noise_is_seeded_and_optional(hw, scenario):
+    T_mc = camera_pose_in_map((1.0, 1.0, 1.2), 0.0, hw)
+    a = CameraRenderer(hw, scenario).render(T_mc, [], rng=np.random.default_rng(1))
+    b = CameraRenderer(hw, scenario).render(T_mc, [], rng=np.random.default_rng(1))
+    exact = CameraRenderer(hw, scenario).render(T_mc, [])
+    assert np.array_equal(a, b)
+    p = RenderParams()
+    flat = exact == p.background_gray
+    assert 1.0 < np.std(a[flat].astype(float)) < 3.0 * p.noise_std_gray + 1.0
+    assert np.std(exact[flat].astype(float)) == 0.0
+
+
+def test_render_time_of_a_busy_frame(hw, scenario, renderer):
+    lm = scenario.landmarks.items[1]
+    T_mc = camera_pose_in_map((lm.x + 0.35, lm.y - 1.8, math.pi / 2), 0.0, hw)
+    robots = [(2, (lm.x + 0.1, lm.y - 0.9, 0.3), 0.2), (3, (lm.x + 0.6, lm.y - 1.0, -2.0), 1.0)]
+    rng = np.random.default_rng(0)
+    image = renderer.render(T_mc, robots, rng=rng)
+    assert len(detected_ids(image)) >= 10          # two diamonds' markers and device faces
+    times = []
+    for _ in range(10):
+        start = time.perf_counter()
+        renderer.render(T_mc, robots, rng=rng)
+        times.append(time.perf_counter() - start)
+    assert np.median(times) < 0.05                 # s; the bench measures the real figure
