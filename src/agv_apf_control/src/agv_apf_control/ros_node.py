@@ -147,7 +147,16 @@ class ControlNode:
             return "ekf/odom is %.2f s old (timeout %.2f s)" % (age, self.params.odom_timeout_s)
         return None
 
-    def on_timer(self, _event):
+    def on_timer(self, event):
+        """Control period. An unexpected error stops the robot and is logged; it never kills the timer
+        thread (rospy would not restart it and the robot would keep its last command)."""
+        try:
+            self.control_step()
+        except Exception as err:  # noqa: BLE001 - the last line of defence of a moving robot
+            self.publish_cmd(0.0, 0.0)
+            self.reject("control step", "%s: %s" % (type(err).__name__, err))
+
+    def control_step(self):
         now = rospy.Time.now()
         t_s = (now - self.start).to_sec() if self.start is not None else None
         if t_s is not None and t_s < 0.0:
