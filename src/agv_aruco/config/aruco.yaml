@@ -13,7 +13,7 @@ detector:
   corner_refine_min_accuracy_px: 0.01  # stop the refinement when a corner moves less than this
   min_marker_perimeter_rate: 0.02   # smallest marker perimeter as a fraction of the image's larger side
                                     # (OpenCV's minMarkerPerimeterRate; 0.02 x 640 = 12.8 px)
-  edge_refine_passes: 2             # passes of agv_aruco.refine (border edge lines) on device markers;
+  edge_refine_passes: 2             # passes of agv_aruco.refine (border edge lines) on every kept marker;
                                     # 0 = OpenCV's corners only (biased ~5 % small on 12 px markers)
 
 min_marker_area_px: 40.0      # Shoelace area (Eq. 13) below which a marker is ignored and counted
@@ -27,6 +27,10 @@ ambiguous_heading: false      # false: an ambiguous hexagon marker never sets th
 landmark:
   use_marker_corners: true    # solvePnP on the 4 inner corners plus the 16 corners of the diamond's markers
                               # (false: the 4 inner corners only, IPPE_SQUARE)
+  inner_corner_win_px: 5      # half window of cv2.cornerSubPix re-run on the diamond's inner corners
+                              # (OpenCV 4.10's detectDiamonds leaves them ~0.5 px off); 0 = keep OpenCV's
+  inner_corner_iterations: 30 # cornerSubPix iterations
+  inner_corner_eps_px: 0.001  # cornerSubPix stops when a corner moves less than this
   planar_refine: true         # refine (x, y, theta) of base_link with the camera's known height/tilt
                               # (beyond the paper; false = the exact 6-DOF chain of Eqs. 19-23 only)
 

@@ -28,6 +28,9 @@ class DetectorParams:
 @dataclass(frozen=True)
 class LandmarkParams:
     use_marker_corners: bool
+    inner_corner_win_px: int
+    inner_corner_iterations: int
+    inner_corner_eps_px: float
     planar_refine: bool
 
 
@@ -128,7 +131,11 @@ def params_from_dict(d):
                               _number(det, "min_marker_perimeter_rate", "detector.", 0.0, 4.0, low_open=True),
                               int(_number(det, "edge_refine_passes", "detector.", 0, 10)))
     lm = _get(d, "landmark", "")
-    landmark = LandmarkParams(_flag(lm, "use_marker_corners", "landmark."), _flag(lm, "planar_refine", "landmark."))
+    landmark = LandmarkParams(_flag(lm, "use_marker_corners", "landmark."),
+                              int(_number(lm, "inner_corner_win_px", "landmark.", 0, 50)),
+                              int(_number(lm, "inner_corner_iterations", "landmark.", 1, 1000)),
+                              _positive(lm, "inner_corner_eps_px", "landmark."),
+                              _flag(lm, "planar_refine", "landmark."))
     cov = _get(d, "covariance", "")
     covariance = CovarianceParams(_positive(cov, "pixel_noise_floor_px", "covariance."),
                                   _sigma_model(_get(cov, "device_paper", "covariance."), "covariance.device_paper."),

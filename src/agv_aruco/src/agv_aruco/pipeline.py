@@ -81,7 +81,7 @@ class VisionPipeline:
         corners, ids = self.detect(gray)
         result.marker_corners, result.marker_ids = corners, ids
         device_markers, landmark_markers = self._sort(corners, ids, counts)
-        self._refine(gray, device_markers)
+        self._refine(gray, device_markers, landmark_markers)
         for robot_id, items in sorted(device_markers.items()):
             estimate = self._device(robot_id, items, K, D, theta_p_rad, method or self.params.method, counts)
             if estimate is not None:
@@ -112,17 +112,20 @@ class VisionPipeline:
                 devices[owner[0]].append((marker_id, c))
         return devices, landmarks
 
-    def _refine(self, gray, device_markers):
-        """Edge-line refinement (agv_aruco.refine) of the device markers, all in one batch. The
-        diamonds' markers keep OpenCV's corners: they are large and the diamond pose is already
-        fitted on the chessboard corners too."""
-        if self.params.detector.edge_refine_passes <= 0 or not device_markers:
+    def _refine(self, gray, device_markers, landmark_markers):
+        """Edge-line refinement (agv_aruco.refine) of every kept marker, all in one batch."""
+        if self.params.detector.edge_refine_passes <= 0:
             return
         keys = [(rid, i) for rid, items in device_markers.items() for i in range(len(items))]
-        refined = refine_corners(gray, [device_markers[rid][i][1] for rid, i in keys], self.modules,
-                                 self.params.detector.edge_refine_passes)
+        ids = list(landmark_markers)
+        corners = [device_markers[rid][i][1] for rid, i in keys] + [landmark_markers[m] for m in ids]
+        if not corners:
+            return
+        refined = refine_corners(gray, corners, self.modules, self.params.detector.edge_refine_passes)
         for (rid, i), c in zip(keys, refined):
             device_markers[rid][i] = (device_markers[rid][i][0], c)
+        for m, c in zip(ids, refined[len(keys):]):
+            landmark_markers[m] = c
 
     def _device(self, robot_id, items, K, D, theta_p_rad, method, counts):
         observations = []
@@ -154,13 +157,25 @@ class VisionPipeline:
             if landmark is None:
                 counts["unknown_diamond"] += 1
                 continue
-            est = estimate_landmark(landmark, self.landmarks, np.asarray(inner).reshape(4, 2), markers,
+            est = estimate_landmark(landmark, self.landmarks, self._inner_corners(gray, inner), markers,
                                     theta_p_rad, self.hardware, K, D, self.params)
             if est is None or not est.reprojection_error_px <= self.params.max_reprojection_error_px:
                 counts["bad_diamond_pose"] += 1
                 continue
             estimates.append(est)
         return estimates
+
+    def _inner_corners(self, gray, inner):
+        """The diamond's 4 inner corners, re-refined with cv2.cornerSubPix: OpenCV 4.10's
+        detectDiamonds reports them about +0.5 px off in x and y (measured on rendered frames and
+        on the bare texture; test_pipeline.py checks the correction)."""
+        lm = self.params.landmark
+        if lm.inner_corner_win_px <= 0:
+            return np.asarray(inner, dtype=float).reshape(4, 2)
+        pts = np.asarray(inner, dtype=np.float32).reshape(-1, 1, 2).copy()
+        criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_COUNT, lm.inner_corner_iterations, lm.inner_corner_eps_px)
+        win = (lm.inner_corner_win_px, lm.inner_corner_win_px)
+        return cv2.cornerSubPix(gray, pts, win, (-1, -1), criteria).reshape(4, 2).astype(float)
 
 
 def gray_image(image):

@@ -57,9 +57,10 @@ def refine_pass(gray, corners, modules, fraction_range, points_per_side, min_con
     """One refinement pass over markers (M, 4, 2); markers that fail keep their corners."""
     M = len(corners)
     a, d, n, length = _sides(corners)
-    half = 0.5 * length.mean(axis=1) / modules                         # (M,) half a module, px
+    # half a module across each side: the across-side extent is the length of the neighbouring sides
+    half = 0.25 * (np.roll(length, 1, axis=1) + np.roll(length, -1, axis=1)) / modules      # (M, 4) px
     steps = np.linspace(-1.0, 1.0, 9)
-    offsets = half[:, None, None, None] * np.broadcast_to(steps, (M, 4, points_per_side, len(steps)))
+    offsets = half[:, :, None, None] * np.broadcast_to(steps, (M, 4, points_per_side, len(steps)))
     t = np.linspace(fraction_range[0], fraction_range[1], points_per_side)
     bases = a[:, :, None, :] + t[None, None, :, None] * d[:, :, None, :]          # (M, 4, P, 2)
     pts = bases[..., None, :] + offsets[..., None] * n[:, :, None, None, :]        # (M, 4, P, S, 2)
@@ -75,7 +76,7 @@ def refine_pass(gray, corners, modules, fraction_range, points_per_side, min_con
     new = _intersect(mean[:, prev].reshape(-1, 2), direction[:, prev].reshape(-1, 2),
                      mean.reshape(-1, 2), direction.reshape(-1, 2)).reshape(M, 4, 2)
     moved = np.linalg.norm(new - corners, axis=-1).max(axis=1)
-    ok = np.isfinite(moved) & (moved <= 2.0 * half + 1.0) & (weights.sum(axis=-1).min(axis=1) >= 3)
+    ok = np.isfinite(moved) & (moved <= half.min(axis=1) + 0.5) & (weights.sum(axis=-1).min(axis=1) >= 3)
     return np.where(ok[:, None, None], new, corners)
 
 

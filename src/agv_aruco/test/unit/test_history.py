@@ -1,0 +1,31 @@
+"""Platform-angle history interpolated to an image stamp."""
+import math
+
+from agv_aruco.history import AngleHistory
+
+
+def test_interpolates_between_samples():
+    h = AngleHistory(2.0)
+    for t, a in ((10.0, 0.0), (10.1, 0.2), (10.2, 0.3)):
+        assert h.add(t, a)
+    assert abs(h.at(10.05, 0.25) - 0.1) < 1e-12
+    assert abs(h.at(10.15, 0.25) - 0.25) < 1e-12
+
+
+def test_nearest_sample_outside_and_gaps():
+    h = AngleHistory(2.0)
+    h.add(10.0, 0.5)
+    assert h.at(10.2, 0.25) == 0.5          # within the allowed gap after the last sample
+    assert h.at(10.3, 0.25) is None         # too far: the frame must be skipped
+    assert h.at(9.9, 0.25) == 0.5
+    assert AngleHistory(1.0).at(0.0, 1.0) is None
+
+
+def test_rejects_nan_and_out_of_order_and_forgets_old():
+    h = AngleHistory(1.0)
+    assert h.add(5.0, 0.1)
+    assert not h.add(4.0, 0.2)
+    assert not h.add(6.0, math.nan)
+    for i in range(30):
+        h.add(5.1 + 0.1 * i, 0.0)
+    assert h.times[0] >= h.times[-1] - 1.0 - 1e-9

@@ -1,0 +1,43 @@
+"""config/aruco.yaml loads, and bad values fail with a message naming the key."""
+import copy
+
+import pytest
+import yaml
+
+from agv_aruco.params import ParamError, default_params_path, load_params, params_from_dict
+
+
+@pytest.fixture()
+def raw():
+    with open(default_params_path()) as stream:
+        return yaml.safe_load(stream)
+
+
+def test_defaults_load():
+    p = load_params()
+    assert p.method == "paper" and p.dictionary == "DICT_5X5_1000"
+    assert 0.0 < p.ambiguity_ratio <= 1.0 and p.covariance.landmark.position_floor_m > 0.0
+
+
+@pytest.mark.parametrize("path,value,text", [
+    (("method",), "magic", "method"),
+    (("ambiguity_ratio",), 1.5, "ambiguity_ratio"),
+    (("max_reprojection_error_px",), -1.0, "max_reprojection_error_px"),
+    (("covariance", "device_paper", "position_floor_m"), 0.0, "covariance.device_paper.position_floor_m"),
+    (("timing", "angle_max_gap_s"), "soon", "timing.angle_max_gap_s"),
+    (("landmark", "planar_refine"), "yes", "landmark.planar_refine"),
+])
+def test_bad_values_name_the_key(raw, path, value, text):
+    d = copy.deepcopy(raw)
+    node = d
+    for key in path[:-1]:
+        node = node[key]
+    node[path[-1]] = value
+    with pytest.raises(ParamError, match=text.replace(".", r"\.")):
+        params_from_dict(d)
+
+
+def test_missing_key(raw):
+    del raw["timing"]["odom_max_age_s"]
+    with pytest.raises(ParamError, match="timing.odom_max_age_s"):
+        params_from_dict(raw)

@@ -1,0 +1,101 @@
+"""The whole pipeline on frames rendered by agv_sim.render (test dependency): devices, landmarks,
+own and unknown markers, and a covariance that is neither over- nor grossly under-confident."""
+import math
+
+import numpy as np
+import pytest
+
+from agv_common.angles import angle_diff
+from agv_common.transforms import make_T, relative2d, upright_face_rotation
+
+from agv_aruco.pipeline import VisionPipeline, estimate_for
+
+
+def test_device_and_landmarks_in_one_frame(pipeline, renderer):
+    obs, theta_p = (1.65, 1.2, math.pi / 2.0), 0.0
+    robots = [(2, (1.25, 2.23, 0.4), 0.0), (3, (2.05, 2.23, 2.6), 0.3)]
+    image = renderer.render_from_pose(obs, theta_p, robots, rng=np.random.default_rng(3))
+    result = pipeline.process(image, renderer.K, renderer.D, theta_p, obs)
+    assert sorted(d.robot_id for d in result.devices) == [2, 3]
+    for robot_id, pose, _ in robots:
+        est = estimate_for(result, robot_id)
+        truth = relative2d(obs, pose)
+        assert math.hypot(est.relative[0] - truth[0], est.relative[1] - truth[1]) < 0.03
+        assert est.heading_valid and abs(math.degrees(angle_diff(est.relative[2], truth[2]))) < 8.0
+        assert math.hypot(est.global_pose[0] - pose[0], est.global_pose[1] - pose[1]) < 0.03
+    assert sorted(lm.landmark_id for lm in result.landmarks) == [2, 3]
+    for lm in result.landmarks:
+        assert math.hypot(lm.robot_pose[0] - obs[0], lm.robot_pose[1] - obs[1]) < 0.03
+        assert abs(math.degrees(angle_diff(lm.robot_pose[2], obs[2]))) < 1.5
+
+
+def test_rigid_method_on_the_same_frame(pipeline, renderer):
+    obs, theta_p, other = (1.0, 1.0, 0.0), 0.3, (2.2, 1.45, 2.2)
+    image = renderer.render_from_pose(obs, theta_p, [(2, other, -0.4)], rng=np.random.default_rng(5))
+    est = estimate_for(pipeline.process(image, renderer.K, renderer.D, theta_p, None, method="rigid"), 2)
+    truth = relative2d(obs, other)
+    assert est.method == "rigid" and est.global_pose is None
+    assert math.hypot(est.relative[0] - truth[0], est.relative[1] - truth[1]) < 0.02
+    assert abs(math.degrees(angle_diff(est.relative[2], truth[2]))) < 5.0
+
+
+def test_own_and_unknown_markers_are_ignored_and_counted(params, hardware, scenario, renderer):
+    """Robot 2 looks at robot 1's device with robot 2's own pipeline configured as robot 1 (so the
+    markers are 'own'), and at a free-standing marker 900 that no robot or landmark owns."""
+    from agv_sim.render import CameraRenderer
+    T_wall = make_T(upright_face_rotation(math.pi), (2.0, 0.2, 0.3))
+    r = CameraRenderer(hardware, scenario, wall_markers=[(900, T_wall, 0.08)])
+    obs = (0.8, 0.0, 0.0)
+    image = r.render_from_pose(obs, 0.0, [(1, (1.5, 0.0, 0.0), 0.0)], rng=np.random.default_rng(1))
+    own = VisionPipeline(params, 1, hardware, scenario)
+    result = own.process(image, r.K, r.D, 0.0, None)
+    assert result.devices == []
+    assert result.rejections.get("own_marker", 0) >= 1
+    assert result.rejections.get("unknown_marker", 0) == 1
+    other = VisionPipeline(params, 3, hardware, scenario).process(image, r.K, r.D, 0.0, None)
+    assert [d.robot_id for d in other.devices] == [1]
+
+
+def test_nothing_in_view_gives_empty_arrays(pipeline, renderer):
+    image = renderer.render_from_pose((2.0, 1.0, -math.pi / 2), 0.0, [], rng=np.random.default_rng(0))
+    result = pipeline.process(image, renderer.K, renderer.D, 0.0, None)
+    assert result.devices == [] and result.landmarks == []
+
+
+@pytest.mark.parametrize("method", ["paper", "rigid"])
+def test_device_covariance_is_not_over_confident(method, pipeline, renderer):
+    """Squared Mahalanobis position errors on rendered frames: median below the chi-square(2)
+    median times 3 (not over-confident), and above 1/100 of it (not useless)."""
+    rng = np.random.default_rng(11)
+    d2 = []
+    for _ in range(25):
+        obs = (1.0, 1.0, rng.uniform(-math.pi, math.pi))
+        dist, ray = rng.uniform(0.6, 2.8), obs[2] + rng.uniform(-0.3, 0.3)
+        other = (obs[0] + dist * math.cos(ray), obs[1] + dist * math.sin(ray), rng.uniform(-math.pi, math.pi))
+        image = renderer.render_from_pose(obs, 0.0, [(2, other, 0.0)], rng=rng)
+        est = estimate_for(pipeline.process(image, renderer.K, renderer.D, 0.0, None, method=method), 2)
+        if est is None:
+            continue
+        truth = relative2d(obs, other)
+        e = np.array([est.relative[0] - truth[0], est.relative[1] - truth[1]])
+        d2.append(float(e @ np.linalg.solve(est.covariance[:2, :2], e)))
+    assert len(d2) >= 20
+    assert 1.39 / 100.0 < np.median(d2) < 3.0 * 1.39
+
+
+def test_landmark_covariance_is_realistic(pipeline, renderer, scenario):
+    rng = np.random.default_rng(12)
+    d2 = []
+    for _ in range(20):
+        lm = scenario.landmarks.items[int(rng.integers(5))]
+        dist, ray = rng.uniform(1.0, 2.5), lm.normal_yaw + rng.uniform(-0.6, 0.6)
+        x, y = lm.x + dist * math.cos(ray), lm.y + dist * math.sin(ray)
+        obs = (x, y, math.atan2(lm.y - y, lm.x - x) + rng.uniform(-0.1, 0.1))
+        image = renderer.render_from_pose(obs, 0.0, [], rng=rng)
+        for est in pipeline.process(image, renderer.K, renderer.D, 0.0, None).landmarks:
+            if est.landmark_id == lm.id:
+                e = np.array([est.robot_pose[0] - obs[0], est.robot_pose[1] - obs[1],
+                              angle_diff(est.robot_pose[2], obs[2])])
+                d2.append(float(e @ np.linalg.solve(est.covariance, e)))
+    assert len(d2) >= 15
+    assert 2.37 / 10.0 < np.median(d2) < 3.0 * 2.37        # chi-square(3) median 2.37
