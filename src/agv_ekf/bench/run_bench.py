@@ -98,7 +98,7 @@ def looking_at_landmarks(world, t_s):
 
 
 def run(world, use_landmarks):
-    """One closed-loop run; returns per-reading (t, position error m, heading error rad) and counters."""
+    """One closed-loop run; per reading (t, position error m, heading error rad, pose NEES), and counters."""
     cfg, rid = world.cfg, world.cfg["robot_id"]
     robot = SimRobot(rid, world.hw, world.scenario, world.sim)
     spec = world.scenario.robot(rid)
@@ -136,8 +136,8 @@ def run(world, use_landmarks):
                 out = ekf.output()
                 if out is not None and start <= t <= end:
                     truth = robot.drive.pose
-                    errors.append((t, math.hypot(out.x[0] - truth[0], out.x[1] - truth[1]),
-                                   angle_diff(out.x[2], truth[2])))
+                    e = np.array([out.x[0] - truth[0], out.x[1] - truth[1], angle_diff(out.x[2], truth[2])])
+                    errors.append((t, math.hypot(e[0], e[1]), e[2], float(e @ np.linalg.solve(out.P[:3, :3], e))))
             elif output == CAMERA and use_landmarks and looking_at_landmarks(world, t):
                 result = vision.process(robot.render(t), robot.renderer.K, robot.renderer.D,
                                         robot.servo.feedback_rad(), est)
@@ -195,10 +195,16 @@ def main():
     with open(args.out, "w") as stream:
         json.dump(out, stream, indent=2, sort_keys=True)
     print(json.dumps(out, indent=2, sort_keys=True))
-    print("landmark fixes: %d accepted, %d gated, %d out of sequence; dead reckoning: final error %.3f m, "
-          "heading RMSE %.2f deg; fused: max error %.3f m"
+    print("landmark fixes: %d accepted, %d gated, %d out of sequence; fused: max error %.3f m, mean pose NEES %.2f "
+          "(3 dof); dead reckoning: heading RMSE %.2f deg, mean pose NEES %.2f"
           % (counters["landmark_accepted"], counters["landmark_rejected_gate"], counters["landmark_out_of_sequence"],
-             dead[-1, 1], math.degrees(rmse(dead[:, 2])), float(np.max(fused[:, 1]))), file=sys.stderr)
+             float(np.max(fused[:, 1])), float(np.mean(fused[:, 3])), math.degrees(rmse(dead[:, 2])),
+             float(np.mean(dead[:, 3]))), file=sys.stderr)
+    start = world.scenario.start_time_s
+    for name, errors in (("fused", fused), ("dead reckoning", dead)):
+        marks = [errors[np.argmin(np.abs(errors[:, 0] - start - s)), 1] for s in range(0, 61, 10)]
+        print("%s position error at +0, +10, ... +60 s: %s m" % (name, " ".join("%.3f" % m for m in marks)),
+              file=sys.stderr)
 
 
 if __name__ == "__main__":
