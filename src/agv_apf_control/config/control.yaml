@@ -1,6 +1,6 @@
 # Private parameters of agv_apf_control/control_node (SPEC Secs. 9-10), loaded inside the <node>
 # tag, so every top-level key is ~key. Units in the key names; every value must be > 0 unless
-# noted. Tuned on the closed-loop kinematic run of paper_experiment (test_scenario.py, bench).
+# noted. Tuned on the closed-loop kinematic run of paper_experiment (test_apf_scenario.py, bench).
 k1: 0.25                 # Eq. 60: v gain on the forward error E_x, 1/s (paper's value lost; ours)
 k2: 50.0                 # Eq. 61: omega gain on v_d E_y, 1/m^2 (lateral stiffness k2 v_d^2 = 0.125 1/s^2 at v_d 0.05 m/s)
 k3: 0.5                  # Eq. 61: omega gain on the heading error E_theta, 1/s

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from agv_apf_control.simulation import simulate
-from conftest import one_robot_scenario, pose
+from apf_scenarios import one_robot_scenario, pose
 
 LINE = {"type": "line", "start": pose(0.0, 0.0, 0.0), "end": pose(4.0, 0.0, 0.0), "v_m_s": 0.05}
 
