@@ -1,0 +1,73 @@
+#!/usr/bin/env python3
+"""rostest of control_node with obstacle_source network (robot 2 of the paper scenario)."""
+import time
+import unittest
+
+import rospy
+import rostest
+from nav_msgs.msg import Odometry
+
+from agv_common.transforms import quaternion_from_yaw
+from agv_msgs.msg import ControlState, DeviceDetection, DeviceDetectionArray
+
+PERIOD_S = 0.02
+
+
+def odometry(x, y, yaw):
+    msg = Odometry()
+    msg.header.stamp = rospy.Time.now()
+    msg.header.frame_id = "map"
+    msg.pose.pose.position.x, msg.pose.pose.position.y = x, y
+    o = msg.pose.pose.orientation
+    o.x, o.y, o.z, o.w = quaternion_from_yaw(yaw)
+    return msg
+
+
+class NetworkObstacleTest(unittest.TestCase):
+    def setUp(self):
+        rospy.init_node("control_node_network_test")
+        self.states = []
+        self.robot3_on = True
+        rospy.Subscriber("control/state", ControlState, self.states.append)
+        self.own = rospy.Publisher("ekf/odom", Odometry, queue_size=1)
+        self.robot3 = rospy.Publisher("/robot3/ekf/odom", Odometry, queue_size=1)
+        self.devices = rospy.Publisher("aruco/devices", DeviceDetectionArray, queue_size=1)
+        rospy.Timer(rospy.Duration(PERIOD_S), self.tick)
+
+    def tick(self, _event):
+        self.own.publish(odometry(3.5, 1.9, 3.14159))            # robot 2 at its start pose
+        if self.robot3_on:
+            self.robot3.publish(odometry(2.7, 2.1, 3.14159))    # static robot 3, 0.82 m away
+
+    def wait_for(self, condition, timeout_s):
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if self.states and condition(self.states[-1]):
+                return True
+            time.sleep(0.05)
+        return False
+
+    def test_network_obstacles(self):
+        self.assertTrue(self.wait_for(lambda s: list(s.active_obstacles) == [3], 10.0),
+                        "robot 3 from /robot3/ekf/odom never became an obstacle")
+        state = self.states[-1]
+        self.assertLess(state.apf_x, 0.0)                        # robot 3 lies towards -x, +y
+        self.assertGreater(state.apf_y, 0.0)
+        # a camera detection of robot 4 right next to robot 2 is ignored in network mode
+        msg = DeviceDetectionArray()
+        msg.header.stamp = rospy.Time.now()
+        d = DeviceDetection(robot_id=4, method="paper")
+        d.global_.x, d.global_.y = 3.2, 1.9
+        msg.detections.append(d)
+        self.devices.publish(msg)
+        time.sleep(0.5)
+        self.assertEqual(list(self.states[-1].active_obstacles), [3])
+        # robot 3 falls silent: forgotten after obstacle_memory_s = 1 s
+        self.robot3_on = False
+        silent = time.monotonic()
+        self.assertTrue(self.wait_for(lambda s: list(s.active_obstacles) == [], 3.0))
+        self.assertGreater(time.monotonic() - silent, 0.8)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("agv_apf_control", "control_node_network", NetworkObstacleTest)
