@@ -35,7 +35,8 @@ class EvaluationConfig:
         for key in ("ekf_rmse_xy_m", "track_final_m", "min_distance_m"):
             config._positive(bounds, key, where + ".done_criteria")
         path = str(config._get(d, "apf_params_file", where))
-        return EvaluationConfig(config._positive(d, "sample_dt_s", where), int(config._positive(d, "figure_dpi", where)),
+        return EvaluationConfig(config._positive(d, "sample_dt_s", where),
+                                int(config._positive(d, "figure_dpi", where)),
                                 os.path.normpath(os.path.join(base_dir, path)), str(config._get(d, "apf_r_key", where)),
                                 str(config._get(d, "apf_R_key", where)), {k: float(v) for k, v in bounds.items()})
 
