@@ -24,8 +24,10 @@ class RenderParams:
     body_facets: int = 24               # polygons approximating the body cylinder
     texture_px_per_module: int = 16     # marker bitmap resolution before mip-mapping
     diamond_px_per_square: int = 120    # diamond bitmap resolution before mip-mapping
-    mip_oversample: float = 1.5         # texture px per image px of the chosen mip level
-    supersample: int = 3                # faces are warped this many times finer, then area-averaged
+    mip_oversample: float = 1.0         # texture px per (fine) image px of the chosen mip level
+    mip_level_ratio: float = 1.4142     # size ratio of successive mip levels
+    supersample: int = 2                # faces are warped up to this many times finer, then area-averaged
+    supersample_budget_px: int = 200000  # ... as long as the finer region of one face stays below this
     min_view_cos: float = 0.05          # faces seen more edge-on than this are culled
     noise_std_gray: float = 2.5         # Gaussian sensor noise, gray levels (noisy renders only)
     blur_sigma_px: float = 0.0          # optical blur (Gaussian), px; 0 = none
@@ -142,6 +144,8 @@ def validate(p):
     _check(r.texture_px_per_module >= 4, "parameter 'render.texture_px_per_module' must be >= 4")
     _check(r.diamond_px_per_square >= 20, "parameter 'render.diamond_px_per_square' must be >= 20")
     _check(1 <= r.supersample <= 8, "parameter 'render.supersample' must be in 1..8")
+    _check(r.supersample_budget_px >= 1, "parameter 'render.supersample_budget_px' must be >= 1")
+    _check(1.1 <= r.mip_level_ratio <= 2.0, "parameter 'render.mip_level_ratio' must be in [1.1, 2]")
     _check(r.mip_oversample >= 1.0, "parameter 'render.mip_oversample' must be >= 1")
     _check(0.0 <= r.min_view_cos < 1.0, "parameter 'render.min_view_cos' must be in [0, 1)")
     _check(r.noise_std_gray >= 0.0 and r.blur_sigma_px >= 0.0, "render noise and blur must be >= 0")

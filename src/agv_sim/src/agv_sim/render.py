@@ -25,8 +25,9 @@ and parts are stacked upwards, so the order is exact for a camera above the othe
 tops (every robot has the same hardware). Marker bitmaps (agv_common.textures) are warped onto
 their faces with the homography of their four corners projected by ``cv2.projectPoints``
 (exact perspective for a distortion-free camera, the D435 colour stream's default), into a
-small image region only, ``supersample`` times finer and then averaged over each pixel's area (as a
-camera pixel integrates light); a mip level close to the on-screen size avoids aliasing.
+small image region only, up to ``supersample`` times finer (within ``supersample_budget_px``)
+and then averaged over each pixel's area (as a camera pixel integrates light); a mip level close
+to the on-screen size avoids aliasing. Gray bodies are filled as the silhouettes of convex prisms.
 """
 import math
 
@@ -47,11 +48,11 @@ def camera_pose_in_map(pose2d, theta_p_rad, hardware):
 class _Texture:
     """A square bitmap covering ``side_m`` on its face, with mip levels (finest first)."""
 
-    def __init__(self, image, side_m, min_px=8):
+    def __init__(self, image, side_m, level_ratio, min_px=8):
         self.side_m = float(side_m)
         self.levels = [image]
-        while self.levels[-1].shape[0] // 2 >= min_px:
-            n = self.levels[-1].shape[0] // 2
+        while int(self.levels[-1].shape[0] / level_ratio) >= min_px:
+            n = int(self.levels[-1].shape[0] / level_ratio)
             self.levels.append(cv2.resize(image, (n, n), interpolation=cv2.INTER_AREA))
 
     def level_for(self, screen_px, oversample):
@@ -137,7 +138,7 @@ def _marker_face_texture(marker_id, marker_size_m, face_side_m, params):
     pad = int(math.floor((face_side_m - marker_size_m) / 2.0 / (marker_size_m / n)))
     pad = max(pad, 0)
     image = cv2.copyMakeBorder(image, pad, pad, pad, pad, cv2.BORDER_CONSTANT, value=255)
-    return _Texture(_levels(image, params), marker_size_m * (n + 2.0 * pad) / n)
+    return _Texture(_levels(image, params), marker_size_m * (n + 2.0 * pad) / n, params.mip_level_ratio)
 
 
 class CameraRenderer:
@@ -166,7 +167,8 @@ class CameraRenderer:
         for lm in lms.items:
             image, side_m = textures.diamond_texture(dictionary, lm.marker_ids, lms.square_length_m,
                                                      lms.marker_length_m, self.params.diamond_px_per_square)
-            out.append((device.T_map_landmark(lm), _Texture(_levels(image, self.params), side_m)))
+            texture = _Texture(_levels(image, self.params), side_m, self.params.mip_level_ratio)
+            out.append((device.T_map_landmark(lm), texture))
         return out
 
     def _make_wall_markers(self, wall_markers):
@@ -174,7 +176,8 @@ class CameraRenderer:
         out = []
         for marker_id, T_map_marker, size_m in wall_markers:
             image, scale = textures.marker_texture(_DICTIONARY, int(marker_id), self.params.texture_px_per_module)
-            out.append((np.asarray(T_map_marker, dtype=float), _Texture(_levels(image, self.params), size_m * scale)))
+            texture = _Texture(_levels(image, self.params), size_m * scale, self.params.mip_level_ratio)
+            out.append((np.asarray(T_map_marker, dtype=float), texture))
         return out
 
     def _robot_model(self, robot_id):
@@ -211,7 +214,7 @@ class CameraRenderer:
         x1, y1 = int(min(math.ceil(px[:, 0].max()) + 2, w)), int(min(math.ceil(px[:, 1].max()) + 2, h))
         if x1 <= x0 or y1 <= y0:
             return False
-        s = self.params.supersample
+        s = _supersample_factor((x1 - x0) * (y1 - y0), self.params)
         screen_px = max(np.linalg.norm(px[1] - px[0]), np.linalg.norm(px[3] - px[0]), 1.0) * s
         tex = texture.level_for(screen_px, self.params.mip_oversample)
         n = tex.shape[0]
@@ -249,6 +252,15 @@ class CameraRenderer:
                 drawn.append(("landmark", T_map_lm))
 
     def _draw_prism(self, image, T_cam_part, sides, top, gray):
+        """A convex prism of one gray: its silhouette, or its visible facets when it is cut by the
+        near plane."""
+        vertices = _apply(T_cam_part, np.vstack([top, sides[0][2:3], np.array([q[3] for q in sides])]))
+        if vertices[:, 2].min() >= self.params.near_plane_m:
+            px = self._project(vertices)
+            if _overlaps(px, self.size):
+                hull = cv2.convexHull(np.round(px * 16.0).astype(np.int32))
+                cv2.fillConvexPoly(image, hull, int(gray), lineType=cv2.LINE_AA, shift=4)
+            return
         for quad in sides:
             centre = quad.mean(axis=0)
             normal = np.array([centre[0], centre[1], 0.0])
@@ -330,6 +342,12 @@ class CameraRenderer:
     def render_from_pose(self, pose2d, theta_p_rad, robots, rng=None, drawn=None):
         """Render from the observer's base pose in map and its platform angle."""
         return self.render(camera_pose_in_map(pose2d, theta_p_rad, self.hardware), robots, rng, drawn)
+
+
+def _supersample_factor(roi_px, params):
+    """Finest factor <= ``supersample`` whose fine region stays within ``supersample_budget_px``
+    (large faces need it least: their edges span many pixels)."""
+    return int(max(1, min(params.supersample, math.floor(math.sqrt(params.supersample_budget_px / max(roi_px, 1))))))
 
 
 def _apply(T, points):
