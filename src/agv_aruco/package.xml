@@ -19,4 +19,5 @@
   <exec_depend>python3-opencv</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>agv_sim</test_depend>
 </package>
