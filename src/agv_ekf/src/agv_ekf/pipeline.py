@@ -46,12 +46,21 @@ class EkfPipeline:
         self.params = params
         self.initial_pose = initial_pose
         self.landmark_ids = None if landmark_ids is None else frozenset(landmark_ids)
-        self.ticks = encoders.TickConverter(drive, params.tick_jump_margin, params.tick_jump_slack_ticks)
-        self.localizer = Localizer(params)
+        self.drive = drive
+        self.extra_counters = {"landmark_" + REJECTED_UNKNOWN_ID: 0, "landmark_" + REJECTED_MALFORMED: 0,
+                               "set_pose_accepted": 0, "set_pose_rejected": 0, "time_jumps": 0}
+        self._start()
+
+    def _start(self):
+        self.ticks = encoders.TickConverter(self.drive, self.params.tick_jump_margin, self.params.tick_jump_slack_ticks)
+        self.localizer = Localizer(self.params)
         self.odom_pose = (0.0, 0.0, 0.0)
         self.odom_time_s = None
-        self.extra_counters = {"landmark_" + REJECTED_UNKNOWN_ID: 0, "landmark_" + REJECTED_MALFORMED: 0,
-                               "set_pose_accepted": 0, "set_pose_rejected": 0}
+
+    def restart(self):
+        """Start over as at launch (the clock jumped back: a restarted simulation or a looped bag)."""
+        self._start()
+        self.extra_counters["time_jumps"] += 1
 
     @property
     def counters(self):

@@ -60,6 +60,7 @@ class EkfNode:
         self.lock = threading.Lock()
         self.last_published_s = None
         self.last_rejections = 0
+        self.last_clock_s = None
         self.odom_pub = rospy.Publisher("ekf/odom", Odometry, queue_size=10)
         self.diag_pub = rospy.Publisher("/diagnostics", DiagnosticArray, queue_size=2)
         self.tf = tf2_ros.TransformBroadcaster()
@@ -76,10 +77,20 @@ class EkfNode:
         rospy.logwarn_throttle(self.params.log_throttle_s, "ekf: %s rejected (%s); %d inputs rejected so far",
                                what, detail, self.pipeline.rejection_count())
 
+    def check_clock(self):
+        """Restart the filter when ROS time jumps back by more than history_s (simulation restarted)."""
+        now = rospy.get_time()
+        if self.last_clock_s is not None and now < self.last_clock_s - self.params.history_s:
+            rospy.logwarn("ekf: time jumped back from %.3f to %.3f s: starting over", self.last_clock_s, now)
+            self.pipeline.restart()
+            self.last_published_s = None
+        self.last_clock_s = now
+
     def on_ticks(self, msg):
         try:
             t_s = msg.header.stamp.to_sec()
             with self.lock:
+                self.check_clock()
                 result = self.pipeline.on_ticks(t_s if t_s > 0.0 else float("nan"), msg.left, msg.right)
                 output = self.pipeline.output() if result.status == encoders.OK else None
             if result.status in encoders.REJECTIONS:

@@ -135,3 +135,16 @@ def test_message_covariance_scaled():
     pull1, pull4 = p1.output().x[0] - x[0], p4.output().x[0] - x[0]
     assert pull1 == pytest.approx(0.02 * P[0, 0] / (P[0, 0] + 4e-4), rel=0.02)
     assert pull4 == pytest.approx(0.02 * P[0, 0] / (P[0, 0] + 16e-4), rel=0.02)
+
+
+def test_restart_starts_over():
+    p = pipeline()
+    feed(p, 20, 10, 10)
+    p.on_landmarks(0.2, [LandmarkFix(1, (1.0, 1.0, 0.0), COV)], "map")
+    p.restart()
+    assert p.output() is None
+    feed(p, 3, 10, 10, left0=7, right0=7)   # the counters do not restart with the clock
+    out = p.output()
+    assert out.t_s == pytest.approx(2 * DT)
+    assert out.x[1] == pytest.approx(START[1]) and out.odom_pose[1] == 0.0
+    assert p.counters["time_jumps"] == 1 and p.counters["landmark_accepted"] == 0
