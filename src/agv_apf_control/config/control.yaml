@@ -22,6 +22,9 @@ max_position_error_m: 0.5  # beyond the paper: |p| of Eq. 54 limited to this bef
 rate_hz: 20.0            # control loop, cmd_vel, virtual_robot/pose and control/state rate, Hz
 odom_timeout_s: 0.5      # ekf/odom older than this (or NaN) -> zero cmd_vel, s
 obstacle_memory_s: 6.0   # a robot stays an obstacle this long after its last report, s (camera looks away 5 s)
-obstacle_source: vision  # where other robots' positions come from: vision (aruco/devices, the paper) |
-                         # network (their /robotM/ekf/odom, beyond the paper) | both (newest of the two)
+obstacle_source: both    # where other robots' positions come from: vision (aruco/devices, the paper) |
+                         # network (their /robotM/ekf/odom, beyond the paper) | both (newest of the two).
+                         # both: in paper_experiment the camera tracks the closest robot (static robot 4
+                         # for robot 1) while robot 2 comes head-on outside its view; unseen, the two
+                         # meet at 0.29 m (< r) in the kinematic run. vision reproduces the paper's sensing.
 log_throttle_s: 2.0      # period of repeated warnings (stale odom, rejected detections), s

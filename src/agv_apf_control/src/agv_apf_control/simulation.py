@@ -58,12 +58,13 @@ def _observed(pose, rng, noise_xy_m, noise_theta_rad):
 
 def simulate(scenario, params, duration_s: Optional[float] = None, seed: Optional[int] = None,
              noise_xy_m=0.0, noise_theta_rad=0.0, delay_steps=0, initial_offsets=None,
-             blind_s=0.0, seen_s=1.0, lag_s=0.0, bias=None) -> SimulationResult:
+             blind_s=0.0, seen_s=1.0, lag_s=0.0, bias=None, mutual=True) -> SimulationResult:
     """Run every moving robot of ``scenario`` with ``params`` from t = 0 to ``duration_s``.
 
     ``initial_offsets``: robot id -> (dx_m, dy_m, dtheta_rad) added to the initial pose.
     ``lag_s``: first-order time constant of the drive (the robot's speeds follow the commands).
     ``bias``: robot id -> (dx_m, dy_m, dtheta_rad), a constant error of the pose its controller sees.
+    ``mutual``: False hides the moving robots from each other (a camera that never sees them).
     """
     duration_s = scenario.duration_s if duration_s is None else duration_s
     dt_s = 1.0 / params.rate_hz
@@ -92,7 +93,8 @@ def simulate(scenario, params, duration_s: Optional[float] = None, seed: Optiona
         commands = {}
         for robot_id, controller in controllers.items():
             others = {i: tuple(xy) for i, xy in statics.items()}
-            others.update({i: xy for i, xy in sighted.items() if i != robot_id})
+            if mutual:
+                others.update({i: xy for i, xy in sighted.items() if i != robot_id})
             obstacles = robot_obstacles(others, params.r_m, params.R_m)
             seen = _observed(np.add(pose[robot_id], bias.get(robot_id, (0.0, 0.0, 0.0))), rng, noise_xy_m,
                              noise_theta_rad)

@@ -89,7 +89,7 @@ class ControlNodeTest(unittest.TestCase):
         self.assertGreater(x, 0.6)                               # it follows the leader
         self.assertLess(math.hypot(state.virtual_pose.x - x, state.virtual_pose.y - y), 0.15)
         self.assertGreater(max(c[1] for c in self.cmds), 0.01)
-        self.assertEqual(list(state.active_obstacles), [])       # vision only, nothing seen yet
+        self.assertEqual(list(state.active_obstacles), [])       # nothing seen, no other robot publishes odom
 
         # robot 4 seen (static, 0.2 m beside the path) and an unknown id: 4 becomes active, 9 is ignored
         msg = DeviceDetectionArray()

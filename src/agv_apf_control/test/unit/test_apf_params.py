@@ -8,7 +8,7 @@ def test_yaml_defaults(params, hardware):
     assert (params.k1, params.k2, params.k3) == (0.25, 50.0, 0.5)
     assert params.max_position_error_m < params.max_slope_per_m
     assert (params.r_m, params.R_m) == (0.45, 1.0)
-    assert params.obstacle_source == "vision"
+    assert params.obstacle_source == "both"
     assert params.max_v_m_s == hardware.drive.max_v_m_s == 0.25
     assert params.max_omega_rad_s == hardware.drive.max_omega_rad_s == 1.5
     assert params.max_wheel_speed_m_s == hardware.drive.max_wheel_speed_m_s == 0.40

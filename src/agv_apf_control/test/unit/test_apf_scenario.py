@@ -41,3 +41,11 @@ def test_paper_scenario_with_slow_drive_and_late_commands(paper_scenario, params
     assert result.min_distance_m() > params.r_m + 0.05                # measured 0.536 m
     for robot_id in (1, 2):
         assert result.final_error(robot_id)[0] < 0.05
+
+
+def test_paper_scenario_needs_the_moving_robots_to_see_each_other(paper_scenario, params):
+    """Without robots 1 and 2 as each other's obstacles both swerve around their static robot into
+    the middle and meet there at 0.29 m: the reason obstacle_source defaults to 'both' (the camera
+    tracks the closest robot, which for robot 1 is static robot 4 until ~29 s)."""
+    result = simulate(paper_scenario, params, mutual=False)
+    assert result.min_distance_m() < params.r_m - 0.1
