@@ -1,0 +1,123 @@
+"""One robot's simulated hardware: base, encoders, servo, camera and their output schedule (no ROS).
+
+``SimRobot.advance_to(t)`` integrates the drive (and the modelled servo) in fixed physics steps up
+to t; it never skips a step, however late it is called. ``due_outputs(t)`` says which sensors
+publish at t (each at its own rate). ``render(t)`` draws the camera image at t: this robot's own
+true pose and platform angle at t, the other robots extrapolated from their last known states to
+t (held after ``others_max_extrapolation_s``), so an image shows the scene of its own stamp.
+"""
+import math
+
+import numpy as np
+
+from agv_common import device
+from agv_common.transforms import T_from_pose2d
+
+from agv_sim.drive import DiffDrive
+from agv_sim.render import CameraRenderer
+from agv_sim.servo import AX12Servo
+from agv_sim.world import RobotState, extrapolate
+
+TICKS, ANGLE, CAMERA = "wheel_ticks", "platform_angle", "camera"
+
+
+def true_start_pose(initial_pose, std_xy_m, std_theta_rad, rng):
+    """Scenario initial pose plus the placement error (the scenario pose is not ground truth)."""
+    x, y, theta = initial_pose
+    dx, dy = rng.normal(0.0, std_xy_m, size=2) if std_xy_m > 0.0 else (0.0, 0.0)
+    dth = rng.normal(0.0, std_theta_rad) if std_theta_rad > 0.0 else 0.0
+    return (x + float(dx), y + float(dy), theta + float(dth))
+
+
+class Schedule:
+    """Fires at a fixed rate in simulated time; after a gap it resumes without bursts."""
+
+    def __init__(self, rate_hz, start_s=0.0):
+        self.period_s = 1.0 / rate_hz
+        self.next_s = start_s
+
+    def due(self, t_s):
+        if t_s + 1e-9 < self.next_s:
+            return False
+        self.next_s += self.period_s
+        if self.next_s <= t_s:
+            self.next_s = t_s + self.period_s
+        return True
+
+
+class SimRobot:
+    """``hardware``: config.RobotHardware; ``scenario``: config.Scenario; ``params``: SimParams."""
+
+    def __init__(self, robot_id, hardware, scenario, params, start_s=0.0, render=True):
+        self.robot_id, self.hardware, self.params = robot_id, hardware, params
+        seeds = np.random.SeedSequence(params.hardware.seed * 1000 + robot_id).spawn(4)
+        self.rng_place, rng_drive, rng_servo, self.rng_camera = (np.random.default_rng(s) for s in seeds)
+        hp = params.hardware
+        pose = true_start_pose(scenario.robot(robot_id).initial_pose, hp.placement_std_xy_m,
+                               hp.placement_std_theta_rad, self.rng_place)
+        self.drive = DiffDrive(hardware.drive, params.drive, pose, rng_drive)
+        self.servo = AX12Servo(hardware.servo, params.servo, 0.0, rng_servo)
+        self.external_servo = hp.servo == "external"
+        self.t_s = start_s
+        self.renderer = CameraRenderer(hardware, scenario, params.render) if render else None
+        self.others = {}
+        self.schedules = {TICKS: Schedule(hp.ticks_rate_hz, start_s), ANGLE: Schedule(hp.angle_rate_hz, start_s),
+                          CAMERA: Schedule(hardware.camera.rate_hz, start_s)}
+        self.applied_push_stamps = set()
+
+    # ------------------------------------------------------------------ inputs
+
+    def set_cmd(self, v_m_s, omega_rad_s):
+        self.drive.set_cmd(v_m_s, omega_rad_s)
+
+    def set_goal_angle(self, goal_rad):
+        self.servo.set_goal(goal_rad)
+
+    def set_external_angle(self, theta_rad):
+        """servo: external - the firmware's platform/angle is the true platform angle."""
+        self.servo.theta_rad = float(theta_rad)
+
+    def update_others(self, states):
+        """World state: the other robots' states, and the push the world applied to this one."""
+        for s in states:
+            if s.robot_id != self.robot_id:
+                if s.robot_id not in self.others or s.stamp_s >= self.others[s.robot_id].stamp_s:
+                    self.others[s.robot_id] = s
+            elif (s.push_x or s.push_y) and s.stamp_s not in self.applied_push_stamps:
+                self.applied_push_stamps = {s.stamp_s}
+                self.drive.displace(s.push_x, s.push_y)
+
+    # ------------------------------------------------------------------ time
+
+    def advance_to(self, t_s):
+        """Integrate fixed physics steps until t_s; returns the number of steps taken."""
+        dt = self.drive.dt_s
+        n = int(math.floor((t_s - self.t_s) / dt + 1e-6))
+        for _ in range(max(n, 0)):
+            self.drive.step()
+            if not self.external_servo:
+                self.servo.step(dt)
+            self.t_s += dt
+        return max(n, 0)
+
+    def due_outputs(self, t_s):
+        return [name for name in (TICKS, ANGLE, CAMERA)
+                if not (name == ANGLE and self.external_servo) and self.schedules[name].due(t_s)]
+
+    # ------------------------------------------------------------------ outputs
+
+    def state(self, stamp_s):
+        x, y, theta = self.drive.pose
+        return RobotState(self.robot_id, stamp_s, x, y, theta, self.drive.v_m_s, self.drive.omega_rad_s,
+                          self.servo.theta_rad, self.servo.rate_rad_s)
+
+    def others_at(self, t_s):
+        """[(robot_id, pose2d, theta_p)] of the other robots extrapolated to t_s."""
+        max_s = self.params.hardware.others_max_extrapolation_s
+        return [(rid,) + extrapolate(s, t_s, max_s) for rid, s in sorted(self.others.items())]
+
+    def T_map_camera(self):
+        return T_from_pose2d(self.drive.pose) @ device.T_base_camera(self.servo.theta_rad, self.hardware)
+
+    def render(self, t_s, noisy=True):
+        return self.renderer.render(self.T_map_camera(), self.others_at(t_s), self.rng_camera if noisy else None)
