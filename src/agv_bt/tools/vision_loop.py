@@ -11,7 +11,9 @@ phase looks for:
 
 - ``landmark_frame_rate``: frames of the landmark phase, once the platform has reached its
   goal, in which at least one diamond gave a pose;
-- ``tracked_frame_rate``: frames of the tracking phase in which the tracked robot was detected;
+- ``tracked_frame_rate``: frames of the tracking phase in which the tracked robot was detected
+  (``..._once_found``: counting from its first detection in the phase, i.e. after the turn to
+  where it was remembered);
 - the seconds spent in each action and the number of tracking phases.
 
 Usage: python3 src/agv_bt/tools/vision_loop.py [--observer 1] [--duration 40] [--out FILE.json]
@@ -25,7 +27,7 @@ import sys
 import numpy as np
 
 from agv_aruco.params import load_params as load_aruco_params
-from agv_aruco.pipeline import VisionPipeline
+from agv_aruco.pipeline import FrameResult, VisionPipeline
 from agv_bt import behaviours
 from agv_bt.inputs import DeviceSighting
 from agv_bt.params import load_params
@@ -81,12 +83,18 @@ def run(observer, duration_s, seed=1):
             goal = goal if new_goal is None else new_goal
             if new_active == behaviours.LOOK_CLOSEST_ROBOT and active != new_active:
                 stats["tracking_phases"] += 1
+                stats["found"] = 0
             active = new_active
             next_tick += tick_s
         if t >= next_frame - 1e-9:
             others = [(r.id, path_pose(r, t, scenario.start_time_s), 0.0) for r in scenario.robots if r.id != observer]
             image = renderer.render_from_pose(pose, theta, others, rng)
-            result = pipeline.process(image, K, D, theta, pose)
+            try:
+                result = pipeline.process(image, K, D, theta, pose)
+            except Exception as err:  # another package's failure: count it, say where, keep going
+                stats["pipeline_errors"] += 1
+                print("pipeline error at t=%.3f pose=%s theta_p=%.4f: %r" % (t, pose, theta, err), file=sys.stderr)
+                result = FrameResult()
             sightings = [DeviceSighting(d.robot_id, t, float(d.bearing), math.hypot(d.relative[0], d.relative[1]),
                                         theta, compose2d(pose, d.relative)[:2]) for d in result.devices]
             pending.append((t + frame_s, sightings))
@@ -105,16 +113,22 @@ def count_frame(stats, active, tree, result, settled):
         stats["landmark_frames_with_fix"] += bool(result.landmarks)
     if active == behaviours.LOOK_CLOSEST_ROBOT:
         target = tree.root.decorated.children[1].children[0].children[1].target_id
+        seen = any(d.robot_id == target for d in result.devices)
+        stats["found"] = stats["found"] or seen
         stats["tracking_frames"] += 1
-        stats["tracking_frames_with_target"] += any(d.robot_id == target for d in result.devices)
+        stats["tracking_frames_with_target"] += seen
+        stats["tracking_frames_after_found"] += bool(stats["found"])
+        stats["tracking_frames_after_found_with_target"] += seen
 
 
 def summary(stats, seconds):
     rate = lambda a, b: stats[a] / stats[b] if stats[b] else float("nan")
     return {"landmark_frame_rate": rate("landmark_frames_with_fix", "landmark_frames"),
             "tracked_frame_rate": rate("tracking_frames_with_target", "tracking_frames"),
+            "tracked_frame_rate_once_found": rate("tracking_frames_after_found_with_target",
+                                                  "tracking_frames_after_found"),
             "landmark_frames": stats["landmark_frames"], "tracking_frames": stats["tracking_frames"],
-            "tracking_phases": stats["tracking_phases"],
+            "tracking_phases": stats["tracking_phases"], "pipeline_errors": stats["pipeline_errors"],
             "landmarks_s": round(seconds[behaviours.LOOK_LANDMARKS], 2),
             "closest_robot_s": round(seconds[behaviours.LOOK_CLOSEST_ROBOT], 2),
             "straight_s": round(seconds[behaviours.LOOK_STRAIGHT], 2)}

@@ -114,6 +114,10 @@ class InputWriter:
         self.client.set(SIGHTINGS, sightings)
         return True
 
+    def forget_robots(self):
+        self.client.set(SIGHTINGS, {})
+        self.client.set(LOST, {})
+
     def pose(self):
         """The stored EKF pose (x, y, theta) or None."""
         return self.client.get(POSE)

@@ -49,11 +49,21 @@ class PerceptionTree:
         self.cycle = self.root.decorated
         self.tree = py_trees.trees.BehaviourTree(self.root)
         self.tree.setup(timeout=params.tick_period_s)
+        self.last_now_s = None
+
+    def restart(self):
+        """Time went back (a simulation restarted, a bag looped): stop every behaviour so the
+        next tick starts the cycle afresh, and forget the sightings stamped in the old timeline."""
+        self.root.stop(py_trees.common.Status.INVALID)
+        self.inputs.forget_robots()
 
     def tick(self, now_s):
         """One tick at ``now_s`` (s). When the cycle (Sequence 1) ends with it, by SUCCESS or
         FAILURE, the tree is ticked once more at the same time, so the next cycle's first action
         already sets this step's goal (no tick is lost with a stale goal at the wrap-around)."""
+        if self.last_now_s is not None and now_s < self.last_now_s:
+            self.restart()
+        self.last_now_s = now_s
         self.inputs.set_now(now_s)
         self.tree.tick()
         if self.cycle.status != py_trees.common.Status.RUNNING:

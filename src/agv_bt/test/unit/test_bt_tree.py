@@ -258,3 +258,13 @@ def test_angle_history_interpolates_and_forgets():
     assert h.stamps[0] >= 2.9 - 1.0 - 1e-9                  # older than max_age dropped
     h.add(0.5, 1.0)                                          # time went back: start over
     assert h.stamps == [0.5] and h.at(3.0) == 1.0
+
+
+def test_time_going_back_restarts_the_cycle_and_forgets_robots():
+    tree, clock = make_tree(), FakeClock()
+    clock.ticks = 1000                                         # t = 100 s
+    run(tree, clock, 6.0, robots=lambda t: {4: (0.1, 1.0)})
+    assert tree.root.tip().name == b.LOOK_CLOSEST_ROBOT
+    clock.ticks = 0                                            # the simulation restarted
+    log = run(tree, clock, 5.3)
+    assert phases(log) == [(b.LOOK_LANDMARKS, 0.0, 4.9), (b.LOOK_STRAIGHT, 5.0, 5.2)]
