@@ -3,15 +3,13 @@
 Every moving robot integrates the unicycle (Eq. 53) exactly under a zero-order hold of its own
 ``Controller`` command, at the controller's rate. Static robots of the scenario are obstacles at
 their initial poses; the other moving robots are obstacles at their current (true) positions.
-Optional seeded Gaussian noise on the pose each controller sees, and a delay of whole control
-periods on the commands, stand in for EKF error and latency. ``blind_s`` / ``seen_s`` model the
-camera of the behaviour tree: in every cycle the other robots' positions are frozen at their last
-sighting for ``blind_s`` (camera on the landmarks, the controller's obstacle memory), then
-followed for ``seen_s``.
+``Disturbances`` stand in for the real stack: pose noise and bias (EKF error), command delay and
+drive lag (latency), other robots frozen part of the time (the behaviour tree's camera looking at
+the landmarks, bridged by the controller's obstacle memory).
 """
 import math
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional
+from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
@@ -49,64 +47,90 @@ class SimulationResult:
         return float(math.hypot(v[0] - q[0], v[1] - q[1])), abs(float(wrap_angle(v[2] - q[2])))
 
 
-def _observed(pose, rng, noise_xy_m, noise_theta_rad):
-    if rng is None:
-        return tuple(pose)
-    return (pose[0] + rng.normal(0.0, noise_xy_m), pose[1] + rng.normal(0.0, noise_xy_m),
-            wrap_angle(pose[2] + rng.normal(0.0, noise_theta_rad)))
+@dataclass(frozen=True)
+class Disturbances:
+    """What stands in for the real stack around the controller (all off by default).
+
+    ``noise_xy_m`` / ``noise_theta_rad``: white Gaussian noise on the pose each controller sees.
+    ``delay_steps``: commands applied this many control periods late. ``lag_s``: first-order time
+    constant of the drive (the robot's speeds follow the commands). ``blind_s`` / ``seen_s``: the
+    other robots frozen at their last sighting for ``blind_s`` of every ``blind_s + seen_s``.
+    ``initial_offsets`` / ``bias``: robot id -> (dx_m, dy_m, dtheta_rad) added to the initial pose /
+    to the pose its controller sees (a constant estimate error). ``mutual``: False hides the
+    moving robots from each other (a camera that never sees them).
+    """
+    noise_xy_m: float = 0.0
+    noise_theta_rad: float = 0.0
+    delay_steps: int = 0
+    lag_s: float = 0.0
+    blind_s: float = 0.0
+    seen_s: float = 1.0
+    initial_offsets: Dict[int, Tuple[float, float, float]] = field(default_factory=dict)
+    bias: Dict[int, Tuple[float, float, float]] = field(default_factory=dict)
+    mutual: bool = True
+
+
+class _SimRobot:
+    """One moving robot: its controller, true pose, drive state, command queue and log."""
+
+    def __init__(self, spec, params, fixed_obstacles, disturbances):
+        self.id = spec.id
+        self.controller = Controller(params, VirtualRobot(spec.trajectory), fixed_obstacles)
+        self.pose = np.add(spec.initial_pose, disturbances.initial_offsets.get(spec.id, (0.0, 0.0, 0.0)))
+        self.bias = disturbances.bias.get(spec.id, (0.0, 0.0, 0.0))
+        self.pending = [(0.0, 0.0)] * disturbances.delay_steps
+        self.speed = np.zeros(2)
+        self.log: Dict[str, List] = {"pose": [], "virtual": [], "cmd": []}
+
+    def observed_pose(self, rng, d):
+        x, y, theta = np.add(self.pose, self.bias)
+        if rng is None:
+            return (x, y, theta)
+        return (x + rng.normal(0.0, d.noise_xy_m), y + rng.normal(0.0, d.noise_xy_m),
+                wrap_angle(theta + rng.normal(0.0, d.noise_theta_rad)))
+
+    def control(self, seen_pose, since_start_s, obstacles):
+        out = self.controller.step(seen_pose, since_start_s, obstacles)
+        self.pending.append((out.v_m_s, out.omega_rad_s))
+        command = self.pending.pop(0)
+        self.log["pose"].append(tuple(self.pose))
+        self.log["virtual"].append(out.reference.pose)
+        self.log["cmd"].append(command)
+        return command
+
+    def move(self, command, follow, dt_s):
+        self.speed += follow * (np.asarray(command) - self.speed)
+        self.pose = np.array(unicycle_motion(self.pose, self.speed[0], self.speed[1], dt_s))
 
 
 def simulate(scenario, params, duration_s: Optional[float] = None, seed: Optional[int] = None,
-             noise_xy_m=0.0, noise_theta_rad=0.0, delay_steps=0, initial_offsets=None,
-             blind_s=0.0, seen_s=1.0, lag_s=0.0, bias=None, mutual=True) -> SimulationResult:
-    """Run every moving robot of ``scenario`` with ``params`` from t = 0 to ``duration_s``.
-
-    ``initial_offsets``: robot id -> (dx_m, dy_m, dtheta_rad) added to the initial pose.
-    ``lag_s``: first-order time constant of the drive (the robot's speeds follow the commands).
-    ``bias``: robot id -> (dx_m, dy_m, dtheta_rad), a constant error of the pose its controller sees.
-    ``mutual``: False hides the moving robots from each other (a camera that never sees them).
-    """
+             **disturbances) -> SimulationResult:
+    """Run every moving robot of ``scenario`` with ``params`` from t = 0 to ``duration_s``
+    (default: the scenario's); keyword arguments are the fields of ``Disturbances``; ``seed``
+    switches the pose noise on."""
+    d = Disturbances(**disturbances)
     duration_s = scenario.duration_s if duration_s is None else duration_s
     dt_s = 1.0 / params.rate_hz
     rng = np.random.default_rng(seed) if seed is not None else None
-    movers = [spec for spec in scenario.robots if spec.moving]
     statics = {spec.id: np.array(spec.initial_pose[:2]) for spec in scenario.robots if not spec.moving}
     fixed = static_obstacles(scenario.static_obstacles)
-    controllers = {s.id: Controller(params, VirtualRobot(s.trajectory), fixed) for s in movers}
-    offsets = initial_offsets or {}
-    pose = {s.id: np.add(s.initial_pose, offsets.get(s.id, (0.0, 0.0, 0.0))) for s in movers}
-    pending = {s.id: [(0.0, 0.0)] * delay_steps for s in movers}
-    speed = {s.id: np.zeros(2) for s in movers}
-    bias = bias or {}
-    follow = 1.0 - math.exp(-dt_s / lag_s) if lag_s > 0.0 else 1.0
+    robots = [_SimRobot(spec, params, fixed, d) for spec in scenario.robots if spec.moving]
+    follow = 1.0 - math.exp(-dt_s / d.lag_s) if d.lag_s > 0.0 else 1.0
     steps = int(round(duration_s / dt_s)) + 1
-    log: Dict[str, Dict[int, List]] = {"pose": {}, "virtual": {}, "cmd": {}}
-    for s in movers:
-        for key in log:
-            log[key][s.id] = []
-    sighted = {i: (q[0], q[1]) for i, q in pose.items()}
+    sighted = {}
     for k in range(steps):
         t = k * dt_s
         since_start = t - scenario.start_time_s if t >= scenario.start_time_s else None
-        if t % (blind_s + seen_s) >= blind_s:
-            sighted = {i: (q[0], q[1]) for i, q in pose.items()}
-        commands = {}
-        for robot_id, controller in controllers.items():
+        if not sighted or t % (d.blind_s + d.seen_s) >= d.blind_s:
+            sighted = {r.id: (r.pose[0], r.pose[1]) for r in robots}
+        commands = []
+        for robot in robots:
             others = {i: tuple(xy) for i, xy in statics.items()}
-            if mutual:
-                others.update({i: xy for i, xy in sighted.items() if i != robot_id})
+            if d.mutual:
+                others.update({i: xy for i, xy in sighted.items() if i != robot.id})
             obstacles = robot_obstacles(others, params.r_m, params.R_m)
-            seen = _observed(np.add(pose[robot_id], bias.get(robot_id, (0.0, 0.0, 0.0))), rng, noise_xy_m,
-                             noise_theta_rad)
-            out = controller.step(seen, since_start, obstacles)
-            pending[robot_id].append((out.v_m_s, out.omega_rad_s))
-            commands[robot_id] = pending[robot_id].pop(0)
-            log["pose"][robot_id].append(tuple(pose[robot_id]))
-            log["virtual"][robot_id].append(out.reference.pose)
-            log["cmd"][robot_id].append(commands[robot_id])
-        for robot_id, command in commands.items():
-            speed[robot_id] += follow * (np.asarray(command) - speed[robot_id])
-            pose[robot_id] = np.array(unicycle_motion(pose[robot_id], speed[robot_id][0], speed[robot_id][1], dt_s))
-    return SimulationResult(np.arange(steps) * dt_s, {i: np.array(p) for i, p in log["pose"].items()},
-                            {i: np.array(p) for i, p in log["virtual"].items()},
-                            {i: np.array(p) for i, p in log["cmd"].items()}, statics)
+            commands.append(robot.control(robot.observed_pose(rng, d), since_start, obstacles))
+        for robot, command in zip(robots, commands):
+            robot.move(command, follow, dt_s)
+    logs = {key: {r.id: np.array(r.log[key]) for r in robots} for key in ("pose", "virtual", "cmd")}
+    return SimulationResult(np.arange(steps) * dt_s, logs["pose"], logs["virtual"], logs["cmd"], statics)
