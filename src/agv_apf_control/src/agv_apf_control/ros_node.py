@@ -69,13 +69,20 @@ class ControlNode:
                                      % (spec.id, scenario.name))
         self.controller = Controller(self.params, VirtualRobot(spec.trajectory),
                                      static_obstacles(scenario.static_obstacles))
-        others = [r.id for r in scenario.robots if r.id != self.robot_id]
         self.tracker = ObstacleTracker(self.robot_id, [r.id for r in scenario.robots], self.params.obstacle_source,
                                        self.params.obstacle_memory_s)
         self.rejected = Counter()
         self._last_warning = {}     # what -> monotonic time of its last warning
         self.odom = None            # (pose, rospy.Time)
         self.start = None           # rospy.Time of the start signal
+        self._connect([r.id for r in scenario.robots if r.id != self.robot_id])
+        self.timer = rospy.Timer(rospy.Duration.from_sec(1.0 / self.params.rate_hz), self.on_timer)
+        rospy.on_shutdown(self.stop)
+        rospy.loginfo("control: robot %d, obstacles from %s, %d static obstacles, leader lasts %.1f s",
+                      self.robot_id, self.params.obstacle_source, len(scenario.static_obstacles),
+                      self.controller.virtual_robot.duration_s)
+
+    def _connect(self, other_ids):
         self.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=1)
         self.virtual_pub = rospy.Publisher("virtual_robot/pose", PoseStamped, queue_size=1)
         self.state_pub = rospy.Publisher("control/state", ControlState, queue_size=1)
@@ -83,14 +90,9 @@ class ControlNode:
         rospy.Subscriber("aruco/devices", DeviceDetectionArray, self.on_devices, queue_size=5)
         rospy.Subscriber(START_TOPIC, TimeMsg, self.on_start, queue_size=1)
         if self.params.obstacle_source in ("network", "both"):
-            for other in others:
+            for other in other_ids:     # absolute names: the one documented exception (README)
                 topic = "/%s/ekf/odom" % config.robot_name(other)
                 rospy.Subscriber(topic, Odometry, self.on_network_odom, callback_args=other, queue_size=1)
-        rospy.on_shutdown(self.stop)
-        self.timer = rospy.Timer(rospy.Duration.from_sec(1.0 / self.params.rate_hz), self.on_timer)
-        rospy.loginfo("control: robot %d, obstacles from %s, %d static obstacles, leader lasts %.1f s",
-                      self.robot_id, self.params.obstacle_source, len(scenario.static_obstacles),
-                      self.controller.virtual_robot.duration_s)
 
     # ------------------------------------------------------------------ input
     def warn(self, what, text, *args):
