@@ -1,0 +1,14 @@
+<launch>
+  <!-- Workspace entry point: the simulated four-robot experiment (agv_bringup/launch/sim_experiment.launch).
+       roslaunch launch/experiment.launch rviz:=true -->
+  <arg name="scenario" default="paper_experiment" doc="agv_bringup/config/SCENARIO.yaml"/>
+  <arg name="rviz" default="false" doc="watch in rviz"/>
+  <arg name="record" default="false" doc="record the evaluation's topics"/>
+  <arg name="duration" default="0" doc="simulated s (0: the scenario's)"/>
+  <arg name="timed" default="true" doc="end after the duration"/>
+  <include file="$(find agv_bringup)/launch/sim_experiment.launch">
+    <arg name="scenario" value="$(arg scenario)"/><arg name="rviz" value="$(arg rviz)"/>
+    <arg name="record" value="$(arg record)"/><arg name="duration" value="$(arg duration)"/>
+    <arg name="timed" value="$(arg timed)"/>
+  </include>
+</launch>

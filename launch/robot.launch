@@ -1,0 +1,13 @@
+<launch>
+  <!-- Workspace entry point: one real robot (agv_bringup/launch/robot.launch sim:=false), run on the robot
+       with ROS_MASTER_URI at the lab PC. roslaunch launch/robot.launch robot_id:=1 moving:=true -->
+  <arg name="robot_id" doc="robot number N"/>
+  <arg name="moving" default="true" doc="run the tracking controller"/>
+  <arg name="scenario" default="paper_experiment" doc="agv_bringup/config/SCENARIO.yaml"/>
+  <arg name="serial_port" default="/dev/ttyACM0" doc="the platform's Arduino"/>
+  <include file="$(find agv_bringup)/launch/robot.launch">
+    <arg name="robot_id" value="$(arg robot_id)"/><arg name="moving" value="$(arg moving)"/>
+    <arg name="scenario" value="$(arg scenario)"/><arg name="serial_port" value="$(arg serial_port)"/>
+    <arg name="sim" value="false"/>
+  </include>
+</launch>

@@ -1,0 +1,29 @@
+<launch>
+  <!-- What runs on the lab PC (roslaunch starts the roscore): the scenario in /scenario, rviz with
+       rviz/agv.rviz and the markers node (/viz/markers), the start signal (/experiment/start) and the
+       recorder (rosbag of every topic the evaluation reads). Publishes no TF.
+       Real robots: start robot.launch sim:=false load_scenario:=false on each robot with ROS_MASTER_URI
+       pointing here; ground truth comes from the lab's vrpn_client_node (/vrpn_client_node/robotN/pose). -->
+  <arg name="scenario" default="paper_experiment" doc="scenario name: agv_bringup/config/SCENARIO.yaml"/>
+  <arg name="scenario_file" default="$(find agv_bringup)/config/$(arg scenario).yaml" doc="scenario YAML path"/>
+  <arg name="rviz" default="true" doc="start rviz"/>
+  <arg name="rviz_config" default="$(dirname)/../../../rviz/agv.rviz" doc="rviz configuration"/>
+  <arg name="markers" default="$(arg rviz)" doc="publish /viz/markers (needed by rviz's marker display)"/>
+  <arg name="record" default="true" doc="record the evaluation's topics"/>
+  <arg name="bag" default="$(env HOME)/agv_$(arg scenario).bag" doc="bag file (rosbag record -O)"/>
+  <arg name="start" default="true" doc="publish /experiment/start start_time_s after launch (false: the operator does)"/>
+  <arg name="duration" default="0" doc="end the run after this many s (0: the scenario's duration_s)"/>
+  <arg name="timed" default="false" doc="true: end the whole launch after duration (the start node is required)"/>
+
+  <rosparam command="load" file="$(arg scenario_file)" ns="/scenario"/>
+  <node if="$(arg start)" pkg="agv_bringup" type="experiment_node" name="experiment" output="screen" required="$(arg timed)">
+    <rosparam command="load" file="$(find agv_bringup)/config/experiment.yaml"/>
+    <param name="duration_s" value="$(arg duration)" type="double"/>
+    <param name="shutdown_at_end" value="$(arg timed)"/>
+  </node>
+  <node if="$(arg markers)" pkg="agv_bringup" type="markers_node" name="markers" respawn="true" respawn_delay="1">
+    <rosparam command="load" file="$(find agv_bringup)/config/markers.yaml"/>
+  </node>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(arg rviz_config)" respawn="false"/>
+  <include if="$(arg record)" file="$(find agv_bringup)/launch/record.launch"><arg name="bag" value="$(arg bag)"/></include>
+</launch>
