@@ -1,9 +1,9 @@
 /* simavr hardware-in-the-loop harness for the platform firmware (test tool; links GPLv3 libsimavr).
- *   simavr_harness --elf FW.elf [--link PATH] [--ctl FIFO] [--status FILE] [--free] [--seconds S]
+ *   simavr_harness --elf FW.elf [--link PATH] [--ctl FIFO] [--status FILE] [--free | --realtime true|false] [--seconds S]
  *                  [--servo-id N] [--start-raw R]
  * Runs an ATmega2560 at 16 MHz, USART0 on a pty (printed as "uart0: /dev/pts/N", symlinked at
  * --link), and the AX-12A emulator inside the harness on USART1 with the direction pin D22 (PA0).
- * Real-time throttled unless --free. Commands, one per line, on the --ctl FIFO:
+ * Real-time throttled unless --free (or --realtime false). Commands, one per line, on the --ctl FIFO:
  *   silent 1|0   the servo stops / resumes answering      reset   reset the AVR (like DTR)
  *   quit         stop
  * --status FILE is rewritten (atomically) every 100 ms with key=value lines: times, speed and the
@@ -54,12 +54,14 @@ static int parse_args(int argc, char **argv, options_t *o) {
   for (int i = 1; i < argc; ++i) {
     const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
     if (!strcmp(a, "--free")) { o->free_run = 1; continue; }
+    if (strstr(a, ":=")) continue;  /* roslaunch's __name:= / __log:= remappings */
     if (!v) { fprintf(stderr, "harness: %s needs a value\n", a); return -1; }
     if (!strcmp(a, "--elf")) o->elf = v;
     else if (!strcmp(a, "--link")) o->link = v;
     else if (!strcmp(a, "--ctl")) o->ctl = v;
     else if (!strcmp(a, "--status")) o->status = v;
     else if (!strcmp(a, "--seconds")) o->seconds = atof(v);
+    else if (!strcmp(a, "--realtime")) o->free_run = !(strcmp(v, "true") == 0 || strcmp(v, "1") == 0);
     else if (!strcmp(a, "--servo-id")) o->servo_id = atoi(v);
     else if (!strcmp(a, "--start-raw")) o->start_raw = atoi(v);
     else { fprintf(stderr, "harness: unknown option %s\n", a); return -1; }

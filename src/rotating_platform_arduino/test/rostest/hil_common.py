@@ -1,0 +1,75 @@
+"""Helpers of the HIL rostests: harness status file and control FIFO, topic waits."""
+import math
+import time
+
+import rospy
+from std_msgs.msg import Float32
+
+RAW_PER_RAD = 1024.0 / 300.0 * 180.0 / math.pi   # SPEC Sec. 2: 1024 steps over 300 deg
+CENTER_RAW = 512
+
+
+def raw_to_rad(raw):
+    """theta_p (rad) of a raw AX-12A position."""
+    return (raw - CENTER_RAW) / RAW_PER_RAD
+
+
+def read_status(path):
+    """The harness's key=value status file as a dict of floats (strings where not numeric)."""
+    out = {}
+    with open(path) as f:
+        for line in f:
+            k, _, v = line.strip().partition("=")
+            try:
+                out[k] = float(v)
+            except ValueError:
+                out[k] = v
+    return out
+
+
+def wait_status(path, timeout_s=10.0):
+    end = time.time() + timeout_s
+    while time.time() < end:
+        try:
+            return read_status(path)
+        except (OSError, ValueError):
+            time.sleep(0.1)
+    raise AssertionError("no harness status at %s" % path)
+
+
+def command(ctl_path, line):
+    """One command line to the harness's control FIFO."""
+    with open(ctl_path, "w") as f:
+        f.write(line + "\n")
+
+
+class AngleWatcher:
+    """Keeps the latest platform/angle (rad) and its arrival wall time."""
+
+    def __init__(self, topic="platform/angle"):
+        self.value = None
+        self.stamp = 0.0
+        self.count = 0
+        self.sub = rospy.Subscriber(topic, Float32, self._cb, queue_size=50)
+
+    def _cb(self, msg):
+        self.value, self.stamp = msg.data, time.time()
+        self.count += 1
+
+    def wait_for(self, predicate, timeout_s):
+        """Waits until predicate(value) holds; returns the value or None on timeout."""
+        end = time.time() + timeout_s
+        while time.time() < end and not rospy.is_shutdown():
+            if self.value is not None and predicate(self.value):
+                return self.value
+            time.sleep(0.01)
+        return None
+
+    def fresh(self, timeout_s):
+        """True when a new message arrives within timeout_s."""
+        n0, end = self.count, time.time() + timeout_s
+        while time.time() < end:
+            if self.count > n0:
+                return True
+            time.sleep(0.01)
+        return False
