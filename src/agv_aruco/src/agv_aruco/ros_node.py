@@ -76,7 +76,8 @@ class ArucoNode:
         rospy.Subscriber("camera/color/camera_info", CameraInfo, self.on_camera_info, queue_size=1)
         rospy.Subscriber("platform/angle", Float32, self.on_angle, queue_size=50)
         rospy.Subscriber("ekf/odom", Odometry, self.on_odom, queue_size=5)
-        rospy.Subscriber("camera/color/image_raw", Image, self.on_image, queue_size=1, buff_size=2 ** 24)
+        rospy.Subscriber("camera/color/image_raw", Image, self.on_image, queue_size=1, buff_size=2 ** 24,
+                         tcp_nodelay=True)
         rospy.loginfo("aruco_node: robot %d, method %s, %d landmarks", self.robot_id, self.params.method,
                       len(self.scenario.landmarks.items))
 
@@ -135,11 +136,15 @@ class ArucoNode:
         stamp = self.check_frame(msg)
         if stamp is None:
             return
+        gray = decode_gray(msg.encoding, msg.height, msg.width, msg.step, msg.data)
         if self.camera_info is None:
             self.reject("no_camera_info", "no camera_info received yet")
             return
-        K, D = camera_model(self.camera_info.K, self.camera_info.D)
-        gray = decode_gray(msg.encoding, msg.height, msg.width, msg.step, msg.data)
+        try:
+            K, D = camera_model(self.camera_info.K, self.camera_info.D)
+        except ImageError as err:
+            self.reject("bad_camera_info", str(err))
+            return
         theta_p = self.angles.at(rospy.get_time() if stamp == 0.0 else stamp, self.params.timing.angle_max_gap_s)
         if theta_p is None:
             self.reject("no_platform_angle", "no platform/angle near the image stamp %.3f" % stamp)

@@ -75,7 +75,7 @@ class ArucoNodeTest(unittest.TestCase):
         info.K = K if K is not None else [cam.fx_px, 0, cam.cx_px, 0, cam.fy_px, cam.cy_px, 0, 0, 1]
         info.D = D if D is not None else list(cam.distortion)
         cls.pub_info.publish(info)
-        rospy.sleep(0.2)
+        rospy.sleep(0.6)      # camera_info and images travel on separate connections
 
     def send(self, gray, encoding="mono8", stamp=None, truncate=0):
         msg = Image(height=gray.shape[0], width=gray.shape[1], encoding=encoding, step=gray.shape[1])
@@ -130,8 +130,10 @@ class ArucoNodeTest(unittest.TestCase):
                self.send(self.good_image, truncate=7)]                   # wrong data size
         self.publish_info(K=[0.0] * 9)                                   # K all zero
         bad.append(self.send(self.good_image))
+        rospy.sleep(0.5)                     # let the frame be handled before the next camera_info
         self.publish_info(D=[0.0, float("nan"), 0.0, 0.0, 0.0])          # NaN in camera_info
         bad.append(self.send(self.good_image))
+        rospy.sleep(0.5)
         self.publish_info()
         good = self.send(self.good_image)
         dev, _ = self.wait_reply(good)
@@ -139,8 +141,8 @@ class ArucoNodeTest(unittest.TestCase):
         old = self.send(self.good_image, stamp=good - rospy.Duration(1.0))   # older than the last
         bad.append(old)
         rospy.sleep(0.5)
-        for stamp in bad:
-            self.assertEqual(self.wait_reply(stamp, timeout_s=0.3), (None, None))
+        for i, stamp in enumerate(bad):
+            self.assertEqual(self.wait_reply(stamp, timeout_s=0.3), (None, None), "bad frame %d answered" % i)
         dev, _ = self.wait_reply(self.send(self.good_image))
         self.assertIsNotNone(dev)
         self.assertEqual([d.robot_id for d in dev.detections], [2])
