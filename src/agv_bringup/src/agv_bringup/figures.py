@@ -89,6 +89,8 @@ def panel_a(ax, run, ctx):
     _arena(ax, ctx)
     for robot in run.robots.values():
         _paths(ax, robot)
+        if not robot.moving and len(robot.truth):
+            _circle(ax, robot.truth.x[-1], robot.truth.y[-1], ctx.body_radius_m, _color(robot.robot_id), "-")
     ax.set_title("(a) paths: virtual --, EKF -, truth :")
 
 
@@ -189,7 +191,18 @@ def panels(run, ctx):
                 (lt[6], lambda ax, r=robot, c=lt[6]: panel_command(ax, r, "omega", c))]
         out += [(ls, lambda ax, r=robot, c=ls: panel_detections(ax, r.landmarks_seen, r.robot_id, "landmark", c)),
                 (lv, lambda ax, r=robot, c=lv: panel_detections(ax, r.devices_seen, r.robot_id, "robot", c))]
-    return sorted(out, key=lambda p: p[0])
+    return sorted([(k, _with_start_line(k, draw, run.start_time_s)) for k, draw in out], key=lambda p: p[0])
+
+
+def _with_start_line(letter, draw, start_s):
+    """Time panels get a dashed vertical line at the start signal."""
+    if letter in "abcd":
+        return draw
+
+    def wrapped(ax):
+        draw(ax)
+        ax.axvline(start_s, color="0.5", lw=0.6, ls="--")
+    return wrapped
 
 
 def write_figures(run, ctx, out_dir):

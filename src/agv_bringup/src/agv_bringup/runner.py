@@ -79,8 +79,8 @@ def run_launch(cmd, env, log_path, wall_timeout_s):
             for line in proc.stdout:
                 log.write(line)
                 match = PROGRESS.search(line)
-                if match:
-                    sys.stdout.write("\r[run] %-70s" % match.group(1))
+                if match:       # one line updated in place on a terminal, one line each in a log
+                    sys.stdout.write(("\r[run] %-70s" if sys.stdout.isatty() else "[run] %s\n") % match.group(1))
                     sys.stdout.flush()
                 done = DONE.search(line)
                 if done:
