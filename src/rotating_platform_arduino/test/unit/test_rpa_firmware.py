@@ -1,0 +1,120 @@
+"""Firmware build facts and a ROS-free hardware-in-the-loop run of the real ELF in simavr.
+
+The host side here is the package's own protocol module talking to the firmware over the
+harness's pty: handshake with md5sums, parameter request, goal -> AX-12A emulator -> feedback.
+"""
+import os
+import struct
+import subprocess
+import time
+
+import pytest
+import serial
+
+from rotating_platform_arduino import rosserial_protocol as rp
+
+PKG = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+FW = os.path.join(PKG, "firmware")
+ELF = os.path.join(FW, "build", "platform_firmware.elf")
+HARNESS = os.path.join(FW, "build", "simavr_harness")
+MEGA_RAM_BYTES = 8192
+FLOAT32_MD5 = "73fcbf46b49191e672908e50842a83d4"   # std_msgs/Float32 (genpy)
+
+
+@pytest.fixture(scope="module")
+def built():
+    subprocess.run(["make", "-s", "-C", FW], check=True, stdout=subprocess.PIPE)
+    assert os.path.exists(ELF) and os.path.exists(HARNESS)
+    return ELF
+
+
+def section_sizes(elf):
+    out = subprocess.run(["avr-size", "-A", elf], check=True, stdout=subprocess.PIPE, universal_newlines=True)
+    sizes = {}
+    for line in out.stdout.splitlines():
+        parts = line.split()
+        if len(parts) >= 2 and parts[0].startswith(".") and parts[1].isdigit():
+            sizes[parts[0]] = int(parts[1])
+    return sizes
+
+
+def test_ram_use_below_75_percent_of_the_mega(built):
+    s = section_sizes(built)
+    ram = s[".data"] + s.get(".bss", 0)
+    assert 500 < ram < 0.75 * MEGA_RAM_BYTES, "static RAM %d B" % ram
+
+
+def test_flash_fits_and_contains_the_topic_names(built):
+    s = section_sizes(built)
+    assert 4000 < s[".text"] + s[".data"] < 253952
+    with open(built, "rb") as f:
+        blob = f.read()
+    for text in (b"platform/angle", b"platform/goal_angle", b"std_msgs/Float32", FLOAT32_MD5.encode()):
+        assert text in blob
+
+
+class Host:
+    """Minimal rosserial host on the harness pty (what serial_node does, without ROS)."""
+
+    def __init__(self, port):
+        self.ser = serial.Serial(port, 115200, timeout=0.02)
+        self.parser = rp.FrameParser()
+        self.topics, self.params_asked, self.angles, self.logs = {}, [], [], []
+
+    def pump(self, seconds, param_value=2.0):
+        end = time.time() + seconds
+        while time.time() < end:
+            for tid, payload in self.parser.feed(self.ser.read(max(1, self.ser.in_waiting)), time.time()):
+                if tid in (rp.ID_PUBLISHER, rp.ID_SUBSCRIBER):
+                    info = rp.TopicInfo.decode(payload)
+                    self.topics[info.topic_name] = (tid, info)
+                elif tid == rp.ID_TIME:
+                    self.ser.write(rp.frame(rp.ID_TIME, rp.encode_time(int(time.time()), 0)))
+                elif tid == rp.ID_PARAMETER_REQUEST:
+                    self.params_asked.append(rp.decode_param_request(payload))
+                    self.ser.write(rp.frame(rp.ID_PARAMETER_REQUEST, rp.encode_param_response(param_value)))
+                elif tid == rp.ID_LOG:
+                    self.logs.append(rp.decode_log(payload))
+                elif tid >= 100:
+                    self.angles.append(struct.unpack("<f", payload)[0])
+
+
+def read_status(path):
+    with open(path) as f:
+        return dict(line.strip().split("=", 1) for line in f if "=" in line)
+
+
+def test_firmware_in_simavr_handshake_and_goal(built, tmp_path):
+    status = str(tmp_path / "status")
+    proc = subprocess.Popen([HARNESS, "--elf", built, "--status", status, "--seconds", "30"],
+                            stdout=subprocess.PIPE, universal_newlines=True)
+    try:
+        line = ""
+        while not line.startswith("uart0:"):
+            line = proc.stdout.readline()
+            assert line, "harness exited"
+        host = Host(line.split()[1])
+        host.ser.write(rp.TOPIC_REQUEST)
+        host.pump(1.0)
+        pub_id, pub = host.topics["platform/angle"]
+        sub_id, sub = host.topics["platform/goal_angle"]
+        assert (pub_id, sub_id) == (rp.ID_PUBLISHER, rp.ID_SUBSCRIBER)
+        assert pub.md5sum == sub.md5sum == FLOAT32_MD5 and pub.message_type == "std_msgs/Float32"
+        assert (pub.topic_id, sub.topic_id) == (125, 100)          # ros_lib numbering, 25 subscribers
+        assert host.params_asked == ["robot/servo/max_speed_rad_s"]
+        assert abs(host.angles[-1]) < 1e-6                           # emulator starts at raw 512
+        n0 = len(host.angles)
+        host.pump(1.0)
+        assert 40 <= len(host.angles) - n0 <= 60                     # 50 Hz
+        host.ser.write(rp.frame(sub.topic_id, struct.pack("<f", -0.5)))
+        host.pump(1.5)
+        # raw = round(512 - 0.5 rad * 1024/300 deg^-1) = 414 -> (414 - 512) * 300/1024 deg
+        assert host.angles[-1] == pytest.approx((414 - 512) * 300.0 / 1024.0 * 3.141592653589793 / 180.0,
+                                                abs=1e-6)
+        st = read_status(status)
+        # 2.0 rad/s from the parameter: 2 * 60 / (2 pi) / 0.111 rpm per unit = 172 units
+        assert st["moving_speed"] == "172" and st["goal_raw"] == "414"
+        assert st["early_switches"] == "0" and st["checksum_errors"] == "0" and st["reply_collisions"] == "0"
+    finally:
+        proc.terminate()
+        proc.wait(timeout=5)

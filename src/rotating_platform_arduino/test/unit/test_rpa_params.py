@@ -1,0 +1,31 @@
+"""Bridge parameter validation (config/platform.yaml)."""
+import os
+
+import pytest
+import yaml
+
+from rotating_platform_arduino.params import BridgeParams, ParamError
+
+CONFIG = os.path.join(os.path.dirname(__file__), "..", "..", "config", "platform.yaml")
+
+
+def test_yaml_matches_dataclass_defaults():
+    with open(CONFIG) as f:
+        d = yaml.safe_load(f)
+    p = BridgeParams.from_dict(d)
+    assert set(d) == set(BridgeParams.__dataclass_fields__)
+    assert p == BridgeParams()
+    assert p.baud == 115200 and p.sync_timeout_s == 15.0
+
+
+def test_int_accepted_for_float_and_overrides_kept():
+    p = BridgeParams.from_dict({"port": "/tmp/x", "sync_timeout_s": 4, "baud": 57600})
+    assert p.port == "/tmp/x" and p.sync_timeout_s == 4.0 and p.baud == 57600
+
+
+@pytest.mark.parametrize("bad", [{"baud": "fast"}, {"baud": 0}, {"port": ""}, {"sync_timeout_s": 2.0},
+                                 {"read_timeout_s": -1.0}, {"publisher_queue_size": True},
+                                 {"open_wait_s": float("nan")}])
+def test_bad_values_fail_clearly(bad):
+    with pytest.raises(ParamError):
+        BridgeParams.from_dict(bad)
