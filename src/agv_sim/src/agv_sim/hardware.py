@@ -65,6 +65,12 @@ class SimRobot:
                           CAMERA: Schedule(hardware.camera.rate_hz, start_s)}
         self.applied_push_stamps = set()
 
+    def start_at(self, t_s):
+        """Set the simulated time of the first step (the node's first clock reading)."""
+        self.t_s = t_s
+        for schedule in self.schedules.values():
+            schedule.next_s = t_s
+
     # ------------------------------------------------------------------ inputs
 
     def set_cmd(self, v_m_s, omega_rad_s):
