@@ -33,6 +33,10 @@
 #define THROTTLE_SLACK_S 0.002
 
 static volatile sig_atomic_t g_stop = 0;
+
+/* The AVR's idle sleep costs no wall time here: the real-time throttle below paces the run. */
+static unsigned long g_sleeps = 0;
+static void sleep_free(avr_t *avr, avr_cycle_count_t how_long) { (void)avr; (void)how_long; g_sleeps++; }
 static void on_signal(int sig) { (void)sig; g_stop = 1; }
 
 typedef struct options_t {
@@ -93,7 +97,7 @@ static void write_status(const options_t *o, avr_t *avr, ax12_emulator_t *e, con
           c->checksum_errors, c->replies, c->early_switches, c->bytes_while_rx);
   fprintf(f, "reply_collisions=%u\ngoal_writes=%u\nrange_errors=%u\nmin_goal_raw=%d\nmax_goal_raw=%d\n",
           c->reply_collisions, c->goal_writes, c->range_errors, c->min_goal_raw, c->max_goal_raw);
-  fprintf(f, "avr_state=%d\n", avr->state);
+  fprintf(f, "avr_state=%d\nidle_sleeps=%lu\n", avr->state, g_sleeps);
   fclose(f);
   rename(tmp, o->status);
 }
@@ -146,6 +150,7 @@ int main(int argc, char **argv) {
   avr_init(avr);
   avr_load_firmware(avr, &fw);
   avr->frequency = F_CPU_HZ;
+  avr->sleep = sleep_free;
   no_poll_sleep(avr, '0');
   no_poll_sleep(avr, '1');
 

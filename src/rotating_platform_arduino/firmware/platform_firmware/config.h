@@ -18,6 +18,9 @@
 #ifndef AX12_TIMEOUT_US
 #define AX12_TIMEOUT_US 3000UL       // us to wait for a status packet (AX-12A answers in ~0.6 ms)
 #endif
+#ifndef IDLE_SLEEP
+#define IDLE_SLEEP 1                 // 1: idle-sleep at the end of loop() (woken by UART RX or the 1 ms timer)
+#endif
 #ifndef PUBLISH_PERIOD_MS
 #define PUBLISH_PERIOD_MS 20UL       // ms between servo polls and platform/angle messages (50 Hz)
 #endif

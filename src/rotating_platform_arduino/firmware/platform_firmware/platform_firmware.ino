@@ -4,6 +4,7 @@
 //              servo range 0..300 deg, i.e. theta_p in [-150, +150] deg)
 //   publishes  platform/angle (std_msgs/Float32, rad, from Present Position) at 50 Hz
 // Written against the standard ros_lib API: builds unchanged against a generated ros_lib.
+#include <avr/sleep.h>
 #include <ros.h>
 #include <std_msgs/Float32.h>
 
@@ -135,4 +136,8 @@ void loop() {
     if (now - last_poll_ms >= PUBLISH_PERIOD_MS) last_poll_ms = now;  // fell behind: no burst
     pollServo(now);
   }
+#if IDLE_SLEEP
+  set_sleep_mode(SLEEP_MODE_IDLE);  // any interrupt wakes: a host byte, the millis() timer, TX done
+  sleep_mode();
+#endif
 }

@@ -103,9 +103,11 @@ def test_firmware_in_simavr_handshake_and_goal(built, tmp_path):
         assert (pub.topic_id, sub.topic_id) == (125, 100)          # ros_lib numbering, 25 subscribers
         assert host.params_asked == ["robot/servo/max_speed_rad_s"]
         assert abs(host.angles[-1]) < 1e-6                           # emulator starts at raw 512
-        n0 = len(host.angles)
-        host.pump(1.0)
-        assert 40 <= len(host.angles) - n0 <= 60                     # 50 Hz
+        n0, sim0 = len(host.angles), float(read_status(status)["sim_time_s"])
+        host.pump(2.0)
+        n1, sim1 = len(host.angles), float(read_status(status)["sim_time_s"])
+        # 50 Hz in simulated time (the status file is up to 0.1 s of wall time old at each end)
+        assert abs((n1 - n0) - 50.0 * (sim1 - sim0)) <= 8, (n1 - n0, sim1 - sim0)
         host.ser.write(rp.frame(sub.topic_id, struct.pack("<f", -0.5)))
         host.pump(1.5)
         # raw = round(512 - 0.5 rad * 1024/300 deg^-1) = 414 -> (414 - 512) * 300/1024 deg
