@@ -16,6 +16,7 @@ from agv_bringup.evaluation import PoseSeries, RobotRun, RunData, Series
 ROBOT_TOPIC = re.compile(r"^/robot(\d+)/(ekf/odom|virtual_robot/pose|control/state|aruco/landmarks|aruco/devices)$")
 TRUTH_TOPIC = re.compile(r"^/vrpn_client_node/robot(\d+)/pose$")
 START_TOPIC = "/experiment/start"
+SIM_CONTACTS_TOPIC = "/sim/contact_count"     # the simulator's own contact counter (absent on real robots)
 CONTROL_FIELDS = ("e_x", "e_y", "e_theta", "apf_x", "apf_y", "v", "omega", "n_active")
 
 
@@ -60,6 +61,9 @@ def read_rows(bag):
         if topic == START_TOPIC:
             start = msg.data.to_sec()
             continue
+        if topic == SIM_CONTACTS_TOPIC:
+            rows[SIM_CONTACTS_TOPIC] = int(msg.data)
+            continue
         match = TRUTH_TOPIC.match(topic)
         if match:
             rows[int(match.group(1))]["truth"].append(_pose_row(t, msg.pose))
@@ -71,8 +75,11 @@ def read_rows(bag):
 
 
 def run_from_rows(rows, start, first, last, scenario):
-    """Assemble RunData; ``scenario`` (agv_common.config.Scenario) says which robots move."""
+    """Assemble RunData; ``scenario`` (agv_common.config.Scenario) says which robots move and how long
+    the experiment lasts after its start signal (duration_s - start_time_s): the evaluated window."""
     robots = {}
+    rows = dict(rows)
+    sim_contacts = rows.pop(SIM_CONTACTS_TOPIC, None)
     moving = {spec.id: spec.moving for spec in scenario.robots}
     for rid, r in sorted(rows.items()):
         if rid in moving and len(r["truth"]) == 0 and len(r["ekf"]) == 0:
@@ -84,7 +91,9 @@ def run_from_rows(rows, start, first, last, scenario):
             Series.from_rows(("id",), r["devices"]))
     if first is None:
         raise ValueError("the bag holds no message")
-    return RunData(scenario.name, start if start is not None else first, last, robots)
+    start = start if start is not None else first
+    end = min(last, start + scenario.duration_s - scenario.start_time_s)
+    return RunData(scenario.name, start, end, robots, sim_contacts)
 
 
 def read_bag(path, scenario):

@@ -7,7 +7,7 @@ Times are seconds (float), positions m, headings rad.
 """
 import math
 from dataclasses import dataclass
-from typing import Dict
+from typing import Dict, Optional
 
 import numpy as np
 
@@ -89,8 +89,9 @@ class RobotRun:
 class RunData:
     scenario: str
     start_time_s: float           # the experiment start signal (virtual robots leave)
-    end_time_s: float             # last recorded time
+    end_time_s: float             # end of the evaluated window
     robots: Dict[int, RobotRun]
+    sim_contact_count: Optional[int] = None   # the simulator's own count, when recorded
 
 
 @dataclass(frozen=True)
@@ -217,6 +218,8 @@ def evaluate(run, params, real_time_factor=None, extra=None):
            "duration_s": float(run.end_time_s - run.start_time_s),
            "real_time_factor": float(real_time_factor) if real_time_factor is not None else float("nan"),
            "robots": {"robot%d" % rid: robot_metrics(run, r, params) for rid, r in sorted(run.robots.items())}}
+    if run.sim_contact_count is not None:
+        out["sim_contact_count"] = int(run.sim_contact_count)
     if extra:
         out.update(extra)
     return out

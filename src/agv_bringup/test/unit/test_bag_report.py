@@ -10,7 +10,7 @@ from agv_msgs.msg import (ControlState, DeviceDetection, DeviceDetectionArray, L
                           LandmarkObservationArray)
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
-from std_msgs.msg import Time
+from std_msgs.msg import Int32, Time
 
 from agv_common import config
 from agv_common.transforms import quaternion_from_yaw
@@ -37,6 +37,7 @@ def write_bag(path, duration_s=20.0):
     with rosbag.Bag(path, "w") as bag:
         start = Time(data=rospy.Time.from_sec(START_S))
         bag.write("/experiment/start", start, rospy.Time.from_sec(START_S))
+        bag.write("/sim/contact_count", Int32(2), rospy.Time.from_sec(0.1))
         for k in range(int(duration_s / 0.05)):
             t = 0.05 * k
             stamp = rospy.Time.from_sec(t)
@@ -98,6 +99,7 @@ def test_evaluate_bag_writes_metrics_figures_report(bag_path, tmp_path):
     assert on_disk["scenario"] == "paper_experiment"
     assert on_disk["real_time_factor"] == pytest.approx(1.5)
     assert on_disk["duration_s"] == pytest.approx(14.95)
+    assert on_disk["sim_contact_count"] == 2
     r1 = on_disk["robots"]["robot1"]
     assert r1["ekf_rmse_xy_m"] == pytest.approx(EKF_ERROR_M, abs=1e-6)
     assert r1["track_final_m"] == pytest.approx(0.02, abs=1e-6)
@@ -114,3 +116,14 @@ def test_evaluate_bag_writes_metrics_figures_report(bag_path, tmp_path):
     assert "| robot1 | yes | 1.0 |" in text and "figures/fig8.png" in text
     assert all(ok for _, ok, _ in checks) and len(checks) == 8
     assert metrics["robots"]["robot3"]["moving"] is False
+
+
+def test_the_window_ends_duration_after_the_start_signal():
+    scenario = config.load_scenario(config.default_paths()["scenario"])
+    rows = {1: {"truth": [(0.0, 0, 0, 0), (90.0, 1, 0, 0)], "ekf": [(0.0, 0, 0, 0)], "virtual": [], "control": [],
+                "landmarks": [], "devices": []}}
+    run = bag_io.run_from_rows(rows, 12.0, 0.0, 90.0, scenario)
+    assert run.start_time_s == 12.0
+    assert run.end_time_s == pytest.approx(12.0 + scenario.duration_s - scenario.start_time_s)
+    run = bag_io.run_from_rows(rows, None, 0.0, 30.0, scenario)      # no start signal: from the first message
+    assert (run.start_time_s, run.end_time_s) == (0.0, 30.0)
