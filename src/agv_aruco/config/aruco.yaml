@@ -41,27 +41,30 @@ covariance:
   #   sigma_depth   = depth_gain   * distance_m * s + position_floor_m     (along the camera ray)
   #   sigma_lateral = lateral_gain * distance_m * s + position_floor_m     (across it)
   #   sigma_heading = heading_gain * s + heading_floor_rad
-  # The gains were fitted so that the normalized errors on rendered frames have unit spread
-  # (see README "Covariance check"); sigmas are capped at max_sigma_m / max_sigma_rad.
+  # The gains were fitted on agv_sim.render frames (default noise) so that the squared normalized
+  # errors have their chi-square 90 % quantile: 90 % of the position errors fall inside the 90 %
+  # ellipse and 90 % of the heading errors inside 1.645 sigma. The errors are heavier-tailed than
+  # Gaussian, so the core is conservative (median NEES ~0.2) and the rare big errors are left to the
+  # EKF's Mahalanobis gate. See README "Covariance check". Sigmas are capped at max_sigma_*.
   pixel_noise_floor_px: 0.3
   device_paper:               # method paper (per-marker IPPE; heavy-tailed heading errors far away)
-    depth_gain: 1.2
-    lateral_gain: 0.3
-    heading_gain: 4.0
-    position_floor_m: 0.002
-    heading_floor_rad: 0.03
+    depth_gain: 1.38
+    lateral_gain: 0.345
+    heading_gain: 5.4
+    position_floor_m: 0.0023
+    heading_floor_rad: 0.04
   device_rigid:               # method rigid (planar fit over all hexagon corners)
-    depth_gain: 0.3
-    lateral_gain: 0.1
-    heading_gain: 2.0
-    position_floor_m: 0.001
-    heading_floor_rad: 0.02
+    depth_gain: 0.174
+    lateral_gain: 0.058
+    heading_gain: 3.08
+    position_floor_m: 0.00058
+    heading_floor_rad: 0.0308
   landmark:
-    depth_gain: 1.6
-    lateral_gain: 1.6
-    heading_gain: 0.55
-    position_floor_m: 0.003
-    heading_floor_rad: 0.003
+    depth_gain: 1.232
+    lateral_gain: 1.232
+    heading_gain: 0.6875
+    position_floor_m: 0.00231
+    heading_floor_rad: 0.00375
   max_sigma_m: 5.0
   max_sigma_rad: 3.14
 

@@ -13,7 +13,7 @@ from typing import List, Optional
 import cv2
 import numpy as np
 
-from agv_common.angles import wrap_angle
+from agv_common.angles import angle_diff, wrap_angle
 from agv_common.device import HEXAGON, T_base_camera, marker_corners_local
 from agv_common.transforms import inv_T, make_T, pose2d_from_T, yaw_of
 
@@ -115,12 +115,18 @@ def _estimate(robot_id, method, centre_camera, heading, faces, theta_p_rad, hard
 
 def estimate_paper(robot_id, faces, theta_p_rad, hardware, params):
     """SPEC Secs. 4-5 (paper): area-weighted centre (Eqs. 14-16), heading of the largest hexagon face
-    (Eq. 18 closed form, equal to the region table: markers.heading_paper)."""
+    (Eq. 18 closed form, equal to the region table: markers.heading_paper). When that face is
+    ambiguous, the heading variance is at least the squared gap to the other IPPE branch's heading."""
     centre = area_weighted_centre([f.centre_camera for f in faces], [f.pose.area_px for f in faces])
     best = heading_face(faces, params.ambiguous_heading)
     heading = None if best is None else heading_closed_form(best.pose.R, best.face.normal_yaw, theta_p_rad)
     reproj = float(np.average([f.pose.reprojection_error_px for f in faces], weights=[f.pose.area_px for f in faces]))
-    return _estimate(robot_id, "paper", centre, heading, faces, theta_p_rad, hardware, params, reproj)
+    est = _estimate(robot_id, "paper", centre, heading, faces, theta_p_rad, hardware, params, reproj)
+    if best is not None and best.pose.ambiguous and best.pose.R_second is not None:
+        # the other IPPE branch explains the corners as well: its heading is as likely as ours
+        other = heading_closed_form(best.pose.R_second, best.face.normal_yaw, theta_p_rad)
+        est.covariance[2, 2] = max(est.covariance[2, 2], float(angle_diff(other, heading)) ** 2)
+    return est
 
 
 def _part_model(faces):

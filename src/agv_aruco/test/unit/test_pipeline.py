@@ -62,13 +62,21 @@ def test_nothing_in_view_gives_empty_arrays(pipeline, renderer):
     assert result.devices == [] and result.landmarks == []
 
 
+CHI2_P90 = {1: 2.706, 2: 4.605}
+
+
+def nees_p90_ratio(d2, dof):
+    """90 % quantile of squared normalized errors over the chi-square one (1 = calibrated)."""
+    return float(np.percentile(d2, 90)) / CHI2_P90[dof]
+
+
 @pytest.mark.parametrize("method", ["paper", "rigid"])
 def test_device_covariance_is_not_over_confident(method, pipeline, renderer):
-    """Squared Mahalanobis position errors on rendered frames: median below the chi-square(2)
-    median times 3 (not over-confident), and above 1/100 of it (not useless)."""
+    """On rendered frames (another seed than the calibration) 90 % of the position errors fall
+    inside about the 90 % ellipse: the ratio stays in [0.3, 2] (not over-confident, not useless)."""
     rng = np.random.default_rng(11)
-    d2 = []
-    for _ in range(25):
+    pos, head = [], []
+    for _ in range(40):
         obs = (1.0, 1.0, rng.uniform(-math.pi, math.pi))
         dist, ray = rng.uniform(0.6, 2.8), obs[2] + rng.uniform(-0.3, 0.3)
         other = (obs[0] + dist * math.cos(ray), obs[1] + dist * math.sin(ray), rng.uniform(-math.pi, math.pi))
@@ -78,15 +86,18 @@ def test_device_covariance_is_not_over_confident(method, pipeline, renderer):
             continue
         truth = relative2d(obs, other)
         e = np.array([est.relative[0] - truth[0], est.relative[1] - truth[1]])
-        d2.append(float(e @ np.linalg.solve(est.covariance[:2, :2], e)))
-    assert len(d2) >= 20
-    assert 1.39 / 100.0 < np.median(d2) < 3.0 * 1.39
+        pos.append(float(e @ np.linalg.solve(est.covariance[:2, :2], e)))
+        if est.heading_valid:
+            head.append(angle_diff(est.relative[2], truth[2]) ** 2 / est.covariance[2, 2])
+    assert len(pos) >= 30 and len(head) >= 25
+    assert 0.3 < nees_p90_ratio(pos, 2) < 2.0
+    assert 0.3 < nees_p90_ratio(head, 1) < 2.0
 
 
 def test_landmark_covariance_is_realistic(pipeline, renderer, scenario):
     rng = np.random.default_rng(12)
-    d2 = []
-    for _ in range(20):
+    pos, head = [], []
+    for _ in range(40):
         lm = scenario.landmarks.items[int(rng.integers(5))]
         dist, ray = rng.uniform(1.0, 2.5), lm.normal_yaw + rng.uniform(-0.6, 0.6)
         x, y = lm.x + dist * math.cos(ray), lm.y + dist * math.sin(ray)
@@ -94,8 +105,9 @@ def test_landmark_covariance_is_realistic(pipeline, renderer, scenario):
         image = renderer.render_from_pose(obs, 0.0, [], rng=rng)
         for est in pipeline.process(image, renderer.K, renderer.D, 0.0, None).landmarks:
             if est.landmark_id == lm.id:
-                e = np.array([est.robot_pose[0] - obs[0], est.robot_pose[1] - obs[1],
-                              angle_diff(est.robot_pose[2], obs[2])])
-                d2.append(float(e @ np.linalg.solve(est.covariance, e)))
-    assert len(d2) >= 15
-    assert 2.37 / 10.0 < np.median(d2) < 3.0 * 2.37        # chi-square(3) median 2.37
+                e = np.array([est.robot_pose[0] - obs[0], est.robot_pose[1] - obs[1]])
+                pos.append(float(e @ np.linalg.solve(est.covariance[:2, :2], e)))
+                head.append(angle_diff(est.robot_pose[2], obs[2]) ** 2 / est.covariance[2, 2])
+    assert len(pos) >= 30
+    assert 0.3 < nees_p90_ratio(pos, 2) < 2.0
+    assert 0.3 < nees_p90_ratio(head, 1) < 2.0
