@@ -172,3 +172,12 @@ def test_sim_robot_renders_the_others(hw, scenario):
     ids = detected_ids(robot.render(0.0))
     assert 11 in ids                                                # robot 2's face 1 looks back at us
     assert np.all(robot.render(0.0, noisy=False) == robot.render(0.0, noisy=False))
+
+
+def test_sim_yaml_holds_exactly_the_defaults():
+    """config/sim.yaml and the dataclass defaults are the same numbers (no silent drift)."""
+    import os
+    import yaml
+    path = os.path.join(os.path.dirname(__file__), "..", "..", "config", "sim.yaml")
+    with open(path) as f:
+        assert sim_params_from_dict(yaml.safe_load(f)) == SimParams()
