@@ -8,6 +8,7 @@
   <arg name="scenario" default="paper_experiment" doc="scenario name: agv_bringup/config/SCENARIO.yaml"/>
   <arg name="scenario_file" default="$(find agv_bringup)/config/$(arg scenario).yaml" doc="scenario YAML path"/>
   <arg name="rviz" default="false" doc="start rviz (and the markers node) to watch"/>
+  <arg name="markers" default="$(arg rviz)" doc="publish /viz/markers (for an rviz started elsewhere)"/>
   <arg name="record" default="false" doc="record the evaluation's topics to bag"/>
   <arg name="bag" default="$(env HOME)/agv_$(arg scenario).bag" doc="bag file"/>
   <arg name="duration" default="0" doc="simulated run length, s (0: the scenario's duration_s)"/>
@@ -22,6 +23,7 @@
     <arg name="scenario_file" value="$(arg scenario_file)"/>
     <arg name="scenario" value="$(arg scenario)"/>
     <arg name="rviz" value="$(arg rviz)"/>
+    <arg name="markers" value="$(arg markers)"/>
     <arg name="record" value="$(arg record)"/>
     <arg name="bag" value="$(arg bag)"/>
     <arg name="duration" value="$(arg duration)"/>

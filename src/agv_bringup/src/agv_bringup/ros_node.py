@@ -206,7 +206,7 @@ class MarkersNode:
         return None
 
     def on_timer(self, _event):
-        markers = []
+        markers = self.landmark_markers()
         radii = self.apf_radii()
         for rid, robot in sorted(self.robots.items()):
             markers += self.robot_markers(rid, robot, radii)
@@ -251,7 +251,22 @@ class MarkersNode:
             out.append(m)
         m = self._marker("detections", rid, Marker.SPHERE_LIST, color[:3] + (1.0,), 0.08)
         m.points = [Point(x, y, 0.25) for _, x, y, _ in robot.detections]
+        if not m.points:
+            m.action = Marker.DELETE      # rviz rejects an empty SPHERE_LIST; remove the old one instead
         out.append(m)
+        return out
+
+    def landmark_markers(self):
+        """The scenario's diamonds as flat boxes on the wall (ns 'landmarks')."""
+        out = []
+        side = self.scenario.landmarks.square_length_m * 3.0
+        for lm in self.scenario.landmarks.items:
+            m = self._marker("landmarks", lm.id, Marker.CUBE, (0.95, 0.95, 0.95, 1.0), side)
+            m.scale.x, m.scale.y, m.scale.z = side, 0.02, side
+            m.pose.position.x, m.pose.position.y, m.pose.position.z = lm.x, lm.y, lm.z
+            q = quaternion_from_yaw(lm.normal_yaw + math.pi / 2.0)
+            m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z, m.pose.orientation.w = q
+            out.append(m)
         return out
 
 
