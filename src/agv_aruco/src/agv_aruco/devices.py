@@ -15,11 +15,11 @@ import numpy as np
 
 from agv_common.angles import angle_diff, wrap_angle
 from agv_common.device import HEXAGON, T_base_camera, marker_corners_local
-from agv_common.transforms import inv_T, make_T, pose2d_from_T, yaw_of
+from agv_common.transforms import T_from_pose2d, inv_T, make_T, pose2d_from_T, yaw_of
 
 from agv_aruco.covariance import planar_covariance
 from agv_aruco.markers import device_centre, face_pitch, heading_closed_form
-from agv_aruco.planar import camera_from_relative_pose, fit_planar
+from agv_aruco.planar import OBJECT_POINTS, fit_planar
 
 
 @dataclass
@@ -173,11 +173,11 @@ def fit_rigid_planar(faces, T_cam_part, theta_p_rad, hardware, K, D, iterations)
     """Beyond the paper: fit only (x, y, theta) of the observed robot (on the floor) to all hexagon
     corners, from each start of ``planar_candidates``; the lowest RMS wins. Returns (T_cam_part, rms)."""
     obj, img = _part_model(faces)
-    model = camera_from_relative_pose(T_base_camera(theta_p_rad, hardware))
-    fits = [fit_planar(model, obj, img, K, D, start, iterations)
+    T_base_cam = T_base_camera(theta_p_rad, hardware)
+    fits = [fit_planar(OBJECT_POINTS, obj, T_base_cam, img, K, D, start, iterations)
             for start in planar_candidates(faces, T_cam_part, theta_p_rad, hardware)]
     pose, rms = min(fits, key=lambda f: f[1])
-    return model(pose), rms
+    return inv_T(T_base_cam) @ T_from_pose2d(pose), rms
 
 
 def estimate_rigid(robot_id, faces, theta_p_rad, hardware, K, D, params):

@@ -16,7 +16,7 @@ from agv_common.transforms import T_from_pose2d, inv_T, make_T, pose2d_from_T
 
 from agv_aruco.covariance import planar_covariance
 from agv_aruco.markers import face_pitch, shoelace_area
-from agv_aruco.planar import camera_from_map_pose, fit_planar
+from agv_aruco.planar import MAP_POINTS, fit_planar
 
 
 @dataclass
@@ -65,6 +65,17 @@ def planar_pose_solutions(obj_pts, img_pts, K, D):
     return sorted(out, key=lambda s: s[1])
 
 
+def distinct_solutions(solutions, min_angle_rad=0.02):
+    """Drop solutions whose rotation is within ``min_angle_rad`` of a better one (SQPnP often
+    repeats an IPPE branch). ``solutions`` sorted best first; the order is kept."""
+    kept = []
+    for T, rms in solutions:
+        if all(np.arccos(np.clip((np.trace(T[:3, :3].T @ T_kept[:3, :3]) - 1.0) / 2.0, -1.0, 1.0)) > min_angle_rad
+               for T_kept, _ in kept):
+            kept.append((T, rms))
+    return kept
+
+
 def upright_tilt(T_camera_landmark, theta_p_rad, hardware):
     """|vertical component| of the diamond's normal seen through the level camera (0 = upright)."""
     n_base = T_base_camera(theta_p_rad, hardware)[:3, :3] @ T_camera_landmark[:3, 2]
@@ -96,8 +107,7 @@ def refine_planar(pose, obj_local, img_pts, landmark, theta_p_rad, hardware, K, 
     """Beyond the paper: fit (x, y, theta) of base_link in map with the camera's height and tilt fixed
     by the mount (the robot stands on the floor), from the 6-DOF chain's pose. Returns (pose, rms px)."""
     obj_map = (T_map_landmark(landmark) @ np.column_stack([obj_local, np.ones(len(obj_local))]).T).T[:, :3]
-    model = camera_from_map_pose(T_base_camera(theta_p_rad, hardware))
-    return fit_planar(model, obj_map, img_pts, K, D, pose, iterations)
+    return fit_planar(MAP_POINTS, obj_map, T_base_camera(theta_p_rad, hardware), img_pts, K, D, pose, iterations)
 
 
 def choose_candidate(candidates, ambiguity_ratio, theta_p_rad, hardware):
@@ -128,8 +138,11 @@ def estimate_landmark(landmark, landmark_set, inner_px, marker_px, theta_p_rad, 
     solutions = planar_pose_solutions(obj, img, K, D)
     if not solutions:
         return None
+    solutions = distinct_solutions(solutions)
+    if len(solutions) > 1 and solutions[0][1] / max(solutions[1][1], 1e-12) <= params.ambiguity_ratio:
+        solutions = solutions[:1]           # clear winner: no need to refine the other branch
     candidates = []
-    for T_cam_lm, rms in solutions:
+    for T_cam_lm, rms in solutions[:2]:
         pose = robot_pose_from_landmark(T_cam_lm, landmark, theta_p_rad, hardware)
         if params.landmark.planar_refine:
             pose, rms = refine_planar(pose, obj, img, landmark, theta_p_rad, hardware, K, D,

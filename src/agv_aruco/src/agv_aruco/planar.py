@@ -2,22 +2,19 @@
 
 Robots stand on the floor, so the camera's height and tilt and an observed device's height are
 known: only a planar pose is unknown. Fitting those 3 numbers to the corners instead of a free
-6-DOF pose removes the tilt/depth ambiguity of small, far markers.
+6-DOF pose removes the tilt/depth ambiguity of small, far markers. Gauss-Newton with the
+analytic Jacobian of the pinhole projection; the image points are undistorted once.
 """
+import math
+
 import cv2
 import numpy as np
 
 from agv_common.angles import wrap_angle
-from agv_common.transforms import T_from_pose2d, inv_T
+from agv_common.transforms import inv_T
 
-STEPS = np.array([1e-4, 1e-4, 1e-5])   # finite-difference steps of (x m, y m, theta rad)
-
-
-def project_points(T_cam_obj, pts_obj, K, D):
-    """Pixels (N, 2) of points (N, 3) of a frame posed at T_cam_obj (4x4) in the camera."""
-    rvec, _ = cv2.Rodrigues(np.ascontiguousarray(T_cam_obj[:3, :3]))
-    out, _ = cv2.projectPoints(np.asarray(pts_obj, dtype=float), rvec, T_cam_obj[:3, 3], K, D)
-    return out.reshape(-1, 2)
+MAP_POINTS = "map_points"        # points fixed in map, unknown pose of the observer's base_link
+OBJECT_POINTS = "object_points"  # points fixed on another robot, unknown pose in the observer's base_link
 
 
 def rms_px(residual):
@@ -25,34 +22,66 @@ def rms_px(residual):
     return float(np.sqrt(np.mean(np.sum(np.asarray(residual).reshape(-1, 2) ** 2, axis=1))))
 
 
-def fit_planar(T_cam_of_pose, pts_obj, img_px, K, D, pose0, iterations):
-    """Gauss-Newton on pose = (x, y, theta): minimise |project(T_cam_of_pose(pose), pts) - img|^2.
+def normalized_points(img_px, K, D):
+    """Image points (N, 2) px -> undistorted normalized coordinates (N, 2) (x/z, y/z)."""
+    pts = np.asarray(img_px, dtype=np.float64).reshape(-1, 1, 2)
+    return cv2.undistortPoints(pts, K, D).reshape(-1, 2)
 
-    ``T_cam_of_pose`` maps a planar pose to the 4x4 of the object frame in the camera.
-    Returns (pose, rms px).
+
+def points_in_base(kind, pts, pose):
+    """Points (N, 3) in the observer's base_link and their derivatives (N, 3, 3) w.r.t. pose.
+
+    ``MAP_POINTS``: b = R(theta)' (P - [x, y, 0]) with pose = observer in map.
+    ``OBJECT_POINTS``: b = R(theta) Q + [x, y, 0] with pose = the object's frame in base_link.
     """
-    img = np.asarray(img_px, dtype=float).reshape(-1, 2)
+    x, y, th = pose
+    c, s = math.cos(th), math.sin(th)
+    n = len(pts)
+    d = np.zeros((n, 3, 3))
+    if kind == MAP_POINTS:
+        px, py = pts[:, 0] - x, pts[:, 1] - y
+        b = np.column_stack([c * px + s * py, -s * px + c * py, pts[:, 2]])
+        d[:, 0, 0], d[:, 1, 0] = -c, s                       # d/dx
+        d[:, 0, 1], d[:, 1, 1] = -s, -c                      # d/dy
+        d[:, 0, 2], d[:, 1, 2] = -s * px + c * py, -c * px - s * py
+        return b, d
+    qx, qy = pts[:, 0], pts[:, 1]
+    b = np.column_stack([c * qx - s * qy + x, s * qx + c * qy + y, pts[:, 2]])
+    d[:, 0, 0], d[:, 1, 1] = 1.0, 1.0
+    d[:, 0, 2], d[:, 1, 2] = -s * qx - c * qy, c * qx - s * qy
+    return b, d
+
+
+def _residual_and_jacobian(kind, pts, pose, R_cb, t_cb, obs, focal):
+    b, db = points_in_base(kind, pts, pose)
+    cam = b @ R_cb.T + t_cb                       # camera frame
+    dcam = np.einsum("ij,njk->nik", R_cb, db)     # (N, 3, 3)
+    z = np.where(np.abs(cam[:, 2]) > 1e-9, cam[:, 2], 1e-9)
+    u, v = cam[:, 0] / z, cam[:, 1] / z
+    r = (np.column_stack([u, v]) - obs) * focal
+    J = np.empty((len(pts), 2, 3))
+    J[:, 0, :] = (dcam[:, 0, :] - u[:, None] * dcam[:, 2, :]) / z[:, None]
+    J[:, 1, :] = (dcam[:, 1, :] - v[:, None] * dcam[:, 2, :]) / z[:, None]
+    return r.ravel(), J.reshape(-1, 3) * focal
+
+
+def fit_planar(kind, pts, T_base_camera, img_px, K, D, pose0, iterations):
+    """Gauss-Newton on pose = (x, y, theta) minimising the reprojection error of ``pts`` (N, 3)
+    (see ``points_in_base`` for ``kind``) through the camera at ``T_base_camera``.
+
+    Returns (pose, rms px). Residuals are in px (normalized coordinates times the mean focal length).
+    """
+    obs = normalized_points(img_px, K, D)
+    pts = np.asarray(pts, dtype=float).reshape(-1, 3)
+    T_cb = inv_T(T_base_camera)
+    R_cb, t_cb = T_cb[:3, :3], T_cb[:3, 3]
+    focal = 0.5 * (K[0, 0] + K[1, 1])
     x = np.array(pose0, dtype=float)
-
-    def residual(p):
-        return (project_points(T_cam_of_pose(p), pts_obj, K, D) - img).ravel()
-
     for _ in range(iterations):
-        r0 = residual(x)
-        J = np.column_stack([(residual(x + dx) - r0) / h for dx, h in zip(np.diag(STEPS), STEPS)])
-        delta, *_ = np.linalg.lstsq(J, -r0, rcond=None)
+        r, J = _residual_and_jacobian(kind, pts, x, R_cb, t_cb, obs, focal)
+        delta = np.linalg.solve(J.T @ J + 1e-9 * np.eye(3), -J.T @ r)
         x += delta
         if np.max(np.abs(delta)) < 1e-7:
             break
-    return (float(x[0]), float(x[1]), wrap_angle(float(x[2]))), rms_px(residual(x))
-
-
-def camera_from_map_pose(T_base_camera):
-    """Object in map, unknown pose of the observer's base_link in map: T_cam_map(pose)."""
-    return lambda pose: inv_T(T_from_pose2d(pose) @ T_base_camera)
-
-
-def camera_from_relative_pose(T_base_camera):
-    """Object = another robot's base_link at an unknown pose in the observer's base_link."""
-    T_cam_base = inv_T(T_base_camera)
-    return lambda pose: T_cam_base @ T_from_pose2d(pose)
+    r, _ = _residual_and_jacobian(kind, pts, x, R_cb, t_cb, obs, focal)
+    return (float(x[0]), float(x[1]), wrap_angle(float(x[2]))), rms_px(r)
