@@ -73,3 +73,4 @@ timing:
   angle_max_gap_s: 0.25       # an image further than this from any platform/angle sample: frame skipped, counted
   odom_max_age_s: 0.5         # ekf/odom older than this (vs. the image stamp): the `global` fields are not filled
   log_throttle_s: 5.0         # minimum time between two log lines of one kind
+  stats_period_s: 30.0        # period of the info line with the frame and rejection counters

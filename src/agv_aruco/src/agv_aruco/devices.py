@@ -108,6 +108,8 @@ def _estimate(robot_id, method, centre_camera, heading, faces, theta_p_rad, hard
     ray = wrap_angle(theta_p_rad - bearing_of(centre_camera))
     model = params.covariance.device_rigid if method == "rigid" else params.covariance.device_paper
     cov = planar_covariance(model, params.covariance, distance, ray, area, reproj_px)
+    if not heading_valid:
+        cov[2, 2] = params.covariance.max_sigma_rad ** 2      # no hexagon face: heading unknown
     return DeviceEstimate(robot_id, method, np.asarray(centre_camera, dtype=float), bearing_of(centre_camera),
                           (xy[0], xy[1], heading if heading_valid else 0.0), heading_valid, cov, distance, area,
                           reproj_px, faces)

@@ -60,6 +60,7 @@ class TimingParams:
     angle_max_gap_s: float
     odom_max_age_s: float
     log_throttle_s: float
+    stats_period_s: float
 
 
 @dataclass(frozen=True)
@@ -145,7 +146,8 @@ def params_from_dict(d):
                                   _positive(cov, "max_sigma_rad", "covariance."))
     tim = _get(d, "timing", "")
     timing = TimingParams(*(_positive(tim, k, "timing.") for k in
-                            ("angle_history_s", "angle_max_gap_s", "odom_max_age_s", "log_throttle_s")))
+                            ("angle_history_s", "angle_max_gap_s", "odom_max_age_s", "log_throttle_s",
+                             "stats_period_s")))
     dictionary = str(_get(d, "dictionary", ""))
     return ArucoParams(dictionary, method, detector, _nonneg(d, "min_marker_area_px", ""),
                        _positive(d, "max_reprojection_error_px", ""),

@@ -153,6 +153,7 @@ class ArucoNode:
         self.counts.update(result.rejections)
         self.counts["processed"] += 1
         self.publish(msg.header.stamp, result)
+        rospy.loginfo_throttle(self.params.timing.stats_period_s, "aruco_node: counts %s" % dict(self.counts))
         if self.pub_debug.get_num_connections() > 0:
             self.publish_debug(msg.header, gray, result)
 

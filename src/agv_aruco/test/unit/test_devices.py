@@ -72,6 +72,7 @@ def test_cube_only_gives_centre_without_heading(hardware, camera, params):
                 devices.estimate_rigid(2, faces, 0.0, hardware, K, D, params)):
         assert not est.heading_valid
         assert math.hypot(est.relative[0] - 1.0, est.relative[1]) < 0.01
+        assert est.covariance[2, 2] == pytest.approx(params.covariance.max_sigma_rad ** 2)
 
 
 def test_axis_offset_is_removed_with_the_heading(hardware, camera, params):

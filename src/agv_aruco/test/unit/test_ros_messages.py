@@ -1,0 +1,39 @@
+"""The node adapter's message conversion (no master needed)."""
+import math
+
+import numpy as np
+
+from agv_aruco import ros_node
+from agv_aruco.devices import DeviceEstimate, FaceObservation
+from agv_aruco.landmarks import LandmarkEstimate
+from agv_aruco.markers import MarkerPose
+
+
+def _estimate(global_pose):
+    pose = MarkerPose(12, np.zeros((4, 2)), 321.0, np.eye(3), np.array([0.1, 0.0, 1.0]), 0.2, 0.9, True)
+    face = FaceObservation(pose, None, np.array([0.1, 0.02, 1.05]), 0.3)
+    cov = np.diag([1e-4, 4e-4, 1e-2])
+    return DeviceEstimate(2, "paper", np.array([0.1, 0.02, 1.05]), math.atan2(0.1, 1.05), (1.1, -0.1, 0.5), True,
+                          cov, 1.06, 321.0, 0.2, [face], global_pose)
+
+
+def test_device_msg_fields():
+    msg = ros_node.device_msg(_estimate((2.0, 3.0, 0.1)))
+    assert msg.robot_id == 2 and msg.method == "paper" and msg.heading_valid
+    assert (msg.relative.x, msg.relative.y, msg.relative.theta) == (1.1, -0.1, 0.5)
+    assert (msg.global_.x, msg.global_.y) == (2.0, 3.0)
+    assert list(msg.covariance) == [1e-4, 0, 0, 0, 4e-4, 0, 0, 0, 1e-2]
+    assert msg.markers[0].id == 12 and msg.markers[0].ambiguous and abs(msg.markers[0].area_px - 321.0) < 1e-3
+    assert abs(msg.bearing - math.atan2(0.1, 1.05)) < 1e-6
+
+
+def test_device_msg_global_nan_without_ekf():
+    msg = ros_node.device_msg(_estimate(None))
+    assert math.isnan(msg.global_.x) and math.isnan(msg.global_.theta)
+
+
+def test_landmark_msg_fields():
+    est = LandmarkEstimate(3, (1.0, 2.0, 1.5), np.eye(3) * 1e-4, 1.7, 0.3, np.eye(4), np.zeros((4, 2)))
+    msg = ros_node.landmark_msg(est)
+    assert msg.landmark_id == 3 and (msg.robot_pose.x, msg.robot_pose.theta) == (1.0, 1.5)
+    assert abs(msg.distance - 1.7) < 1e-6 and len(msg.covariance) == 9
