@@ -67,27 +67,35 @@ class DiffDrive:
             self.slip[:] = p.slip_mean
             return
         a = self.dt_s / p.slip_correlation_s
-        self.slip += a * (p.slip_mean - self.slip) + p.slip_std * math.sqrt(2.0 * a) * self.rng.standard_normal(2)
+        noise = self.rng.standard_normal(2) * (p.slip_std * math.sqrt(2.0 * a))
+        for i in (LEFT, RIGHT):
+            self.slip[i] += a * (p.slip_mean - self.slip[i]) + noise[i]
+
+    def _track(self, speed, target):
+        """One step of the wheel loop: first-order lag, acceleration limit, no overshoot."""
+        p = self.params
+        limit = p.max_wheel_accel_m_s2
+        rate = min(max((target - speed) / p.lag_time_constant_s, -limit), limit)
+        new = speed + rate * self.dt_s
+        return target if (target - speed) * (target - new) < 0.0 else new
 
     def step(self):
-        """Advance one physics step of ``dt_s``."""
+        """Advance one physics step of ``dt_s`` (scalar arithmetic: this runs 200 times a second)."""
         p, d, dt = self.params, self.drive, self.dt_s
         v_cmd, w_cmd = self.cmd if self.cmd_age_s <= p.cmd_timeout_s else (0.0, 0.0)
         self.cmd_age_s += dt
-        target = wheel_setpoints(v_cmd, w_cmd, d.wheel_separation_m, d.max_wheel_speed_m_s)
-        rate = np.clip((target - self.rim_speed) / p.lag_time_constant_s, -p.max_wheel_accel_m_s2,
-                       p.max_wheel_accel_m_s2)
-        new_speed = self.rim_speed + rate * dt
-        # never overshoot the set point (a step longer than tau would otherwise ring)
-        overshoot = np.sign(target - self.rim_speed) != np.sign(target - new_speed)
-        self.rim_speed = np.where(overshoot, target, new_speed)
-        wheel_rate = self.rim_speed / d.wheel_radius_m              # rad/s, encoders see this
-        self.wheel_angle += wheel_rate * dt
+        half, vmax = w_cmd * d.wheel_separation_m / 2.0, d.max_wheel_speed_m_s
+        targets = (min(max(v_cmd - half, -vmax), vmax), min(max(v_cmd + half, -vmax), vmax))
         self._slip_step()
-        ground = wheel_rate * self.true_radius * (1.0 - self.slip)  # m/s of each contact point
-        self.ground_distance += ground * dt
-        self.v_m_s = float(ground.mean())
-        self.omega_rad_s = float((ground[RIGHT] - ground[LEFT]) / self.true_separation)
+        ground = [0.0, 0.0]
+        for i in (LEFT, RIGHT):
+            self.rim_speed[i] = self._track(float(self.rim_speed[i]), targets[i])
+            wheel_rate = self.rim_speed[i] / d.wheel_radius_m          # rad/s, encoders see this
+            self.wheel_angle[i] += wheel_rate * dt
+            ground[i] = wheel_rate * float(self.true_radius[i]) * (1.0 - float(self.slip[i]))
+            self.ground_distance[i] += ground[i] * dt
+        self.v_m_s = 0.5 * (ground[LEFT] + ground[RIGHT])
+        self.omega_rad_s = (ground[RIGHT] - ground[LEFT]) / self.true_separation
         self.pose = unicycle_step(self.pose, self.v_m_s, self.omega_rad_s, dt)
 
     def displace(self, dx_m, dy_m):
