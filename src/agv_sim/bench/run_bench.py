@@ -32,7 +32,7 @@ from agv_common import config  # noqa: E402
 from agv_sim.render import CameraRenderer, camera_pose_in_map  # noqa: E402
 
 
-def render_ms_median(frames=200):
+def render_ms_median(frames=100):
     paths = config.default_paths()
     hw, scenario = config.load_robot(paths["robot"]), config.load_scenario(paths["scenario"])
     renderer = CameraRenderer(hw, scenario)
@@ -95,7 +95,7 @@ def clock_seconds(env):
         return None
 
 
-def achieved_rtf(n_robots, window_s=15.0, startup_s=60.0):
+def achieved_rtf(n_robots, window_s=10.0, startup_s=60.0):
     tmp = tempfile.mkdtemp(prefix="agv_sim_bench_")
     scenario_yaml = os.path.join(tmp, "scenario.yaml")
     with open(scenario_yaml, "w") as f:
@@ -136,7 +136,7 @@ def main():
     args = parser.parse_args()
     result = {"sim.render_ms_median": round(render_ms_median(), 3),
               "sim.rtf_4_robots": round(achieved_rtf(4), 3),
-              "sim.rtf_16_robots": round(achieved_rtf(16, window_s=15.0, startup_s=90.0), 3)}
+              "sim.rtf_16_robots": round(achieved_rtf(16, startup_s=90.0), 3)}
     with open(args.out, "w") as f:
         json.dump(result, f, indent=1)
     print(json.dumps(result))

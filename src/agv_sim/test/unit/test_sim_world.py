@@ -181,3 +181,29 @@ def test_sim_yaml_holds_exactly_the_defaults():
     path = os.path.join(os.path.dirname(__file__), "..", "..", "config", "sim.yaml")
     with open(path) as f:
         assert sim_params_from_dict(yaml.safe_load(f)) == SimParams()
+
+
+def test_robots_driving_into_each_other_touch_once_and_never_overlap(hw, scenario):
+    """Lock-step in one process: two hardware cores, the world's contacts and pushes."""
+    p = SimParams()
+    robots = {rid: SimRobot(rid, hw, scenario, p, render=False) for rid in (1, 2)}
+    robots[1].drive.pose, robots[2].drive.pose = (1.0, 1.5, 0.0), (2.0, 1.5, math.pi)
+    contacts = Contacts(scenario.arena, {1: hw.body_radius_m, 2: hw.body_radius_m})
+    closest = math.inf
+    for k in range(1, 801):                                     # 8 s at 100 Hz
+        t = k * 0.01
+        states = []
+        for robot in robots.values():
+            robot.set_cmd(0.15, 0.0)                            # head-on, both keep pushing
+            robot.advance_to(t)
+            states.append(robot.state(t))
+        pushes, _ = contacts.update(states, t)
+        for s in states:
+            s.push_x, s.push_y = pushes[s.robot_id]
+        for robot in robots.values():
+            robot.update_others(states)
+        a, b = robots[1].drive.pose, robots[2].drive.pose
+        closest = min(closest, math.hypot(b[0] - a[0], b[1] - a[1]))
+    assert contacts.count == 1
+    assert closest > 2.0 * hw.body_radius_m - 0.005              # one step of travel at most
+    assert robots[1].drive.pose[0] < 1.5 < robots[2].drive.pose[0]
