@@ -48,8 +48,16 @@ ELF := $(BUILD)/$(SKETCH).elf
 HEX := $(BUILD)/$(SKETCH).hex
 HARNESS := $(BUILD)/simavr_harness
 
+PROBE_MODES := correct early stuck notx
+PROBES := $(foreach m,$(PROBE_MODES),$(BUILD)/probe/half_duplex_$(m).elf)
+probe_mode = $(if $(filter correct,$(1)),0,$(if $(filter early,$(1)),1,$(if $(filter stuck,$(1)),2,3)))
+
 .PHONY: all size clean
-all: $(HEX) $(HARNESS) size
+all: $(HEX) $(HARNESS) $(PROBES) size
+
+# TEST ONLY: bare programs that prove the harness's half-duplex checks (see hil/half_duplex_probe.c)
+$(BUILD)/probe/half_duplex_%.elf: hil/half_duplex_probe.c
+	@mkdir -p $(@D); $(CC) -mmcu=$(MCU) -DF_CPU=$(F_CPU) -Os -DPROBE_MODE=$(call probe_mode,$*) $< -o $@
 
 $(BUILD)/core/%.c.o: $(CORE_DIR)/%.c
 	@mkdir -p $(@D); $(CC) $(CFLAGS) -c $< -o $@

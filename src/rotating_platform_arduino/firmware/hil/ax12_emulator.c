@@ -195,6 +195,8 @@ static void parse_byte(ax12_emulator_t *e, uint8_t b) {
 static void on_uart_output(struct avr_irq_t *irq, uint32_t value, void *param) {
   ax12_emulator_t *e = (ax12_emulator_t *)param;
   (void)irq;
+  e->last_out_cycle = e->avr->cycle;
+  e->any_output = 1;
   if (!e->dir_tx) { e->count.bytes_while_rx++; return; }
   parse_byte(e, (uint8_t)value);
 }
@@ -203,7 +205,10 @@ static void on_direction(struct avr_irq_t *irq, uint32_t value, void *param) {
   ax12_emulator_t *e = (ax12_emulator_t *)param;
   (void)irq;
   int tx = value != 0;
-  if (e->dir_tx && !tx && !(e->avr->data[e->ucsra_addr] & (1 << TXC_BIT))) e->count.early_switches++;
+  /* simavr raises TXC after every byte (no double buffering), so TXC alone cannot tell; the
+   * physical test is whether the last byte written to UDR is still on the wire */
+  int on_wire = e->any_output && e->avr->cycle - e->last_out_cycle < avr_usec_to_cycles(e->avr, BYTE_US);
+  if (e->dir_tx && !tx && (on_wire || !(e->avr->data[e->ucsra_addr] & (1 << TXC_BIT)))) e->count.early_switches++;
   e->dir_tx = tx;
 }
 

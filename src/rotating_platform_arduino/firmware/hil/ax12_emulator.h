@@ -2,8 +2,8 @@
  * Bytes from the firmware arrive on UART_IRQ_OUTPUT; status bytes go back on UART_IRQ_INPUT,
  * scheduled in simulated time after the Return Delay Time (addr 5, 2 us units) plus one byte time
  * each. Position moves towards Goal Position at Moving Speed (0.111 rpm/unit, 0 = maximum).
- * It flags half-duplex errors: the direction pin going TX->RX while UCSRnA.TXC is still clear
- * (early switch), bytes sent while the pin says RX, and reply bytes due while the pin says TX. */
+ * It flags half-duplex errors: the direction pin going TX->RX while the last byte is still on
+ * the wire or UCSRnA.TXC is clear (early switch), bytes sent while the pin says RX, and reply bytes due while the pin says TX. */
 #ifndef AX12_EMULATOR_H
 #define AX12_EMULATOR_H
 
@@ -33,6 +33,8 @@ typedef struct ax12_emulator_t {
   int dir_tx;              /* direction pin level: 1 = TX (firmware -> bus) */
   int xoff;                /* the USART input fifo is full */
   int silent;              /* 1: the servo does not answer at all (cable pulled) */
+  int any_output;          /* a byte has been written to UDR since reset */
+  uint64_t last_out_cycle; /* avr cycle of the last UDR write (the byte then takes 10 us) */
   uint8_t table[AX12_TABLE_SIZE];
   double position_raw;     /* present position, raw units, continuous */
   uint64_t motion_cycle;   /* avr cycle of the last motion update */

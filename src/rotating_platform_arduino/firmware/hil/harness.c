@@ -28,7 +28,7 @@
 #include "ax12_emulator.h"
 
 #define F_CPU_HZ 16000000
-#define HOUSEKEEPING_INSTRUCTIONS 4000
+#define HOUSEKEEPING_PERIOD_S 0.0005   /* simulated s between throttle checks */
 #define STATUS_PERIOD_S 0.1
 #define THROTTLE_SLACK_S 0.002
 
@@ -173,10 +173,13 @@ int main(int argc, char **argv) {
 
   double start = wall_s(), next_status = 0;
   int rc = 0;
-  for (unsigned long n = 0; !g_stop; ++n) {
+  const avr_cycle_count_t hk_cycles = (avr_cycle_count_t)(HOUSEKEEPING_PERIOD_S * F_CPU_HZ);
+  avr_cycle_count_t next_hk = 0;
+  while (!g_stop) {
     int state = avr_run(avr);
     if (state == cpu_Done || state == cpu_Crashed) { fprintf(stderr, "harness: AVR stopped (%d)\n", state); rc = 1; break; }
-    if (n % HOUSEKEEPING_INSTRUCTIONS) continue;
+    if (avr->cycle < next_hk) continue;  /* by simulated time: an idle-sleep step can span 1 ms */
+    next_hk = avr->cycle + hk_cycles;
     double sim = (double)avr->cycle / F_CPU_HZ, wall = wall_s() - start;
     if (!o.free_run && sim > wall + THROTTLE_SLACK_S) usleep((useconds_t)((sim - wall) * 1e6));
     if (wall >= next_status) {

@@ -114,7 +114,18 @@ void pollServo(unsigned long now) {
   angle_pub.publish(&angle_msg);
 }
 
+// Timers 1-5 are set up by the Arduino core for analogWrite(), which this sketch never uses:
+// stop them (millis() runs on timer 0). Saves their overflow/compare events, most visibly in simavr.
+void stopUnusedTimers() {
+  TCCR1B = 0;
+  TCCR2B = 0;
+  TCCR3B = 0;
+  TCCR4B = 0;
+  TCCR5B = 0;
+}
+
 void setup() {
+  stopUnusedTimers();
   speed_raw = speedToRaw(DEFAULT_SPEED_RAD_S);
   servo.begin(AX12_BAUD);
   nh.getHardware()->setBaud(ROSSERIAL_BAUD);

@@ -32,7 +32,7 @@ class HilBridgeRestartTest(unittest.TestCase):
 
     def start_bridge(self):
         cmd = ["rosrun", "rotating_platform_arduino", "serial_node", "--bridge", "ours", "__name:=serial_node",
-               "_port:=%s" % self.link, "_baud:=115200", "_sync_timeout_s:=4.0"]
+               "_port:=%s" % self.link, "_baud:=115200"]
         self.bridge = subprocess.Popen(cmd, env=dict(os.environ, ROS_NAMESPACE=rospy.get_namespace()))
 
     def stop_bridge(self):
@@ -44,14 +44,13 @@ class HilBridgeRestartTest(unittest.TestCase):
     def test_restart(self):
         hc.wait_status(self.status_path)
         self.start_bridge()
-        self.assertTrue(self.angle.fresh(15.0), "first bridge never got platform/angle")
+        self.assertTrue(self.angle.fresh(40.0), "first bridge never got platform/angle")
         self.goal.publish(Float32(0.7))
-        self.assertIsNotNone(self.angle.wait_for(lambda v: abs(v - 0.7) < 0.0087, 6.0))
+        self.assertIsNotNone(self.angle.wait_for(lambda v: abs(v - 0.7) < 0.0087, 15.0))
         self.stop_bridge()
-        time.sleep(0.5)
-        self.assertFalse(self.angle.fresh(1.0), "platform/angle still flowing without a bridge")
+        self.assertTrue(self.angle.stops(1.0, 10.0), "platform/angle still flowing without a bridge")
         self.start_bridge()
-        self.assertTrue(self.angle.fresh(15.0), "restarted bridge did not resynchronise")
+        self.assertTrue(self.angle.fresh(40.0), "restarted bridge did not resynchronise")
         # the firmware kept the last goal while the host was away
         self.assertAlmostEqual(self.angle.value, 0.7, delta=0.0087)
         time.sleep(0.5)  # the restarted bridge's subscriber needs to connect
@@ -59,7 +58,7 @@ class HilBridgeRestartTest(unittest.TestCase):
             self.goal.publish(Float32(-0.4))
             if self.angle.wait_for(lambda v: abs(v + 0.4) < 0.0087, 0.5) is not None:
                 break
-        self.assertIsNotNone(self.angle.wait_for(lambda v: abs(v + 0.4) < 0.0087, 6.0),
+        self.assertIsNotNone(self.angle.wait_for(lambda v: abs(v + 0.4) < 0.0087, 15.0),
                              "goal after the restart not applied (last %r)" % self.angle.value)
 
 

@@ -65,6 +65,14 @@ class AngleWatcher:
             time.sleep(0.01)
         return None
 
+    def stops(self, quiet_s, timeout_s):
+        """True when, within timeout_s, a gap of quiet_s without messages occurs."""
+        end = time.time() + timeout_s
+        while time.time() < end:
+            if not self.fresh(quiet_s):
+                return True
+        return False
+
     def fresh(self, timeout_s):
         """True when a new message arrives within timeout_s."""
         n0, end = self.count, time.time() + timeout_s

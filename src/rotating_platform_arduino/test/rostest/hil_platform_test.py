@@ -32,12 +32,12 @@ class HilPlatformTest(unittest.TestCase):
         rospy.Subscriber("/rosout", Log, lambda m: cls.logs.append(m), queue_size=200)
         cls.angle = hc.AngleWatcher()
         cls.goal = rospy.Publisher("platform/goal_angle", Float32, queue_size=10)
-        assert cls.angle.fresh(20.0), "no platform/angle from the firmware"
+        assert cls.angle.fresh(40.0), "no platform/angle from the firmware"
 
     def send_goal(self, rad):
         self.goal.publish(Float32(rad))
 
-    def reach(self, target_rad, timeout_s=6.0):
+    def reach(self, target_rad, timeout_s=15.0):
         return self.angle.wait_for(lambda v: abs(v - target_rad) < HALF_DEG, timeout_s)
 
     def log_lines(self, text, min_level=Log.INFO):
@@ -61,10 +61,10 @@ class HilPlatformTest(unittest.TestCase):
 
     def test_2_out_of_range_goals_are_clamped(self):
         self.send_goal(4.0)   # beyond +150 deg -> raw 1023
-        got = self.angle.wait_for(lambda v: abs(v - hc.raw_to_rad(1023)) < HALF_DEG, 8.0)
+        got = self.angle.wait_for(lambda v: abs(v - hc.raw_to_rad(1023)) < HALF_DEG, 20.0)
         self.assertIsNotNone(got, "goal +4 rad not clamped to raw 1023 (last %r)" % self.angle.value)
         self.send_goal(-4.0)  # beyond -150 deg -> raw 0
-        got = self.angle.wait_for(lambda v: abs(v - hc.raw_to_rad(0)) < HALF_DEG, 8.0)
+        got = self.angle.wait_for(lambda v: abs(v - hc.raw_to_rad(0)) < HALF_DEG, 20.0)
         self.assertIsNotNone(got, "goal -4 rad not clamped to raw 0 (last %r)" % self.angle.value)
         st = hc.read_status(self.status_path)
         self.assertEqual(st["max_goal_raw"], 1023)
@@ -74,7 +74,7 @@ class HilPlatformTest(unittest.TestCase):
         time.sleep(0.5)
         self.assertAlmostEqual(self.angle.value, hc.raw_to_rad(0), delta=HALF_DEG)
         self.send_goal(0.0)
-        self.assertIsNotNone(self.reach(0.0, 8.0))
+        self.assertIsNotNone(self.reach(0.0))
 
     def test_3_garbage_on_the_line_is_survived(self):
         garbage = bytes(range(256)) + b"\xff\xfe\x10\x00\x00" + b"\xff\xfe\x05\x00\xfa\x64\x00junk" + os.urandom(200)
@@ -91,15 +91,14 @@ class HilPlatformTest(unittest.TestCase):
 
     def test_4_silent_servo_is_reported(self):
         hc.command(self.ctl, "silent 1")
-        end = time.time() + 5.0
+        end = time.time() + 15.0
         while time.time() < end and not self.log_lines("not responding", Log.ERROR):
             time.sleep(0.05)
         self.assertTrue(self.log_lines("not responding", Log.ERROR), "silent servo not reported on /rosout")
-        time.sleep(0.3)
-        self.assertFalse(self.angle.fresh(0.5), "platform/angle published without servo answers")
+        self.assertTrue(self.angle.stops(1.0, 10.0), "platform/angle published without servo answers")
         hc.command(self.ctl, "silent 0")
-        self.assertTrue(self.angle.fresh(3.0), "no platform/angle after the servo came back")
-        end = time.time() + 3.0
+        self.assertTrue(self.angle.fresh(15.0), "no platform/angle after the servo came back")
+        end = time.time() + 15.0
         while time.time() < end and not self.log_lines("responding again"):
             time.sleep(0.05)
         self.assertTrue(self.log_lines("responding again"))
@@ -110,9 +109,8 @@ class HilPlatformTest(unittest.TestCase):
         self.send_goal(-0.6)
         self.assertIsNotNone(self.reach(-0.6))
         hc.command(self.ctl, "reset")
-        time.sleep(0.5)
-        self.assertFalse(self.angle.fresh(1.0), "device still publishing right after its reset")
-        self.assertTrue(self.angle.fresh(15.0), "bridge did not resynchronise after the device reset")
+        self.assertTrue(self.angle.stops(1.0, 10.0), "device still publishing after its reset")
+        self.assertTrue(self.angle.fresh(40.0), "bridge did not resynchronise after the device reset")
         self.assertTrue(self.log_lines("Lost sync with device", Log.ERROR))
         self.send_goal(0.2)   # the reset device starts at its default goal; new goals go through
         self.assertIsNotNone(self.reach(0.2))

@@ -120,3 +120,20 @@ def test_firmware_in_simavr_handshake_and_goal(built, tmp_path):
     finally:
         proc.terminate()
         proc.wait(timeout=5)
+
+
+@pytest.mark.parametrize("mode, expected", [
+    ("correct", {"early_switches": 0, "reply_collisions": 0, "bytes_while_rx": 0, "replies": 21}),
+    ("early", {"early_switches": 21, "reply_collisions": 0, "bytes_while_rx": 0, "replies": 21}),
+    ("stuck", {"early_switches": 0, "reply_collisions": 21 * 6, "bytes_while_rx": 0, "replies": 21}),
+    ("notx", {"early_switches": 0, "reply_collisions": 0, "bytes_while_rx": 21 * 6, "replies": 0}),
+])
+def test_harness_flags_half_duplex_errors(built, tmp_path, mode, expected):
+    """Bare probe programs (firmware/hil/half_duplex_probe.c) send 21 PINGs of 6 bytes in 50 ms;
+    each mishandles the direction pin in one way, and the harness must count exactly that."""
+    status = str(tmp_path / "status")
+    elf = os.path.join(FW, "build", "probe", "half_duplex_%s.elf" % mode)
+    subprocess.run([HARNESS, "--elf", elf, "--free", "--seconds", "0.05", "--status", status], check=True,
+                   stdout=subprocess.DEVNULL, timeout=30)
+    st = read_status(status)
+    assert {k: int(st[k]) for k in expected} == expected
