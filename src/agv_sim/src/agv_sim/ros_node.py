@@ -48,15 +48,22 @@ def states_msg(states):
     return msg
 
 
+LOG_THROTTLE_S = 5.0   # wall seconds between two warnings about the same input
+
+
 class Rejections:
-    """Counted, throttled rejection of bad input (a node never crashes on input)."""
+    """Counted, throttled rejection of bad input (a node never crashes on input). Throttled on
+    the wall clock, which also runs while simulated time stands still."""
 
     def __init__(self):
-        self.counts = {}
+        self.counts, self.logged = {}, {}
 
     def reject(self, what, why):
         self.counts[what] = self.counts.get(what, 0) + 1
-        rospy.logwarn_throttle(5.0, "rejected %s (%d so far): %s" % (what, self.counts[what], why))
+        now = time.monotonic()
+        if now - self.logged.get(what, -LOG_THROTTLE_S) >= LOG_THROTTLE_S:
+            self.logged[what] = now
+            rospy.logwarn("rejected %s (%d so far): %s", what, self.counts[what], why)
 
 
 def sync_publisher(name, kind, **kwargs):
