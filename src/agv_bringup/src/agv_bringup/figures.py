@@ -191,17 +191,20 @@ def panels(run, ctx):
                 (lt[6], lambda ax, r=robot, c=lt[6]: panel_command(ax, r, "omega", c))]
         out += [(ls, lambda ax, r=robot, c=ls: panel_detections(ax, r.landmarks_seen, r.robot_id, "landmark", c)),
                 (lv, lambda ax, r=robot, c=lv: panel_detections(ax, r.devices_seen, r.robot_id, "robot", c))]
-    return sorted([(k, _with_start_line(k, draw, run.start_time_s)) for k, draw in out], key=lambda p: p[0])
+    firsts = [r.truth.t[0] for r in run.robots.values() if len(r.truth)]
+    span = (min(firsts + [run.start_time_s]), run.end_time_s)
+    return sorted([(k, _with_start_line(k, draw, run.start_time_s, span)) for k, draw in out], key=lambda p: p[0])
 
 
-def _with_start_line(letter, draw, start_s):
-    """Time panels get a dashed vertical line at the start signal."""
+def _with_start_line(letter, draw, start_s, span):
+    """Time panels share the run's time span and get a dashed vertical line at the start signal."""
     if letter in "abcd":
         return draw
 
     def wrapped(ax):
         draw(ax)
         ax.axvline(start_s, color="0.5", lw=0.6, ls="--")
+        ax.set_xlim(*span)
     return wrapped
 
 
