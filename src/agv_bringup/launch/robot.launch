@@ -28,7 +28,7 @@
     <!-- hardware: the simulator (with the HIL platform when hil:=true) or the real platform driver -->
     <node if="$(arg sim)" pkg="agv_sim" type="hardware_node" name="hardware">
       <rosparam command="load" file="$(find agv_sim)/config/sim.yaml"/>
-      <param if="$(arg hil)" name="servo" value="external"/>
+      <param if="$(arg hil)" name="hardware/servo" value="external"/>  <!-- sim.yaml hardware.servo -->
     </node>
     <include if="$(arg hil)" file="$(find rotating_platform_arduino)/launch/hil.launch"/>
     <include unless="$(arg sim)" file="$(find rotating_platform_arduino)/launch/platform.launch">

@@ -19,7 +19,7 @@ import numpy as np  # noqa: E402
 
 from agv_common.angles import angle_diff  # noqa: E402
 
-from agv_bringup.evaluation import pairwise_distance  # noqa: E402
+from agv_bringup.evaluation import PoseSeries, RobotRun, RunData, Series, pairwise_distance  # noqa: E402
 
 
 @dataclass(frozen=True)
@@ -139,7 +139,7 @@ def panel_d(ax, run, ctx):
 
 def _time_panel(ax, title, ylabel):
     ax.set_title(title)
-    ax.set_xlabel("t [s]")
+    ax.set_xlabel("t - t_start [s]")
     ax.set_ylabel(ylabel)
     ax.grid(True, lw=0.3)
 
@@ -177,8 +177,22 @@ def panel_detections(ax, series, robot_id, what, letter):
     _time_panel(ax, "(%s) robot%d: %s seen" % (letter, robot_id, what), what + " id")
 
 
+def shift_time(run, t0):
+    """A copy of the run with every time stamp minus t0 (s): the panels count from the start signal,
+    which also keeps a real robots' bag (wall-clock stamps) readable."""
+    def pose(p):
+        return PoseSeries(p.t - t0, p.x, p.y, p.theta)
+
+    def series(s):
+        return Series(s.t - t0, s.values)
+    robots = {rid: RobotRun(rid, r.moving, pose(r.truth), pose(r.ekf), pose(r.virtual), series(r.control),
+                            series(r.landmarks_seen), series(r.devices_seen)) for rid, r in run.robots.items()}
+    return RunData(run.scenario, run.start_time_s - t0, run.end_time_s - t0, robots, run.sim_contact_count)
+
+
 def panels(run, ctx):
-    """[(letter, draw(ax))] of every panel a..v, in the paper's order."""
+    """[(letter, draw(ax))] of every panel a..v, in the paper's order (times relative to the start signal)."""
+    run = shift_time(run, run.start_time_s)
     out = [("a", lambda ax: panel_a(ax, run, ctx)), ("b", lambda ax: panel_b(ax, run, ctx)),
            ("c", lambda ax: panel_c(ax, run, ctx)), ("d", lambda ax: panel_d(ax, run, ctx))]
     letters = {0: ("efghijk", "s", "t"), 1: ("lmnopqr", "u", "v")}

@@ -127,3 +127,13 @@ def test_the_window_ends_duration_after_the_start_signal():
     assert run.end_time_s == pytest.approx(12.0 + scenario.duration_s - scenario.start_time_s)
     run = bag_io.run_from_rows(rows, None, 0.0, 30.0, scenario)      # no start signal: from the first message
     assert (run.start_time_s, run.end_time_s) == (0.0, 30.0)
+
+
+def test_figures_count_time_from_the_start_signal(bag_path):
+    from agv_bringup import figures
+    run = bag_io.read_bag(bag_path, config.load_scenario(config.default_paths()["scenario"]))
+    shifted = figures.shift_time(run, run.start_time_s)
+    assert shifted.start_time_s == 0.0 and shifted.end_time_s == pytest.approx(14.95)
+    assert shifted.robots[1].truth.t[0] == pytest.approx(-START_S)
+    assert shifted.robots[1].truth.x[0] == run.robots[1].truth.x[0]
+    assert run.robots[1].truth.t[0] == 0.0          # the original is untouched

@@ -72,3 +72,12 @@ def test_robot_launch_parameters():
 def test_workspace_entry_point_includes_the_package_launch():
     nodes = _roslaunch("--nodes", os.path.join(WS_LAUNCH, "robot.launch"), "robot_id:=1").split()
     assert "/robot1/control" in nodes and "/robot1/serial_node" in nodes
+
+
+def test_hil_robot_uses_the_firmware_for_the_platform():
+    params = yaml.safe_load(_roslaunch("--dump-params", os.path.join(LAUNCH, "robot.launch"), "robot_id:=1",
+                                       "hil:=true"))
+    assert params["/robot1/hardware/hardware/servo"] == "external"      # sim.yaml hardware.servo
+    assert params["/robot1/hardware/servo/feedback_noise_steps"] == 0   # sim.yaml's servo section untouched
+    nodes = _roslaunch("--nodes", os.path.join(LAUNCH, "robot.launch"), "robot_id:=1", "hil:=true").split()
+    assert "/robot1/simavr_harness" in nodes and "/robot1/serial_node" in nodes and "/robot1/hardware" in nodes
