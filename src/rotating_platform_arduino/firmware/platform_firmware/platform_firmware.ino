@@ -92,7 +92,18 @@ void servoAnswered() {
   servo_fails = 0;
 }
 
-// One 50 Hz cycle: (re)enable torque, send a changed goal, read and publish Present Position.
+// Goal Position + Moving Speed to the servo; true when acknowledged.
+bool sendGoal(unsigned long now) {
+  ax12::Result r = servo.writeGoal(AX12_ID, goal_raw, speed_raw);
+  if (r != ax12::OK) {
+    servoFailed(r, now);
+    return false;
+  }
+  goal_dirty = false;
+  return true;
+}
+
+// One 50 Hz cycle: (re)enable torque, send a pending goal, read and publish Present Position.
 void pollServo(unsigned long now) {
   ax12::Result r = ax12::OK;
   if (!torque_on) {
@@ -101,11 +112,7 @@ void pollServo(unsigned long now) {
     if (r != ax12::OK) return servoFailed(r, now);
     torque_on = true;
   }
-  if (goal_dirty) {
-    r = servo.writeGoal(AX12_ID, goal_raw, speed_raw);
-    if (r != ax12::OK) return servoFailed(r, now);
-    goal_dirty = false;
-  }
+  if (goal_dirty && !sendGoal(now)) return;
   uint16_t present = 0;
   r = servo.readPosition(AX12_ID, &present);
   if (r != ax12::OK) return servoFailed(r, now);
@@ -142,6 +149,7 @@ void loop() {
     loadParams();
   }
   unsigned long now = millis();
+  if (goal_dirty && torque_on && servo_fails == 0) sendGoal(now);  // a new goal goes out at once
   if (now - last_poll_ms >= PUBLISH_PERIOD_MS) {
     last_poll_ms += PUBLISH_PERIOD_MS;
     if (now - last_poll_ms >= PUBLISH_PERIOD_MS) last_poll_ms = now;  // fell behind: no burst
