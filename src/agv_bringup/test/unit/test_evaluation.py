@@ -1,5 +1,6 @@
 """Metrics of agv_bringup.evaluation on synthetic runs whose answers are known by construction."""
 import math
+import os
 
 import numpy as np
 import pytest
@@ -92,3 +93,28 @@ def test_summary_table_has_every_robot():
 def test_bad_params_fail_clearly():
     with pytest.raises(ValueError, match="body_radius_m"):
         EvalParams(body_radius_m=float("nan"), sample_dt_s=0.05)
+
+
+def test_a_run_without_ground_truth_gives_undefined_metrics_not_a_crash():
+    run = two_robot_run()
+    for robot in run.robots.values():
+        robot.truth = PoseSeries.from_rows([])
+    m = evaluation.evaluate(run, PARAMS)
+    r1 = m["robots"]["robot1"]
+    assert math.isnan(r1["ekf_rmse_xy_m"]) and math.isnan(r1["track_final_m"]) and math.isnan(r1["min_distance_m"])
+    assert r1["contacts"] == 0 and r1["landmark_detections"] == 3
+    checks = evaluation.check_done_criteria(m, {"ekf_rmse_xy_m": 0.03, "track_final_m": 0.05, "min_distance_m": 0.45})
+    assert [ok for _, ok, _ in checks] == [False, False, True, False]     # undefined never passes
+    assert evaluation.summary_rows(m)[0][2] == "-"
+
+
+def test_figures_of_a_run_without_ground_truth(tmp_path):
+    from agv_bringup import figures
+    run = two_robot_run()
+    for robot in run.robots.values():
+        robot.truth = PoseSeries.from_rows([])
+    ctx = figures.FigureContext(0.45, 1.0, 0.2, [(1, 0.6, 3.0)], (0.0, 4.0, 0.0, 3.0), 40)
+    paths = figures.write_figures(run, ctx, str(tmp_path))
+    # one moving robot: a-d, e-k, s, t and the combined figure
+    assert sorted(os.path.basename(p) for p in paths) == sorted(
+        ["fig8.png"] + ["fig8_%s.png" % c for c in "abcdefghijkst"])
