@@ -9,6 +9,7 @@ render:                       # camera image synthesis (agv_sim.render)
   white_level: 235            # printed white (markers, faces)
   black_level: 25             # printed black
   near_plane_m: 0.05          # geometry closer to the camera is not drawn
+  cull_margin_frac: 0.2       # robots/diamonds whose bounding sphere misses the image widened by this are skipped
   body_facets: 24             # polygons of the body cylinder
   texture_px_per_module: 16   # marker bitmap resolution before mip-mapping
   diamond_px_per_square: 120  # diamond bitmap resolution before mip-mapping
@@ -17,6 +18,7 @@ render:                       # camera image synthesis (agv_sim.render)
   supersample: 2              # faces warped this many times finer, then averaged over each pixel
   supersample_budget_px: 200000   # ...while one face's fine region stays below this many px
   min_view_cos: 0.05          # faces seen more edge-on than this are culled
+  min_texture_px: 6.0         # a marker bitmap smaller than this on screen (no decodable 7x7 grid) is drawn as its mean gray
   noise_std_gray: 2.5         # Gaussian sensor noise, gray levels
   blur_sigma_px: 0.0          # optical blur (Gaussian sigma), px; 0 = off
   brightness_gain_range: [0.92, 1.08]     # per-frame random gain

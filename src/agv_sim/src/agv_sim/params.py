@@ -21,6 +21,7 @@ class RenderParams:
     white_level: int = 235              # white of the printed markers and faces
     black_level: int = 25               # black of the printed markers
     near_plane_m: float = 0.05          # geometry closer to the camera than this is not drawn
+    cull_margin_frac: float = 0.2       # objects whose bounding sphere misses the image widened by this are skipped
     body_facets: int = 24               # polygons approximating the body cylinder
     texture_px_per_module: int = 16     # marker bitmap resolution before mip-mapping
     diamond_px_per_square: int = 120    # diamond bitmap resolution before mip-mapping
@@ -29,6 +30,7 @@ class RenderParams:
     supersample: int = 2                # faces are warped up to this many times finer, then area-averaged
     supersample_budget_px: int = 200000  # ... as long as the finer region of one face stays below this
     min_view_cos: float = 0.05          # faces seen more edge-on than this are culled
+    min_texture_px: float = 6.0         # a marker bitmap smaller than this on screen is drawn as its mean gray
     noise_std_gray: float = 2.5         # Gaussian sensor noise, gray levels (noisy renders only)
     blur_sigma_px: float = 0.0          # optical blur (Gaussian), px; 0 = none
     brightness_gain_range: Tuple[float, float] = (0.92, 1.08)   # per-frame random gain (noisy renders)
@@ -140,6 +142,7 @@ def validate(p):
         _check(0 <= getattr(r, key) <= 255, "parameter 'render.%s' must be in 0..255" % key)
     _check(r.black_level < r.white_level, "parameter 'render.black_level' must be below 'render.white_level'")
     _check(r.near_plane_m > 0.0, "parameter 'render.near_plane_m' must be > 0")
+    _check(r.cull_margin_frac >= 0.0, "parameter 'render.cull_margin_frac' must be >= 0")
     _check(r.body_facets >= 6, "parameter 'render.body_facets' must be >= 6")
     _check(r.texture_px_per_module >= 4, "parameter 'render.texture_px_per_module' must be >= 4")
     _check(r.diamond_px_per_square >= 20, "parameter 'render.diamond_px_per_square' must be >= 20")
@@ -147,6 +150,7 @@ def validate(p):
     _check(r.supersample_budget_px >= 1, "parameter 'render.supersample_budget_px' must be >= 1")
     _check(1.1 <= r.mip_level_ratio <= 2.0, "parameter 'render.mip_level_ratio' must be in [1.1, 2]")
     _check(r.mip_oversample >= 1.0, "parameter 'render.mip_oversample' must be >= 1")
+    _check(r.min_texture_px >= 0.0, "parameter 'render.min_texture_px' must be >= 0")
     _check(0.0 <= r.min_view_cos < 1.0, "parameter 'render.min_view_cos' must be in [0, 1)")
     _check(r.noise_std_gray >= 0.0 and r.blur_sigma_px >= 0.0, "render noise and blur must be >= 0")
     _check(0.0 < r.brightness_gain_range[0] <= r.brightness_gain_range[1],

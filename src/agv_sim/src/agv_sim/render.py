@@ -50,6 +50,7 @@ class _Texture:
 
     def __init__(self, image, side_m, level_ratio, min_px=8):
         self.side_m = float(side_m)
+        self.mean_gray = float(image.mean())
         self.levels = [image]
         while int(self.levels[-1].shape[0] / level_ratio) >= min_px:
             n = int(self.levels[-1].shape[0] / level_ratio)
@@ -108,6 +109,10 @@ class _RobotModel:
         self.hex_top = top + offset
         cube_top_z = cube.center_z_m + cube.face_height_m / 2.0 - hardware.platform_z_m
         self.cube_sides, self.cube_top = _prism(device.CUBE_FACES, cube.apothem_m, 0.0, cube_top_z, math.pi)
+        top_z = hardware.platform_z_m + cube_top_z
+        reach = max(hardware.body_radius_m, math.hypot(ax, ay) + hexa.apothem_m / math.cos(math.pi / 6.0))
+        self.bound_centre = np.array([0.0, 0.0, top_z / 2.0])
+        self.bound_radius = math.hypot(reach, top_z / 2.0)
         self.faces = []
         for face in device.device_faces(robot_id, hardware):
             part = hexa if face.part == device.HEXAGON else cube
@@ -155,6 +160,7 @@ class CameraRenderer:
         self._robot_models = {}
         self._landmarks = self._make_landmarks(scenario) + self._make_wall_markers(wall_markers)
         self._noise = None
+        self._planes = _frustum_planes(self.camera, self.params.cull_margin_frac)
 
     # ------------------------------------------------------------------ set-up
 
@@ -208,7 +214,14 @@ class CameraRenderer:
         """Warp a texture onto the quad with camera-frame corners TL, TR, BR, BL."""
         if np.any(corners_cam[:, 2] < self.params.near_plane_m):
             return False
-        px = self._project(corners_cam)
+        return self._warp_px(image, texture, self._project(corners_cam))
+
+    def _fill_px(self, image, px, gray):
+        if _overlaps(px, self.size):
+            cv2.fillConvexPoly(image, np.round(px * 16.0).astype(np.int32), int(gray), lineType=cv2.LINE_AA, shift=4)
+
+    def _warp_px(self, image, texture, px):
+        """Warp a texture onto the image quad ``px`` (4, 2): TL, TR, BR, BL."""
         w, h = self.size
         x0, y0 = int(max(math.floor(px[:, 0].min()) - 1, 0)), int(max(math.floor(px[:, 1].min()) - 1, 0))
         x1, y1 = int(min(math.ceil(px[:, 0].max()) + 2, w)), int(min(math.ceil(px[:, 1].max()) + 2, h))
@@ -245,6 +258,8 @@ class CameraRenderer:
         order = sorted(self._landmarks, key=lambda lm: -np.linalg.norm((T_cam_map @ lm[0])[:3, 3]))
         for T_map_lm, texture in order:
             T_cam_lm = T_cam_map @ T_map_lm
+            if not self._visible(T_cam_lm[:3, 3], texture.side_m / math.sqrt(2.0)):
+                continue
             if not self._faces_camera(T_cam_lm, np.array([0.0, 0.0, 1.0]), np.zeros(3)):
                 continue
             corners = _apply(T_cam_lm, textures.texture_corners_local(texture.side_m))
@@ -270,20 +285,37 @@ class CameraRenderer:
             self._fill(image, _apply(T_cam_part, top), gray)
 
     def _draw_faces(self, image, T_cam_part, faces, drawn):
+        """White face, then its marker; a marker too small to resolve is drawn as its mean gray."""
         p = self.params
         for face, quad, texture in faces:
             T_cam_face = T_cam_part @ face.T_part_face
             if not self._faces_camera(T_cam_face, np.array([0.0, 0.0, 1.0]), np.zeros(3)):
                 continue
-            self._fill(image, _apply(T_cam_face, quad), p.white_level)
-            corners = _apply(T_cam_face, textures.texture_corners_local(texture.side_m))
-            if self._warp(image, texture, corners):
+            points = _apply(T_cam_face, np.vstack([quad, textures.texture_corners_local(texture.side_m)]))
+            if points[:, 2].min() < p.near_plane_m:
+                self._fill(image, points[:4], p.white_level)
+                continue
+            px = self._project(points)
+            if not _overlaps(px, self.size):
+                continue
+            self._fill_px(image, px[:4], p.white_level)
+            if max(np.linalg.norm(px[5] - px[4]), np.linalg.norm(px[7] - px[4])) < p.min_texture_px:
+                self._fill_px(image, px[4:], texture.mean_gray)
+            elif self._warp_px(image, texture, px[4:]):
                 drawn.append(face.marker_id)
+
+    def _visible(self, centre_cam, radius_m):
+        """False when a bounding sphere lies entirely outside the (widened) view frustum."""
+        if centre_cam[2] + radius_m < self.params.near_plane_m:
+            return False
+        return bool(np.all(self._planes @ centre_cam >= -radius_m))
 
     def _draw_robot(self, image, T_cam_map, robot_id, pose2d, theta_p, drawn):
         model = self._robot_model(robot_id)
         p = self.params
         T_cam_base = T_cam_map @ T_from_pose2d(pose2d)
+        if not self._visible(T_cam_base[:3, :3] @ model.bound_centre + T_cam_base[:3, 3], model.bound_radius):
+            return
         T_cam_platform = T_cam_base @ device.T_base_platform(theta_p, model.hardware)
         self._draw_prism(image, T_cam_base, model.body_sides, model.body_top, p.body_gray)
         self._draw_prism(image, T_cam_base, model.hex_sides, model.hex_top, p.device_gray)
@@ -342,6 +374,18 @@ class CameraRenderer:
     def render_from_pose(self, pose2d, theta_p_rad, robots, rng=None, drawn=None):
         """Render from the observer's base pose in map and its platform angle."""
         return self.render(camera_pose_in_map(pose2d, theta_p_rad, self.hardware), robots, rng, drawn)
+
+
+def _frustum_planes(camera, margin_frac):
+    """Inward unit normals (4, 3) of the side planes of the camera's view, the image widened by
+    ``margin_frac`` on every side (distortion, and objects partly in view)."""
+    w, h = camera.width_px, camera.height_px
+    u0, u1 = -margin_frac * w, (1.0 + margin_frac) * w
+    v0, v1 = -margin_frac * h, (1.0 + margin_frac) * h
+    a = [(u0 - camera.cx_px) / camera.fx_px, (u1 - camera.cx_px) / camera.fx_px]
+    b = [(v0 - camera.cy_px) / camera.fy_px, (v1 - camera.cy_px) / camera.fy_px]
+    planes = np.array([[1.0, 0.0, -a[0]], [-1.0, 0.0, a[1]], [0.0, 1.0, -b[0]], [0.0, -1.0, b[1]]])
+    return planes / np.linalg.norm(planes, axis=1, keepdims=True)
 
 
 def _supersample_factor(roi_px, params):
