@@ -41,8 +41,7 @@ def device_case(rng, hw):
     theta_p = rng.uniform(-1.0, 1.0)
     dist = rng.uniform(0.5, 3.0)
     ray = obs[2] + theta_p + math.radians(rng.uniform(-20.0, 20.0))
-    cam = np.array(obs[:2]) + np.array([math.cos(obs[2]), math.sin(obs[2])]) * 0.0
-    other = (cam[0] + dist * math.cos(ray), cam[1] + dist * math.sin(ray), rng.uniform(-math.pi, math.pi))
+    other = (obs[0] + dist * math.cos(ray), obs[1] + dist * math.sin(ray), rng.uniform(-math.pi, math.pi))
     return obs, theta_p, other, rng.uniform(-1.5, 1.5), dist
 
 
@@ -113,7 +112,8 @@ def bench_speed(pipe, renderer, repeats):
         t2 = time.perf_counter()
         detect.append(t1 - t0)
         pipeline.append(t2 - t1)
-    return 1e3 * float(np.median(detect)), 1e3 * float(np.median(pipeline)), seen
+    ratio = float(np.median(np.array(pipeline) / np.array(detect)))     # paired: robust to load drift
+    return 1e3 * float(np.median(detect)), 1e3 * float(np.median(pipeline)), ratio, seen
 
 
 def median(values):
@@ -124,20 +124,20 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", required=True)
     parser.add_argument("--seed", type=int, default=1)
-    parser.add_argument("--frames", type=int, default=240)
-    parser.add_argument("--landmark-frames", type=int, default=120)
-    parser.add_argument("--repeats", type=int, default=60)
+    parser.add_argument("--frames", type=int, default=400)
+    parser.add_argument("--landmark-frames", type=int, default=150)
+    parser.add_argument("--repeats", type=int, default=100)
     args = parser.parse_args()
     paths = default_paths()
     scenario, hw = load_scenario(paths["scenario"]), load_robot(paths["robot"])
     pipe = VisionPipeline(load_params(), OBSERVER, hw, scenario)
     renderer = CameraRenderer(hw, scenario)
     rng = np.random.default_rng(args.seed)
-    detect_ms, pipeline_ms, seen = bench_speed(pipe, renderer, args.repeats)
+    detect_ms, pipeline_ms, ratio, seen = bench_speed(pipe, renderer, args.repeats)
     errors, dev_nees = bench_devices(pipe, renderer, rng, args.frames)
     pos, head, lm_nees = bench_landmarks(pipe, renderer, rng, args.landmark_frames, hw)
     out = {"vision.detect_ms_median": detect_ms, "vision.pipeline_ms_median": pipeline_ms,
-           "vision.pipeline_over_detect": pipeline_ms / detect_ms,
+           "vision.pipeline_over_detect": ratio,
            "vision.landmark_pos_err_median_m": median(pos), "vision.landmark_heading_err_median_deg": median(head)}
     for m in METHODS:
         out["vision.%s.rel_pos_err_median_m.near" % m] = median(errors[m]["near"])

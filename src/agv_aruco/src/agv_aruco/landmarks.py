@@ -4,6 +4,7 @@ The diamond frame (agv_common.device.T_map_landmark): origin at its centre, x ri
 the face into the arena. The chain: T_map_camera = T_map_landmark inv(T_camera_landmark),
 T_map_base = T_map_camera inv(T_base_camera(theta_p)).
 """
+import functools
 import math
 from dataclasses import dataclass
 
@@ -31,8 +32,10 @@ class LandmarkEstimate:
     corners_px: np.ndarray
 
 
+@functools.lru_cache(maxsize=64)
 def diamond_marker_corners_local(landmark_set, marker_ids):
-    """Corners (4, 4, 3) of the diamond's 4 markers in the diamond frame, in ``marker_ids`` order.
+    """Corners (4, 4, 3) of the diamond's 4 markers in the diamond frame, in ``marker_ids`` order
+    (cached per landmark: the result is read-only).
 
     OpenCV's CharucoBoard places them with the origin at the board's top-left and y down; the
     diamond frame has its origin at the centre and y up.
@@ -45,24 +48,27 @@ def diamond_marker_corners_local(landmark_set, marker_ids):
     local = np.zeros_like(pts)
     local[:, :, 0] = pts[:, :, 0] - half
     local[:, :, 1] = half - pts[:, :, 1]
+    local.setflags(write=False)
     return local
 
 
-def planar_pose_solutions(obj_pts, img_pts, K, D):
+def planar_pose_solutions(obj_pts, img_pts, K, D, fallback_rms_px):
     """Candidate poses of planar points (z = 0 in the target frame), lowest RMS first: both IPPE
-    solutions, plus SQPnP's global optimum for more than 4 points (IPPE can fail on an exactly
-    fronto-parallel view). List of (T_camera_target, rms px)."""
+    solutions, plus SQPnP's global optimum when IPPE's best RMS exceeds ``fallback_rms_px`` (IPPE
+    can fail on an exactly fronto-parallel view of many points). List of (T_camera_target, rms px)."""
     obj = np.asarray(obj_pts, dtype=np.float64)
     img = np.asarray(img_pts, dtype=np.float64).reshape(-1, 1, 2)
-    methods = [cv2.SOLVEPNP_IPPE_SQUARE] if len(obj) == 4 else [cv2.SOLVEPNP_IPPE, cv2.SOLVEPNP_SQPNP]
-    out = []
-    for flags in methods:
-        count, rvecs, tvecs, errors = cv2.solvePnPGeneric(obj, img, K, D, flags=flags)
-        errors = np.asarray(errors).reshape(-1)
-        for i in range(count):
-            R, _ = cv2.Rodrigues(rvecs[i])
-            out.append((make_T(R, np.asarray(tvecs[i], dtype=float).reshape(3)), float(errors[i])))
+    out = _solutions(obj, img, K, D, cv2.SOLVEPNP_IPPE_SQUARE if len(obj) == 4 else cv2.SOLVEPNP_IPPE)
+    if len(obj) > 4 and (not out or min(rms for _, rms in out) > fallback_rms_px):
+        out += _solutions(obj, img, K, D, cv2.SOLVEPNP_SQPNP)
     return sorted(out, key=lambda s: s[1])
+
+
+def _solutions(obj, img, K, D, flags):
+    count, rvecs, tvecs, errors = cv2.solvePnPGeneric(obj, img, K, D, flags=flags)
+    errors = np.asarray(errors).reshape(-1)
+    return [(make_T(cv2.Rodrigues(rvecs[i])[0], np.asarray(tvecs[i], dtype=float).reshape(3)), float(errors[i]))
+            for i in range(count)]
 
 
 def distinct_solutions(solutions, min_angle_rad=0.02):
@@ -135,7 +141,7 @@ def estimate_landmark(landmark, landmark_set, inner_px, marker_px, theta_p_rad, 
                 obj.append(local[i])
                 img.append(np.asarray(marker_px[marker_id], dtype=float).reshape(4, 2))
     obj, img = np.vstack(obj), np.vstack(img)
-    solutions = planar_pose_solutions(obj, img, K, D)
+    solutions = planar_pose_solutions(obj, img, K, D, params.max_reprojection_error_px)
     if not solutions:
         return None
     solutions = distinct_solutions(solutions)

@@ -38,7 +38,8 @@ def shoelace_area(corners_px):
     """Eq. 13: A = 1/2 |sum_k (x_k y_(k+1) - x_(k+1) y_k)| of a polygon (N, 2) [px] -> px^2."""
     pts = np.asarray(corners_px, dtype=float).reshape(-1, 2)
     x, y = pts[:, 0], pts[:, 1]
-    return 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y)))
+    nxt = np.arange(1, len(pts) + 1) % len(pts)
+    return 0.5 * abs(float(np.dot(x, y[nxt]) - np.dot(x[nxt], y)))
 
 
 def rodrigues(rvec):
@@ -56,8 +57,8 @@ def _solve(obj, img, K, D, flags):
     """(R, t, rms px) of every solution cv2.solvePnPGeneric returns with ``flags``."""
     count, rvecs, tvecs, errors = cv2.solvePnPGeneric(obj, img, K, D, flags=flags)
     errors = np.asarray(errors).reshape(-1)
-    return [(rodrigues(rvecs[i]), np.asarray(tvecs[i], dtype=float).reshape(3), float(errors[i]))
-            for i in range(count)]
+    return [(cv2.Rodrigues(rvecs[i])[0], np.asarray(tvecs[i], dtype=float).reshape(3), float(errors[i]))
+            for i in range(count)]     # cv2.Rodrigues = Eqs. 3-6 (rodrigues() above, tested equal)
 
 
 def ippe_solutions(corners_px, marker_size_m, K, D):

@@ -81,7 +81,7 @@ def fit_planar(kind, pts, T_base_camera, img_px, K, D, pose0, iterations):
         r, J = _residual_and_jacobian(kind, pts, x, R_cb, t_cb, obs, focal)
         delta = np.linalg.solve(J.T @ J + 1e-9 * np.eye(3), -J.T @ r)
         x += delta
-        if np.max(np.abs(delta)) < 1e-7:
+        r = r + J @ delta                     # residual at the new pose, to first order
+        if np.max(np.abs(delta)) < 1e-6:      # m, m, rad: far below the measurement noise
             break
-    r, _ = _residual_and_jacobian(kind, pts, x, R_cb, t_cb, obs, focal)
     return (float(x[0]), float(x[1]), wrap_angle(float(x[2]))), rms_px(r)

@@ -10,6 +10,9 @@ All markers of a frame are refined together (one remap, batched fits).
 import cv2
 import numpy as np
 
+NEXT = np.array([1, 2, 3, 0])    # side i runs from corner i to corner NEXT[i]
+PREV = np.array([3, 0, 1, 2])
+
 
 def _edge_offsets(profiles, offsets):
     """Offset (along the normal) of the half-way crossing of each profile (..., S), dark to bright."""
@@ -27,7 +30,7 @@ def _edge_offsets(profiles, offsets):
 def _sides(corners):
     """Side start points, vectors and outward unit normals of markers (M, 4, 2) in image order."""
     a = corners
-    d = np.roll(corners, -1, axis=1) - a
+    d = corners[:, NEXT] - a
     length = np.linalg.norm(d, axis=-1, keepdims=True)
     n = np.stack([-d[..., 1], d[..., 0]], axis=-1) / np.maximum(length, 1e-9)
     centre = corners.mean(axis=1, keepdims=True)
@@ -36,13 +39,18 @@ def _sides(corners):
 
 
 def _fit_lines(points, weights):
-    """Weighted total-least-squares lines through points (L, P, 2): (mean (L, 2), direction (L, 2))."""
+    """Weighted total-least-squares lines through points (L, P, 2): (mean (L, 2), direction (L, 2)).
+
+    The direction is the principal axis of the 2x2 scatter matrix [[a, b], [b, c]], at the angle
+    0.5 atan2(2b, a - c) (closed form, no eigen-solver)."""
     w = weights / np.maximum(weights.sum(axis=-1, keepdims=True), 1e-9)
-    mean = np.sum(points * w[..., None], axis=1)
-    q = (points - mean[:, None, :]) * np.sqrt(w)[..., None]
-    cov = np.einsum("lpi,lpj->lij", q, q)
-    _, vecs = np.linalg.eigh(cov)
-    return mean, vecs[:, :, 1]
+    mean = np.einsum("lp,lpi->li", w, points)
+    q = points - mean[:, None, :]
+    a = np.einsum("lp,lp->l", w, q[..., 0] ** 2)
+    b = np.einsum("lp,lp->l", w, q[..., 0] * q[..., 1])
+    c = np.einsum("lp,lp->l", w, q[..., 1] ** 2)
+    angle = 0.5 * np.arctan2(2.0 * b, a - c)
+    return mean, np.column_stack([np.cos(angle), np.sin(angle)])
 
 
 def _intersect(p, u, q, v):
@@ -58,7 +66,7 @@ def refine_pass(gray, corners, modules, fraction_range, points_per_side, min_con
     M = len(corners)
     a, d, n, length = _sides(corners)
     # half a module across each side: the across-side extent is the length of the neighbouring sides
-    half = 0.25 * (np.roll(length, 1, axis=1) + np.roll(length, -1, axis=1)) / modules      # (M, 4) px
+    half = 0.25 * (length[:, PREV] + length[:, NEXT]) / modules      # (M, 4) px
     steps = np.linspace(-1.0, 1.0, 9)
     offsets = half[:, :, None, None] * np.broadcast_to(steps, (M, 4, points_per_side, len(steps)))
     t = np.linspace(fraction_range[0], fraction_range[1], points_per_side)
@@ -72,8 +80,7 @@ def refine_pass(gray, corners, modules, fraction_range, points_per_side, min_con
     weights = (contrast >= min_contrast).astype(float)
     mean, direction = _fit_lines(edge_pts.reshape(M * 4, points_per_side, 2), weights.reshape(M * 4, -1))
     mean, direction = mean.reshape(M, 4, 2), direction.reshape(M, 4, 2)
-    prev = np.roll(np.arange(4), 1)                                   # corner i joins side i-1 and side i
-    new = _intersect(mean[:, prev].reshape(-1, 2), direction[:, prev].reshape(-1, 2),
+    new = _intersect(mean[:, PREV].reshape(-1, 2), direction[:, PREV].reshape(-1, 2),   # corner i: sides i-1, i
                      mean.reshape(-1, 2), direction.reshape(-1, 2)).reshape(M, 4, 2)
     moved = np.linalg.norm(new - corners, axis=-1).max(axis=1)
     ok = np.isfinite(moved) & (moved <= half.min(axis=1) + 0.5) & (weights.sum(axis=-1).min(axis=1) >= 3)
