@@ -1,9 +1,10 @@
 /* simavr hardware-in-the-loop harness for the platform firmware (test tool; links GPLv3 libsimavr).
  *   simavr_harness --elf FW.elf [--link PATH] [--ctl FIFO] [--status FILE] [--free | --realtime true|false] [--seconds S]
- *                  [--servo-id N] [--start-raw R]
+ *                  [--speed X] [--servo-id N] [--start-raw R]
  * Runs an ATmega2560 at 16 MHz, USART0 on a pty (printed as "uart0: /dev/pts/N", symlinked at
  * --link), and the AX-12A emulator inside the harness on USART1 with the direction pin D22 (PA0).
- * Real-time throttled unless --free (or --realtime false). Commands, one per line, on the --ctl FIFO:
+ * Throttled to X times real time (--speed, default 1) unless --free (or --realtime false).
+ * Commands, one per line, on the --ctl FIFO:
  *   silent 1|0   the servo stops / resumes answering      reset   reset the AVR (like DTR)
  *   quit         stop
  * --status FILE is rewritten (atomically) every 100 ms with key=value lines: times, speed and the
@@ -42,7 +43,7 @@ static void on_signal(int sig) { (void)sig; g_stop = 1; }
 typedef struct options_t {
   const char *elf, *link, *ctl, *status;
   int free_run, servo_id, start_raw;
-  double seconds;
+  double seconds, speed;
 } options_t;
 
 static double wall_s(void) {
@@ -55,6 +56,7 @@ static int parse_args(int argc, char **argv, options_t *o) {
   memset(o, 0, sizeof(*o));
   o->servo_id = 1;
   o->start_raw = 512;
+  o->speed = 1.0;
   for (int i = 1; i < argc; ++i) {
     const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
     if (!strcmp(a, "--free")) { o->free_run = 1; continue; }
@@ -65,6 +67,7 @@ static int parse_args(int argc, char **argv, options_t *o) {
     else if (!strcmp(a, "--ctl")) o->ctl = v;
     else if (!strcmp(a, "--status")) o->status = v;
     else if (!strcmp(a, "--seconds")) o->seconds = atof(v);
+    else if (!strcmp(a, "--speed")) o->speed = atof(v);
     else if (!strcmp(a, "--realtime")) o->free_run = !(strcmp(v, "true") == 0 || strcmp(v, "1") == 0);
     else if (!strcmp(a, "--servo-id")) o->servo_id = atoi(v);
     else if (!strcmp(a, "--start-raw")) o->start_raw = atoi(v);
@@ -72,6 +75,7 @@ static int parse_args(int argc, char **argv, options_t *o) {
     ++i;
   }
   if (!o->elf) { fprintf(stderr, "harness: --elf FW.elf is required\n"); return -1; }
+  if (!(o->speed > 0)) { fprintf(stderr, "harness: --speed must be > 0\n"); return -1; }
   return 0;
 }
 
@@ -181,7 +185,7 @@ int main(int argc, char **argv) {
     if (avr->cycle < next_hk) continue;  /* by simulated time: an idle-sleep step can span 1 ms */
     next_hk = avr->cycle + hk_cycles;
     double sim = (double)avr->cycle / F_CPU_HZ, wall = wall_s() - start;
-    if (!o.free_run && sim > wall + THROTTLE_SLACK_S) usleep((useconds_t)((sim - wall) * 1e6));
+    if (!o.free_run && sim > (wall + THROTTLE_SLACK_S) * o.speed) usleep((useconds_t)((sim / o.speed - wall) * 1e6));
     if (wall >= next_status) {
       next_status = wall + STATUS_PERIOD_S;
       write_status(&o, avr, &servo, pty_path, sim, wall);
