@@ -1,4 +1,5 @@
-"""A short history of the platform angle, interpolated to an image's stamp (no ROS; times in s)."""
+"""Time bookkeeping of the node, no ROS (times in s): the platform-angle history interpolated to an
+image's stamp, and the frame gate that rejects out-of-order images and counts dropped ones."""
 import bisect
 import math
 
@@ -39,3 +40,22 @@ class AngleHistory:
             return self.angles[i - 1] + w * (self.angles[i] - self.angles[i - 1])
         j = 0 if i == 0 else len(self.times) - 1
         return self.angles[j] if abs(self.times[j] - t_s) <= max_gap_s else None
+
+
+class FrameGate:
+    """Accepts images in stamp order and counts the ones never seen (gaps in header.seq)."""
+
+    def __init__(self):
+        self.last_stamp = None
+        self.last_seq = None
+
+    def accept(self, stamp_s, seq):
+        """(accepted, dropped_before): False for an image older than the last accepted one."""
+        dropped = 0
+        if self.last_seq is not None and seq > self.last_seq + 1:
+            dropped = seq - self.last_seq - 1
+        self.last_seq = seq if self.last_seq is None else max(seq, self.last_seq)
+        if self.last_stamp is not None and stamp_s < self.last_stamp:
+            return False, dropped
+        self.last_stamp = stamp_s
+        return True, dropped

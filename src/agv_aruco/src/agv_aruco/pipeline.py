@@ -178,13 +178,6 @@ class VisionPipeline:
         return cv2.cornerSubPix(gray, pts, win, (-1, -1), criteria).reshape(4, 2).astype(float)
 
 
-def gray_image(image):
-    """A uint8 grey view of a mono (H, W) or BGR (H, W, 3) image."""
-    if image.ndim == 2:
-        return image
-    return cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
-
-
 def estimate_for(result, robot_id) -> Optional[object]:
     """The DeviceEstimate of ``robot_id`` in a FrameResult, or None."""
     for est in result.devices:

@@ -20,7 +20,7 @@ from std_msgs.msg import Float32
 from agv_common.config import ConfigError, robot_from_dict, robot_name, scenario_from_dict
 from agv_common.transforms import yaw_from_quaternion
 
-from agv_aruco.history import AngleHistory
+from agv_aruco.history import AngleHistory, FrameGate
 from agv_aruco.imaging import ImageError, camera_model, decode_gray, draw_debug, encode_bgr
 from agv_aruco.params import ParamError, params_from_dict
 from agv_aruco.pipeline import VisionPipeline
@@ -67,8 +67,7 @@ class ArucoNode:
         self.angles = AngleHistory(self.params.timing.angle_history_s)
         self.camera_info = None
         self.odom = None          # (stamp s, (x, y, theta))
-        self.last_stamp = None
-        self.last_seq = None
+        self.gate = FrameGate()
         self.counts = collections.Counter()
         self.pub_devices = rospy.Publisher("aruco/devices", DeviceDetectionArray, queue_size=5)
         self.pub_landmarks = rospy.Publisher("aruco/landmarks", LandmarkObservationArray, queue_size=5)
@@ -115,13 +114,12 @@ class ArucoNode:
     def check_frame(self, msg):
         """Stamp order and dropped-frame count; returns the stamp (s) or None when rejected."""
         stamp = msg.header.stamp.to_sec()
-        if self.last_stamp is not None and stamp < self.last_stamp:
-            self.reject("old_image", "stamp %.3f older than the last frame's %.3f" % (stamp, self.last_stamp))
+        accepted, dropped = self.gate.accept(stamp, msg.header.seq)
+        if dropped:
+            self.counts["dropped_frames"] += dropped
+        if not accepted:
+            self.reject("old_image", "stamp %.3f older than the last frame's %.3f" % (stamp, self.gate.last_stamp))
             return None
-        if self.last_seq is not None and msg.header.seq > self.last_seq + 1:
-            self.counts["dropped_frames"] += msg.header.seq - self.last_seq - 1
-        self.last_seq = msg.header.seq
-        self.last_stamp = stamp
         return stamp
 
     def on_image(self, msg):

@@ -1,7 +1,7 @@
 """Platform-angle history interpolated to an image stamp."""
 import math
 
-from agv_aruco.history import AngleHistory
+from agv_aruco.history import AngleHistory, FrameGate
 
 
 def test_interpolates_between_samples():
@@ -29,3 +29,12 @@ def test_rejects_nan_and_out_of_order_and_forgets_old():
     for i in range(30):
         h.add(5.1 + 0.1 * i, 0.0)
     assert h.times[0] >= h.times[-1] - 1.0 - 1e-9
+
+
+def test_frame_gate_rejects_old_and_counts_dropped():
+    gate = FrameGate()
+    assert gate.accept(1.0, 10) == (True, 0)
+    assert gate.accept(1.1, 11) == (True, 0)
+    assert gate.accept(1.5, 15) == (True, 3)       # 12, 13, 14 never arrived
+    assert gate.accept(1.2, 16) == (False, 0)      # older than the last: skipped
+    assert gate.accept(1.5, 17) == (True, 0)       # same stamp again is not older
