@@ -22,7 +22,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from agv_common import config
 from agv_common.transforms import quaternion_from_yaw, yaw_from_quaternion
 
-from agv_bringup import viz
+from agv_bringup import progress, viz
 
 from agv_msgs.msg import DeviceDetectionArray
 
@@ -83,26 +83,23 @@ class ExperimentNode:
             if not started and now >= start:
                 self.pub.publish(TimeMsg(data=start))
                 started = True
-                self._print("start signal published at t=%.2f s" % now.to_sec())
+                self._print(progress.start_line(now.to_sec()))
             if time.monotonic() - last_print >= self.progress_period_s:
                 last_print = time.monotonic()
                 self._progress(now.to_sec() - base.to_sec(), wall0, sim0, now.to_sec())
             if self.shutdown_at_end and now >= end:
-                wall = time.monotonic() - wall0
-                self._print("done sim_s=%.2f wall_s=%.2f rtf=%.3f" % (
-                    now.to_sec() - sim0, wall, (now.to_sec() - sim0) / max(wall, 1e-9)))
+                self._print(progress.done_line(now.to_sec() - sim0, time.monotonic() - wall0))
                 rospy.signal_shutdown("experiment finished")
                 return
             time.sleep(0.02)
 
     def _progress(self, t_rel, wall0, sim0, now):
         wall = time.monotonic() - wall0
-        self._print("progress t=%.1f/%.1f s wall=%.1f s rtf=%.2f" % (
-            t_rel, self.duration_s, wall, (now - sim0) / max(wall, 1e-9)))
+        self._print(progress.progress_line(t_rel, self.duration_s, wall, (now - sim0) / max(wall, 1e-9)))
 
     @staticmethod
-    def _print(text):
-        sys.stdout.write("[experiment] %s\n" % text)
+    def _print(line):
+        sys.stdout.write(line + "\n")
         sys.stdout.flush()
 
 

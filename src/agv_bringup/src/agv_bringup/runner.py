@@ -9,7 +9,6 @@ No rospy here: the ROS work happens in the launched nodes.
 import argparse
 import datetime
 import os
-import re
 import signal
 import socket
 import subprocess
@@ -19,13 +18,11 @@ import time
 
 from agv_common import config
 
-from agv_bringup import evaluation, report
+from agv_bringup import evaluation, progress, report
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 PKG_DIR = os.path.normpath(os.path.join(HERE, "..", ".."))
 WS_DIR = os.path.normpath(os.path.join(PKG_DIR, "..", ".."))
-DONE = re.compile(r"\[experiment\] done sim_s=([\d.]+) wall_s=([\d.]+) rtf=([\d.]+)")
-PROGRESS = re.compile(r"\[experiment\] (progress .*|start signal .*)")
 
 
 def free_port():
@@ -78,15 +75,15 @@ def run_launch(cmd, env, log_path, wall_timeout_s):
         with open(log_path, "w") as log:
             for line in proc.stdout:
                 log.write(line)
-                match = PROGRESS.search(line)
-                if match:       # one line updated in place on a terminal, one line each in a log
-                    sys.stdout.write(("\r[run] %-70s" if sys.stdout.isatty() else "[run] %s\n") % match.group(1))
+                text = progress.shown(line)
+                if text:       # one line updated in place on a terminal, one line each in a log
+                    sys.stdout.write(("\r[run] %-70s" if sys.stdout.isatty() else "[run] %s\n") % text)
                     sys.stdout.flush()
-                done = DONE.search(line)
+                done = progress.parse_done(line)
                 if done:
-                    rtf = float(done.group(3))
-                    sys.stdout.write("\r[run] %-70s\n" % ("finished: %s s simulated in %s s wall, real-time factor %s"
-                                                          % done.groups()))
+                    rtf = done[2]
+                    sys.stdout.write(("\r" if sys.stdout.isatty() else "") + "[run] %-70s\n" % (
+                        "finished: %.2f s simulated in %.2f s wall, real-time factor %.3f" % done))
         proc.wait()
     finally:
         watchdog.cancel()
