@@ -6,7 +6,8 @@
        (sim:=false), the platform's rosserial bridge serial_node on serial_port (platform.launch).
        TF: robotN/base_link -> device frames (robot_state_publisher); map -> robotN/odom -> robotN/base_link (ekf).
        A real robot's camera driver and low-level controller publish camera/color/*, wheel_ticks and
-       take cmd_vel in this namespace (INTERFACES.md); they are the lab's own launch, not started here. -->
+       take cmd_vel in this namespace (INTERFACES.md); they are the lab's own launch file, included
+       here when drivers_launch:=FILE is given (it receives robot_id). -->
   <arg name="robot_id" doc="robot number N (namespace robotN, TF prefix robotN/, marker ids of SPEC Sec. 2)"/>
   <arg name="scenario" default="paper_experiment" doc="scenario name: agv_bringup/config/SCENARIO.yaml"/>
   <arg name="scenario_file" default="$(find agv_bringup)/config/$(arg scenario).yaml" doc="scenario YAML path"/>
@@ -17,6 +18,7 @@
   <arg name="moving" default="true" doc="true: run the tracking controller (control); false: a static obstacle robot"/>
   <arg name="serial_port" default="/dev/ttyACM0" doc="rosserial port of the platform's Arduino (real robot)"/>
   <arg name="respawn" default="true" doc="restart aruco, bt and the description nodes when they die"/>
+  <arg name="drivers_launch" default="" doc="real robot: the lab's launch file of camera driver and low-level controller, included in robotN (args robot_id)"/>
 
   <rosparam if="$(arg load_scenario)" command="load" file="$(arg scenario_file)" ns="/scenario"/>
   <include file="$(find agv_bringup)/launch/description.launch"><arg name="robot_id" value="$(arg robot_id)"/></include>
@@ -33,6 +35,9 @@
     <include if="$(arg hil)" file="$(find rotating_platform_arduino)/launch/hil.launch"/>
     <include unless="$(arg sim)" file="$(find rotating_platform_arduino)/launch/platform.launch">
       <arg name="port" value="$(arg serial_port)"/>
+    </include>
+    <include if="$(eval not sim and drivers_launch != '')" file="$(arg drivers_launch)" pass_all_args="false">
+      <arg name="robot_id" value="$(arg robot_id)"/>
     </include>
 
     <!-- perception, estimation, behaviour, control -->

@@ -81,3 +81,14 @@ def test_hil_robot_uses_the_firmware_for_the_platform():
     assert params["/robot1/hardware/servo/feedback_noise_steps"] == 0   # sim.yaml's servo section untouched
     nodes = _roslaunch("--nodes", os.path.join(LAUNCH, "robot.launch"), "robot_id:=1", "hil:=true").split()
     assert "/robot1/simavr_harness" in nodes and "/robot1/serial_node" in nodes and "/robot1/hardware" in nodes
+
+
+def test_the_labs_driver_launch_is_included_in_the_robots_namespace(tmp_path):
+    drivers = tmp_path / "lab_drivers.launch"
+    drivers.write_text('<launch><arg name="robot_id"/>'
+                       '<node pkg="agv_bringup" type="platform_joint_relay" name="camera_$(arg robot_id)"/></launch>')
+    nodes = _roslaunch("--nodes", os.path.join(LAUNCH, "robot.launch"), "robot_id:=2", "sim:=false",
+                       "drivers_launch:=%s" % drivers).split()
+    assert "/robot2/camera_2" in nodes
+    assert "/robot2/camera_2" not in _roslaunch("--nodes", os.path.join(LAUNCH, "robot.launch"), "robot_id:=2",
+                                                "drivers_launch:=%s" % drivers).split()     # not in the simulator
