@@ -8,7 +8,8 @@
  *   silent 1|0   the servo stops / resumes answering      reset   reset the AVR (like DTR)
  *   quit         stop
  * --status FILE is rewritten (atomically) every 100 ms with key=value lines: times, speed and the
- * emulator's counters. SIGINT/SIGTERM: remove the link and _exit (uart_pty_stop would hang). */
+ * emulator's counters; it stays after --seconds or "quit" and is removed on SIGINT/SIGTERM.
+ * SIGINT/SIGTERM: remove the link, FIFO and status file and _exit (uart_pty_stop would hang). */
 #define _GNU_SOURCE
 #include <errno.h>
 #include <fcntl.h>
@@ -193,9 +194,16 @@ int main(int argc, char **argv) {
     }
     if (o.seconds > 0 && sim >= o.seconds) break;
   }
-  write_status(&o, avr, &servo, pty_path, (double)avr->cycle / F_CPU_HZ, wall_s() - start);
+  if (g_stop && o.status) unlink(o.status);  /* stopped by roslaunch: leave nothing in /tmp */
+  else write_status(&o, avr, &servo, pty_path, (double)avr->cycle / F_CPU_HZ, wall_s() - start);
   if (o.link) unlink(o.link);
   if (o.ctl) unlink(o.ctl);
+  char target[128];
+  ssize_t n = readlink("/tmp/simavr-uart0", target, sizeof(target) - 1);  /* uart_pty_connect's own link */
+  if (n > 0) {
+    target[n] = 0;
+    if (!strcmp(target, pty_path)) unlink("/tmp/simavr-uart0");
+  }
   fflush(stdout);
   _exit(rc);
 }
