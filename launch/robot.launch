@@ -5,9 +5,10 @@
   <arg name="moving" default="true" doc="run the tracking controller"/>
   <arg name="scenario" default="paper_experiment" doc="agv_bringup/config/SCENARIO.yaml"/>
   <arg name="serial_port" default="/dev/ttyACM0" doc="the platform's Arduino"/>
+  <arg name="drivers_launch" default="" doc="the lab's camera / low-level controller launch file (gets robot_id)"/>
   <include file="$(find agv_bringup)/launch/robot.launch">
     <arg name="robot_id" value="$(arg robot_id)"/><arg name="moving" value="$(arg moving)"/>
     <arg name="scenario" value="$(arg scenario)"/><arg name="serial_port" value="$(arg serial_port)"/>
-    <arg name="sim" value="false"/>
+    <arg name="sim" value="false"/><arg name="drivers_launch" value="$(arg drivers_launch)"/>
   </include>
 </launch>
