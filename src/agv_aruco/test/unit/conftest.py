@@ -1,7 +1,5 @@
 """Shared fixtures of agv_aruco's unit tests: the project's scenario/robot files, the default
-parameters, agv_sim's renderer (test dependency only) and a helper to project known 3D corners."""
-import cv2
-import numpy as np
+parameters and agv_sim's renderer (test dependency only)."""
 import pytest
 
 from agv_common import config
@@ -40,13 +38,3 @@ def renderer(hardware, scenario):
 @pytest.fixture()
 def pipeline(params, hardware, scenario):
     return VisionPipeline(params, 1, hardware, scenario)
-
-
-def project(T_cam_obj, pts_obj, K, D, noise_px=0.0, seed=0):
-    """Pixels (N, 2) of points (N, 3) of a frame posed at T_cam_obj, plus Gaussian noise."""
-    rvec, _ = cv2.Rodrigues(np.ascontiguousarray(T_cam_obj[:3, :3]))
-    px, _ = cv2.projectPoints(np.asarray(pts_obj, dtype=float), rvec, T_cam_obj[:3, 3], K, D)
-    px = px.reshape(-1, 2)
-    if noise_px > 0.0:
-        px = px + np.random.default_rng(seed).normal(0.0, noise_px, px.shape)
-    return px

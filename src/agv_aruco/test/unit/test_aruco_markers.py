@@ -10,7 +10,7 @@ from agv_common.device import device_faces, marker_corners_local
 from agv_common.transforms import make_T, rot_z, upright_face_rotation
 
 from agv_aruco import markers
-from conftest import project
+from aruco_testutil import project
 
 # A level camera: optical frame axes in a "world" frame with z up (z_opt = +x, x_opt = -y, y_opt = -z).
 R_WORLD_CAM = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])

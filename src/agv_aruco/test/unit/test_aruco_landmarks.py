@@ -12,7 +12,7 @@ from agv_common.device import T_base_camera, T_map_landmark, diamond_inner_corne
 from agv_common.transforms import T_from_pose2d, inv_T
 
 from agv_aruco import landmarks
-from conftest import project
+from aruco_testutil import project
 
 
 def T_cam_landmark(pose, theta_p, landmark, hardware):

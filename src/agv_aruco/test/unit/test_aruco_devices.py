@@ -11,7 +11,7 @@ from agv_common.transforms import T_from_pose2d, inv_T
 
 from agv_aruco import devices
 from agv_aruco.markers import marker_pose
-from conftest import project
+from aruco_testutil import project
 
 UP = np.array([0.0, -1.0, 0.0])
 
