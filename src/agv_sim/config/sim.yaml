@@ -18,6 +18,7 @@ render:                       # camera image synthesis (agv_sim.render)
   supersample: 2              # faces warped this many times finer, then averaged over each pixel
   supersample_budget_px: 200000   # ...while one face's fine region stays below this many px
   min_view_cos: 0.05          # faces seen more edge-on than this are culled
+  distortion_tiles: 4         # with nonzero camera.distortion, each face is warped as 4 x 4 pieces
   min_texture_px: 6.0         # a marker bitmap smaller than this on screen (no decodable 7x7 grid) is drawn as its mean gray
   noise_std_gray: 2.5         # Gaussian sensor noise, gray levels
   blur_sigma_px: 0.0          # optical blur (Gaussian sigma), px; 0 = off

@@ -30,6 +30,7 @@ class RenderParams:
     supersample: int = 2                # faces are warped up to this many times finer, then area-averaged
     supersample_budget_px: int = 200000  # ... as long as the finer region of one face stays below this
     min_view_cos: float = 0.05          # faces seen more edge-on than this are culled
+    distortion_tiles: int = 4           # with lens distortion, each face is warped as tiles x tiles pieces
     min_texture_px: float = 6.0         # a marker bitmap smaller than this on screen is drawn as its mean gray
     noise_std_gray: float = 2.5         # Gaussian sensor noise, gray levels (noisy renders only)
     blur_sigma_px: float = 0.0          # optical blur (Gaussian), px; 0 = none
@@ -150,6 +151,7 @@ def validate(p):
     _check(r.supersample_budget_px >= 1, "parameter 'render.supersample_budget_px' must be >= 1")
     _check(1.1 <= r.mip_level_ratio <= 2.0, "parameter 'render.mip_level_ratio' must be in [1.1, 2]")
     _check(r.mip_oversample >= 1.0, "parameter 'render.mip_oversample' must be >= 1")
+    _check(1 <= r.distortion_tiles <= 16, "parameter 'render.distortion_tiles' must be in 1..16")
     _check(r.min_texture_px >= 0.0, "parameter 'render.min_texture_px' must be >= 0")
     _check(0.0 <= r.min_view_cos < 1.0, "parameter 'render.min_view_cos' must be in [0, 1)")
     _check(r.noise_std_gray >= 0.0 and r.blur_sigma_px >= 0.0, "render noise and blur must be >= 0")

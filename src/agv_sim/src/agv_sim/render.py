@@ -24,7 +24,8 @@ distance. Per robot the polygons of a convex part never overlap once back faces 
 and parts are stacked upwards, so the order is exact for a camera above the other robots' body
 tops (every robot has the same hardware). Marker bitmaps (agv_common.textures) are warped onto
 their faces with the homography of their four corners projected by ``cv2.projectPoints``
-(exact perspective for a distortion-free camera, the D435 colour stream's default), into a
+(exact perspective for a distortion-free camera, the D435 colour stream's default; with lens
+distortion each face is cut into ``distortion_tiles``^2 tiles, each with its own homography), into a
 small image region only, up to ``supersample`` times finer (within ``supersample_budget_px``)
 and then averaged over each pixel's area (as a camera pixel integrates light); a mip level close
 to the on-screen size avoids aliasing. Gray bodies are filled as the silhouettes of convex prisms.
@@ -155,6 +156,7 @@ class CameraRenderer:
         self.camera = hardware.camera
         self.size = (hardware.camera.width_px, hardware.camera.height_px)
         self.K, self.D = device.camera_matrix(hardware.camera)
+        self._distorted = bool(np.any(self.D != 0.0))
         self._hardware_by_robot = dict(hardware_by_robot or {})
         self._marker_textures = {}
         self._robot_models = {}
@@ -214,14 +216,19 @@ class CameraRenderer:
         """Warp a texture onto the quad with camera-frame corners TL, TR, BR, BL."""
         if np.any(corners_cam[:, 2] < self.params.near_plane_m):
             return False
-        return self._warp_px(image, texture, self._project(corners_cam))
+        return self._warp_textured(image, texture, corners_cam, self._project(corners_cam))
 
     def _fill_px(self, image, px, gray):
         if _overlaps(px, self.size):
             cv2.fillConvexPoly(image, np.round(px * 16.0).astype(np.int32), int(gray), lineType=cv2.LINE_AA, shift=4)
 
-    def _warp_px(self, image, texture, px):
-        """Warp a texture onto the image quad ``px`` (4, 2): TL, TR, BR, BL."""
+    def _warp_px(self, image, texture, px, tiles=None):
+        """Warp a texture onto the image quad ``px`` (4, 2): TL, TR, BR, BL.
+
+        ``tiles``: optional g x g grid of the quad's projected points (g+1, g+1, 2); each tile of
+        the texture is then mapped by the homography of its own four corners (lens distortion),
+        all into one fine buffer that is averaged down once (no seams).
+        """
         w, h = self.size
         x0, y0 = int(max(math.floor(px[:, 0].min()) - 1, 0)), int(max(math.floor(px[:, 1].min()) - 1, 0))
         x1, y1 = int(min(math.ceil(px[:, 0].max()) + 2, w)), int(min(math.ceil(px[:, 1].max()) + 2, h))
@@ -230,20 +237,61 @@ class CameraRenderer:
         s = _supersample_factor((x1 - x0) * (y1 - y0), self.params)
         screen_px = max(np.linalg.norm(px[1] - px[0]), np.linalg.norm(px[3] - px[0]), 1.0) * s
         tex = texture.level_for(screen_px, self.params.mip_oversample)
-        n = tex.shape[0]
-        # OpenCV's warps address pixel centres at integers; the texture's edges sit at -0.5 and n-0.5,
-        # and pixel u of the image is (u + 0.5) * s - 0.5 of the s-times finer grid.
-        src = np.array([[-0.5, -0.5], [n - 0.5, -0.5], [n - 0.5, n - 0.5], [-0.5, n - 0.5]], dtype=np.float32)
-        dst = ((px - np.array([x0, y0]) + 0.5) * s - 0.5).astype(np.float32)
-        H = cv2.getPerspectiveTransform(src, dst)
         roi = image[y0:y1, x0:x1]
         # nearest-neighbour up then area down by the same integer factor is the identity on what
         # is already drawn; the new face is integrated over each pixel's area (a camera's pixel)
         fine = cv2.resize(roi, None, fx=s, fy=s, interpolation=cv2.INTER_NEAREST) if s > 1 else roi.copy()
-        cv2.warpPerspective(tex, H, (fine.shape[1], fine.shape[0]), dst=fine, flags=cv2.INTER_LINEAR,
-                            borderMode=cv2.BORDER_TRANSPARENT)
+        origin = np.array([x0, y0])
+        if tiles is None:
+            self._warp_tile(fine, tex, px, origin, s, (0, 0, 1))
+        else:
+            g = tiles.shape[0] - 1
+            for j in range(g):
+                for i in range(g):
+                    quad = np.array([tiles[j, i], tiles[j, i + 1], tiles[j + 1, i + 1], tiles[j + 1, i]])
+                    self._warp_tile(fine, tex, quad, origin, s, (i, j, g))
         image[y0:y1, x0:x1] = cv2.resize(fine, (x1 - x0, y1 - y0), interpolation=cv2.INTER_AREA) if s > 1 else fine
         return True
+
+    @staticmethod
+    def _warp_tile(fine, tex, px, origin, s, tile):
+        """Tile (i, j) of a g x g grid of texture ``tex`` onto image quad ``px`` in the fine buffer."""
+        i, j, g = tile
+        n = tex.shape[0]
+        # the tile's edges in texture edge coordinates, and the texels cut out for it (one texel
+        # of overlap so that neighbouring tiles leave no gap in the fine buffer)
+        u0, u1, v0, v1 = i * n / g, (i + 1) * n / g, j * n / g, (j + 1) * n / g
+        m = 1 if g > 1 else 0
+        c0, c1 = max(int(math.floor(u0)) - m, 0), min(int(math.ceil(u1)) + m, n)
+        r0, r1 = max(int(math.floor(v0)) - m, 0), min(int(math.ceil(v1)) + m, n)
+        # OpenCV's warps address pixel centres at integers (edge coordinate e is e - 0.5), and
+        # pixel u of the image is (u + 0.5) * s - 0.5 of the s-times finer grid.
+        src = np.array([[u0 - c0, v0 - r0], [u1 - c0, v0 - r0], [u1 - c0, v1 - r0], [u0 - c0, v1 - r0]],
+                       dtype=np.float32) - 0.5
+        dst = ((px - origin + 0.5) * s - 0.5).astype(np.float32)
+        H = cv2.getPerspectiveTransform(src, dst)
+        part = tex if g == 1 else np.ascontiguousarray(tex[r0:r1, c0:c1])
+        cv2.warpPerspective(part, H, (fine.shape[1], fine.shape[0]), dst=fine, flags=cv2.INTER_LINEAR,
+                            borderMode=cv2.BORDER_TRANSPARENT)
+
+    def _warp_textured(self, image, texture, corners_cam, px):
+        """The texture on the 3D quad ``corners_cam`` (TL, TR, BR, BL) whose projection is ``px``.
+
+        A distortion-free camera maps the plane by one homography (exact); with lens distortion
+        the quad is cut into distortion_tiles^2 tiles, each mapped by the homography of its own
+        four projected corners."""
+        if not self._distorted:
+            return self._warp_px(image, texture, px)
+        g = self.params.distortion_tiles
+        a = np.linspace(0.0, 1.0, g + 1)
+        top = corners_cam[0][None, :] + a[:, None] * (corners_cam[1] - corners_cam[0])[None, :]
+        bottom = corners_cam[3][None, :] + a[:, None] * (corners_cam[2] - corners_cam[3])[None, :]
+        grid = top[None, :, :] + a[:, None, None] * (bottom - top)[None, :, :]      # [row, column, xyz]
+        pts = self._project(grid.reshape(-1, 3)).reshape(g + 1, g + 1, 2)
+        outline = np.vstack([pts[0, :], pts[:, -1], pts[-1, :], pts[:, 0]])
+        bbox = np.array([outline.min(axis=0), [outline[:, 0].max(), outline[:, 1].min()],
+                         outline.max(axis=0), [outline[:, 0].min(), outline[:, 1].max()]])
+        return self._warp_px(image, texture, bbox, pts) if g > 1 else self._warp_px(image, texture, px)
 
     def _faces_camera(self, T_cam_part, normal_part, centre_part):
         """True when a face (normal and centre in its part's frame) is turned towards the camera."""
@@ -301,7 +349,7 @@ class CameraRenderer:
             self._fill_px(image, px[:4], p.white_level)
             if max(np.linalg.norm(px[5] - px[4]), np.linalg.norm(px[7] - px[4])) < p.min_texture_px:
                 self._fill_px(image, px[4:], texture.mean_gray)
-            elif self._warp_px(image, texture, px[4:]):
+            elif self._warp_textured(image, texture, points[4:], px[4:]):
                 drawn.append(face.marker_id)
 
     def _visible(self, centre_cam, radius_m):

@@ -215,3 +215,36 @@ def test_render_time_of_a_busy_frame(hw, scenario, renderer):
         renderer.render(T_mc, robots, rng=rng)
         times.append(time.perf_counter() - start)
     assert np.median(times) < 0.05                 # s; the bench measures the real figure
+
+
+def test_lens_distortion_matches_a_remapped_pinhole_render(hw):
+    """With k1, k2 != 0 a marker far off-axis has its corners where they are in a distortion-free
+    render resampled through the lens model (cv2.undistortPointsIter per pixel), to about 0.1 px;
+    one homography per face (no tiles) misses by more than 0.3 px. (Both are measured with the
+    same straight-edge fit, whose bias on the curved edges cancels.)"""
+    cam = dataclasses.replace(hw.camera, distortion=(-0.25, 0.08, 0.0, 0.0, 0.0))
+    T_mc = camera_at(0.0, 0.0, 0.3, 0.0)
+    T_map_marker = wall_marker((0.6, 0.25, 0.42), math.pi - 0.3)       # near the image's top-left corner
+    wall = [(9, T_map_marker, 0.08)]
+    big = dataclasses.replace(cam, distortion=(0.0,) * 5, width_px=2 * cam.width_px, height_px=2 * cam.height_px,
+                              cx_px=cam.cx_px + cam.width_px / 2, cy_px=cam.cy_px + cam.height_px / 2)
+    pinhole = CameraRenderer(dataclasses.replace(hw, camera=big), None, wall_markers=wall).render(T_mc, [])
+    K, D = device.camera_matrix(cam)
+    u, v = np.meshgrid(np.arange(cam.width_px, dtype=np.float64), np.arange(cam.height_px, dtype=np.float64))
+    pixels = np.stack([u.ravel(), v.ravel()], axis=1).reshape(-1, 1, 2)
+    criteria = (cv2.TERM_CRITERIA_COUNT + cv2.TERM_CRITERIA_EPS, 100, 1e-12)   # exact inverse of the lens model
+    normal = cv2.undistortPointsIter(pixels, K, D, None, None, criteria).reshape(-1, 2)
+    map_x = (normal[:, 0] * big.fx_px + big.cx_px).reshape(u.shape).astype(np.float32)
+    map_y = (normal[:, 1] * big.fy_px + big.cy_px).reshape(u.shape).astype(np.float32)
+    reference = cv2.remap(pinhole, map_x, map_y, cv2.INTER_LINEAR)
+    corners, _, _ = aruco_detector().detectMarkers(reference)
+    expected = refine_quad(reference, corners[0])
+    errors = {}
+    for tiles in (1, 4):
+        image = CameraRenderer(dataclasses.replace(hw, camera=cam), None, RenderParams(distortion_tiles=tiles),
+                               wall_markers=wall).render(T_mc, [])
+        corners, ids, _ = aruco_detector().detectMarkers(image)
+        assert ids is not None and ids.ravel().tolist() == [9]
+        errors[tiles] = np.abs(refine_quad(image, corners[0]) - expected).max()
+    assert expected[:, 0].max() < 200 and expected[:, 1].max() < 200        # far from the principal point
+    assert errors[4] < 0.15 < 0.3 < errors[1]                               # px
