@@ -52,6 +52,14 @@ def diamond_marker_corners_local(landmark_set, marker_ids):
     return local
 
 
+@functools.lru_cache(maxsize=64)
+def landmark_pose_in_map(landmark):
+    """T_map_landmark of a scenario landmark (agv_common.device), cached: read-only."""
+    T = T_map_landmark(landmark)
+    T.setflags(write=False)
+    return T
+
+
 def planar_pose_solutions(obj_pts, img_pts, K, D, fallback_rms_px):
     """Candidate poses of planar points (z = 0 in the target frame), lowest RMS first: both IPPE
     solutions, plus SQPnP's global optimum when IPPE's best RMS exceeds ``fallback_rms_px`` (IPPE
@@ -90,7 +98,7 @@ def upright_tilt(T_camera_landmark, theta_p_rad, hardware):
 
 def robot_pose_from_landmark(T_camera_landmark, landmark, theta_p_rad, hardware):
     """Eqs. 19-23, exact chain: T_map_base = T_map_lm inv(T_cam_lm) inv(T_base_cam(theta_p)) -> (x, y, theta)."""
-    T_map_camera = T_map_landmark(landmark) @ inv_T(T_camera_landmark)
+    T_map_camera = landmark_pose_in_map(landmark) @ inv_T(T_camera_landmark)
     return pose2d_from_T(T_map_camera @ inv_T(T_base_camera(theta_p_rad, hardware)))
 
 
@@ -112,7 +120,8 @@ def wall_offset(landmark):
 def refine_planar(pose, obj_local, img_pts, landmark, theta_p_rad, hardware, K, D, iterations):
     """Beyond the paper: fit (x, y, theta) of base_link in map with the camera's height and tilt fixed
     by the mount (the robot stands on the floor), from the 6-DOF chain's pose. Returns (pose, rms px)."""
-    obj_map = (T_map_landmark(landmark) @ np.column_stack([obj_local, np.ones(len(obj_local))]).T).T[:, :3]
+    T = landmark_pose_in_map(landmark)
+    obj_map = obj_local @ T[:3, :3].T + T[:3, 3]
     return fit_planar(MAP_POINTS, obj_map, T_base_camera(theta_p_rad, hardware), img_pts, K, D, pose, iterations)
 
 

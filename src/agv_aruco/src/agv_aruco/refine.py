@@ -18,13 +18,14 @@ def _edge_offsets(profiles, offsets):
     """Offset (along the normal) of the half-way crossing of each profile (..., S), dark to bright."""
     lo, hi = profiles.min(axis=-1, keepdims=True), profiles.max(axis=-1, keepdims=True)
     level = (profiles - (lo + hi) / 2.0) / np.maximum(hi - lo, 1e-6)
-    first = np.clip(np.argmax(level >= 0.0, axis=-1), 1, profiles.shape[-1] - 1)
-    l0 = np.take_along_axis(level, (first - 1)[..., None], axis=-1)[..., 0]
-    l1 = np.take_along_axis(level, first[..., None], axis=-1)[..., 0]
+    n = profiles.shape[-1]
+    first = np.clip(np.argmax(level >= 0.0, axis=-1), 1, n - 1).ravel()
+    rows = np.arange(first.size) * n
+    flat_level, flat_off = level.ravel(), offsets.ravel()
+    l0, l1 = flat_level[rows + first - 1], flat_level[rows + first]
+    o0, o1 = flat_off[rows + first - 1], flat_off[rows + first]
     frac = np.clip(-l0 / np.where(np.abs(l1 - l0) > 1e-9, l1 - l0, 1.0), 0.0, 1.0)
-    o0 = np.take_along_axis(offsets, (first - 1)[..., None], axis=-1)[..., 0]
-    o1 = np.take_along_axis(offsets, first[..., None], axis=-1)[..., 0]
-    return o0 + frac * (o1 - o0), (hi - lo)[..., 0]
+    return (o0 + frac * (o1 - o0)).reshape(profiles.shape[:-1]), (hi - lo)[..., 0]
 
 
 def _sides(corners):
