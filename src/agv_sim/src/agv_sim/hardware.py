@@ -61,8 +61,9 @@ class SimRobot:
         self.t_s = start_s
         self.renderer = CameraRenderer(hardware, scenario, params.render) if render else None
         self.others = {}
-        self.schedules = {TICKS: Schedule(hp.ticks_rate_hz, start_s), ANGLE: Schedule(hp.angle_rate_hz, start_s),
-                          CAMERA: Schedule(hardware.camera.rate_hz, start_s)}
+        self.schedules = {TICKS: Schedule(hp.ticks_rate_hz), ANGLE: Schedule(hp.angle_rate_hz),
+                          CAMERA: Schedule(hardware.camera.rate_hz)}
+        self.start_at(start_s)
         self.applied_push_stamps = set()
 
     def start_at(self, t_s):
@@ -70,6 +71,8 @@ class SimRobot:
         self.t_s = t_s
         for schedule in self.schedules.values():
             schedule.next_s = t_s
+        # the first frame one period in: by then the world has told us where the others are
+        self.schedules[CAMERA].next_s = t_s + self.schedules[CAMERA].period_s
 
     # ------------------------------------------------------------------ inputs
 

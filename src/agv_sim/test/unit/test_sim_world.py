@@ -134,11 +134,14 @@ def test_sim_robot_outputs_and_external_servo(hw, scenario):
     import dataclasses
     p = SimParams()
     robot = SimRobot(1, hw, scenario, p, render=False)
-    counts = {TICKS: 0, ANGLE: 0, CAMERA: 0}
+    counts, first_frame = {TICKS: 0, ANGLE: 0, CAMERA: 0}, None
     for k in range(100):
         for name in robot.due_outputs(k * 0.01):
             counts[name] += 1
-    assert counts == {TICKS: 50, ANGLE: 50, CAMERA: 15}
+            if name == CAMERA and first_frame is None:
+                first_frame = k * 0.01
+    assert counts == {TICKS: 50, ANGLE: 50, CAMERA: 14}           # 15 Hz, the first frame one period in
+    assert first_frame == pytest.approx(0.07)                      # after the world's first state
     ext = SimRobot(1, hw, scenario, dataclasses.replace(p, hardware=dataclasses.replace(p.hardware, servo="external")),
                    render=False)
     assert ANGLE not in ext.due_outputs(0.0)
