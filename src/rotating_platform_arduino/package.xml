@@ -9,9 +9,11 @@
   <buildtool_depend>catkin</buildtool_depend>
   <build_depend>python3-setuptools</build_depend>
   <exec_depend>rospy</exec_depend>
+  <exec_depend>roslib</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>python3-serial</exec_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>rosgraph_msgs</test_depend>
   <test_depend>python3-pytest</test_depend>
 </package>

@@ -1,7 +1,8 @@
 <!-- make bench: the HIL chain (harness in real time + our bridge) for one robot. -->
 <launch>
   <group ns="robot1">
-    <rosparam command="load" ns="robot" file="$(find agv_bringup)/config/robot.yaml"/>
+    <!-- what the firmware asks for from robot.yaml (agv_bringup, which depends on this package) -->
+    <param name="robot/servo/max_speed_rad_s" value="3.0"/>
     <include file="$(find rotating_platform_arduino)/launch/hil.launch"/>
   </group>
 </launch>

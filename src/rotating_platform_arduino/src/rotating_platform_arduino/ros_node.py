@@ -123,6 +123,18 @@ class SerialBridge:
         elif reason == "bad_version":
             rospy.logwarn_throttle(self.p.log_throttle_s, "Mismatched protocol version in packet: lost sync "
                                    "or rosserial_python is from different ros release than the rosserial client")
+        elif reason == "timeouts":
+            # as rosserial: a frame that does not complete within the serial timeout -> flush, re-request
+            rospy.logwarn_throttle(self.p.log_throttle_s, "Frame incomplete after %.1f s: flushing the port and "
+                                   "requesting topics" % self.p.serial_timeout_s)
+            with self.lock:
+                try:
+                    if self.ser is not None:
+                        self.ser.reset_input_buffer()
+                        self.ser.reset_output_buffer()
+                except (serial.SerialException, OSError, termios.error):
+                    pass
+            self.request_topics()
         elif reason:
             rospy.logdebug_throttle(self.p.log_throttle_s, "dropped frame: %s" % reason)
 

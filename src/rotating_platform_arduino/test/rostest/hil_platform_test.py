@@ -111,7 +111,8 @@ class HilPlatformTest(unittest.TestCase):
         hc.command(self.ctl, "reset")
         self.assertTrue(self.angle.stops(1.0, 10.0), "device still publishing after its reset")
         self.assertTrue(self.angle.fresh(40.0), "bridge did not resynchronise after the device reset")
-        self.assertTrue(self.log_lines("Lost sync with device", Log.ERROR))
+        # the reset either cut a frame (flushed after the 5 s serial timeout) or went quiet (15 s sync loss)
+        self.assertTrue(self.log_lines("Lost sync with device", Log.ERROR) or self.log_lines("Frame incomplete"))
         self.send_goal(0.2)   # the reset device starts at its default goal; new goals go through
         self.assertIsNotNone(self.reach(0.2))
 
