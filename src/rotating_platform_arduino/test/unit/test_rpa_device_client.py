@@ -86,7 +86,7 @@ def test_unconfigured_device_is_silent_then_tx_stop_stops_publishing(device):
     device.pump_sim(1.0)
     assert device.count(ANGLE_ID) == 0          # no topic request yet: nothing published
     device.ser.write(rp.TOPIC_REQUEST)
-    device.pump_sim(1.0)
+    device.pump_sim(2.0)  # 100 expected; the status file's sim time is 0.5 s coarse
     assert device.count(ANGLE_ID) >= 40
     device.ser.write(rp.TX_STOP)
     device.pump(0.3)                            # frames already on their way
@@ -95,7 +95,7 @@ def test_unconfigured_device_is_silent_then_tx_stop_stops_publishing(device):
     assert device.count(ANGLE_ID, n) == 0
     assert device.count(rp.ID_TIME, n) == 0     # no time requests while unconfigured
     device.ser.write(rp.TOPIC_REQUEST)
-    device.pump_sim(1.0)
+    device.pump_sim(2.0)  # 100 expected; the status file's sim time is 0.5 s coarse
     assert device.count(ANGLE_ID, n) >= 40
 
 
@@ -115,7 +115,7 @@ def test_time_requests_every_2_5_s_and_sync_loss_after_11_s(device):
     assert device.count(ANGLE_ID, n) == 0             # 11 s without a reply: unconfigured
     device.answer_time = True
     device.ser.write(rp.TOPIC_REQUEST)
-    device.pump_sim(1.0)
+    device.pump_sim(2.0)  # 100 expected; the status file's sim time is 0.5 s coarse
     assert device.count(ANGLE_ID, n) >= 40
 
 
