@@ -155,6 +155,19 @@ static void execute(ax12_emulator_t *e, const uint8_t *pk, int len) {
     case INST_WRITE:
       err = n >= 2 ? write_table(e, prm[0], prm + 1, n - 1) : ERR_INSTRUCTION;
       break;
+    case INST_REG_WRITE:
+      if (n < 2 || prm[0] + n - 1 > AX12_TABLE_SIZE) { err = ERR_INSTRUCTION; break; }
+      e->reg_addr = prm[0];
+      e->reg_len = n - 1;
+      memcpy(e->reg_data, prm + 1, n - 1);
+      e->table[A_REGISTERED] = 1;
+      break;
+    case INST_ACTION:  /* usually broadcast; applies the registered write */
+      if (e->table[A_REGISTERED]) {
+        write_table(e, (uint8_t)e->reg_addr, e->reg_data, e->reg_len);
+        e->table[A_REGISTERED] = 0;
+      }
+      break;
     case INST_SYNC_WRITE: {
       int l = n >= 2 ? prm[1] : 0;
       for (int i = 2; l > 0 && i + l < n + 1; i += l + 1)

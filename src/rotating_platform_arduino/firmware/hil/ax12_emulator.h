@@ -37,6 +37,8 @@ typedef struct ax12_emulator_t {
   uint64_t last_out_cycle; /* avr cycle of the last UDR write (the byte then takes 10 us) */
   uint8_t table[AX12_TABLE_SIZE];
   double position_raw;     /* present position, raw units, continuous */
+  uint8_t reg_data[AX12_TABLE_SIZE];  /* REG_WRITE held until ACTION */
+  int reg_addr, reg_len;
   uint64_t motion_cycle;   /* avr cycle of the last motion update */
   /* instruction parser */
   uint8_t rx[64];

@@ -1,6 +1,8 @@
 """Validated parameters of the host bridge (config/platform.yaml), ROS-free."""
 from dataclasses import dataclass, fields
-from typing import Any, Dict
+from typing import Any, Dict, List, Tuple
+
+BRIDGE_MODES = ("auto", "ours", "rosserial_python")   # launch arg `bridge` of platform.launch
 
 
 class ParamError(ValueError):
@@ -53,3 +55,22 @@ class BridgeParams:
                 raise ParamError("~%s must be >= 0 s" % f.name)
         if self.sync_timeout_s <= 2.5:
             raise ParamError("~sync_timeout_s must exceed the device's 2.5 s time-request period")
+
+
+def split_bridge_arg(argv: List[str]) -> Tuple[str, List[str]]:
+    """Removes ``--bridge MODE`` / ``--bridge=MODE`` from argv; returns (mode, the other args).
+
+    The mode defaults to "ours"; the rest (ROS remappings) is handed on unchanged, also to
+    rosserial_python's serial_node.py when that is exec'd.
+    """
+    mode, out, i = "ours", [], 0
+    while i < len(argv):
+        if argv[i] == "--bridge" and i + 1 < len(argv):
+            mode, i = argv[i + 1], i + 2
+            continue
+        if argv[i].startswith("--bridge="):
+            mode = argv[i].split("=", 1)[1]
+        else:
+            out.append(argv[i])
+        i += 1
+    return mode, out

@@ -20,7 +20,7 @@ import serial
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
 from rotating_platform_arduino import rosserial_protocol as rp
-from rotating_platform_arduino.params import BridgeParams, ParamError
+from rotating_platform_arduino.params import BRIDGE_MODES, BridgeParams, ParamError, split_bridge_arg
 
 _LOG_BY_LEVEL = {rp.LOG_DEBUG: rospy.logdebug, rp.LOG_INFO: rospy.loginfo, rp.LOG_WARN: rospy.logwarn,
                  rp.LOG_ERROR: rospy.logerr, rp.LOG_FATAL: rospy.logfatal}
@@ -280,21 +280,6 @@ class SerialBridge:
         self.diag_pub.publish(DiagnosticArray(status=[st]))
 
 
-def _split_bridge_arg(argv):
-    """Removes '--bridge MODE' from argv; returns (mode, remaining argv)."""
-    mode, out, i = "ours", [], 0
-    while i < len(argv):
-        if argv[i] == "--bridge" and i + 1 < len(argv):
-            mode, i = argv[i + 1], i + 2
-            continue
-        if argv[i].startswith("--bridge="):
-            mode = argv[i].split("=", 1)[1]
-        else:
-            out.append(argv[i])
-        i += 1
-    return mode, out
-
-
 def _exec_rosserial_python(mode: str, argv) -> None:
     """auto / rosserial_python: replace this process by rosserial_python's serial_node.py if installed."""
     if mode not in ("auto", "rosserial_python"):
@@ -311,8 +296,8 @@ def _exec_rosserial_python(mode: str, argv) -> None:
 
 
 def main() -> None:
-    mode, argv = _split_bridge_arg(sys.argv)
-    if mode not in ("auto", "ours", "rosserial_python"):
+    mode, argv = split_bridge_arg(sys.argv)
+    if mode not in BRIDGE_MODES:
         sys.stderr.write("serial_node: unknown --bridge %s (auto|ours|rosserial_python); using ours\n" % mode)
     _exec_rosserial_python(mode, argv)
     rospy.init_node("serial_node", argv=argv)

@@ -4,7 +4,7 @@ import os
 import pytest
 import yaml
 
-from rotating_platform_arduino.params import BridgeParams, ParamError
+from rotating_platform_arduino.params import BridgeParams, ParamError, split_bridge_arg
 
 CONFIG = os.path.join(os.path.dirname(__file__), "..", "..", "config", "platform.yaml")
 
@@ -29,3 +29,10 @@ def test_int_accepted_for_float_and_overrides_kept():
 def test_bad_values_fail_clearly(bad):
     with pytest.raises(ParamError):
         BridgeParams.from_dict(bad)
+
+
+def test_split_bridge_arg_keeps_ros_arguments():
+    argv = ["serial_node", "--bridge", "auto", "__name:=serial_node", "_port:=/tmp/x"]
+    assert split_bridge_arg(argv) == ("auto", ["serial_node", "__name:=serial_node", "_port:=/tmp/x"])
+    assert split_bridge_arg(["n", "--bridge=rosserial_python", "a:=b"]) == ("rosserial_python", ["n", "a:=b"])
+    assert split_bridge_arg(["n", "__log:=/x"]) == ("ours", ["n", "__log:=/x"])
