@@ -83,15 +83,13 @@ def free_port():
 
 
 def clock_seconds(env):
-    """Current /clock (s) read with rostopic, or None."""
+    """Simulated time (s) of one /clock message read with rostopic, or None."""
     try:
-        out = subprocess.run(["rostopic", "echo", "-n", "1", "/clock/clock/secs", "--noarr"], env=env,
-                             capture_output=True, text=True, timeout=20).stdout
-        secs = out.split("\n")[0].strip()
-        out = subprocess.run(["rostopic", "echo", "-n", "1", "/clock/clock/nsecs"], env=env,
-                             capture_output=True, text=True, timeout=20).stdout
-        return float(secs) + float(out.split("\n")[0].strip()) * 1e-9
-    except (subprocess.TimeoutExpired, ValueError, IndexError):
+        out = subprocess.run(["rostopic", "echo", "-n", "1", "/clock"], env=env, capture_output=True, text=True,
+                             timeout=20).stdout
+        fields = {k.strip(): v.strip() for k, v in (line.split(":", 1) for line in out.splitlines() if ":" in line)}
+        return float(fields["secs"]) + float(fields["nsecs"]) * 1e-9
+    except (subprocess.TimeoutExpired, ValueError, KeyError):
         return None
 
 
