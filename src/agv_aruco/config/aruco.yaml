@@ -15,6 +15,9 @@ detector:
                                     # (OpenCV's minMarkerPerimeterRate; 0.02 x 640 = 12.8 px)
   edge_refine_passes: 2             # passes of agv_aruco.refine (border edge lines) on every kept marker;
                                     # 0 = OpenCV's corners only (biased ~5 % small on 12 px markers)
+  edge_refine_side_fraction: [0.2, 0.8]   # part of each side (from corner i to i+1) sampled for its edge line
+  edge_refine_points_per_side: 8    # intensity profiles across each side per pass
+  edge_refine_min_contrast_gray: 20.0     # a profile whose max - min is below this (gray levels) is not used
 
 min_marker_area_px: 40.0      # Shoelace area (Eq. 13) below which a marker is ignored and counted
 max_reprojection_error_px: 2.0   # a marker or diamond pose whose RMS reprojection error exceeds this is rejected
@@ -22,6 +25,7 @@ ambiguity_ratio: 0.6          # IPPE: flag ambiguous when best_error / second_er
 rigid_planar_fit: true        # method rigid: after the 6-DOF solvePnP, fit only (x, y, theta) of the observed
                               # robot (it stands on the floor; tried from both IPPE branches of its largest face)
 planar_fit_iterations: 5      # Gauss-Newton steps of the planar fits (rigid devices, landmark refinement)
+planar_fit_tolerance: 1.0e-6  # stop when a step changes x, y (m) and theta (rad) by less than this
 ambiguous_heading: false      # false: an ambiguous hexagon marker never sets the heading when another face does
 
 landmark:
@@ -31,6 +35,7 @@ landmark:
                               # (OpenCV 4.10's detectDiamonds leaves them ~0.5 px off); 0 = keep OpenCV's
   inner_corner_iterations: 30 # cornerSubPix iterations
   inner_corner_eps_px: 0.001  # cornerSubPix stops when a corner moves less than this
+  duplicate_solution_rad: 0.02  # pose candidates whose rotations differ less than this are one candidate
   planar_refine: true         # refine (x, y, theta) of base_link with the camera's known height/tilt
                               # (beyond the paper; false = the exact 6-DOF chain of Eqs. 19-23 only)
 

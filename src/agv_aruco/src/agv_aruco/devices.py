@@ -171,12 +171,12 @@ def planar_candidates(faces, T_cam_part, theta_p_rad, hardware):
     return starts
 
 
-def fit_rigid_planar(faces, T_cam_part, theta_p_rad, hardware, K, D, iterations):
+def fit_rigid_planar(faces, T_cam_part, theta_p_rad, hardware, K, D, iterations, tolerance):
     """Beyond the paper: fit only (x, y, theta) of the observed robot (on the floor) to all hexagon
     corners, from each start of ``planar_candidates``; the lowest RMS wins. Returns (T_cam_part, rms)."""
     obj, img = _part_model(faces)
     T_base_cam = T_base_camera(theta_p_rad, hardware)
-    fits = [fit_planar(OBJECT_POINTS, obj, T_base_cam, img, K, D, start, iterations)
+    fits = [fit_planar(OBJECT_POINTS, obj, T_base_cam, img, K, D, start, iterations, tolerance)
             for start in planar_candidates(faces, T_cam_part, theta_p_rad, hardware)]
     pose, rms = min(fits, key=lambda f: f[1])
     return inv_T(T_base_cam) @ T_from_pose2d(pose), rms
@@ -192,7 +192,7 @@ def estimate_rigid(robot_id, faces, theta_p_rad, hardware, K, D, params):
     T_cam_part, rms = rigid_part_pose(part_faces, K, D)
     if hexagon and params.rigid_planar_fit:
         T_cam_part, rms = fit_rigid_planar(hexagon, T_cam_part, theta_p_rad, hardware, K, D,
-                                           params.planar_fit_iterations)
+                                           params.planar_fit_iterations, params.planar_fit_tolerance)
     part = hardware.hexagon if hexagon else hardware.cube
     if hexagon:
         axis = np.array([hardware.axis_xy_m[0], hardware.axis_xy_m[1], part.center_z_m, 1.0])

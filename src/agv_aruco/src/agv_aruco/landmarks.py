@@ -79,7 +79,7 @@ def _solutions(obj, img, K, D, flags):
             for i in range(count)]
 
 
-def distinct_solutions(solutions, min_angle_rad=0.02):
+def distinct_solutions(solutions, min_angle_rad):
     """Drop solutions whose rotation is within ``min_angle_rad`` of a better one (SQPnP often
     repeats an IPPE branch). ``solutions`` sorted best first; the order is kept."""
     kept = []
@@ -117,12 +117,13 @@ def wall_offset(landmark):
     return wrap_angle(landmark.normal_yaw - math.pi)
 
 
-def refine_planar(pose, obj_local, img_pts, landmark, theta_p_rad, hardware, K, D, iterations):
+def refine_planar(pose, obj_local, img_pts, landmark, theta_p_rad, hardware, K, D, iterations, tolerance):
     """Beyond the paper: fit (x, y, theta) of base_link in map with the camera's height and tilt fixed
     by the mount (the robot stands on the floor), from the 6-DOF chain's pose. Returns (pose, rms px)."""
     T = landmark_pose_in_map(landmark)
     obj_map = obj_local @ T[:3, :3].T + T[:3, 3]
-    return fit_planar(MAP_POINTS, obj_map, T_base_camera(theta_p_rad, hardware), img_pts, K, D, pose, iterations)
+    return fit_planar(MAP_POINTS, obj_map, T_base_camera(theta_p_rad, hardware), img_pts, K, D, pose, iterations,
+                      tolerance)
 
 
 def choose_candidate(candidates, ambiguity_ratio, theta_p_rad, hardware):
@@ -153,7 +154,7 @@ def estimate_landmark(landmark, landmark_set, inner_px, marker_px, theta_p_rad, 
     solutions = planar_pose_solutions(obj, img, K, D, params.max_reprojection_error_px)
     if not solutions:
         return None
-    solutions = distinct_solutions(solutions)
+    solutions = distinct_solutions(solutions, params.landmark.duplicate_solution_rad)
     if len(solutions) > 1 and solutions[0][1] / max(solutions[1][1], 1e-12) <= params.ambiguity_ratio:
         solutions = solutions[:1]           # clear winner: no need to refine the other branch
     candidates = []
@@ -161,7 +162,7 @@ def estimate_landmark(landmark, landmark_set, inner_px, marker_px, theta_p_rad, 
         pose = robot_pose_from_landmark(T_cam_lm, landmark, theta_p_rad, hardware)
         if params.landmark.planar_refine:
             pose, rms = refine_planar(pose, obj, img, landmark, theta_p_rad, hardware, K, D,
-                                      params.planar_fit_iterations)
+                                      params.planar_fit_iterations, params.planar_fit_tolerance)
         candidates.append((T_cam_lm, pose, rms))
     best = choose_candidate(candidates, params.ambiguity_ratio, theta_p_rad, hardware)
     T_cam_lm, pose, rms = best

@@ -23,6 +23,9 @@ class DetectorParams:
     corner_refine_min_accuracy_px: float
     min_marker_perimeter_rate: float
     edge_refine_passes: int
+    edge_refine_side_fraction: tuple
+    edge_refine_points_per_side: int
+    edge_refine_min_contrast_gray: float
 
 
 @dataclass(frozen=True)
@@ -31,6 +34,7 @@ class LandmarkParams:
     inner_corner_win_px: int
     inner_corner_iterations: int
     inner_corner_eps_px: float
+    duplicate_solution_rad: float
     planar_refine: bool
 
 
@@ -74,6 +78,7 @@ class ArucoParams:
     ambiguous_heading: bool
     rigid_planar_fit: bool
     planar_fit_iterations: int
+    planar_fit_tolerance: float
     landmark: LandmarkParams
     covariance: CovarianceParams
     timing: TimingParams
@@ -115,6 +120,16 @@ def _flag(d, key, where):
     return value
 
 
+def _fraction_range(d, key, where):
+    value = _get(d, key, where)
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise ParamError("parameter '%s%s' must be [start, end], got %r" % (where, key, value))
+    lo, hi = (_number({"v": v}, "v", where + key + ".", 0.0, 1.0) for v in value)
+    if not lo < hi:
+        raise ParamError("parameter '%s%s' must have start < end, got %r" % (where, key, value))
+    return (lo, hi)
+
+
 def _sigma_model(d, where):
     return SigmaModel(*(_nonneg(d, k, where) for k in ("depth_gain", "lateral_gain", "heading_gain")),
                       _positive(d, "position_floor_m", where), _positive(d, "heading_floor_rad", where))
@@ -130,12 +145,16 @@ def params_from_dict(d):
                               int(_number(det, "corner_refine_max_iterations", "detector.", 1, 1000)),
                               _positive(det, "corner_refine_min_accuracy_px", "detector."),
                               _number(det, "min_marker_perimeter_rate", "detector.", 0.0, 4.0, low_open=True),
-                              int(_number(det, "edge_refine_passes", "detector.", 0, 10)))
+                              int(_number(det, "edge_refine_passes", "detector.", 0, 10)),
+                              _fraction_range(det, "edge_refine_side_fraction", "detector."),
+                              int(_number(det, "edge_refine_points_per_side", "detector.", 3, 100)),
+                              _nonneg(det, "edge_refine_min_contrast_gray", "detector."))
     lm = _get(d, "landmark", "")
     landmark = LandmarkParams(_flag(lm, "use_marker_corners", "landmark."),
                               int(_number(lm, "inner_corner_win_px", "landmark.", 0, 50)),
                               int(_number(lm, "inner_corner_iterations", "landmark.", 1, 1000)),
                               _positive(lm, "inner_corner_eps_px", "landmark."),
+                              _positive(lm, "duplicate_solution_rad", "landmark."),
                               _flag(lm, "planar_refine", "landmark."))
     cov = _get(d, "covariance", "")
     covariance = CovarianceParams(_positive(cov, "pixel_noise_floor_px", "covariance."),
@@ -153,7 +172,8 @@ def params_from_dict(d):
                        _positive(d, "max_reprojection_error_px", ""),
                        _number(d, "ambiguity_ratio", "", 0.0, 1.0, low_open=True),
                        _flag(d, "ambiguous_heading", ""), _flag(d, "rigid_planar_fit", ""),
-                       int(_number(d, "planar_fit_iterations", "", 1, 100)), landmark, covariance, timing)
+                       int(_number(d, "planar_fit_iterations", "", 1, 100)), _positive(d, "planar_fit_tolerance", ""),
+                       landmark, covariance, timing)
 
 
 def default_params_path():

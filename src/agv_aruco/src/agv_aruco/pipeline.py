@@ -121,7 +121,9 @@ class VisionPipeline:
         corners = [device_markers[rid][i][1] for rid, i in keys] + [landmark_markers[m] for m in ids]
         if not corners:
             return
-        refined = refine_corners(gray, corners, self.modules, self.params.detector.edge_refine_passes)
+        det = self.params.detector
+        refined = refine_corners(gray, corners, self.modules, det.edge_refine_passes, det.edge_refine_side_fraction,
+                                 det.edge_refine_points_per_side, det.edge_refine_min_contrast_gray)
         for (rid, i), c in zip(keys, refined):
             device_markers[rid][i] = (device_markers[rid][i][0], c)
         for m, c in zip(ids, refined[len(keys):]):

@@ -65,10 +65,11 @@ def _residual_and_jacobian(kind, pts, pose, R_cb, t_cb, obs, focal):
     return r.ravel(), J.reshape(-1, 3) * focal
 
 
-def fit_planar(kind, pts, T_base_camera, img_px, K, D, pose0, iterations):
+def fit_planar(kind, pts, T_base_camera, img_px, K, D, pose0, iterations, tolerance):
     """Gauss-Newton on pose = (x, y, theta) minimising the reprojection error of ``pts`` (N, 3)
     (see ``points_in_base`` for ``kind``) through the camera at ``T_base_camera``.
 
+    Stops after ``iterations`` steps or when a step is below ``tolerance`` (m, m, rad).
     Returns (pose, rms px). Residuals are in px (normalized coordinates times the mean focal length).
     """
     obs = normalized_points(img_px, K, D)
@@ -82,6 +83,6 @@ def fit_planar(kind, pts, T_base_camera, img_px, K, D, pose0, iterations):
         delta = np.linalg.solve(J.T @ J + 1e-9 * np.eye(3), -J.T @ r)
         x += delta
         r = r + J @ delta                     # residual at the new pose, to first order
-        if np.max(np.abs(delta)) < 1e-6:      # m, m, rad: far below the measurement noise
+        if np.max(np.abs(delta)) < tolerance:     # m, m, rad
             break
     return (float(x[0]), float(x[1]), wrap_angle(float(x[2]))), rms_px(r)

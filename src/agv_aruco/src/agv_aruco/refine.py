@@ -88,12 +88,13 @@ def refine_pass(gray, corners, modules, fraction_range, points_per_side, min_con
     return np.where(ok[:, None, None], new, corners)
 
 
-def refine_corners(gray, corners_list, modules, passes=2, fraction_range=(0.2, 0.8), points_per_side=8,
-                   min_contrast=20.0):
+def refine_corners(gray, corners_list, modules, passes, fraction_range, points_per_side, min_contrast):
     """Corners of markers (list of (4, 2)) refined on their outer border edges, in the same order.
 
     ``modules`` is a marker's side in modules (bits + 2 border); each profile across a side spans
     half a module inside (the black border) and half a module outside (the white quiet zone).
+    ``fraction_range`` (start, end) of each side is sampled at ``points_per_side`` profiles;
+    profiles with less than ``min_contrast`` gray levels between min and max are ignored.
     """
     if len(corners_list) == 0:
         return []
