@@ -26,6 +26,9 @@ def test_defaults_load():
     (("covariance", "device_paper", "position_floor_m"), 0.0, "covariance.device_paper.position_floor_m"),
     (("timing", "angle_max_gap_s"), "soon", "timing.angle_max_gap_s"),
     (("landmark", "planar_refine"), "yes", "landmark.planar_refine"),
+    (("detector", "edge_refine_side_fraction"), [0.8, 0.2], "detector.edge_refine_side_fraction"),
+    (("detector", "edge_refine_side_fraction"), 0.5, "detector.edge_refine_side_fraction"),
+    (("planar_fit_tolerance",), 0.0, "planar_fit_tolerance"),
 ])
 def test_bad_values_name_the_key(raw, path, value, text):
     d = copy.deepcopy(raw)
