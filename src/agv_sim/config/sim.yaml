@@ -51,6 +51,7 @@ world:                        # the world node
   real_time_factor: 1.0       # simulated s per wall s (sim time); <= 0 = as fast as possible
   clock_step_s: 0.01          # one /clock lock-step (<= 0.01: physics >= 100 Hz)
   vrpn_rate_hz: 100.0         # /vrpn_client_node/robotN/pose
+  world_state_rate_hz: 25.0   # /sim/world_state (others' states for rendering; sent at once when a contact pushes)
   step_timeout_s: 2.0         # wall s without a robot's state before it is marked absent (not waited for)
   startup_timeout_s: 60.0     # wall s to wait for all robots before the clock starts anyway
   resend_period_s: 0.2        # while waiting, the current /clock is republished this often

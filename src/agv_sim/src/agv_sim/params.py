@@ -79,6 +79,7 @@ class WorldParams:
     real_time_factor: float = 1.0       # simulated s per wall s; <= 0 = as fast as possible
     clock_step_s: float = 0.01          # one /clock tick = one lock-step (100 Hz)
     vrpn_rate_hz: float = 100.0         # /vrpn_client_node/robotN/pose
+    world_state_rate_hz: float = 25.0   # /sim/world_state to the hardware nodes (at once when a contact pushes)
     step_timeout_s: float = 2.0         # wall s to wait for a robot's state before marking it absent
     startup_timeout_s: float = 60.0     # wall s to wait for all robots before starting the clock
     resend_period_s: float = 0.2        # while waiting, the current /clock is republished this often
@@ -172,7 +173,8 @@ def validate(p):
     _check(h.placement_std_xy_m >= 0.0 and h.placement_std_theta_rad >= 0.0, "placement std must be >= 0")
     _check(h.servo in ("model", "external"), "parameter 'hardware.servo' must be 'model' or 'external'")
     _check(h.image_encoding in ("mono8", "bgr8"), "parameter 'hardware.image_encoding' must be mono8 or bgr8")
-    for key in ("clock_step_s", "vrpn_rate_hz", "step_timeout_s", "startup_timeout_s", "resend_period_s"):
+    for key in ("clock_step_s", "vrpn_rate_hz", "world_state_rate_hz", "step_timeout_s", "startup_timeout_s",
+                "resend_period_s"):
         _check(getattr(w, key) > 0.0, "parameter 'world.%s' must be > 0" % key)
     _check(w.contact_release_m >= 0.0, "parameter 'world.contact_release_m' must be >= 0")
     _check(w.clock_step_s <= 0.01 + 1e-12, "parameter 'world.clock_step_s' must be <= 0.01 (physics >= 100 Hz)")

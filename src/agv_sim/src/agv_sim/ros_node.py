@@ -243,6 +243,7 @@ class WorldNode:
         self.pub_count.publish(Int32(0))
         rospy.Subscriber(ROBOT_STATE_TOPIC, Float64MultiArray, self.on_robot_state, queue_size=100, tcp_nodelay=True)
         self.vrpn_every = max(1, int(round(1.0 / (wp.vrpn_rate_hz * wp.clock_step_s))))
+        self.world_every = max(1, int(round(1.0 / (wp.world_state_rate_hz * wp.clock_step_s))))
         rospy.loginfo("sim world: robots %s, %s time, real_time_factor %.2f", ids, "sim" if self.sim_time else "wall",
                       wp.real_time_factor)
 
@@ -281,7 +282,9 @@ class WorldNode:
         for s in states:
             s.push_x, s.push_y = pushes.get(s.robot_id, (0.0, 0.0))
             s.x, s.y = s.x + s.push_x, s.y + s.push_y
-        self.pub_world.publish(states_msg(states))
+        pushed = any(s.push_x or s.push_y for s in states)
+        if pushed or step_index % self.world_every == 0:       # a push goes out at once
+            self.pub_world.publish(states_msg(states))
         if step_index % self.vrpn_every == 0:
             for s in states:
                 self.pub_vrpn[s.robot_id].publish(_pose_msg(s, stamp))
