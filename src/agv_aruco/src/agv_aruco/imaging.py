@@ -52,6 +52,12 @@ def camera_model(K_row_major, D):
     return K, (D if D.size else np.zeros(5))
 
 
+def check_image_size(info_width, info_height, width, height):
+    """ImageError when camera_info gives a size (non-zero) that differs from the image's."""
+    if info_width and info_height and (info_width, info_height) != (width, height):
+        raise ImageError("image is %dx%d but camera_info says %dx%d" % (width, height, info_width, info_height))
+
+
 def draw_debug(gray, result):
     """BGR image with the markers, device centres and diamond corners of a FrameResult drawn."""
     image = cv2.cvtColor(gray, cv2.COLOR_GRAY2BGR)

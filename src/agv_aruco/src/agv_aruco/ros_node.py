@@ -21,7 +21,7 @@ from agv_common.config import ConfigError, robot_from_dict, robot_name, scenario
 from agv_common.transforms import yaw_from_quaternion
 
 from agv_aruco.history import AngleHistory, FrameGate
-from agv_aruco.imaging import ImageError, camera_model, decode_gray, draw_debug, encode_bgr
+from agv_aruco.imaging import ImageError, camera_model, check_image_size, decode_gray, draw_debug, encode_bgr
 from agv_aruco.params import ParamError, params_from_dict
 from agv_aruco.pipeline import VisionPipeline
 
@@ -140,6 +140,7 @@ class ArucoNode:
             return
         try:
             K, D = camera_model(self.camera_info.K, self.camera_info.D)
+            check_image_size(self.camera_info.width, self.camera_info.height, msg.width, msg.height)
         except ImageError as err:
             self.reject("bad_camera_info", str(err))
             return

@@ -5,7 +5,7 @@ import re
 import numpy as np
 import pytest
 
-from agv_aruco.imaging import ImageError, camera_model, decode_gray, encode_bgr
+from agv_aruco.imaging import ImageError, camera_model, check_image_size, decode_gray, encode_bgr
 
 
 def test_mono8_with_row_padding():
@@ -58,3 +58,10 @@ def test_camera_model_good_and_bad():
         camera_model([615, 0, 320, 0, 615, 240, 0, 0, 1], [0, math.nan, 0, 0, 0])
     with pytest.raises(ImageError, match="9 finite"):
         camera_model([615, 0, 320], [0] * 5)
+
+
+def test_image_size_must_match_camera_info():
+    check_image_size(640, 480, 640, 480)
+    check_image_size(0, 0, 320, 240)                 # camera_info without a size: nothing to compare
+    with pytest.raises(ImageError, match="320x240 but camera_info says 640x480"):
+        check_image_size(640, 480, 320, 240)
