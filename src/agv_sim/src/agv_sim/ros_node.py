@@ -10,6 +10,7 @@ world node (``agv_sim/world_node``, name ``/sim_world``):
   ``/sim/contacts`` (one line per new contact) and ``/sim/contact_count`` (latched).
 Time stepping: see agv_sim.world (lock-step on /clock in sim time; free-running in wall time).
 """
+import dataclasses
 import threading
 import time
 import warnings
@@ -273,9 +274,9 @@ class WorldNode:
     # ------------------------------------------------------------------ outputs
 
     def _publish(self, t_s, stamp, step_index):
-        with self.cond:
-            states = [self.states[rid] for rid in self.robot_ids if rid in self.states]
-        if not self.sim_time:        # wall clock: bring every state to the common time
+        with self.cond:              # copies: the received states stay as they came
+            states = [dataclasses.replace(self.states[rid]) for rid in self.robot_ids if rid in self.states]
+        if not self.sim_time:        # wall clock: bring every state to the common time (held when stale)
             max_s = self.params.hardware.others_max_extrapolation_s
             states = [_moved(s, t_s, *extrapolate(s, t_s, max_s)) for s in states]
         pushes, events = self.contacts.update(states, t_s)
