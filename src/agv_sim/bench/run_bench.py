@@ -65,8 +65,8 @@ def scenario_with(n_robots):
 
 
 def launch_file(n_robots, scenario_yaml):
-    hardware = "\n".join('  <include file="$(find agv_sim)/launch/hardware.launch"><arg name="robot_id" value="%d"/>'
-                         '</include>' % i for i in range(1, n_robots + 1))
+    hardware = "\n".join('  <group ns="robot%d"><include file="$(find agv_sim)/launch/hardware.launch">'
+                         '<arg name="robot_id" value="%d"/></include></group>' % (i, i) for i in range(1, n_robots + 1))
     return """<launch>
   <param name="/use_sim_time" value="true"/>
   <rosparam command="load" file="%s" ns="scenario"/>

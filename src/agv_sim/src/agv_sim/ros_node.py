@@ -86,6 +86,9 @@ class HardwareNode:
     def __init__(self):
         self.robot_id = int(rospy.get_param("robot_id"))
         self.name = config.robot_name(self.robot_id)
+        if rospy.get_namespace().strip("/") != self.name:
+            raise config.ConfigError("the hardware node of robot %d must run in namespace /%s, not %s"
+                                     % (self.robot_id, self.name, rospy.get_namespace()))
         self.hardware = config.robot_from_dict(rospy.get_param("robot"))
         self.scenario = config.scenario_from_dict(rospy.get_param("/scenario"))
         self.params = load_sim_params()
