@@ -67,13 +67,17 @@ class Rejections:
             rospy.logwarn("rejected %s (%d so far): %s", what, self.counts[what], why)
 
 
-def sync_publisher(name, kind, **kwargs):
-    """A synchronous publisher (queue_size=None): the lock-step messages go out in the caller's
-    thread at once; a queued rospy publisher hands each message to another thread and then yields
-    the CPU (time.sleep(0)), which costs a scheduling round per message on a loaded machine."""
+def step_publisher(name, kind, sync):
+    """Publisher of a per-step topic. ``sync`` (simulated time, one machine): synchronous
+    (queue_size=None), the lock-step messages go out in the caller's thread at once; a queued rospy
+    publisher hands each message to another thread and then yields the CPU (time.sleep(0)), a
+    scheduling round per message on a loaded machine. Wall-clock mode keeps rospy's queue, so that
+    a cut network link (a full socket buffer) never blocks the publishing node."""
+    if not sync:
+        return rospy.Publisher(name, kind, queue_size=10, tcp_nodelay=True)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return rospy.Publisher(name, kind, queue_size=None, tcp_nodelay=True, **kwargs)
+        return rospy.Publisher(name, kind, queue_size=None, tcp_nodelay=True)
 
 
 def _finite(*values):
@@ -110,7 +114,7 @@ class HardwareNode:
         self.pub_angle = None if hp.servo == "external" else rospy.Publisher("platform/angle", Float32, queue_size=10)
         self.pub_image = rospy.Publisher("camera/color/image_raw", Image, queue_size=2)
         self.pub_info = rospy.Publisher("camera/color/camera_info", CameraInfo, queue_size=2)
-        self.pub_state = sync_publisher(ROBOT_STATE_TOPIC, Float64MultiArray)
+        self.pub_state = step_publisher(ROBOT_STATE_TOPIC, Float64MultiArray, self.sim_time)
         rospy.Subscriber("cmd_vel", Twist, self.on_cmd_vel, queue_size=10)
         if hp.servo == "external":
             rospy.Subscriber("platform/angle", Float32, self.on_external_angle, queue_size=10)
@@ -238,10 +242,10 @@ class WorldNode:
         self.states = {}
         self.cond = threading.Condition()
         self.rejections = Rejections()
-        self.pub_clock = sync_publisher("/clock", Clock) if self.sim_time else None
-        self.pub_world = sync_publisher(WORLD_STATE_TOPIC, Float64MultiArray)
-        self.pub_vrpn = {rid: sync_publisher("/vrpn_client_node/%s/pose" % config.robot_name(rid), PoseStamped)
-                         for rid in ids}
+        self.pub_clock = step_publisher("/clock", Clock, True) if self.sim_time else None
+        self.pub_world = step_publisher(WORLD_STATE_TOPIC, Float64MultiArray, self.sim_time)
+        self.pub_vrpn = {rid: step_publisher("/vrpn_client_node/%s/pose" % config.robot_name(rid), PoseStamped,
+                                             self.sim_time) for rid in ids}
         self.pub_contacts = rospy.Publisher("/sim/contacts", String, queue_size=50)
         self.pub_count = rospy.Publisher("/sim/contact_count", Int32, queue_size=1, latch=True)
         self.pub_count.publish(Int32(0))
