@@ -29,7 +29,7 @@ out=$(vermin -q --no-tips --eval-annotations --target=3.8- --violations "${PY_FI
 echo "$out" | tail -n 30; record vermin_py38 $st "$out"
 
 echo "== pytest (package cores)"
-mapfile -t UNIT_DIRS < <(ls -d src/*/test/unit 2>/dev/null)
+mapfile -t UNIT_DIRS < <(ls -d src/*/test/unit test/system 2>/dev/null)
 python3 -m pytest -q -p no:cacheprovider --junitxml="$RESULTS/pytest/pytest.xml" "${UNIT_DIRS[@]}"
 
 echo "== rostest (catkin_make run_tests)"
