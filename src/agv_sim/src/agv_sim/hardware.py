@@ -14,6 +14,7 @@ from agv_common import device
 from agv_common.transforms import T_from_pose2d
 
 from agv_sim.drive import DiffDrive
+from agv_sim.occlusion import Occlusions
 from agv_sim.render import CameraRenderer
 from agv_sim.servo import AX12Servo
 from agv_sim.world import RobotState, extrapolate
@@ -61,6 +62,7 @@ class SimRobot:
         self.t_s = start_s
         self.renderer = CameraRenderer(hardware, scenario, params.render) if render else None
         self.others = {}
+        self.occlusions = Occlusions()
         self.schedules = {TICKS: Schedule(hp.ticks_rate_hz), ANGLE: Schedule(hp.angle_rate_hz),
                           CAMERA: Schedule(hardware.camera.rate_hz)}
         self.start_at(start_s)
@@ -85,6 +87,10 @@ class SimRobot:
     def set_external_angle(self, theta_rad):
         """servo: external - the firmware's platform/angle is the true platform angle."""
         self.servo.theta_rad = float(theta_rad)
+
+    def set_occlusions(self, occlusions):
+        """agv_sim.occlusion.Occlusions: landmarks and robots this camera must not see from now on."""
+        self.occlusions = occlusions
 
     def update_others(self, states):
         """World state: the other robots' states, and the push the world applied to this one."""
@@ -129,4 +135,8 @@ class SimRobot:
         return T_from_pose2d(self.drive.pose) @ device.T_base_camera(self.servo.theta_rad, self.hardware)
 
     def render(self, t_s, noisy=True):
-        return self.renderer.render(self.T_map_camera(), self.others_at(t_s), self.rng_camera if noisy else None)
+        """The camera frame at t_s, without the landmarks and robots occluded for this robot."""
+        hidden_landmarks, hidden_robots = self.occlusions.hidden_for(self.robot_id)
+        others = [o for o in self.others_at(t_s) if o[0] not in hidden_robots]
+        return self.renderer.render(self.T_map_camera(), others, self.rng_camera if noisy else None,
+                                    hidden_landmarks=hidden_landmarks)

@@ -176,7 +176,7 @@ class CameraRenderer:
             image, side_m = textures.diamond_texture(dictionary, lm.marker_ids, lms.square_length_m,
                                                      lms.marker_length_m, self.params.diamond_px_per_square)
             texture = _Texture(_levels(image, self.params), side_m, self.params.mip_level_ratio)
-            out.append((device.T_map_landmark(lm), texture))
+            out.append((device.T_map_landmark(lm), texture, lm.id))
         return out
 
     def _make_wall_markers(self, wall_markers):
@@ -185,7 +185,7 @@ class CameraRenderer:
         for marker_id, T_map_marker, size_m in wall_markers:
             image, scale = textures.marker_texture(_DICTIONARY, int(marker_id), self.params.texture_px_per_module)
             texture = _Texture(_levels(image, self.params), size_m * scale, self.params.mip_level_ratio)
-            out.append((np.asarray(T_map_marker, dtype=float), texture))
+            out.append((np.asarray(T_map_marker, dtype=float), texture, None))
         return out
 
     def _robot_model(self, robot_id):
@@ -302,9 +302,10 @@ class CameraRenderer:
 
     # ------------------------------------------------------------------ scene parts
 
-    def _draw_landmarks(self, image, T_cam_map, drawn):
-        order = sorted(self._landmarks, key=lambda lm: -np.linalg.norm((T_cam_map @ lm[0])[:3, 3]))
-        for T_map_lm, texture in order:
+    def _draw_landmarks(self, image, T_cam_map, drawn, hidden_landmarks):
+        shown = [lm for lm in self._landmarks if lm[2] is None or lm[2] not in hidden_landmarks]
+        order = sorted(shown, key=lambda lm: -np.linalg.norm((T_cam_map @ lm[0])[:3, 3]))
+        for T_map_lm, texture, _ in order:
             T_cam_lm = T_cam_map @ T_map_lm
             if not self._visible(T_cam_lm[:3, 3], texture.side_m / math.sqrt(2.0)):
                 continue
@@ -401,17 +402,18 @@ class CameraRenderer:
 
     # ------------------------------------------------------------------ public
 
-    def render(self, T_map_camera, robots, rng=None, drawn=None):
+    def render(self, T_map_camera, robots, rng=None, drawn=None, hidden_landmarks=()):
         """Image (H, W) uint8 seen from ``T_map_camera`` with the other ``robots`` in view.
 
         ``drawn``: optional list that receives the marker IDs (and landmark entries) actually
         warped into the image (before occlusion by nearer bodies), for tests and debugging.
+        ``hidden_landmarks``: scenario landmark ids not drawn (covered; agv_sim.occlusion).
         """
         w, h = self.size
         image = np.full((h, w), self.params.background_gray, dtype=np.uint8)
         drawn = [] if drawn is None else drawn
         T_cam_map = inv_T(np.asarray(T_map_camera, dtype=float))
-        self._draw_landmarks(image, T_cam_map, drawn)
+        self._draw_landmarks(image, T_cam_map, drawn, frozenset(hidden_landmarks))
         cam_xy = np.asarray(T_map_camera)[:2, 3]
         far_first = sorted(robots, key=lambda r: -math.hypot(r[1][0] - cam_xy[0], r[1][1] - cam_xy[1]))
         for robot_id, pose2d, theta_p in far_first:
@@ -419,9 +421,10 @@ class CameraRenderer:
                              drawn)
         return self._apply_sensor(image, rng)
 
-    def render_from_pose(self, pose2d, theta_p_rad, robots, rng=None, drawn=None):
+    def render_from_pose(self, pose2d, theta_p_rad, robots, rng=None, drawn=None, hidden_landmarks=()):
         """Render from the observer's base pose in map and its platform angle."""
-        return self.render(camera_pose_in_map(pose2d, theta_p_rad, self.hardware), robots, rng, drawn)
+        return self.render(camera_pose_in_map(pose2d, theta_p_rad, self.hardware), robots, rng, drawn,
+                           hidden_landmarks)
 
 
 def _frustum_planes(camera, margin_frac):

@@ -3,6 +3,7 @@
 hardware node (``agv_sim/hardware_node``, name ``hardware``, in ``/robotN``):
   subscribes ``cmd_vel``, ``platform/goal_angle`` (``~hardware/servo: model``) or ``platform/angle``
   (``external``: a real firmware drives the platform), ``/sim/world_state``, ``/clock`` (sim time);
+  and ``/sim/occlusions`` (JSON, agv_sim.occlusion: landmarks/robots hidden from the cameras, for fault tests);
   publishes ``wheel_ticks``, ``platform/angle`` (model only), ``camera/color/image_raw``,
   ``camera/color/camera_info``, ``/sim/robot_state`` (its true state, for the world node only).
 world node (``agv_sim/world_node``, name ``/sim_world``):
@@ -28,12 +29,14 @@ from agv_common import config
 from agv_common.transforms import quaternion_from_yaw
 
 from agv_sim.hardware import ANGLE, CAMERA, TICKS, SimRobot
+from agv_sim.occlusion import OcclusionError, parse_occlusions
 from agv_sim.params import SimParamError, sim_params_from_dict
 from agv_sim.world import FIELDS, Contacts, Lockstep, decode_states, encode_states, extrapolate, pacing_delay_s
 
 SECTIONS = ("render", "drive", "servo", "hardware", "world")
 ROBOT_STATE_TOPIC = "/sim/robot_state"
 WORLD_STATE_TOPIC = "/sim/world_state"
+OCCLUSIONS_TOPIC = "/sim/occlusions"
 
 
 def load_sim_params():
@@ -121,6 +124,7 @@ class HardwareNode:
         else:
             rospy.Subscriber("platform/goal_angle", Float32, self.on_goal_angle, queue_size=10)
         rospy.Subscriber(WORLD_STATE_TOPIC, Float64MultiArray, self.on_world_state, queue_size=10, tcp_nodelay=True)
+        rospy.Subscriber(OCCLUSIONS_TOPIC, String, self.on_occlusions, queue_size=10)
         if self.sim_time:
             rospy.Subscriber("/clock", Clock, self.on_clock, queue_size=10, tcp_nodelay=True)
 
@@ -170,6 +174,16 @@ class HardwareNode:
             return
         with self.lock:
             self.robot.update_others(states)
+
+    def on_occlusions(self, msg):
+        try:
+            occlusions = parse_occlusions(msg.data)
+        except OcclusionError as err:
+            self.rejections.reject(OCCLUSIONS_TOPIC, str(err))
+            return
+        with self.lock:
+            self.robot.set_occlusions(occlusions)
+        rospy.loginfo("%s hardware: occlusions now %s", self.name, occlusions.hidden_for(self.robot_id))
 
     def on_clock(self, msg):
         self.step(msg.clock)
