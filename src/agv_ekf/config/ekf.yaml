@@ -39,6 +39,24 @@ landmark_covariance_scale: 1.0
 # chi-square 99.9% quantile for 3 degrees of freedom (SPEC Sec. 7). Must be > 0.
 gate_chi2: 16.266
 
+# Gate lock-out recovery (agv_ekf/recovery.py). One wrong fix accepted while P was large, or a
+# drift, can leave the filter wrong AND confident; the gate then rejects every correct fix for
+# good. When at least recovery_min_fixes gated-out fixes (any landmarks; no fix accepted in
+# between), all within recovery_window_s (s) and spread over at least recovery_min_span_s (s),
+# agree with the newest of them, the pose is re-initialised from their consensus with the
+# covariance of one fix (logged as a warning, counted as landmark_recovered). At 15 Hz, 8 fixes
+# over >= 0.5 s: a single outlier, or a burst of wrong fixes from one frame's processing, cannot
+# do it, and a locked-out robot recovers in about a second of seeing a landmark.
+recovery_min_fixes: 8        # integer >= 2
+recovery_window_s: 3.0       # s, > 0
+recovery_min_span_s: 0.5     # s, >= 0 and < recovery_window_s
+# Agreement of two fixes (the newest and one carried to its stamp by the encoder motion):
+# squared Mahalanobis distance of their difference with covariance R_i + R_newest, 3 DOF.
+# 16.266 (chi-square 99.9 %) would be right for honest covariances; agv_aruco's are about 3x
+# too small (pose NEES ~14 instead of 3, README benchmark), hence 3 x 16.266. A 15 deg / 30 cm
+# disagreement with the filter is a distance of ~1e4, far beyond either value.
+recovery_consensus_chi2: 48.8
+
 # Out-of-sequence measurements: how much history is kept (s). A landmark stamped up to this long
 # before the newest measurement is inserted at its stamp and every later update is re-applied;
 # an older one is dropped and counted. Landmarks arrive 20-100 ms late, so 1 s is plenty.

@@ -10,6 +10,11 @@ Timing of an encoder interval [t0, t1] (Eqs. 37-42 give the mean speeds over it)
 update is applied at t0, the start of the interval, so the prediction to t1 integrates the
 speeds the wheels actually had in between. With the encoders alone the filter is therefore exactly
 the Euler dead reckoning of Eq. 25 (up to the gain being slightly below 1).
+
+Gate lock-out recovery (``recovery.LockoutMonitor``): when enough gated-out fixes agree with each
+other but not with the filter, a RECOVERY event is inserted at the newest one's stamp: it sets the
+pose to their consensus and the pose covariance to that of one fix (cross terms with v, omega
+cleared), and every later measurement is re-applied after it. Counted as ``landmark_recovered``.
 """
 import bisect
 from dataclasses import dataclass, field
@@ -18,10 +23,11 @@ import numpy as np
 from filterpy.kalman import ExtendedKalmanFilter
 
 from agv_common.angles import wrap_angle
-from agv_ekf import models
+from agv_ekf import models, recovery
 from agv_ekf.models import STATE_DIM, THETA, X, Y
 
-LANDMARK, ENCODER = 0, 1  # at equal stamps a landmark fix is applied before the next encoder interval
+# At equal stamps a recovery comes first, then a landmark fix, then the next encoder interval.
+RECOVERY, LANDMARK, ENCODER = -1, 0, 1
 
 ACCEPTED = "accepted"
 REJECTED_GATE = "rejected_gate"
@@ -30,7 +36,8 @@ REJECTED_COVARIANCE = "rejected_covariance"
 REJECTED_TOO_OLD = "rejected_too_old"
 REJECTED_NOT_INITIALISED = "rejected_not_initialised"
 REJECTED_NUMERICAL = "rejected_numerical"
-STATUSES = (ACCEPTED, REJECTED_GATE, REJECTED_NONFINITE, REJECTED_COVARIANCE, REJECTED_TOO_OLD,
+RECOVERED = "recovered"   # gated out, but with the earlier gated-out fixes it re-initialised the pose
+STATUSES = (ACCEPTED, RECOVERED, REJECTED_GATE, REJECTED_NONFINITE, REJECTED_COVARIANCE, REJECTED_TOO_OLD,
             REJECTED_NOT_INITIALISED, REJECTED_NUMERICAL)
 
 
@@ -101,6 +108,9 @@ class Localizer:
         self.counters.update({"landmark_out_of_sequence": 0, "replayed_updates": 0, "covariance_repairs": 0,
                               "resets": 0})
         self.last_mahalanobis_sq = float("nan")
+        self.last_recovery = None   # (recovery.Consensus, pose before (x, y, theta)) of the newest recovery
+        self.lockout = recovery.LockoutMonitor(params.recovery_min_fixes, params.recovery_window_s,
+                                               params.recovery_min_span_s, params.recovery_consensus_chi2)
         self._events = []
         self._keys = []
         self._base = None  # (t_s, x, P): the state before the first kept event
@@ -120,6 +130,7 @@ class Localizer:
         self._events, self._keys = [], []
         self._horizon_s = float(t_s)
         self.initialised = True
+        self.lockout.clear()
         self.counters["resets"] += 1
 
     def reset_prior(self, t_s, pose):
@@ -161,7 +172,7 @@ class Localizer:
         status = self._landmark_status(t_s, z, R)
         if status == ACCEPTED:
             status = self._insert(_Event(float(t_s), LANDMARK, self._next_seq(), z, R))
-            if status == ACCEPTED:
+            if status in (ACCEPTED, RECOVERED):
                 self._horizon_s = max(self._horizon_s, float(t_s))
         self.counters["landmark_" + status] += 1
         return status
@@ -196,9 +207,28 @@ class Localizer:
         x, P = self._predicted(x, P, event.t_s - t_prev)
         if event.kind == LANDMARK:
             if not self._passes_gate(x, P, event):
-                return REJECTED_GATE
+                return self._gated_out(x, event)
+            self.lockout.clear()
             if index < len(self._events):
                 self.counters["landmark_out_of_sequence"] += 1
+        return self._insert_at(index, x, P, event)
+
+    def _gated_out(self, x_prior, event):
+        """A gated-out fix: kept by the lock-out monitor; RECOVERED when it and the earlier ones outvote the filter."""
+        consensus = self.lockout.add(recovery.GatedFix(event.t_s, event.z, event.R, x_prior))
+        if consensus is None:
+            return REJECTED_GATE
+        index = bisect.bisect_right(self._keys, (event.t_s, RECOVERY, self._seq + 1))
+        t_prev, x, P = self._state_before(index)
+        x, P = self._predicted(x, P, event.t_s - t_prev)
+        reset = _Event(event.t_s, RECOVERY, self._next_seq(), np.array(consensus.pose), consensus.covariance)
+        if self._insert_at(index, x, P, reset) != ACCEPTED:
+            return REJECTED_NUMERICAL
+        self.last_recovery = (consensus, pose_of(x_prior))
+        return RECOVERED
+
+    def _insert_at(self, index, x, P, event):
+        """Apply ``event`` to the prior (x, P) at its stamp, keep it at ``index`` and re-apply the later ones."""
         updated = self._apply(x, P, event)
         if updated is None:
             return REJECTED_NUMERICAL
@@ -259,6 +289,8 @@ class Localizer:
 
     def _apply(self, x, P, event):
         """Eqs. 34-36 for one event on copies of (x, P); None when the result would not be finite."""
+        if event.kind == RECOVERY:
+            return self._recovered(x, P, event)
         self.ekf.x, self.ekf.P = x.copy(), P.copy()
         if event.kind == LANDMARK:
             self.ekf.update(event.z, models.landmark_jacobian, models.landmark_h, R=event.R,
@@ -271,6 +303,16 @@ class Localizer:
         if not (np.all(np.isfinite(x_new)) and np.all(np.isfinite(P_new))):
             return None
         return x_new, P_new
+
+    def _recovered(self, x, P, event):
+        """RECOVERY event: pose := consensus z, pose covariance := its R, no pose-speed correlation."""
+        x_new, P_new = x.copy(), P.copy()
+        x_new[:3] = event.z
+        x_new[THETA] = wrap_angle(x_new[THETA])
+        P_new[:3, :] = 0.0
+        P_new[:, :3] = 0.0
+        P_new[:3, :3] = event.R
+        return x_new, self._repaired(P_new)
 
     def _repaired(self, P):
         """Symmetric P with eigenvalues >= min_variance (repairs are counted)."""

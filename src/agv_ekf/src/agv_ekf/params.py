@@ -36,6 +36,10 @@ class EkfParams:
     landmark_std: Tuple[float, float, float]
     landmark_covariance_scale: float
     gate_chi2: float
+    recovery_min_fixes: int
+    recovery_window_s: float
+    recovery_min_span_s: float
+    recovery_consensus_chi2: float
     history_s: float
     tick_jump_margin: float
     tick_jump_slack_ticks: int
@@ -82,6 +86,14 @@ def ekf_params_from_dict(d):
     slack = _number(d, "tick_jump_slack_ticks", positive=False)
     if slack < 0 or slack != int(slack):
         raise ParamsError("EKF parameter '~tick_jump_slack_ticks' must be an integer >= 0, got %r" % slack)
+    min_fixes = _number(d, "recovery_min_fixes")
+    if min_fixes < 2 or min_fixes != int(min_fixes):
+        raise ParamsError("EKF parameter '~recovery_min_fixes' must be an integer >= 2, got %r" % min_fixes)
+    window_s = _number(d, "recovery_window_s")
+    min_span_s = _number(d, "recovery_min_span_s", positive=False)
+    if not 0.0 <= min_span_s < window_s:
+        raise ParamsError("EKF parameter '~recovery_min_span_s' must be >= 0 and < recovery_window_s (%g), got %r"
+                          % (window_s, min_span_s))
     map_frame = _require(d, "map_frame")
     if not isinstance(map_frame, str) or not map_frame or map_frame.startswith("/"):
         raise ParamsError("EKF parameter '~map_frame' must be a non-empty frame id without '/', got %r" % map_frame)
@@ -94,6 +106,10 @@ def ekf_params_from_dict(d):
         landmark_std=_vector(d, "landmark_std", 3),
         landmark_covariance_scale=_number(d, "landmark_covariance_scale"),
         gate_chi2=_number(d, "gate_chi2"),
+        recovery_min_fixes=int(min_fixes),
+        recovery_window_s=window_s,
+        recovery_min_span_s=min_span_s,
+        recovery_consensus_chi2=_number(d, "recovery_consensus_chi2"),
         history_s=_number(d, "history_s"),
         tick_jump_margin=_number(d, "tick_jump_margin"),
         tick_jump_slack_ticks=int(slack),

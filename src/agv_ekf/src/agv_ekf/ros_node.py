@@ -19,7 +19,7 @@ from nav_msgs.msg import Odometry
 from agv_common.config import ConfigError, robot_from_dict, robot_name, scenario_from_dict
 from agv_common.transforms import quaternion_from_yaw, yaw_from_quaternion
 from agv_ekf import encoders
-from agv_ekf.filter import ACCEPTED
+from agv_ekf.filter import ACCEPTED, RECOVERED
 from agv_ekf.models import OMEGA, THETA, V, X, Y
 from agv_ekf.params import ParamsError, drive_from_robot, ekf_params_from_dict
 from agv_ekf.pipeline import EkfPipeline, LandmarkFix
@@ -77,6 +77,14 @@ class EkfNode:
         rospy.logwarn_throttle(self.params.log_throttle_s, "ekf: %s rejected (%s); %d inputs rejected so far",
                                what, detail, self.pipeline.rejection_count())
 
+    def warn_recovery(self, landmark_id, consensus, pose_before):
+        """Every recovery is logged (they need >= recovery_min_fixes fixes each, so they cannot flood)."""
+        rospy.logwarn("ekf: gate lock-out: %d gated-out fixes over %.2f s (newest landmark %d) agree, pose "
+                      "re-initialised from (%.3f, %.3f, %.1f deg) to (%.3f, %.3f, %.1f deg); recoveries so far: %d",
+                      consensus.n_fixes, consensus.span_s, landmark_id, pose_before[0], pose_before[1],
+                      math.degrees(pose_before[2]), consensus.pose[0], consensus.pose[1],
+                      math.degrees(consensus.pose[2]), self.pipeline.counters["landmark_recovered"])
+
     def check_clock(self):
         """Restart the filter when ROS time jumps back by more than history_s (simulation restarted)."""
         now = rospy.get_time()
@@ -106,8 +114,11 @@ class EkfNode:
                                  tuple(o.covariance)) for o in msg.observations]
             with self.lock:
                 statuses = self.pipeline.on_landmarks(msg.header.stamp.to_sec(), fixes, msg.header.frame_id)
+                last_recovery = self.pipeline.localizer.last_recovery
             for fix, status in zip(fixes, statuses):
-                if status != ACCEPTED:
+                if status == RECOVERED:
+                    self.warn_recovery(fix.landmark_id, *last_recovery)
+                elif status != ACCEPTED:
                     self.warn("landmark %d" % fix.landmark_id, status)
         except Exception as err:
             self.warn("aruco/landmarks", "%s: %s" % (type(err).__name__, err))

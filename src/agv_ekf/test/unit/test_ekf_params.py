@@ -37,6 +37,12 @@ def test_missing_key_named(key):
     ("landmark_std", [0.1, float("nan"), 0.1]),
     ("gate_chi2", 0),
     ("history_s", "long"),
+    ("recovery_min_fixes", 1),
+    ("recovery_min_fixes", 4.5),
+    ("recovery_window_s", 0.0),
+    ("recovery_min_span_s", -0.1),
+    ("recovery_min_span_s", 3.0),      # not shorter than recovery_window_s
+    ("recovery_consensus_chi2", float("nan")),
     ("tick_jump_slack_ticks", 2.5),
     ("tick_jump_slack_ticks", -1),
     ("map_frame", "/map"),

@@ -1,0 +1,165 @@
+"""Gate lock-out recovery: a confidently wrong filter comes back; outliers still cannot move it."""
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from agv_common.transforms import compose2d
+from agv_ekf import filter as ekf_filter
+from agv_ekf.encoders import EncoderInterval
+from agv_ekf.filter import Localizer
+from agv_ekf.models import THETA, X, Y, dead_reckon
+from agv_ekf.params import load_default_params
+from agv_ekf.recovery import GatedFix, LockoutMonitor, composition_jacobian, transported
+
+DT = 0.02             # encoder period, s
+FIX_EVERY = 3         # a landmark fix every 3 encoder steps: ~17 Hz
+FIX_STD = np.array([0.005, 0.005, 0.004])   # m, m, rad: what the simulated fixes' noise is and what R says
+R_FIX = np.diag(FIX_STD ** 2)
+TRUE_START = (1.0, 2.0, 0.3)
+SMALL_P = np.diag([0.003 ** 2, 0.003 ** 2, math.radians(0.9) ** 2])   # "0.9 deg uncertainty"
+
+
+def params(**changes):
+    return dataclasses.replace(load_default_params(), **changes)
+
+
+def run(loc, seconds, v=0.12, omega=0.15, outliers=(), seed=5, fix_delay_steps=2):
+    """Drive the true unicycle; feed encoders and fixes (late by fix_delay_steps); return (truth, statuses).
+
+    ``outliers``: {fix index: (dx, dy, dtheta)} added to that fix. Fixes are delivered
+    ``fix_delay_steps`` encoder steps after their stamp, as images are.
+    """
+    rng = np.random.default_rng(seed)
+    truth, truths, statuses, pending, n_fix = TRUE_START, [], [], [], 0
+    outliers = dict(outliers)
+    for k in range(int(round(seconds / DT))):
+        t0 = k * DT
+        if k % FIX_EVERY == 0:
+            z = np.array(truth) + rng.normal(0.0, FIX_STD) + np.array(outliers.get(n_fix, (0.0, 0.0, 0.0)))
+            pending.append((k + fix_delay_steps, t0, z))
+            n_fix += 1
+        assert loc.add_encoder(EncoderInterval(t0, t0 + DT, v, omega)) == ekf_filter.ACCEPTED
+        truth = dead_reckon(truth, v, omega, DT)
+        truths.append((t0 + DT, truth))
+        while pending and pending[0][0] <= k:
+            _, t_fix, z = pending.pop(0)
+            statuses.append(loc.add_landmark(t_fix, z, R_FIX))
+    return truths, statuses
+
+
+def errors(loc, truth):
+    _, x, _ = loc.estimate()
+    return math.hypot(x[X] - truth[0], x[Y] - truth[1]), abs(math.remainder(x[THETA] - truth[2], 2 * math.pi))
+
+
+def wrong_filter(**changes):
+    """A filter 30 cm and 15 deg off with a small pose covariance (the locked-out robot of the report)."""
+    loc = Localizer(params(**changes))
+    loc.reset(0.0, (TRUE_START[0] + 0.30, TRUE_START[1], TRUE_START[2] + math.radians(15.0)), SMALL_P)
+    return loc
+
+
+def test_wrong_confident_filter_recovers_within_a_second():
+    loc = wrong_filter()
+    truths, statuses = run(loc, 4.0)
+    first = statuses.index(ekf_filter.RECOVERED)
+    p = loc.params
+    period_s = FIX_EVERY * DT
+    needed = max(p.recovery_min_fixes, math.ceil(p.recovery_min_span_s / period_s - 1e-9) + 1)
+    assert first == needed - 1   # the first fix that completes min_fixes over min_span_s (10 with the defaults)
+    assert set(statuses[:first]) == {ekf_filter.REJECTED_GATE}
+    assert first * period_s < 1.0
+    assert statuses.count(ekf_filter.RECOVERED) == 1
+    after = statuses[first + 1:]
+    assert after.count(ekf_filter.ACCEPTED) >= 0.95 * len(after)   # afterwards the fixes are used again
+    assert loc.counters["landmark_recovered"] == 1
+    exy, eth = errors(loc, truths[-1][1])
+    assert exy < 0.005 and eth < math.radians(0.3)
+    consensus, before = loc.last_recovery
+    assert consensus.n_fixes >= p.recovery_min_fixes
+    assert abs(math.remainder(before[2] - consensus.pose[2], 2 * math.pi)) == pytest.approx(math.radians(15),
+                                                                                             abs=math.radians(1))
+
+
+def test_without_recovery_the_same_filter_stays_locked_out():
+    loc = wrong_filter(recovery_min_fixes=10 ** 6)
+    truths, statuses = run(loc, 4.0)
+    assert set(statuses) == {ekf_filter.REJECTED_GATE}
+    exy, eth = errors(loc, truths[-1][1])
+    assert exy > 0.2 and eth > math.radians(14)   # still 15 deg off; driven 48 cm with it
+
+
+def test_single_outlier_rejected_and_no_recovery():
+    loc = Localizer(params())
+    loc.reset(0.0, TRUE_START, SMALL_P)
+    truths, statuses = run(loc, 4.0, outliers={30: (1.0, 0.0, 0.0)})
+    assert statuses[30] == ekf_filter.REJECTED_GATE
+    assert loc.counters["landmark_recovered"] == 0
+    assert statuses.count(ekf_filter.ACCEPTED) >= len(statuses) - 4
+    exy, eth = errors(loc, truths[-1][1])
+    assert exy < 0.005 and eth < math.radians(0.3)
+
+
+def test_agreeing_outliers_between_accepted_fixes_never_trigger():
+    """Every other fix 1 m off (consistently): accepted fixes in between keep resetting the count."""
+    loc = Localizer(params())
+    loc.reset(0.0, TRUE_START, SMALL_P)
+    truths, statuses = run(loc, 4.0, outliers={i: (1.0, 0.0, 0.2) for i in range(1, 80, 2)})
+    assert statuses[1::2].count(ekf_filter.REJECTED_GATE) == len(statuses[1::2])
+    assert loc.counters["landmark_recovered"] == 0
+    exy, _ = errors(loc, truths[-1][1])
+    assert exy < 0.005
+
+
+def test_burst_shorter_than_min_span_does_not_trigger():
+    """recovery_min_fixes agreeing wrong fixes, but all within one frame's time: no recovery."""
+    loc = Localizer(params())
+    loc.reset(0.0, TRUE_START, SMALL_P)
+    for k in range(10):
+        loc.add_encoder(EncoderInterval(k * DT, (k + 1) * DT, 0.0, 0.0))
+    z = np.array(TRUE_START) + [0.5, 0.0, 0.3]
+    statuses = [loc.add_landmark(0.1 + 0.001 * i, z, R_FIX) for i in range(loc.params.recovery_min_fixes + 2)]
+    assert set(statuses) == {ekf_filter.REJECTED_GATE}
+    assert loc.counters["landmark_recovered"] == 0
+
+
+def test_composition_jacobian_matches_finite_differences():
+    a, b = np.array([0.4, -1.0, 2.5]), (0.3, 0.2, -0.7)
+    J = composition_jacobian(a, b)
+    eps = 1e-6
+    for j in range(3):
+        d = np.zeros(3)
+        d[j] = eps
+        num = (np.array(compose2d(a + d, b)) - np.array(compose2d(a - d, b))) / (2 * eps)
+        assert np.allclose(J[:, j], num, atol=1e-8)
+
+
+def test_fix_carried_by_the_filter_motion_not_its_absolute_pose():
+    """A fix at a true pose, carried by a filter that is 15 deg off, lands on the true later pose."""
+    true_0, true_1 = (1.0, 2.0, 0.3), dead_reckon((1.0, 2.0, 0.3), 0.2, 0.5, 1.0)
+    wrong = (1.4, 1.7, 0.3 + math.radians(15))
+    motion_wrong_0 = np.array(wrong + (0.0, 0.0))
+    motion_wrong_1 = np.array(dead_reckon(wrong, 0.2, 0.5, 1.0) + (0.0, 0.0))
+    fix = GatedFix(0.0, np.array(true_0), R_FIX, motion_wrong_0)
+    pose, C = transported(fix, motion_wrong_1)
+    assert np.allclose(pose, true_1, atol=1e-12)
+    assert C[0, 0] > R_FIX[0, 0]   # the heading uncertainty spreads into position over the lever arm
+
+
+def test_monitor_window_forgets_old_fixes():
+    m = LockoutMonitor(min_fixes=3, window_s=1.0, min_span_s=0.0, consensus_chi2=48.8)
+    x = np.array([1.0, 1.0, 0.0, 0.0, 0.0])
+    z = np.array([1.5, 1.0, 0.0])
+    assert m.add(GatedFix(0.0, z, R_FIX, x)) is None
+    assert m.add(GatedFix(0.5, z, R_FIX, x)) is None
+    assert m.add(GatedFix(2.0, z, R_FIX, x)) is None   # the first two are older than the window
+    assert len(m) == 1
+    assert m.add(GatedFix(2.2, z + [0.3, 0.0, 0.0], R_FIX, x)) is None   # disagrees with the others
+    consensus = m.add(GatedFix(2.4, z, R_FIX, x))
+    assert consensus is None   # newest agrees with 2.0 only (+ itself): 2 < 3
+    consensus = m.add(GatedFix(2.6, z, R_FIX, x))
+    assert consensus is not None and consensus.n_fixes == 3
+    assert np.allclose(consensus.pose, z) and np.allclose(consensus.covariance, R_FIX)
+    assert consensus.span_s == pytest.approx(0.6) and len(m) == 0
