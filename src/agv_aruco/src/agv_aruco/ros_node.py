@@ -175,8 +175,9 @@ class ArucoNode:
 def main():
     rospy.init_node("aruco")
     try:
-        ArucoNode()
+        node = ArucoNode()
     except (ConfigError, ParamError, KeyError) as err:
         rospy.logfatal("aruco_node: configuration error: %s" % err)
         raise SystemExit(1) from err
+    rospy.on_shutdown(lambda: rospy.loginfo("aruco_node: rejected inputs: %s" % dict(node.counts)))   # fault tests
     rospy.spin()

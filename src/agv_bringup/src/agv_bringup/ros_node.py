@@ -292,4 +292,5 @@ def main(kind):
             rospy.logfatal("%s: %s", name, err)
             sys.exit(1)
         return
+    rospy.on_shutdown(lambda: rospy.loginfo("%s: rejected inputs: %d", name, node.rejected))   # fault tests read it
     rospy.spin()

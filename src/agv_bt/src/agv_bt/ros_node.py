@@ -121,8 +121,9 @@ def position_in_map(pose, relative):
 def main():
     rospy.init_node("bt")
     try:
-        BtNode()
+        node = BtNode()
     except (ConfigError, KeyError, ValueError) as err:
         rospy.logfatal("bt: bad configuration: %s", err)
         raise SystemExit(1) from err
+    rospy.on_shutdown(lambda: rospy.loginfo("bt: rejected inputs: %s", dict(node.rejected)))   # fault tests read it
     rospy.spin()

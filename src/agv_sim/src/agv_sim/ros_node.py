@@ -403,6 +403,7 @@ def main(role):
     except (config.ConfigError, SimParamError, KeyError) as err:
         rospy.logfatal("agv_sim %s: %s", role, err)
         raise SystemExit(1) from err
+    rospy.on_shutdown(lambda: rospy.loginfo("agv_sim %s: rejected inputs: %s", role, dict(node.rejections.counts)))
     if role == "hardware":
         if node.sim_time:
             rospy.spin()
