@@ -6,7 +6,22 @@ figure_dpi: 110            # resolution of the Figure 8 PNGs, dots per inch
 apf_params_file: ../../agv_apf_control/config/control.yaml   # relative to this file
 apf_r_key: r_m             # key of r (Eq. 50) in that file, m
 apf_R_key: R_m             # key of R (Eq. 50) in that file, m
-done_criteria:             # issue 8 "Done when", checked for every moving robot and printed in report.md
+perception:                # issue 7: where the camera looks, judged per robot from bt/active, aruco/landmarks, aruco/devices
+  actions:                 # the bt/active names of the tree's actions (agv_bt behaviours; a unit test checks them)
+    landmarks: Look towards Landmarks
+    tracking: Look towards Closest Robot
+    straight: Look straight
+  settle_s: 0.5            # images of the first this-many s of a phase are not counted: the platform is still
+                           # turning (3 rad/s servo) and one image of latency; measured on two 75 s runs: with 0 the
+                           # landmark fraction is 0.92-1.00, with 0.5 s 0.97-1.00 (tracking 0.79-0.95 vs 0.82-0.97), s
+  bt_params_file: ../../agv_bt/config/bt.yaml   # relative to this file: the BT's own parameters
+  memory_key: detection_memory_s   # key in that file: robots seen this long before a tracking phase are its
+                                   # candidate targets (the closest of them is the tracked robot), s
+done_criteria:             # "Done when" of issues 8 (moving robots) and 7 (every robot), printed in report.md
   ekf_rmse_xy_m: 0.03      # EKF position RMSE against ground truth at most this, m
   track_final_m: 0.05      # final distance to the virtual robot at most this, m
   min_distance_m: 0.45     # minimum centre distance to any other robot at least this (= APF r), m
+  landmark_phase_fix_fraction: 0.8   # issue 7: landmark-phase images with >= 1 diamond observation at least this
+                                     # share (measured 0.97-1.00 in two 75 s runs)
+  tracking_target_fraction: 0.7      # issue 7: tracking-phase images showing the tracked robot at least this share,
+                                     # checked for robots that tracked (measured 0.82-0.97 in two 75 s runs)

@@ -6,8 +6,8 @@ simulator), the EKF estimate, the virtual robot, the controller's state and the 
 Times are seconds (float), positions m, headings rad.
 """
 import math
-from dataclasses import dataclass
-from typing import Dict, Optional
+from dataclasses import dataclass, field
+from typing import Dict, FrozenSet, List, Optional, Tuple
 
 import numpy as np
 
@@ -73,8 +73,33 @@ class Series:
 
 
 @dataclass
+class Frames:
+    """One entry per camera image (an aruco/landmarks or aruco/devices message, empty ones included):
+    t (s, the image stamp, increasing) and the ids seen in that image (landmark or robot ids)."""
+    t: np.ndarray
+    ids: List[FrozenSet[int]]
+
+    @staticmethod
+    def from_rows(rows):
+        """From an iterable of (t, iterable of ids); sorted by t, non-finite stamps dropped."""
+        rows = sorted(((float(t), frozenset(int(i) for i in ids)) for t, ids in rows if math.isfinite(t)),
+                      key=lambda r: r[0])
+        return Frames(np.array([r[0] for r in rows], dtype=float), [r[1] for r in rows])
+
+    def __len__(self):
+        return len(self.t)
+
+
+def _no_frames():
+    return Frames(np.zeros(0), [])
+
+
+@dataclass
 class RobotRun:
-    """Everything recorded about one robot. Detection series: t (s) and a count per message."""
+    """Everything recorded about one robot. Detection series: t (s) and a count per message.
+
+    bt_active: the behaviour tree's ``bt/active`` messages as (t, action name), in time order.
+    """
     robot_id: int
     moving: bool
     truth: PoseSeries
@@ -83,6 +108,9 @@ class RobotRun:
     control: Series
     landmarks_seen: Series        # channel "id": one row per diamond observation (landmark id)
     devices_seen: Series          # channel "id": one row per detected device (its robot id)
+    landmark_frames: Frames = field(default_factory=_no_frames)
+    device_frames: Frames = field(default_factory=_no_frames)
+    bt_active: List[Tuple[float, str]] = field(default_factory=list)
 
 
 @dataclass
@@ -95,14 +123,41 @@ class RunData:
 
 
 @dataclass(frozen=True)
+class PerceptionParams:
+    """How the behaviour tree's phases are judged (issue 7; SPEC Sec. 11), from config/evaluation.yaml.
+
+    landmarks, tracking, straight: the ``bt/active`` names of the three actions (agv_bt's behaviours).
+    settle_s: frames in the first settle_s of a phase are not counted (the platform is still turning), s.
+    memory_s: a robot seen within this long before a tracking phase starts is a candidate target
+    (agv_bt's ``detection_memory_s``), s.
+    """
+    landmarks: str
+    tracking: str
+    straight: str
+    settle_s: float
+    memory_s: float
+
+    def __post_init__(self):
+        for name in ("landmarks", "tracking", "straight"):
+            if not getattr(self, name):
+                raise ValueError("perception parameter '%s' must be a non-empty action name" % name)
+        if not (math.isfinite(self.settle_s) and self.settle_s >= 0.0):
+            raise ValueError("perception parameter 'settle_s' must be >= 0, got %r" % self.settle_s)
+        if not (math.isfinite(self.memory_s) and self.memory_s > 0.0):
+            raise ValueError("perception parameter 'memory_s' must be > 0, got %r" % self.memory_s)
+
+
+@dataclass(frozen=True)
 class EvalParams:
     """Thresholds of the evaluation, from the robot and scenario files (no defaults in code).
 
     body_radius_m: footprint radius; two robots touch when their centres are closer than twice it.
     sample_dt_s: grid step for pairwise distances.
+    perception: how the BT phases are judged; None leaves the phase metrics out.
     """
     body_radius_m: float
     sample_dt_s: float
+    perception: Optional[PerceptionParams] = None
 
     def __post_init__(self):
         for name in ("body_radius_m", "sample_dt_s"):
@@ -190,8 +245,98 @@ def robot_metrics(run, robot, params):
         m["track_final_m"] = float(e_tr[-1]) if len(e_tr) else float("nan")
         m["track_max_m"] = _max(e_tr)
     m.update(_proximity(run, robot, params))
-    m["landmark_detections"] = len(robot.landmarks_seen)
-    m["robot_detections"] = len(robot.devices_seen)
+    m["landmark_detections"] = _count_in(robot.landmarks_seen.t, t0, t1)
+    m["robot_detections"] = _count_in(robot.devices_seen.t, t0, t1)
+    if params.perception is not None:
+        m.update(perception_metrics(run, robot, params.perception))
+    return m
+
+
+def _count_in(t, t0, t1):
+    t = np.asarray(t, dtype=float)
+    return int(np.count_nonzero((t >= t0) & (t <= t1)))
+
+
+@dataclass(frozen=True)
+class Phase:
+    """One run of a BT action: its name and [t0, t1) in s."""
+    name: str
+    t0: float
+    t1: float
+
+
+def bt_phases(changes, t_end):
+    """Phases of the behaviour tree from its ``bt/active`` messages (t, name): each lasts until the next
+    change, the last one until t_end. A repeated name (a respawned node latching again) continues the phase."""
+    phases = []
+    for t, name in sorted(changes, key=lambda c: c[0]):
+        if phases and phases[-1][0] == name:
+            continue
+        phases.append([name, float(t)])
+    return [Phase(name, t0, phases[i + 1][1] if i + 1 < len(phases) else max(float(t_end), t0))
+            for i, (name, t0) in enumerate(phases)]
+
+
+def _position_source(robot):
+    """Ground truth when recorded (evaluation only), else the robot's own EKF."""
+    return robot.truth if len(robot.truth) else robot.ekf
+
+
+def tracked_robot(run, robot, phase, memory_s):
+    """The robot a tracking phase follows, by agv_bt's rule (SPEC Sec. 11): of the robots this one detected
+    within memory_s before the phase started, the closest at its start; none detected: the closest of all.
+    Returns the robot id or None (no other robot with a known position)."""
+    me_x, me_y = _positions(_position_source(robot), np.array([phase.t0]))
+    seen = set()
+    for t, ids in zip(robot.device_frames.t, robot.device_frames.ids):
+        if phase.t0 - memory_s <= t <= phase.t0:
+            seen |= ids
+    best, best_d = None, float("inf")
+    for other_id, other in sorted(run.robots.items()):
+        if other_id == robot.robot_id or (seen and other_id not in seen):
+            continue
+        x, y = _positions(_position_source(other), np.array([phase.t0]))
+        d = float(np.hypot(x[0] - me_x[0], y[0] - me_y[0]))
+        if math.isfinite(d) and d < best_d:
+            best, best_d = other_id, d
+    return best
+
+
+def _phase_frames(frames, phase, t0, t1, settle_s):
+    """Indices of the frames of a phase inside the window [t0, t1], after the phase's first settle_s."""
+    lo, hi = max(phase.t0 + settle_s, t0), min(phase.t1, t1)
+    return [i for i, t in enumerate(frames.t) if lo <= t < hi]
+
+
+def perception_metrics(run, robot, perception):
+    """Issue 7 in the run: landmark detections during the landmark phases, detections of the tracked
+    (closest) robot during the tracking phases, over the evaluated window.
+
+    Keys: ``landmark_phases``, ``tracking_phases``, ``straight_phases`` (phases overlapping the window),
+    ``landmark_phase_frames`` and ``landmark_phase_fix_fraction`` (fraction of those images with >= 1 diamond
+    observation), ``tracking_phase_frames`` and ``tracking_target_fraction`` (fraction of those images in which
+    the tracked robot is detected), ``tracked_robots`` (the target of each tracking phase). NaN: no frame.
+    """
+    t0, t1 = run.start_time_s, run.end_time_s
+    phases = [p for p in bt_phases(robot.bt_active, t1) if p.t1 > t0 and p.t0 < t1]
+    m = {"landmark_phases": sum(p.name == perception.landmarks for p in phases),
+         "tracking_phases": sum(p.name == perception.tracking for p in phases),
+         "straight_phases": sum(p.name == perception.straight for p in phases)}
+    fixes, n_lm = 0, 0
+    for p in (p for p in phases if p.name == perception.landmarks):
+        idx = _phase_frames(robot.landmark_frames, p, t0, t1, perception.settle_s)
+        n_lm += len(idx)
+        fixes += sum(1 for i in idx if robot.landmark_frames.ids[i])
+    hits, n_tr, targets = 0, 0, []
+    for p in (p for p in phases if p.name == perception.tracking):
+        target = tracked_robot(run, robot, p, perception.memory_s)
+        targets.append(target)
+        idx = _phase_frames(robot.device_frames, p, t0, t1, perception.settle_s)
+        n_tr += len(idx)
+        hits += sum(1 for i in idx if target in robot.device_frames.ids[i])
+    m.update({"landmark_phase_frames": n_lm, "landmark_phase_fix_fraction": fixes / n_lm if n_lm else float("nan"),
+              "tracking_phase_frames": n_tr, "tracking_target_fraction": hits / n_tr if n_tr else float("nan"),
+              "tracked_robots": targets})
     return m
 
 
@@ -226,12 +371,15 @@ def evaluate(run, params, real_time_factor=None, extra=None):
 
 
 def check_done_criteria(metrics, bounds):
-    """The issue's acceptance checks on metrics.json; returns a list of (name, ok, text).
+    """The issues' acceptance checks on metrics.json; returns a list of (name, ok, text).
 
-    bounds: {"ekf_rmse_xy_m": max, "track_final_m": max, "min_distance_m": min}.
+    bounds: {"ekf_rmse_xy_m": max, "track_final_m": max, "min_distance_m": min} (issue 8, moving robots) and
+    optionally "landmark_phase_fix_fraction", "tracking_target_fraction" (issue 7, minima, every robot with
+    such phases in its metrics; NaN never passes).
     """
     checks = []
     for name, m in sorted(metrics["robots"].items()):
+        checks += _perception_checks(name, m, bounds)
         if not m["moving"]:
             continue
         checks.append((name + " EKF RMSE", m["ekf_rmse_xy_m"] <= bounds["ekf_rmse_xy_m"],
@@ -242,6 +390,38 @@ def check_done_criteria(metrics, bounds):
         checks.append((name + " min distance", m["min_distance_m"] >= bounds["min_distance_m"],
                        "%.3f m >= %.3f m" % (m["min_distance_m"], bounds["min_distance_m"])))
     return checks
+
+
+def _perception_checks(name, m, bounds):
+    checks = []
+    for key, phases, label in (("landmark_phase_fix_fraction", "landmark_phases", " landmark phase fixes"),
+                               ("tracking_target_fraction", "tracking_phases", " tracked robot kept")):
+        if key not in bounds or phases not in m or (key == "tracking_target_fraction" and not m[phases]):
+            continue
+        value = m[key]
+        ok = value is not None and math.isfinite(value) and value >= bounds[key]
+        checks.append((name + label, ok, "%s >= %.2f" % ("-" if value is None else "%.3f" % value, bounds[key])))
+    return checks
+
+
+PERCEPTION_HEADER = ["robot", "landmark phases", "landmark-phase images", "with a diamond", "tracking phases",
+                     "tracking-phase images", "with the tracked robot", "tracked robots", "straight phases"]
+
+
+def perception_rows(metrics):
+    """Rows of the issue-7 table (PERCEPTION_HEADER) for robots that have the phase metrics."""
+    def frac(v):
+        return "-" if v is None or not math.isfinite(v) else "%.3f" % v
+    rows = []
+    for name, m in sorted(metrics["robots"].items()):
+        if "landmark_phases" not in m:
+            continue
+        rows.append([name, str(m["landmark_phases"]), str(m["landmark_phase_frames"]),
+                     frac(m["landmark_phase_fix_fraction"]), str(m["tracking_phases"]), str(m["tracking_phase_frames"]),
+                     frac(m["tracking_target_fraction"]),
+                     " ".join("-" if t is None else str(t) for t in m["tracked_robots"]) or "-",
+                     str(m["straight_phases"])])
+    return rows
 
 
 def summary_rows(metrics):

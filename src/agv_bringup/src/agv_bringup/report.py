@@ -27,23 +27,37 @@ class EvaluationConfig:
     apf_r_key: str
     apf_R_key: str
     bounds: Dict[str, float]
+    perception: evaluation.PerceptionParams
 
     @staticmethod
     def from_dict(d, base_dir):
         where = "evaluation"
         bounds = config._get(d, "done_criteria", where)
-        for key in ("ekf_rmse_xy_m", "track_final_m", "min_distance_m"):
+        for key in ("ekf_rmse_xy_m", "track_final_m", "min_distance_m", "landmark_phase_fix_fraction",
+                    "tracking_target_fraction"):
             config._positive(bounds, key, where + ".done_criteria")
         path = str(config._get(d, "apf_params_file", where))
         return EvaluationConfig(config._positive(d, "sample_dt_s", where),
                                 int(config._positive(d, "figure_dpi", where)),
                                 os.path.normpath(os.path.join(base_dir, path)), str(config._get(d, "apf_r_key", where)),
-                                str(config._get(d, "apf_R_key", where)), {k: float(v) for k, v in bounds.items()})
+                                str(config._get(d, "apf_R_key", where)), {k: float(v) for k, v in bounds.items()},
+                                perception_params(config._get(d, "perception", where), base_dir))
 
 
 def load_evaluation_config(path=None):
     path = path or os.path.join(CONFIG_DIR, "evaluation.yaml")
     return EvaluationConfig.from_dict(config.load_yaml(path), os.path.dirname(os.path.abspath(path)))
+
+
+def perception_params(d, base_dir):
+    """evaluation.yaml's ``perception`` section; the memory comes from the BT's own parameter file."""
+    where = "evaluation.perception"
+    actions = config._get(d, "actions", where)
+    bt_file = os.path.normpath(os.path.join(base_dir, str(config._get(d, "bt_params_file", where))))
+    memory = config._positive(config.load_yaml(bt_file), str(config._get(d, "memory_key", where)), bt_file)
+    settle = float(config._get(d, "settle_s", where, float))
+    return evaluation.PerceptionParams(*(str(config._get(actions, k, where + ".actions"))
+                                         for k in ("landmarks", "tracking", "straight")), settle, memory)
 
 
 def apf_radii(cfg):
@@ -87,7 +101,12 @@ def report_markdown(metrics, checks, figure_paths, out_dir, bag_name):
              "", "## Metrics", "", evaluation.format_table(rows, markdown=True), "",
              "Position errors against ground truth (OptiTrack or the simulator's truth); tracking error is the "
              "true robot position against its virtual robot; contact = centre distance below two body radii.",
-             "", "## Acceptance (issue 8)", ""]
+             "", evaluation.format_table(evaluation.perception_rows(metrics), evaluation.PERCEPTION_HEADER,
+                                         markdown=True), "",
+             "Where the camera looks (issue 7), per robot over the evaluated window: images of the first `settle_s` "
+             "(config/evaluation.yaml) of each phase are not counted; the tracked robot of a phase is the closest at "
+             "its start of those seen within agv_bt's `detection_memory_s` before it.",
+             "", "## Acceptance (issues 7, 8)", ""]
     lines += ["- %s: %s (%s)" % (name, "PASS" if ok else "FAIL", text) for name, ok, text in checks]
     lines += ["", "## Figure 8", ""]
     combined = [p for p in figure_paths if os.path.basename(p) == "fig8.png"]
@@ -103,7 +122,7 @@ def evaluate_bag(bag_path, out_dir, scenario_path, robot_path, cfg=None, real_ti
     cfg = cfg or load_evaluation_config()
     scenario, hardware = config.load_scenario(scenario_path), config.load_robot(robot_path)
     run = bag_io.read_bag(bag_path, scenario)
-    params = evaluation.EvalParams(hardware.body_radius_m, cfg.sample_dt_s)
+    params = evaluation.EvalParams(hardware.body_radius_m, cfg.sample_dt_s, cfg.perception)
     metrics = evaluation.evaluate(run, params, real_time_factor, extra)
     checks = evaluation.check_done_criteria(metrics, cfg.bounds)
     os.makedirs(out_dir, exist_ok=True)

@@ -104,6 +104,9 @@ def _finish_bag(bag):
 
 def print_summary(metrics, checks):
     print(evaluation.format_table(evaluation.summary_rows(metrics)))
+    perception = evaluation.perception_rows(metrics)
+    if perception:
+        print(evaluation.format_table(perception, evaluation.PERCEPTION_HEADER))
     rtf = metrics.get("real_time_factor")
     print("real-time factor: %s" % ("-" if rtf is None or rtf != rtf else "%.2f" % rtf))
     for name, ok, text in checks:

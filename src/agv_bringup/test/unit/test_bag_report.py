@@ -10,7 +10,7 @@ from agv_msgs.msg import (ControlState, DeviceDetection, DeviceDetectionArray, L
                           LandmarkObservationArray)
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
-from std_msgs.msg import Int32, Time
+from std_msgs.msg import Int32, String, Time
 
 from agv_common import config
 from agv_common.transforms import quaternion_from_yaw
@@ -19,6 +19,9 @@ from agv_bringup import bag_io, report
 
 EKF_ERROR_M = 0.01
 START_S = 5.0
+# robot 1's behaviour tree (bt/active, no header: bag time); it sees robots 3 and 4 in every image (every 0.25 s)
+BT_CHANGES = ((0.1, "Look towards Landmarks"), (5.2, "Look towards Closest Robot"), (10.2, "Look towards Landmarks"),
+              (15.2, "Look towards Closest Robot"))
 
 
 def _pose(msg_pose, x, y, th):
@@ -38,6 +41,8 @@ def write_bag(path, duration_s=20.0):
         start = Time(data=rospy.Time.from_sec(START_S))
         bag.write("/experiment/start", start, rospy.Time.from_sec(START_S))
         bag.write("/sim/contact_count", Int32(2), rospy.Time.from_sec(0.1))
+        for t, name in BT_CHANGES:
+            bag.write("/robot1/bt/active", String(data=name), rospy.Time.from_sec(t))
         for k in range(int(duration_s / 0.05)):
             t = 0.05 * k
             stamp = rospy.Time.from_sec(t)
@@ -87,6 +92,10 @@ def test_bag_io_reads_every_robot(bag_path):
     assert r1.control.values["apf_x"][0] == pytest.approx(0.1)
     assert r1.control.values["n_active"][0] == 1
     assert len(r1.landmarks_seen) == 80 and len(r1.devices_seen) == 160
+    assert len(r1.landmark_frames) == 80 and r1.landmark_frames.ids[0] == frozenset([2])
+    assert len(run.robots[2].device_frames) == 80 and run.robots[2].device_frames.ids[0] == frozenset()
+    assert [name for _, name in r1.bt_active] == [name for _, name in BT_CHANGES]
+    assert r1.bt_active[1][0] == pytest.approx(5.2) and run.robots[2].bt_active == []
     assert run.robots[2].truth.theta[0] == pytest.approx(math.pi)
 
 
@@ -103,7 +112,18 @@ def test_evaluate_bag_writes_metrics_figures_report(bag_path, tmp_path):
     r1 = on_disk["robots"]["robot1"]
     assert r1["ekf_rmse_xy_m"] == pytest.approx(EKF_ERROR_M, abs=1e-6)
     assert r1["track_final_m"] == pytest.approx(0.02, abs=1e-6)
-    assert r1["robot_detections"] == 160 and r1["landmark_detections"] == 80   # whole bag
+    # the evaluated window [5, 19.95] s holds the images at 5.0, 5.25 ... 19.75 s: 60 of the bag's 80
+    assert r1["robot_detections"] == 120 and r1["landmark_detections"] == 60
+    settle = report.load_evaluation_config().perception.settle_s
+    assert settle == pytest.approx(0.5)
+    # landmark phases [0.1, 5.2) and [10.2, 15.2) counted from 5.0 and 10.7: 5.0 + 10.75 ... 15.0 -> 1 + 18 images;
+    # tracking [5.2, 10.2) and [15.2, 19.95] counted from 5.7 and 15.7: 5.75 ... 10.0 + 15.75 ... 19.75 -> 18 + 17
+    assert (r1["landmark_phases"], r1["tracking_phases"], r1["straight_phases"]) == (2, 2, 0)
+    assert (r1["landmark_phase_frames"], r1["tracking_phase_frames"]) == (19, 35)
+    assert r1["landmark_phase_fix_fraction"] == pytest.approx(1.0)
+    assert r1["tracking_target_fraction"] == pytest.approx(1.0) and r1["tracked_robots"] == [4, 4]
+    assert on_disk["robots"]["robot2"]["landmark_phases"] == 0        # no bt/active recorded for robot 2
+    assert on_disk["robots"]["robot2"]["landmark_phase_fix_fraction"] is None
     assert r1["contacts"] == 0
     x1_end, x2_end = _truth_xy(1, 19.95)[0], _truth_xy(2, 19.95)[0]     # closest at the end of this short bag
     assert r1["min_distance_to_m"]["robot4"] == pytest.approx(math.hypot(1.3 - x1_end, 0.5), abs=1e-6)
@@ -114,7 +134,10 @@ def test_evaluate_bag_writes_metrics_figures_report(bag_path, tmp_path):
     assert all(os.path.getsize(os.path.join(figures_dir, n)) > 5000 for n in names)
     text = open(os.path.join(str(tmp_path), "report.md")).read()
     assert "| robot1 | yes | 1.0 |" in text and "figures/fig8.png" in text
-    assert all(ok for _, ok, _ in checks) and len(checks) == 8
+    assert "| robot1 | 2 | 19 | 1.000 | 2 | 35 | 1.000 | 4 4 | 0 |" in text and "Acceptance (issues 7, 8)" in text
+    failed = sorted(name for name, ok, _ in checks if not ok)
+    # issue 8: 8 checks, all pass; issue 7: robot 1 passes both, robots 2-4 have no BT phase in this bag
+    assert len(checks) == 8 + 2 + 3 and failed == ["robot%d landmark phase fixes" % r for r in (2, 3, 4)]
     assert metrics["robots"]["robot3"]["moving"] is False
 
 

@@ -4,7 +4,8 @@ import os
 
 import numpy as np
 import pytest
-from synthetic_run import EKF_HEADING_OFFSET_RAD, EKF_OFFSET_M, FINAL_LAG_M, expected_min_distance, two_robot_run
+from synthetic_run import (EKF_HEADING_OFFSET_RAD, EKF_OFFSET_M, FINAL_LAG_M, SETTLE_S, expected_min_distance,
+                           perception_run, two_robot_run)
 
 from agv_bringup import evaluation
 from agv_bringup.evaluation import EvalParams, PoseSeries
@@ -38,7 +39,8 @@ def test_metrics_of_the_synthetic_run():
     assert r1["min_distance_m"] == pytest.approx(expected_min_distance(), abs=2e-3)
     assert r1["min_distance_to_m"]["robot4"] == pytest.approx(expected_min_distance(), abs=2e-3)
     assert r1["contacts"] == 0
-    assert r1["landmark_detections"] == 3 and r1["robot_detections"] == 2
+    assert r1["landmark_detections"] == 3 and r1["robot_detections"] == 2     # the one at t = 1 s is before the start
+    assert "landmark_phases" not in r1          # no perception parameters: no phase metrics
     r4 = m["robots"]["robot4"]
     assert r4["moving"] is False and "track_rmse_m" not in r4
     assert r4["ekf_rmse_xy_m"] == pytest.approx(0.0)
@@ -118,3 +120,81 @@ def test_figures_of_a_run_without_ground_truth(tmp_path):
     # one moving robot: a-d, e-k, s, t and the combined figure
     assert sorted(os.path.basename(p) for p in paths) == sorted(
         ["fig8.png"] + ["fig8_%s.png" % c for c in "abcdefghijkst"])
+
+
+PERCEPTION = evaluation.PerceptionParams("L", "T", "S", SETTLE_S, 10.0)
+BOUNDS_7 = {"ekf_rmse_xy_m": 0.03, "track_final_m": 0.05, "min_distance_m": 0.1,
+            "landmark_phase_fix_fraction": 0.8, "tracking_target_fraction": 0.8}
+
+
+def test_bt_phases_merge_repeats_and_end_at_the_window():
+    phases = evaluation.bt_phases([(5.0, "T"), (0.0, "L"), (7.0, "T"), (9.0, "L")], 12.0)
+    assert [(p.name, p.t0, p.t1) for p in phases] == [("L", 0.0, 5.0), ("T", 5.0, 9.0), ("L", 9.0, 12.0)]
+    assert evaluation.bt_phases([], 12.0) == []
+
+
+def test_perception_metrics_of_a_scripted_run():
+    run = perception_run()
+    m = evaluation.perception_metrics(run, run.robots[1], PERCEPTION)
+    assert (m["landmark_phases"], m["tracking_phases"], m["straight_phases"]) == (3, 2, 1)
+    assert m["landmark_phase_frames"] == 435
+    assert m["landmark_phase_fix_fraction"] == pytest.approx(425 / 435)
+    assert m["tracking_phase_frames"] == 90
+    assert m["tracking_target_fraction"] == pytest.approx(70 / 90)
+    assert m["tracked_robots"] == [4, 4]        # robot 3 is closer at 5 s but was not seen before
+
+
+def test_the_tracked_robot_without_earlier_sightings_is_the_closest():
+    run = perception_run(seen_before_start=False)
+    m = evaluation.perception_metrics(run, run.robots[1], PERCEPTION)
+    assert m["tracked_robots"] == [3, 4]
+    # phase 1 now follows robot 3, never seen in it: 0 of 45; phase 2 unchanged: 35 of 45
+    assert m["tracking_target_fraction"] == pytest.approx(35 / 90)
+
+
+def test_settle_time_drops_the_first_images_of_each_phase():
+    run = perception_run()
+    m = evaluation.perception_metrics(run, run.robots[1], evaluation.PerceptionParams("L", "T", "S", 0.0, 10.0))
+    assert m["landmark_phase_frames"] == 50 + 50 + 350 and m["tracking_phase_frames"] == 100
+
+
+def test_a_robot_without_phases_gets_undefined_fractions():
+    run = perception_run()
+    m = evaluation.perception_metrics(run, run.robots[4], PERCEPTION)
+    assert (m["landmark_phases"], m["tracking_phases"], m["landmark_phase_frames"]) == (0, 0, 0)
+    assert math.isnan(m["landmark_phase_fix_fraction"]) and m["tracked_robots"] == []
+
+
+def test_issue7_checks_and_table():
+    run = perception_run()
+    metrics = evaluation.evaluate(run, EvalParams(0.2, 0.05, PERCEPTION))
+    checks = {n: ok for n, ok, _ in evaluation.check_done_criteria(metrics, BOUNDS_7)}
+    assert checks["robot1 landmark phase fixes"] is True
+    assert checks["robot1 tracked robot kept"] is False         # 0.78 < 0.8
+    assert checks["robot4 landmark phase fixes"] is False       # no landmark image at all never passes
+    assert "robot4 tracked robot kept" not in checks            # robot 4 never tracked
+    assert checks["robot1 EKF RMSE"] is True
+    rows = evaluation.perception_rows(metrics)
+    assert rows[0][:8] == ["robot1", "3", "435", "0.977", "2", "90", "0.778", "4 4"]
+    loose = dict(BOUNDS_7, tracking_target_fraction=0.7)
+    assert {n: ok for n, ok, _ in evaluation.check_done_criteria(metrics, loose)}["robot1 tracked robot kept"]
+
+
+def test_perception_params_fail_clearly():
+    with pytest.raises(ValueError, match="settle_s"):
+        evaluation.PerceptionParams("L", "T", "S", -1.0, 10.0)
+    with pytest.raises(ValueError, match="memory_s"):
+        evaluation.PerceptionParams("L", "T", "S", 0.5, 0.0)
+    with pytest.raises(ValueError, match="tracking"):
+        evaluation.PerceptionParams("L", "", "S", 0.5, 10.0)
+
+
+def test_configured_action_names_are_the_trees():
+    from agv_bt import behaviours
+
+    from agv_bringup import report
+    cfg = report.load_evaluation_config()
+    assert (cfg.perception.landmarks, cfg.perception.tracking, cfg.perception.straight) == (
+        behaviours.LOOK_LANDMARKS, behaviours.LOOK_CLOSEST_ROBOT, behaviours.LOOK_STRAIGHT)
+    assert cfg.perception.memory_s == pytest.approx(10.0)      # agv_bt/config/bt.yaml detection_memory_s
+    assert cfg.bounds["landmark_phase_fix_fraction"] == pytest.approx(0.8)
