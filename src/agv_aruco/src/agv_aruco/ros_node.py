@@ -114,6 +114,10 @@ class ArucoNode:
     def check_frame(self, msg):
         """Stamp order and dropped-frame count; returns the stamp (s) or None when rejected."""
         stamp = msg.header.stamp.to_sec()
+        now = rospy.get_time()
+        if stamp > now + self.params.timing.angle_max_gap_s:   # no platform angle (stamped on arrival) can match
+            self.reject("future_image", "stamp %.3f ahead of the clock %.3f" % (stamp, now))   # and it would
+            return None                                                                        # lock the gate
         accepted, dropped = self.gate.accept(stamp, msg.header.seq)
         if dropped:
             self.counts["dropped_frames"] += dropped

@@ -97,6 +97,9 @@ class EkfNode:
     def on_ticks(self, msg):
         try:
             t_s = msg.header.stamp.to_sec()
+            if t_s > rospy.get_time() + self.params.history_s:   # one far-future stamp would lock every later
+                self.warn("wheel_ticks", "stamp %.3f ahead of the clock %.3f" % (t_s, rospy.get_time()))   # reading out
+                t_s = float("nan")                                # counted as a non-finite stamp
             with self.lock:
                 self.check_clock()
                 result = self.pipeline.on_ticks(t_s if t_s > 0.0 else float("nan"), msg.left, msg.right)
