@@ -106,7 +106,7 @@ def bench_speed(pipe, renderer, repeats):
     detect, pipeline = [], []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        pipe.detect(image)
+        pipe.detect_bare(image)
         t1 = time.perf_counter()
         pipe.process(image, renderer.K, renderer.D, theta_p, obs)
         t2 = time.perf_counter()

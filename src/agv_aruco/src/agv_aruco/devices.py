@@ -14,12 +14,12 @@ import cv2
 import numpy as np
 
 from agv_common.angles import angle_diff, wrap_angle
-from agv_common.device import HEXAGON, T_base_camera, marker_corners_local
+from agv_common.device import HEXAGON, marker_corners_local
 from agv_common.transforms import T_from_pose2d, inv_T, make_T, pose2d_from_T, yaw_of
 
 from agv_aruco.covariance import planar_covariance
 from agv_aruco.markers import device_centre, face_pitch, heading_closed_form
-from agv_aruco.planar import OBJECT_POINTS, fit_planar
+from agv_aruco.planar import OBJECT_POINTS, base_camera, fit_planar
 
 
 @dataclass
@@ -68,7 +68,7 @@ def bearing_of(centre_camera):
 
 def relative_position(centre_camera, theta_p_rad, hardware):
     """Eq. 17, exact: the centre in the observer's base_link, T_base_camera(theta_p) @ c -> (x, y) m."""
-    p = T_base_camera(theta_p_rad, hardware) @ np.append(np.asarray(centre_camera, dtype=float), 1.0)
+    p = base_camera(theta_p_rad, hardware) @ np.append(np.asarray(centre_camera, dtype=float), 1.0)
     return float(p[0]), float(p[1])
 
 
@@ -162,7 +162,7 @@ def rigid_part_pose(faces, K, D):
 def planar_candidates(faces, T_cam_part, theta_p_rad, hardware):
     """Start poses (x, y, theta) of the observed base_link in the observer's base_link for the planar
     fit: the 6-DOF rigid pose and both IPPE branches of the largest hexagon face."""
-    T_base_cam = T_base_camera(theta_p_rad, hardware)
+    T_base_cam = base_camera(theta_p_rad, hardware)
     starts = [pose2d_from_T(T_base_cam @ T_cam_part)]
     best = max(faces, key=lambda f: f.pose.area_px)
     for R, t in ((best.pose.R, best.pose.t), (best.pose.R_second, best.pose.t_second)):
@@ -175,7 +175,7 @@ def fit_rigid_planar(faces, T_cam_part, theta_p_rad, hardware, K, D, iterations,
     """Beyond the paper: fit only (x, y, theta) of the observed robot (on the floor) to all hexagon
     corners, from each start of ``planar_candidates``; the lowest RMS wins. Returns (T_cam_part, rms)."""
     obj, img = _part_model(faces)
-    T_base_cam = T_base_camera(theta_p_rad, hardware)
+    T_base_cam = base_camera(theta_p_rad, hardware)
     fits = [fit_planar(OBJECT_POINTS, obj, T_base_cam, img, K, D, start, iterations, tolerance)
             for start in planar_candidates(faces, T_cam_part, theta_p_rad, hardware)]
     pose, rms = min(fits, key=lambda f: f[1])
@@ -201,5 +201,5 @@ def estimate_rigid(robot_id, faces, theta_p_rad, hardware, K, D, params):
     centre = (T_cam_part @ axis)[:3]
     heading = None
     if hexagon:
-        heading = wrap_angle(yaw_of((T_base_camera(theta_p_rad, hardware) @ T_cam_part)[:3, :3]))
+        heading = wrap_angle(yaw_of((base_camera(theta_p_rad, hardware) @ T_cam_part)[:3, :3]))
     return _estimate(robot_id, "rigid", centre, heading, faces, theta_p_rad, hardware, params, rms)

@@ -12,12 +12,12 @@ import cv2
 import numpy as np
 
 from agv_common.angles import wrap_angle
-from agv_common.device import T_base_camera, T_map_landmark, diamond_inner_corners_local
+from agv_common.device import T_map_landmark, diamond_inner_corners_local
 from agv_common.transforms import T_from_pose2d, inv_T, make_T, pose2d_from_T
 
 from agv_aruco.covariance import planar_covariance
-from agv_aruco.markers import face_pitch, shoelace_area
-from agv_aruco.planar import MAP_POINTS, fit_planar
+from agv_aruco.markers import finite_solution, face_pitch, shoelace_area
+from agv_aruco.planar import MAP_POINTS, base_camera, fit_planar
 
 
 @dataclass
@@ -73,10 +73,15 @@ def planar_pose_solutions(obj_pts, img_pts, K, D, fallback_rms_px):
 
 
 def _solutions(obj, img, K, D, flags):
-    count, rvecs, tvecs, errors = cv2.solvePnPGeneric(obj, img, K, D, flags=flags)
+    if not (np.all(np.isfinite(img)) and np.all(np.isfinite(obj))):
+        return []
+    try:
+        count, rvecs, tvecs, errors = cv2.solvePnPGeneric(obj, img, K, D, flags=flags)
+    except cv2.error:          # degenerate points (e.g. collinear corners): no solution
+        return []
     errors = np.asarray(errors).reshape(-1)
     return [(make_T(cv2.Rodrigues(rvecs[i])[0], np.asarray(tvecs[i], dtype=float).reshape(3)), float(errors[i]))
-            for i in range(count)]
+            for i in range(count) if finite_solution(rvecs[i], tvecs[i], errors[i])]
 
 
 def distinct_solutions(solutions, min_angle_rad):
@@ -92,14 +97,14 @@ def distinct_solutions(solutions, min_angle_rad):
 
 def upright_tilt(T_camera_landmark, theta_p_rad, hardware):
     """|vertical component| of the diamond's normal seen through the level camera (0 = upright)."""
-    n_base = T_base_camera(theta_p_rad, hardware)[:3, :3] @ T_camera_landmark[:3, 2]
+    n_base = base_camera(theta_p_rad, hardware)[:3, :3] @ T_camera_landmark[:3, 2]
     return abs(float(n_base[2]))
 
 
 def robot_pose_from_landmark(T_camera_landmark, landmark, theta_p_rad, hardware):
     """Eqs. 19-23, exact chain: T_map_base = T_map_lm inv(T_cam_lm) inv(T_base_cam(theta_p)) -> (x, y, theta)."""
     T_map_camera = landmark_pose_in_map(landmark) @ inv_T(T_camera_landmark)
-    return pose2d_from_T(T_map_camera @ inv_T(T_base_camera(theta_p_rad, hardware)))
+    return pose2d_from_T(T_map_camera @ inv_T(base_camera(theta_p_rad, hardware)))
 
 
 def heading_eq45(T_camera_landmark, landmark, theta_p_rad):
@@ -122,7 +127,7 @@ def refine_planar(pose, obj_local, img_pts, landmark, theta_p_rad, hardware, K, 
     by the mount (the robot stands on the floor), from the 6-DOF chain's pose. Returns (pose, rms px)."""
     T = landmark_pose_in_map(landmark)
     obj_map = obj_local @ T[:3, :3].T + T[:3, 3]
-    return fit_planar(MAP_POINTS, obj_map, T_base_camera(theta_p_rad, hardware), img_pts, K, D, pose, iterations,
+    return fit_planar(MAP_POINTS, obj_map, base_camera(theta_p_rad, hardware), img_pts, K, D, pose, iterations,
                       tolerance)
 
 
@@ -167,7 +172,7 @@ def estimate_landmark(landmark, landmark_set, inner_px, marker_px, theta_p_rad, 
     best = choose_candidate(candidates, params.ambiguity_ratio, theta_p_rad, hardware)
     T_cam_lm, pose, rms = best
     distance = float(np.linalg.norm(T_cam_lm[:3, 3]))
-    cam_xy = (T_from_pose2d(pose) @ T_base_camera(theta_p_rad, hardware))[:2, 3]
+    cam_xy = (T_from_pose2d(pose) @ base_camera(theta_p_rad, hardware))[:2, 3]
     ray = math.atan2(landmark.y - cam_xy[1], landmark.x - cam_xy[0])
     area = 9.0 * shoelace_area(inner_px)   # the whole 3x3 diamond
     cov = planar_covariance(params.covariance.landmark, params.covariance, distance, ray, area, rms)

@@ -55,10 +55,20 @@ def rodrigues(rvec):
 
 def _solve(obj, img, K, D, flags):
     """(R, t, rms px) of every solution cv2.solvePnPGeneric returns with ``flags``."""
-    count, rvecs, tvecs, errors = cv2.solvePnPGeneric(obj, img, K, D, flags=flags)
-    errors = np.asarray(errors).reshape(-1)
+    if not (np.all(np.isfinite(img)) and np.all(np.isfinite(obj))):
+        return []
+    try:
+        count, rvecs, tvecs, errors = cv2.solvePnPGeneric(obj, img, K, D, flags=flags)
+    except cv2.error:          # degenerate points (e.g. collinear corners): no solution
+        return []
+    errors = np.asarray(errors).reshape(-1)     # cv2.Rodrigues = Eqs. 3-6 (rodrigues() above, tested equal)
     return [(cv2.Rodrigues(rvecs[i])[0], np.asarray(tvecs[i], dtype=float).reshape(3), float(errors[i]))
-            for i in range(count)]     # cv2.Rodrigues = Eqs. 3-6 (rodrigues() above, tested equal)
+            for i in range(count) if finite_solution(rvecs[i], tvecs[i], errors[i])]
+
+
+def finite_solution(rvec, tvec, error):
+    """A solvePnP solution without NaN/inf (they come out of degenerate corners)."""
+    return bool(np.all(np.isfinite(rvec)) and np.all(np.isfinite(tvec)) and np.isfinite(error))
 
 
 def ippe_solutions(corners_px, marker_size_m, K, D):

@@ -21,6 +21,10 @@ from agv_aruco.landmarks import estimate_landmark
 from agv_aruco.markers import marker_pose, shoelace_area
 from agv_aruco.refine import refine_corners
 
+# Numerical failures of one detection (degenerate or NaN corners reaching OpenCV / numpy): that
+# detection is dropped and counted, the frame goes on.
+NUMERICAL_ERRORS = (cv2.error, np.linalg.LinAlgError, ValueError, ZeroDivisionError, FloatingPointError)
+
 # The world's up in the optical frame of the level camera (y points down; agv_common.device).
 UP_CAMERA = R_PLATFORM_OPTICAL.T @ np.array([0.0, 0.0, 1.0])
 
@@ -35,10 +39,11 @@ class FrameResult:
     rejections: Dict[str, int] = field(default_factory=dict)
 
 
-def make_detector(params):
-    """cv2.aruco.ArucoDetector with CORNER_REFINE_SUBPIX and the detector.* parameters."""
+def make_detector(params, subpix=True):
+    """cv2.aruco.ArucoDetector with the detector.* parameters, CORNER_REFINE_SUBPIX when ``subpix``
+    (else CORNER_REFINE_NONE: the pipeline's edge-line refinement replaces OpenCV's corners anyway)."""
     det = cv2.aruco.DetectorParameters()
-    det.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_SUBPIX
+    det.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_SUBPIX if subpix else cv2.aruco.CORNER_REFINE_NONE
     det.cornerRefinementWinSize = params.detector.corner_refine_win_size_px
     det.cornerRefinementMaxIterations = params.detector.corner_refine_max_iterations
     det.cornerRefinementMinAccuracy = params.detector.corner_refine_min_accuracy_px
@@ -54,7 +59,10 @@ class VisionPipeline:
         self.robot_id = int(robot_id)
         self.hardware = hardware
         self.landmarks = scenario.landmarks
+        # OpenCV's sub-pixel step stays on before the edge-line refinement: starting that from
+        # CORNER_REFINE_NONE corners saves ~0.3 ms but made the paper heading's covariance over-confident.
         self.detector = make_detector(params)
+        self.bare_detector = self.detector      # the speed floor: the same detector, nothing after it
         self.modules = aruco_dictionary(params.dictionary).markerSize + 2
         board = cv2.aruco.CharucoBoard((3, 3), self.landmarks.square_length_m, self.landmarks.marker_length_m,
                                        aruco_dictionary(self.landmarks.dictionary))
@@ -68,8 +76,16 @@ class VisionPipeline:
         self.counters = collections.Counter()
 
     def detect(self, gray):
-        """Bare marker detection (the speed floor): (list of (4, 2) corners, list of ids)."""
-        corners, ids, _ = self.detector.detectMarkers(gray)
+        """The pipeline's marker detection: (list of (4, 2) corners, list of ids)."""
+        return self._detect_with(self.detector, gray)
+
+    def detect_bare(self, gray):
+        """Bare OpenCV marker detection with CORNER_REFINE_SUBPIX (the speed floor of the bench)."""
+        return self._detect_with(self.bare_detector, gray)
+
+    @staticmethod
+    def _detect_with(detector, gray):
+        corners, ids, _ = detector.detectMarkers(gray)
         if ids is None:
             return [], []
         return [np.asarray(c, dtype=float).reshape(4, 2) for c in corners], [int(i) for i in ids.reshape(-1)]
@@ -83,13 +99,23 @@ class VisionPipeline:
         device_markers, landmark_markers = self._sort(corners, ids, counts)
         self._refine(gray, device_markers, landmark_markers)
         for robot_id, items in sorted(device_markers.items()):
-            estimate = self._device(robot_id, items, K, D, theta_p_rad, method or self.params.method, counts)
+            try:
+                estimate = self._device(robot_id, items, K, D, theta_p_rad, method or self.params.method, counts)
+            except NUMERICAL_ERRORS:
+                counts["numerical_error"] += 1
+                continue
+            if estimate is not None and not estimate_is_finite(estimate.relative, estimate.covariance):
+                counts["non_finite_device"] += 1
+                continue
             if estimate is not None:
                 if ekf_pose is not None:
                     estimate.global_pose = compose2d(ekf_pose, estimate.relative)
                 result.devices.append(estimate)
         if landmark_markers:
-            result.landmarks = self._landmarks(gray, landmark_markers, K, D, theta_p_rad, counts)
+            try:
+                result.landmarks = self._landmarks(gray, landmark_markers, K, D, theta_p_rad, counts)
+            except NUMERICAL_ERRORS:         # detectDiamonds itself failed: no landmark from this frame
+                counts["numerical_error"] += 1
         self.counters.update(counts)
         result.rejections = dict(counts)
         return result
@@ -98,8 +124,14 @@ class VisionPipeline:
         devices = collections.defaultdict(list)
         landmarks = {}
         for c, marker_id in zip(corners, ids):
+            if not np.all(np.isfinite(c)):
+                counts["bad_corners"] += 1
+                continue
             if marker_id in self.landmark_marker_ids:
-                landmarks[marker_id] = c
+                if shoelace_area(c) < self.params.min_marker_area_px:    # also catches degenerate corners
+                    counts["small_marker"] += 1
+                else:
+                    landmarks[marker_id] = c
                 continue
             owner = robot_of_marker(marker_id, self.hardware.ids_per_robot)
             if marker_id not in self.faces or owner is None:
@@ -125,9 +157,11 @@ class VisionPipeline:
         refined = refine_corners(gray, corners, self.modules, det.edge_refine_passes, det.edge_refine_side_fraction,
                                  det.edge_refine_points_per_side, det.edge_refine_min_contrast_gray)
         for (rid, i), c in zip(keys, refined):
-            device_markers[rid][i] = (device_markers[rid][i][0], c)
+            if np.all(np.isfinite(c)):      # refine_pass keeps the old corners of a failed marker anyway
+                device_markers[rid][i] = (device_markers[rid][i][0], c)
         for m, c in zip(ids, refined[len(keys):]):
-            landmark_markers[m] = c
+            if np.all(np.isfinite(c)):
+                landmark_markers[m] = c
 
     def _device(self, robot_id, items, K, D, theta_p_rad, method, counts):
         observations = []
@@ -159,8 +193,15 @@ class VisionPipeline:
             if landmark is None:
                 counts["unknown_diamond"] += 1
                 continue
-            est = estimate_landmark(landmark, self.landmarks, self._inner_corners(gray, inner), markers,
-                                    theta_p_rad, self.hardware, K, D, self.params)
+            try:
+                est = estimate_landmark(landmark, self.landmarks, self._inner_corners(gray, inner), markers,
+                                        theta_p_rad, self.hardware, K, D, self.params)
+            except NUMERICAL_ERRORS:
+                counts["numerical_error"] += 1
+                continue
+            if est is not None and not estimate_is_finite(est.robot_pose, est.covariance):
+                counts["non_finite_landmark"] += 1
+                continue
             if est is None or not est.reprojection_error_px <= self.params.max_reprojection_error_px:
                 counts["bad_diamond_pose"] += 1
                 continue
@@ -178,6 +219,11 @@ class VisionPipeline:
         criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_COUNT, lm.inner_corner_iterations, lm.inner_corner_eps_px)
         win = (lm.inner_corner_win_px, lm.inner_corner_win_px)
         return cv2.cornerSubPix(gray, pts, win, (-1, -1), criteria).reshape(4, 2).astype(float)
+
+
+def estimate_is_finite(pose, covariance):
+    """True when a pose (x, y, theta) and its 3x3 covariance are all finite."""
+    return bool(np.all(np.isfinite(np.asarray(pose, dtype=float))) and np.all(np.isfinite(covariance)))
 
 
 def estimate_for(result, robot_id) -> Optional[object]:

@@ -5,16 +5,34 @@ known: only a planar pose is unknown. Fitting those 3 numbers to the corners ins
 6-DOF pose removes the tilt/depth ambiguity of small, far markers. Gauss-Newton with the
 analytic Jacobian of the pinhole projection; the image points are undistorted once.
 """
+import functools
 import math
 
 import cv2
 import numpy as np
 
 from agv_common.angles import wrap_angle
+from agv_common.device import T_base_camera
 from agv_common.transforms import inv_T
 
 MAP_POINTS = "map_points"        # points fixed in map, unknown pose of the observer's base_link
 OBJECT_POINTS = "object_points"  # points fixed on another robot, unknown pose in the observer's base_link
+
+
+@functools.lru_cache(maxsize=16)
+def _base_camera_cached(theta_p_rad, hardware):
+    T = T_base_camera(theta_p_rad, hardware)
+    T.setflags(write=False)
+    return T
+
+
+def base_camera(theta_p_rad, hardware):
+    """agv_common.device.T_base_camera(theta_p, hardware) (4x4, read-only), cached: one frame asks for
+    it about ten times with the same platform angle (hardware is a frozen, hashable dataclass)."""
+    try:
+        return _base_camera_cached(float(theta_p_rad), hardware)
+    except TypeError:              # an unhashable hardware object: no cache
+        return T_base_camera(theta_p_rad, hardware)
 
 
 def rms_px(residual):
@@ -78,11 +96,27 @@ def fit_planar(kind, pts, T_base_camera, img_px, K, D, pose0, iterations, tolera
     R_cb, t_cb = T_cb[:3, :3], T_cb[:3, 3]
     focal = 0.5 * (K[0, 0] + K[1, 1])
     x = np.array(pose0, dtype=float)
+    if not (np.all(np.isfinite(obs)) and np.all(np.isfinite(pts)) and np.all(np.isfinite(x))):
+        return tuple(float(v) for v in x), float("inf")       # NaN input: a fit nobody will choose
     for _ in range(iterations):
         r, J = _residual_and_jacobian(kind, pts, x, R_cb, t_cb, obs, focal)
-        delta = np.linalg.solve(J.T @ J + 1e-9 * np.eye(3), -J.T @ r)
+        delta = _gauss_newton_step(J, r)
+        if delta is None:                     # singular or non-finite normal equations (degenerate points)
+            return (float(x[0]), float(x[1]), wrap_angle(float(x[2]))), float("inf")
         x += delta
         r = r + J @ delta                     # residual at the new pose, to first order
         if np.max(np.abs(delta)) < tolerance:     # m, m, rad
             break
     return (float(x[0]), float(x[1]), wrap_angle(float(x[2]))), rms_px(r)
+
+
+def _gauss_newton_step(J, r):
+    """delta = -(J'J)^-1 J' r (3,), or None when the system is singular or not finite."""
+    A, b = J.T @ J + 1e-9 * np.eye(3), -J.T @ r
+    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(b))):
+        return None
+    try:
+        delta = np.linalg.solve(A, b)
+    except np.linalg.LinAlgError:
+        return None
+    return delta if np.all(np.isfinite(delta)) else None

@@ -14,29 +14,37 @@ NEXT = np.array([1, 2, 3, 0])    # side i runs from corner i to corner NEXT[i]
 PREV = np.array([3, 0, 1, 2])
 
 
+STEPS = np.linspace(-1.0, 1.0, 9)   # samples of each profile, in units of half a module across the side
+
+
 def _edge_offsets(profiles, offsets):
-    """Offset (along the normal) of the half-way crossing of each profile (..., S), dark to bright."""
-    lo, hi = profiles.min(axis=-1, keepdims=True), profiles.max(axis=-1, keepdims=True)
-    level = (profiles - (lo + hi) / 2.0) / np.maximum(hi - lo, 1e-6)
+    """Offset (along the normal) of the half-way crossing of each profile (..., S), dark to bright.
+
+    Plain minimum/maximum instead of np.clip and flat indexing: this runs on every marker of every
+    frame, so numpy's per-call overhead is most of its cost."""
+    lo, hi = profiles.min(axis=-1), profiles.max(axis=-1)
+    contrast = hi - lo
+    level = (profiles - (0.5 * (lo + hi))[..., None]) / np.maximum(contrast, 1e-6)[..., None]
     n = profiles.shape[-1]
-    first = np.clip(np.argmax(level >= 0.0, axis=-1), 1, n - 1).ravel()
-    rows = np.arange(first.size) * n
+    first = np.minimum(np.maximum(np.argmax(level >= 0.0, axis=-1), 1), n - 1).ravel()
+    rows = np.arange(first.size) * n + first
     flat_level, flat_off = level.ravel(), offsets.ravel()
-    l0, l1 = flat_level[rows + first - 1], flat_level[rows + first]
-    o0, o1 = flat_off[rows + first - 1], flat_off[rows + first]
-    frac = np.clip(-l0 / np.where(np.abs(l1 - l0) > 1e-9, l1 - l0, 1.0), 0.0, 1.0)
-    return (o0 + frac * (o1 - o0)).reshape(profiles.shape[:-1]), (hi - lo)[..., 0]
+    l0, l1 = flat_level[rows - 1], flat_level[rows]
+    o0, o1 = flat_off[rows - 1], flat_off[rows]
+    gap = l1 - l0
+    frac = np.minimum(np.maximum(-l0 / np.where(np.abs(gap) > 1e-9, gap, 1.0), 0.0), 1.0)
+    return (o0 + frac * (o1 - o0)).reshape(profiles.shape[:-1]), contrast
 
 
 def _sides(corners):
     """Side start points, vectors and outward unit normals of markers (M, 4, 2) in image order."""
     a = corners
     d = corners[:, NEXT] - a
-    length = np.linalg.norm(d, axis=-1, keepdims=True)
-    n = np.stack([-d[..., 1], d[..., 0]], axis=-1) / np.maximum(length, 1e-9)
+    length = np.sqrt(d[..., 0] ** 2 + d[..., 1] ** 2)
+    n = np.stack([-d[..., 1], d[..., 0]], axis=-1) / np.maximum(length, 1e-9)[..., None]
     centre = corners.mean(axis=1, keepdims=True)
     outward = np.sign(np.sum(n * (a + d / 2.0 - centre), axis=-1, keepdims=True))
-    return a, d, n * np.where(outward == 0, 1.0, outward), length[..., 0]
+    return a, d, n * np.where(outward == 0, 1.0, outward), length
 
 
 def _fit_lines(points, weights):
@@ -47,18 +55,19 @@ def _fit_lines(points, weights):
     w = weights / np.maximum(weights.sum(axis=-1, keepdims=True), 1e-9)
     mean = np.einsum("lp,lpi->li", w, points)
     q = points - mean[:, None, :]
-    a = np.einsum("lp,lp->l", w, q[..., 0] ** 2)
-    b = np.einsum("lp,lp->l", w, q[..., 0] * q[..., 1])
-    c = np.einsum("lp,lp->l", w, q[..., 1] ** 2)
+    qx, qy = q[..., 0], q[..., 1]
+    a = (w * qx * qx).sum(axis=-1)
+    b = (w * qx * qy).sum(axis=-1)
+    c = (w * qy * qy).sum(axis=-1)
     angle = 0.5 * np.arctan2(2.0 * b, a - c)
-    return mean, np.column_stack([np.cos(angle), np.sin(angle)])
+    return mean, np.stack([np.cos(angle), np.sin(angle)], axis=-1)
 
 
 def _intersect(p, u, q, v):
     """Intersections of lines p + s u and q + r v (batched (L, 2)); NaN when parallel."""
-    det = u[:, 0] * (-v[:, 1]) - (-v[:, 0]) * u[:, 1]
+    det = v[:, 0] * u[:, 1] - u[:, 0] * v[:, 1]
     rhs = q - p
-    s = (rhs[:, 0] * (-v[:, 1]) - (-v[:, 0]) * rhs[:, 1]) / np.where(np.abs(det) > 1e-9, det, np.nan)
+    s = (v[:, 0] * rhs[:, 1] - rhs[:, 0] * v[:, 1]) / np.where(np.abs(det) > 1e-9, det, np.nan)
     return p + s[:, None] * u
 
 
@@ -68,23 +77,24 @@ def refine_pass(gray, corners, modules, fraction_range, points_per_side, min_con
     a, d, n, length = _sides(corners)
     # half a module across each side: the across-side extent is the length of the neighbouring sides
     half = 0.25 * (length[:, PREV] + length[:, NEXT]) / modules      # (M, 4) px
-    steps = np.linspace(-1.0, 1.0, 9)
-    offsets = half[:, :, None, None] * np.broadcast_to(steps, (M, 4, points_per_side, len(steps)))
+    offsets = half[:, :, None, None] * STEPS                           # (M, 4, 1, S), same for every profile
     t = np.linspace(fraction_range[0], fraction_range[1], points_per_side)
     bases = a[:, :, None, :] + t[None, None, :, None] * d[:, :, None, :]          # (M, 4, P, 2)
     pts = bases[..., None, :] + offsets[..., None] * n[:, :, None, None, :]        # (M, 4, P, S, 2)
     flat = pts.reshape(1, -1, 2).astype(np.float32)
     profiles = cv2.remap(gray, flat[..., 0], flat[..., 1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-    profiles = profiles.reshape(pts.shape[:4]).astype(float)
-    edge, contrast = _edge_offsets(profiles, offsets)
+    profiles = profiles.reshape(pts.shape[:4]).astype(np.float32)
+    edge, contrast = _edge_offsets(profiles, np.broadcast_to(offsets, profiles.shape))
     edge_pts = bases + edge[..., None] * n[:, :, None, :]
     weights = (contrast >= min_contrast).astype(float)
     mean, direction = _fit_lines(edge_pts.reshape(M * 4, points_per_side, 2), weights.reshape(M * 4, -1))
     mean, direction = mean.reshape(M, 4, 2), direction.reshape(M, 4, 2)
     new = _intersect(mean[:, PREV].reshape(-1, 2), direction[:, PREV].reshape(-1, 2),   # corner i: sides i-1, i
                      mean.reshape(-1, 2), direction.reshape(-1, 2)).reshape(M, 4, 2)
-    moved = np.linalg.norm(new - corners, axis=-1).max(axis=1)
-    ok = np.isfinite(moved) & (moved <= half.min(axis=1) + 0.5) & (weights.sum(axis=-1).min(axis=1) >= 3)
+    step = new - corners
+    moved = np.sqrt(step[..., 0] ** 2 + step[..., 1] ** 2).max(axis=1)
+    with np.errstate(invalid="ignore"):
+        ok = np.isfinite(moved) & (moved <= half.min(axis=1) + 0.5) & (weights.sum(axis=-1).min(axis=1) >= 3)
     return np.where(ok[:, None, None], new, corners)
 
 
