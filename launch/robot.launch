@@ -5,10 +5,12 @@
   <arg name="moving" default="true" doc="run the tracking controller"/>
   <arg name="scenario" default="paper_experiment" doc="agv_bringup/config/SCENARIO.yaml"/>
   <arg name="serial_port" default="/dev/ttyACM0" doc="the platform's Arduino"/>
+  <arg name="bridge" default="auto" doc="platform bridge: auto (rosserial_python if installed), ours, rosserial_python"/>
   <arg name="drivers_launch" default="" doc="the lab's camera / low-level controller launch file (gets robot_id)"/>
   <include file="$(find agv_bringup)/launch/robot.launch">
     <arg name="robot_id" value="$(arg robot_id)"/><arg name="moving" value="$(arg moving)"/>
     <arg name="scenario" value="$(arg scenario)"/><arg name="serial_port" value="$(arg serial_port)"/>
     <arg name="sim" value="false"/><arg name="drivers_launch" value="$(arg drivers_launch)"/>
+    <arg name="bridge" value="$(arg bridge)"/>
   </include>
 </launch>

@@ -3,7 +3,8 @@
        Nodes: robot_state_publisher + platform_joint_relay (description.launch), aruco, ekf, bt,
        control (moving robots only), and the hardware: agv_sim hardware (sim:=true; with hil:=true its
        servo is the firmware in simavr, rotating_platform_arduino/hil.launch) or, on a real robot
-       (sim:=false), the platform's rosserial bridge serial_node on serial_port (platform.launch).
+       (sim:=false), the platform's rosserial bridge serial_node on serial_port (platform.launch); bridge:=auto
+       (default) runs rosserial_python's serial_node.py when that package is installed, else ours.
        TF: robotN/base_link -> device frames (robot_state_publisher); map -> robotN/odom -> robotN/base_link (ekf).
        A real robot's camera driver and low-level controller publish camera/color/*, wheel_ticks and
        take cmd_vel in this namespace (INTERFACES.md); they are the lab's own launch file, included
@@ -17,6 +18,7 @@
   <arg name="hil" default="false" doc="with sim:=true: the platform firmware in simavr (HIL) instead of the simulated servo"/>
   <arg name="moving" default="true" doc="true: run the tracking controller (control); false: a static obstacle robot"/>
   <arg name="serial_port" default="/dev/ttyACM0" doc="rosserial port of the platform's Arduino (real robot)"/>
+  <arg name="bridge" default="auto" doc="platform serial bridge (real robot and HIL): auto = rosserial_python serial_node.py when installed, else rotating_platform_arduino's; ours; rosserial_python"/>
   <arg name="respawn" default="true" doc="restart aruco, bt and the description nodes when they die"/>
   <arg name="drivers_launch" default="" doc="real robot: the lab's launch file of camera driver and low-level controller, included in robotN (args robot_id)"/>
 
@@ -32,9 +34,12 @@
       <rosparam command="load" file="$(find agv_sim)/config/sim.yaml"/>
       <param if="$(arg hil)" name="hardware/servo" value="external"/>  <!-- sim.yaml hardware.servo -->
     </node>
-    <include if="$(arg hil)" file="$(find rotating_platform_arduino)/launch/hil.launch"/>
+    <include if="$(arg hil)" file="$(find rotating_platform_arduino)/launch/hil.launch">
+      <arg name="bridge" value="$(arg bridge)"/>
+    </include>
     <include unless="$(arg sim)" file="$(find rotating_platform_arduino)/launch/platform.launch">
       <arg name="port" value="$(arg serial_port)"/>
+      <arg name="bridge" value="$(arg bridge)"/>
     </include>
     <include if="$(eval not sim and drivers_launch != '')" file="$(arg drivers_launch)" pass_all_args="false">
       <arg name="robot_id" value="$(arg robot_id)"/>

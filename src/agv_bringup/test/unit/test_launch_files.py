@@ -92,3 +92,29 @@ def test_the_labs_driver_launch_is_included_in_the_robots_namespace(tmp_path):
     assert "/robot2/camera_2" in nodes
     assert "/robot2/camera_2" not in _roslaunch("--nodes", os.path.join(LAUNCH, "robot.launch"), "robot_id:=2",
                                                 "drivers_launch:=%s" % drivers).split()     # not in the simulator
+
+
+def _serial_node_args(launch_file, *argv):
+    return _roslaunch("--args", "/robot1/serial_node", launch_file, "robot_id:=1", *argv).split()
+
+
+@pytest.mark.parametrize("extra", [("sim:=false",), ("hil:=true",)])
+def test_robot_launch_passes_the_bridge_choice_to_the_platform(extra):
+    """Issue 9: serial_node picks rosserial_python when installed (auto, the default); an argument overrides."""
+    args = _serial_node_args(os.path.join(LAUNCH, "robot.launch"), *extra)
+    assert args[args.index("--bridge") + 1] == "auto"
+    args = _serial_node_args(os.path.join(LAUNCH, "robot.launch"), "bridge:=rosserial_python", *extra)
+    assert args[args.index("--bridge") + 1] == "rosserial_python"
+    args = _serial_node_args(os.path.join(WS_LAUNCH, "robot.launch"), "bridge:=ours")
+    assert args[args.index("--bridge") + 1] == "ours"
+
+
+def test_master_launch_finds_rviz_config_in_the_package():
+    args = _roslaunch("--args", "/rviz", os.path.join(LAUNCH, "master.launch"), "record:=false").split()
+    config_file = args[args.index("-d") + 1]
+    pkg = subprocess.run(["rospack", "find", "agv_bringup"], stdout=subprocess.PIPE, universal_newlines=True,
+                         check=True).stdout.strip()
+    assert config_file == os.path.join(pkg, "rviz", "agv.rviz") and os.path.isfile(config_file)
+    ws_entry = os.path.join(WS_LAUNCH, "..", "rviz", "agv.rviz")          # the workspace's entry: the same file
+    assert os.path.samefile(ws_entry, config_file)
+    assert "Fixed Frame: map" in open(config_file).read()
