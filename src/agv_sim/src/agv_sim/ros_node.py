@@ -70,6 +70,22 @@ class Rejections:
             rospy.logwarn("rejected %s (%d so far): %s", what, self.counts[what], why)
 
 
+def screen_states(states, known_ids, now_s, max_ahead_s, rejections, topic):
+    """The states of known robots stamped at most ``max_ahead_s`` (s) ahead of ``now_s``; the others are
+    rejected (counted): an unknown robot has no model to render, and one far-future stamp would
+    shadow every later state of that robot (states are kept newest-stamp-first)."""
+    kept = []
+    for s in states:
+        if s.robot_id not in known_ids:
+            rejections.reject(topic, "unknown robot %d" % s.robot_id)
+        elif s.stamp_s > now_s + max_ahead_s:
+            rejections.reject(topic, "robot %d stamped %.3f s, ahead of the clock %.3f s"
+                              % (s.robot_id, s.stamp_s, now_s))
+        else:
+            kept.append(s)
+    return kept
+
+
 def step_publisher(name, kind, sync):
     """Publisher of a per-step topic. ``sync`` (simulated time, one machine): synchronous
     (queue_size=None), the lock-step messages go out in the caller's thread at once; a queued rospy
@@ -172,6 +188,8 @@ class HardwareNode:
         except ValueError as err:
             self.rejections.reject(WORLD_STATE_TOPIC, str(err))
             return
+        states = screen_states(states, {r.id for r in self.scenario.robots}, rospy.get_time(),
+                               self.params.hardware.others_max_extrapolation_s, self.rejections, WORLD_STATE_TOPIC)
         with self.lock:
             self.robot.update_others(states)
 
@@ -281,11 +299,10 @@ class WorldNode:
         except ValueError as err:
             self.rejections.reject(ROBOT_STATE_TOPIC, str(err))
             return
+        states = screen_states(states, self.lockstep.last_stamp, rospy.get_time(),
+                               self.params.hardware.others_max_extrapolation_s, self.rejections, ROBOT_STATE_TOPIC)
         with self.cond:
             for s in states:
-                if s.robot_id not in self.lockstep.last_stamp:
-                    self.rejections.reject(ROBOT_STATE_TOPIC, "unknown robot %d" % s.robot_id)
-                    continue
                 old = self.states.get(s.robot_id)
                 if old is None or s.stamp_s >= old.stamp_s:
                     self.states[s.robot_id] = s
