@@ -13,7 +13,7 @@ perception:                # issue 7: where the camera looks, judged per robot f
     straight: Look straight
   settle_s: 0.5            # images of the first this-many s of a phase are not counted: the platform is still
                            # turning (3 rad/s servo) and one image of latency; measured on two 75 s runs: with 0 the
-                           # landmark fraction is 0.92-1.00, with 0.5 s 0.97-1.00 (tracking 0.79-0.95 vs 0.82-0.97), s
+                           # landmark fraction is 0.92-1.00, with 0.5 s 0.97-1.00 (tracking 0.80-0.98 vs 0.82-1.00), s
   bt_params_file: ../../agv_bt/config/bt.yaml   # relative to this file: the BT's own parameters
   memory_key: detection_memory_s   # key in that file: robots seen this long before a tracking phase are its
                                    # candidate targets (the closest of them is the tracked robot), s
@@ -24,4 +24,4 @@ done_criteria:             # "Done when" of issues 8 (moving robots) and 7 (ever
   landmark_phase_fix_fraction: 0.8   # issue 7: landmark-phase images with >= 1 diamond observation at least this
                                      # share (measured 0.97-1.00 in two 75 s runs)
   tracking_target_fraction: 0.7      # issue 7: tracking-phase images showing the tracked robot at least this share,
-                                     # checked for robots that tracked (measured 0.82-0.97 in two 75 s runs)
+                                     # checked for robots that tracked (measured 0.82-1.00 in two 75 s runs)

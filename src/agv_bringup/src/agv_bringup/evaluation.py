@@ -282,15 +282,27 @@ def _position_source(robot):
     return robot.truth if len(robot.truth) else robot.ekf
 
 
+def _seen_in(frames, t0, t1):
+    """The ids detected in the images stamped t0 <= t <= t1."""
+    seen = set()
+    for t, ids in zip(frames.t, frames.ids):
+        if t0 <= t <= t1:
+            seen |= ids
+    return seen
+
+
 def tracked_robot(run, robot, phase, memory_s):
     """The robot a tracking phase follows, by agv_bt's rule (SPEC Sec. 11): of the robots this one detected
-    within memory_s before the phase started, the closest at its start; none detected: the closest of all.
-    Returns the robot id or None (no other robot with a known position)."""
+    within memory_s before the phase started, the closest at its start.
+
+    The BT enters the phase only with a remembered robot, so when the bag holds no sighting before it (the
+    recording started after it, e.g. in the first second of a run) the candidates are the robots detected in
+    the phase (the BT turns to the remembered one and finds it); none at all: the closest of all.
+    Returns the robot id or None (no other robot with a known position).
+    """
     me_x, me_y = _positions(_position_source(robot), np.array([phase.t0]))
-    seen = set()
-    for t, ids in zip(robot.device_frames.t, robot.device_frames.ids):
-        if phase.t0 - memory_s <= t <= phase.t0:
-            seen |= ids
+    seen = (_seen_in(robot.device_frames, phase.t0 - memory_s, phase.t0)
+            or _seen_in(robot.device_frames, phase.t0, phase.t1))
     best, best_d = None, float("inf")
     for other_id, other in sorted(run.robots.items()):
         if other_id == robot.robot_id or (seen and other_id not in seen):

@@ -1,19 +1,22 @@
 #!/usr/bin/env python3
-"""Shortened experiment: EKF position error within bound for the moving robots, no contact between robots."""
+"""Shortened experiment: EKF position error within bound for the moving robots, no contact between robots, and
+(issue 7) landmark detections during the landmark phases and the tracked robot kept in view while tracking it."""
 import sys
 import time
 import unittest
 
+import numpy as np
 import rospy
 import rostest
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
-from std_msgs.msg import Int32
+from agv_msgs.msg import DeviceDetectionArray, LandmarkObservationArray
+from std_msgs.msg import Int32, String
 
 from agv_common import config
 from agv_common.transforms import yaw_from_quaternion
 
-from agv_bringup import evaluation
+from agv_bringup import evaluation, report
 
 
 def _row(t, pose):
@@ -29,12 +32,21 @@ class ShortExperiment(unittest.TestCase):
         self.truth = {r.id: [] for r in self.scenario.robots}
         self.ekf = {r.id: [] for r in self.scenario.robots}
         self.sim_contacts = []
+        self.bt = {r: [] for r in self.truth}
+        self.lm_frames = {r: [] for r in self.truth}
+        self.dev_frames = {r: [] for r in self.truth}
         for rid in self.truth:
             name = config.robot_name(rid)
             rospy.Subscriber("/vrpn_client_node/%s/pose" % name, PoseStamped,
                              lambda m, r=rid: self.truth[r].append(_row(m.header.stamp.to_sec(), m.pose)))
             rospy.Subscriber("/%s/ekf/odom" % name, Odometry,
                              lambda m, r=rid: self.ekf[r].append(_row(m.header.stamp.to_sec(), m.pose.pose)))
+            rospy.Subscriber("/%s/bt/active" % name, String,          # no header: receive time, as in a bag
+                             lambda m, r=rid: self.bt[r].append((rospy.Time.now().to_sec(), m.data)))
+            rospy.Subscriber("/%s/aruco/landmarks" % name, LandmarkObservationArray, lambda m, r=rid: self.lm_frames[
+                r].append((m.header.stamp.to_sec(), [o.landmark_id for o in m.observations])))
+            rospy.Subscriber("/%s/aruco/devices" % name, DeviceDetectionArray, lambda m, r=rid: self.dev_frames[
+                r].append((m.header.stamp.to_sec(), [d.robot_id for d in m.detections])))
         rospy.Subscriber("/sim/contact_count", Int32, lambda m: self.sim_contacts.append(m.data))
 
     def test_localization_and_no_contact(self):
@@ -64,6 +76,35 @@ class ShortExperiment(unittest.TestCase):
                                  "robot%d and robot%d touched (min %.3f m)" % (a, b, d.min()))
         if self.sim_contacts:
             self.assertEqual(self.sim_contacts[-1], 0, "the simulator counted contacts")
+        self._check_perception(truth, start, t_end)
+
+    def _check_perception(self, truth, start, t_end):
+        """Issue 7: the evaluation's phase metrics (agv_bringup.evaluation) on what the robots published."""
+        empty_series = evaluation.Series(np.zeros(0), {"id": np.zeros(0)})
+        none = evaluation.PoseSeries.from_rows([])
+        robots = {}
+        for spec in self.scenario.robots:
+            robots[spec.id] = evaluation.RobotRun(
+                spec.id, spec.moving, truth[spec.id], evaluation.PoseSeries.from_rows(self.ekf[spec.id]), none,
+                evaluation.Series(np.zeros(0), {}), empty_series, empty_series,
+                evaluation.Frames.from_rows(list(self.lm_frames[spec.id])),
+                evaluation.Frames.from_rows(list(self.dev_frames[spec.id])), list(self.bt[spec.id]))
+        run = evaluation.RunData(self.scenario.name, start, t_end, robots)
+        cfg = report.load_evaluation_config()          # the same settings and bounds as scripts/evaluate
+        perception = cfg.perception
+        lm_bound, track_bound = cfg.bounds["landmark_phase_fix_fraction"], cfg.bounds["tracking_target_fraction"]
+        for rid, robot in sorted(robots.items()):
+            m = evaluation.perception_metrics(run, robot, perception)
+            rospy.loginfo("robot%d: %d landmark phases, %d images, %.3f with a diamond; %d tracking phases (%s), "
+                          "%d images, %.3f with the target", rid, m["landmark_phases"], m["landmark_phase_frames"],
+                          m["landmark_phase_fix_fraction"], m["tracking_phases"], m["tracked_robots"],
+                          m["tracking_phase_frames"], m["tracking_target_fraction"])
+            self.assertGreaterEqual(m["landmark_phases"], 2, "robot%d landmark phases" % rid)
+            self.assertGreaterEqual(m["tracking_phases"], 1, "robot%d never tracked a robot" % rid)
+            self.assertGreater(m["landmark_phase_frames"], 20, "robot%d: too few landmark-phase images" % rid)
+            self.assertGreater(m["tracking_phase_frames"], 20, "robot%d: too few tracking-phase images" % rid)
+            self.assertGreaterEqual(m["landmark_phase_fix_fraction"], lm_bound, "robot%d landmark fixes" % rid)
+            self.assertGreaterEqual(m["tracking_target_fraction"], track_bound, "robot%d tracked robot" % rid)
 
 
 if __name__ == "__main__":

@@ -56,14 +56,15 @@ def _frame_times():
     return 0.05 + 0.1 * np.arange(int(END_S / 0.1))
 
 
-def perception_run(seen_before_start=True):
+def perception_run(seen_before_start=True, blind=False):
     """two_robot_run plus robot 3, robot 1's BT phases and its per-image detections.
 
     Window [5, 65]: landmark phases [10, 15), [20, 25) (the repeat at 22 s continues it), [30, 65) -> 3
     (the one of [0, 5) ends at the window start); tracking [5, 10), [25, 30) -> 2; straight [15, 20) -> 1.
     Counted after 0.5 s: landmark images 45 + 45 + 345 = 435, 10 of them empty; tracking images 45 + 45 = 90,
-    robot 4 missing in 20. With seen_before_start False robot 1 sees nothing before 5 s, so the first
-    tracking phase's target is the closest of all: robot 3.
+    robot 4 missing in 20. With seen_before_start False robot 1 sees nothing before 5 s (a recording that
+    started late): the first tracking phase's candidates are the robots seen in it, robot 4 again; with
+    blind True nothing is ever seen and each phase's target is the closest of all (robot 3, then robot 4).
     """
     run = two_robot_run()
     run.robots[3] = static_robot(3, NEAR_UNSEEN_XY)
@@ -74,7 +75,7 @@ def perception_run(seen_before_start=True):
     r1.landmark_frames = Frames(t, [frozenset() if g else frozenset([2]) for g in in_gap])
     ids = []
     for tk in t:
-        if TARGET_GAPS_S[0][0] <= tk < TARGET_GAPS_S[0][1] or (not seen_before_start and tk < START_S):
+        if blind or TARGET_GAPS_S[0][0] <= tk < TARGET_GAPS_S[0][1] or (not seen_before_start and tk < START_S):
             ids.append(frozenset())
         elif TARGET_GAPS_S[1][0] <= tk < TARGET_GAPS_S[1][1]:
             ids.append(frozenset([3]))

@@ -144,12 +144,13 @@ def test_perception_metrics_of_a_scripted_run():
     assert m["tracked_robots"] == [4, 4]        # robot 3 is closer at 5 s but was not seen before
 
 
-def test_the_tracked_robot_without_earlier_sightings_is_the_closest():
-    run = perception_run(seen_before_start=False)
+def test_the_tracked_robot_without_earlier_sightings():
+    run = perception_run(seen_before_start=False)       # recording started late: the robot seen in the phase
     m = evaluation.perception_metrics(run, run.robots[1], PERCEPTION)
-    assert m["tracked_robots"] == [3, 4]
-    # phase 1 now follows robot 3, never seen in it: 0 of 45; phase 2 unchanged: 35 of 45
-    assert m["tracking_target_fraction"] == pytest.approx(35 / 90)
+    assert m["tracked_robots"] == [4, 4] and m["tracking_target_fraction"] == pytest.approx(70 / 90)
+    run = perception_run(blind=True)                    # nothing seen at all: the closest of all
+    m = evaluation.perception_metrics(run, run.robots[1], PERCEPTION)
+    assert m["tracked_robots"] == [3, 4] and m["tracking_target_fraction"] == pytest.approx(0.0)
 
 
 def test_settle_time_drops_the_first_images_of_each_phase():
