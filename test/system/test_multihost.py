@@ -29,6 +29,7 @@ import math
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -73,6 +74,11 @@ def _wait(predicate, timeout_s, what, period_s=1.0):
             return
         time.sleep(period_s)
     raise AssertionError("timed out after %.0f s waiting for %s" % (timeout_s, what))
+
+
+def _sigterm(signum, frame):
+    """SIGTERM (a test runner's timeout) ends the test through its cleanup instead of skipping it."""
+    raise SystemExit("terminated by signal %d" % signum)
 
 
 def _alive(processes):
@@ -254,10 +260,14 @@ def test_multihost_run_with_link_cut():
     out = os.path.join(WS, "results", "multihost-%s" % time.strftime("%Y%m%d-%H%M%S", time.gmtime()))
     hosts = ["master", "lab"] + ["robot%d" % r for r in ROBOTS]
     load0 = os.getloadavg()
-    with netns_lab.Lab(hosts, os.path.join(out, "logs"), prefix="agvmh") as lab:
-        master_bag, local_bag = _start_system(lab, out, scenario)
-        start, t_cut, t_restore, wall_s, alive_in_cut = _run_with_cut(lab, scenario.duration_s)
-        ekf_alive = _cmd(lab, "robot%d" % CUT_ROBOT, "rosnode ping -c 1 /robot%d/ekf" % CUT_ROBOT).returncode == 0
+    previous = signal.signal(signal.SIGTERM, _sigterm)
+    try:
+        with netns_lab.Lab(hosts, os.path.join(out, "logs"), prefix="agvmh") as lab:
+            master_bag, local_bag = _start_system(lab, out, scenario)
+            start, t_cut, t_restore, wall_s, alive_in_cut = _run_with_cut(lab, scenario.duration_s)
+            ekf_alive = _cmd(lab, "robot%d" % CUT_ROBOT, "rosnode ping -c 1 /robot%d/ekf" % CUT_ROBOT).returncode == 0
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     load1 = os.getloadavg()
     _finish_bag(master_bag)
     _finish_bag(local_bag)
