@@ -113,6 +113,11 @@ class ControlNode:
             self.odom = None        # a broken estimate must stop the robot, not leave the last good one
             self.reject("ekf/odom", pose)
             return
+        ahead_s = (msg.header.stamp - rospy.Time.now()).to_sec()
+        if ahead_s > self.params.odom_timeout_s:   # it would never time out: the robot would drive on it forever
+            self.odom = None
+            self.reject("ekf/odom", "stamped %.2f s ahead of the clock" % ahead_s)
+            return
         self.odom = (pose, msg.header.stamp)
 
     def on_network_odom(self, msg, robot_id):
