@@ -27,6 +27,7 @@ RATE_HZ = 250.0          # hostile messages per second, all topics together
 CONNECT_TIMEOUT_S = 20.0
 ANSWER_TIMEOUT_S = 8.0
 MIN_PER_TOPIC = 30
+SERVO_TOLERANCE_RAD = 0.02   # AX-12A: 1024 steps over 300 deg, about 0.005 rad a step
 GOOD_X_M = 1.234         # a recognisable good x position
 
 
@@ -43,6 +44,7 @@ def robot_inputs(ns):
         "control": [(ns + "ekf/odom", Odometry), (ns + "aruco/devices", DeviceDetectionArray),
                     ("/experiment/start", TimeMsg)] + [("/robot%d/ekf/odom" % i, Odometry) for i in (2, 3, 4)],
         "relay": [(ns + "platform/angle", Float32)],
+        "serial": [(ns + "platform/goal_angle", Float32)],
         "world": [("/sim/robot_state", Float64MultiArray)],
         "markers": [t for i in (1, 2, 3, 4) for t in (
             ("/robot%d/ekf/odom" % i, Odometry), ("/vrpn_client_node/robot%d/pose" % i, PoseStamped),
@@ -199,8 +201,15 @@ def good_markers(pubs, ns):
     return got is not None, "good odom of robot1 gave a marker at x %s" % (GOOD_X_M if got else None)
 
 
+def good_serial(pubs, ns):
+    ans = Answer(ns + "platform/angle", Float32, lambda m: _near(m.data, 0.3, SERVO_TOLERANCE_RAD))
+    got = ans.wait(lambda: pubs[ns + "platform/goal_angle"].publish(Float32(0.3)), timeout_s=15.0)
+    return got is not None, "goal 0.3 rad brought the platform to %s rad" % (got.data if got else None)
+
+
 GOOD = {"hardware": good_hardware, "aruco": good_aruco, "ekf": good_ekf, "bt": good_bt, "control": good_control,
-        "relay": good_relay, "world": good_world, "markers": good_markers}
+        "relay": good_relay, "world": good_world, "markers": good_markers,
+        "serial": good_serial}
 
 
 class EkfDiagnostics:

@@ -41,7 +41,13 @@ NODES = {
     "relay": ("agv_bringup", "platform_joint_relay", "platform_joint_relay", "/robot1",
               "agv_bringup/config/relay.yaml"),
     "markers": ("agv_bringup", "markers_node", "markers", "/", "agv_bringup/config/markers.yaml"),
+    "serial": ("rotating_platform_arduino", "serial_node", "serial_node", "/robot1",
+               "rotating_platform_arduino/config/platform.yaml"),
 }
+# serial_node's device: the platform firmware in simavr (its HIL harness), on a pty link
+HARNESS = os.path.join(SRC, "rotating_platform_arduino", "firmware", "build", "simavr_harness")
+FIRMWARE = os.path.join(SRC, "rotating_platform_arduino", "firmware", "build", "platform_firmware.elf")
+NAN_REJECTED = "NaN rejected"   # the firmware's warning (relayed by the bridge) for a NaN goal angle
 
 
 def _free_port():
@@ -109,12 +115,29 @@ def _stop(proc):
         proc.wait()
 
 
+def _start_device(proxy, log_dir, ns):
+    """The serial node's device: the firmware in simavr behind a pty (as hil.launch runs it)."""
+    link = os.path.join(log_dir, "uart0")
+    log = open(os.path.join(log_dir, "harness.log"), "w")
+    harness = subprocess.Popen([HARNESS, "--elf", FIRMWARE, "--link", link, "--ctl", link + ".ctl", "--status",
+                                link + ".status", "--start-raw", "512", "--realtime", "true"], stdout=log,
+                               stderr=subprocess.STDOUT)
+    for _ in range(100):
+        if os.path.exists(link):
+            break
+        time.sleep(0.1)
+    proxy.setParam("/fuzz", ns + "/serial_node/port", link)
+    return harness
+
+
 def _run_one(key, env, proxy, log_dir):
     pkg, exe, name, ns, _ = NODES[key]
     log_path = os.path.join(log_dir, key + ".log")
+    device = _start_device(proxy, log_dir, ns) if key == "serial" else None
+    args = ["--bridge", "ours"] if key == "serial" else []
     with open(log_path, "w") as log:
-        node = subprocess.Popen(["rosrun", pkg, exe, "__name:=" + name, "__ns:=" + ns], env=env, stdout=log,
-                                stderr=subprocess.STDOUT)
+        node = subprocess.Popen(["rosrun", pkg, exe] + args + ["__name:=" + name, "__ns:=" + ns], env=env,
+                                stdout=log, stderr=subprocess.STDOUT)
     pid, t0 = node.pid, time.monotonic()
     try:
         driver = subprocess.run([sys.executable, os.path.join(HERE, "fuzz_driver.py"), key, str(SEED),
@@ -126,13 +149,18 @@ def _run_one(key, env, proxy, log_dir):
     finally:
         t_stop = time.monotonic()
         _stop(node)
+        if device is not None:
+            _stop(device)
         t_stop = time.monotonic() - t_stop
     with open(log_path) as f:
         log_text = f.read()
     assert driver.returncode == 0, "%s driver failed:\n%s\n%s\nnode log:\n%s" % (
         key, driver.stdout, driver.stderr[-3000:], log_text[-3000:])
     result = json.loads(driver.stdout.strip().splitlines()[-1])
-    rejected = result["ekf_rejected"] if key == "ekf" else _rejections(log_text)
+    if key == "serial":          # the bridge forwards; the firmware rejects NaN goals and says so on the link
+        rejected = log_text.count(NAN_REJECTED)
+    else:
+        rejected = result["ekf_rejected"] if key == "ekf" else _rejections(log_text)
     crashes = 0 if alive and registered else 1      # the very process we started, still registered
     tracebacks = log_text.count("Traceback")
     return {"node": key, "messages_sent": result["sent"], "topics": result["topics"], "rejections_counted": rejected,
