@@ -38,6 +38,9 @@ landmark:
   duplicate_solution_rad: 0.02  # pose candidates whose rotations differ less than this are one candidate
   planar_refine: true         # refine (x, y, theta) of base_link with the camera's known height/tilt
                               # (beyond the paper; false = the exact 6-DOF chain of Eqs. 19-23 only)
+  max_ambiguous_heading_gap_rad: 0.05   # two pose branches fit about equally well (RMS ratio > ambiguity_ratio)
+                              # and their headings differ by more than this: the diamond is dropped and counted
+                              # (ambiguous_diamond); below it the heading sigma is widened to the gap
 
 covariance:
   # Per-output standard deviations grow with distance and shrink with pixel area (SPEC Sec. 4/6):
@@ -64,12 +67,19 @@ covariance:
     heading_gain: 3.08
     position_floor_m: 0.00058
     heading_floor_rad: 0.0308
-  landmark:
-    depth_gain: 1.232
-    lateral_gain: 1.232
-    heading_gain: 0.6875
-    position_floor_m: 0.00231
-    heading_floor_rad: 0.00375
+  landmark:                   # landmark fixes (covariance.landmark_covariance): the diamond's rotation phi moves
+                              # the robot on a circle around it, so heading and lateral position are correlated
+                              # (cov += sigma_phi^2 g g', g = [-ly, lx, 1], l = base - landmark), and
+                              # sigma_phi = heading_gain * s / (|sin(view angle)| + half side / distance) + floor:
+                              # a diamond seen head-on gives a wider heading sigma than an oblique one.
+                              # depth/lateral gains: the position error left after that rotation part.
+                              # Fitted on 600 rendered fixes 0.8-3 m, 0-50 deg off the normal (+10 % margin; heading gain
+                              # and floor jointly, head-on and oblique views each at the chi-square 90 % point).
+    depth_gain: 0.08
+    lateral_gain: 0.03
+    heading_gain: 0.7
+    position_floor_m: 0.0012
+    heading_floor_rad: 0.0006
   max_sigma_m: 5.0
   max_sigma_rad: 3.14
 

@@ -33,3 +33,29 @@ def planar_covariance(model, cov_params, distance_m, ray_heading_rad, area_px, r
     cov[:2, :2] = rot @ np.diag([sigma_depth ** 2, sigma_lateral ** 2]) @ rot.T
     cov[2, 2] = sigma_heading ** 2
     return cov
+
+
+def landmark_covariance(model, cov_params, distance_m, ray_heading_rad, area_px, reprojection_error_px,
+                        view_angle_rad, half_side_m, lever_xy_m, heading_gap_rad=0.0):
+    """3x3 covariance of a landmark fix (x, y, theta) of base_link in map (SPEC Sec. 6).
+
+    Two error sources, measured on rendered frames (README "Covariance check"):
+    - the diamond's position in the image: depth/lateral sigmas along/across the ray, as
+      ``planar_covariance``;
+    - its rotation about the vertical axis, which moves the robot on a circle around the diamond:
+      a heading error phi comes with a position error phi * z x (base - landmark), so the heading
+      and the lateral position are fully correlated (cov += sigma_phi^2 g g', g = [-ly, lx, 1] with
+      ``lever_xy_m`` = base - landmark in map). The rotation is seen through the foreshortening
+      of the diamond, first order in sin(view angle) plus a perspective term half_side / distance:
+      sigma_phi = heading_gain * s / (|sin(view_angle)| + half_side / distance) + heading_floor.
+      A near head-on diamond hence gets a wider heading sigma than an oblique one.
+    ``heading_gap_rad``: when the other pose branch fits about as well, sigma_phi >= that gap.
+    """
+    cov = planar_covariance(model, cov_params, distance_m, ray_heading_rad, area_px, reprojection_error_px)
+    s = corner_noise_ratio(area_px, reprojection_error_px, cov_params.pixel_noise_floor_px)
+    leverage = abs(math.sin(view_angle_rad)) + half_side_m / max(distance_m, 1e-6)
+    sigma_phi = min(max(model.heading_gain * s / leverage + model.heading_floor_rad, abs(heading_gap_rad)),
+                    cov_params.max_sigma_rad)
+    g = np.array([-float(lever_xy_m[1]), float(lever_xy_m[0]), 1.0])
+    cov[2, 2] = 0.0
+    return cov + sigma_phi ** 2 * np.outer(g, g)

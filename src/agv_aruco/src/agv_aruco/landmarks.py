@@ -15,7 +15,7 @@ from agv_common.angles import wrap_angle
 from agv_common.device import T_map_landmark, diamond_inner_corners_local
 from agv_common.transforms import T_from_pose2d, inv_T, make_T, pose2d_from_T
 
-from agv_aruco.covariance import planar_covariance
+from agv_aruco.covariance import landmark_covariance
 from agv_aruco.markers import finite_solution, face_pitch, shoelace_area
 from agv_aruco.planar import MAP_POINTS, base_camera, fit_planar
 
@@ -30,6 +30,9 @@ class LandmarkEstimate:
     reprojection_error_px: float
     T_camera_landmark: np.ndarray
     corners_px: np.ndarray
+
+
+AMBIGUOUS = "ambiguous"     # estimate_landmark's answer for a diamond whose two pose branches both fit
 
 
 @functools.lru_cache(maxsize=64)
@@ -131,18 +134,21 @@ def refine_planar(pose, obj_local, img_pts, landmark, theta_p_rad, hardware, K, 
                       tolerance)
 
 
-def choose_candidate(candidates, ambiguity_ratio, theta_p_rad, hardware):
+def choose_candidate(candidates, ambiguity_ratio, theta_p_rad, hardware, planar=False):
     """The (T_cam_lm, pose, rms) with the lowest RMS; when the two are ambiguous (best / second >
-    ``ambiguity_ratio``) the one whose diamond stands upright, as every landmark hangs on a wall.
-    With the planar refinement the RMS already includes that constraint."""
+    ``ambiguity_ratio``) and the poses are 6-DOF ones, the one whose diamond stands upright, as every
+    landmark hangs on a wall. ``planar``: the poses are planar fits, whose RMS already includes that
+    constraint (the 6-DOF tilts are both ~0 then and picked the mirrored branch on far oblique
+    diamonds: 100 deg wrong), so the lowest RMS wins."""
     ranked = sorted(candidates, key=lambda c: c[2])
-    if len(ranked) < 2 or ranked[1][2] <= 0.0 or ranked[0][2] / ranked[1][2] <= ambiguity_ratio:
+    if planar or len(ranked) < 2 or ranked[1][2] <= 0.0 or ranked[0][2] / ranked[1][2] <= ambiguity_ratio:
         return ranked[0]
     return min(ranked[:2], key=lambda c: upright_tilt(c[0], theta_p_rad, hardware))
 
 
 def estimate_landmark(landmark, landmark_set, inner_px, marker_px, theta_p_rad, hardware, K, D, params):
-    """One diamond -> LandmarkEstimate, or None when its pose cannot be solved.
+    """One diamond -> LandmarkEstimate, None when its pose cannot be solved, or ``AMBIGUOUS`` when two
+    pose branches fit about equally well with headings more than ``max_ambiguous_heading_gap_rad`` apart.
 
     ``inner_px`` (4, 2) the inner corners TL, TR, BR, BL; ``marker_px`` dict marker id -> (4, 2)
     corners of the diamond's markers (used when ``landmark.use_marker_corners``).
@@ -169,12 +175,29 @@ def estimate_landmark(landmark, landmark_set, inner_px, marker_px, theta_p_rad, 
             pose, rms = refine_planar(pose, obj, img, landmark, theta_p_rad, hardware, K, D,
                                       params.planar_fit_iterations, params.planar_fit_tolerance)
         candidates.append((T_cam_lm, pose, rms))
-    best = choose_candidate(candidates, params.ambiguity_ratio, theta_p_rad, hardware)
+    best = choose_candidate(candidates, params.ambiguity_ratio, theta_p_rad, hardware, params.landmark.planar_refine)
+    gap = heading_gap(candidates, best, params.ambiguity_ratio)
+    if gap > params.landmark.max_ambiguous_heading_gap_rad:
+        return AMBIGUOUS
     T_cam_lm, pose, rms = best
     distance = float(np.linalg.norm(T_cam_lm[:3, 3]))
     cam_xy = (T_from_pose2d(pose) @ base_camera(theta_p_rad, hardware))[:2, 3]
     ray = math.atan2(landmark.y - cam_xy[1], landmark.x - cam_xy[0])
+    view_angle = wrap_angle(ray + math.pi - landmark.normal_yaw)     # 0: the camera sees the diamond head-on
     area = 9.0 * shoelace_area(inner_px)   # the whole 3x3 diamond
-    cov = planar_covariance(params.covariance.landmark, params.covariance, distance, ray, area, rms)
+    cov = landmark_covariance(params.covariance.landmark, params.covariance, distance, ray, area, rms, view_angle,
+                              1.5 * landmark_set.square_length_m, (pose[0] - landmark.x, pose[1] - landmark.y), gap)
     return LandmarkEstimate(landmark.id, pose, cov, distance, rms, T_cam_lm, img[:4])
+
+
+def heading_gap(candidates, best, ambiguity_ratio):
+    """|heading difference| to the other candidate when it fits about as well as ``best`` (RMS ratio
+    above ``ambiguity_ratio``), else 0: the heading is then as likely to be the other one, rad."""
+    others = [c for c in candidates if c is not best]
+    if not others:
+        return 0.0
+    other = min(others, key=lambda c: c[2])
+    if not (best[2] > 0.0 and other[2] > 0.0 and min(best[2], other[2]) / max(best[2], other[2]) > ambiguity_ratio):
+        return 0.0
+    return abs(float(wrap_angle(other[1][2] - best[1][2])))
 

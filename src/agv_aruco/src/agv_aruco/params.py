@@ -36,6 +36,7 @@ class LandmarkParams:
     inner_corner_eps_px: float
     duplicate_solution_rad: float
     planar_refine: bool
+    max_ambiguous_heading_gap_rad: float
 
 
 @dataclass(frozen=True)
@@ -155,7 +156,8 @@ def params_from_dict(d):
                               int(_number(lm, "inner_corner_iterations", "landmark.", 1, 1000)),
                               _positive(lm, "inner_corner_eps_px", "landmark."),
                               _positive(lm, "duplicate_solution_rad", "landmark."),
-                              _flag(lm, "planar_refine", "landmark."))
+                              _flag(lm, "planar_refine", "landmark."),
+                              _positive(lm, "max_ambiguous_heading_gap_rad", "landmark."))
     cov = _get(d, "covariance", "")
     covariance = CovarianceParams(_positive(cov, "pixel_noise_floor_px", "covariance."),
                                   _sigma_model(_get(cov, "device_paper", "covariance."), "covariance.device_paper."),

@@ -17,7 +17,7 @@ from agv_common.textures import dictionary as aruco_dictionary
 from agv_common.transforms import compose2d
 
 from agv_aruco.devices import estimate_paper, estimate_rigid, observe_face
-from agv_aruco.landmarks import estimate_landmark
+from agv_aruco.landmarks import AMBIGUOUS, estimate_landmark
 from agv_aruco.markers import marker_pose, shoelace_area
 from agv_aruco.refine import refine_corners
 
@@ -198,6 +198,9 @@ class VisionPipeline:
                                         theta_p_rad, self.hardware, K, D, self.params)
             except NUMERICAL_ERRORS:
                 counts["numerical_error"] += 1
+                continue
+            if est is AMBIGUOUS:
+                counts["ambiguous_diamond"] += 1
                 continue
             if est is not None and not estimate_is_finite(est.robot_pose, est.covariance):
                 counts["non_finite_landmark"] += 1

@@ -9,7 +9,7 @@ import pytest
 from agv_common import textures
 from agv_common.angles import angle_diff
 from agv_common.device import T_base_camera, T_map_landmark, diamond_inner_corners_local
-from agv_common.transforms import T_from_pose2d, inv_T
+from agv_common.transforms import T_from_pose2d, inv_T, make_T
 
 from agv_aruco import landmarks
 from aruco_testutil import project
@@ -95,3 +95,32 @@ def test_covariance_grows_with_distance(scenario, hardware, camera, params):
         sig.append(np.sqrt(np.diag(est.covariance)))
     assert np.all(sig[1] > sig[0])
     assert np.allclose(est.covariance, est.covariance.T) and np.all(np.linalg.eigvalsh(est.covariance) > 0.0)
+
+
+def test_landmark_covariance_couples_heading_and_lateral_position(params):
+    """A rotation phi about the diamond moves base by phi * z x (base - landmark): with the lever
+    (0, -2) m (robot 2 m in front of a +y-wall diamond), phi moves x by +2 phi and y not at all."""
+    from agv_aruco.covariance import landmark_covariance
+    cp, model = params.covariance, params.covariance.landmark
+    head_on = landmark_covariance(model, cp, 2.0, math.pi / 2, 3600.0, 0.3, 0.0, 0.18, (0.0, -2.0))
+    oblique = landmark_covariance(model, cp, 2.0, math.pi / 2, 3600.0, 0.3, 0.6, 0.18, (0.0, -2.0))
+    sigma_phi = math.sqrt(head_on[2, 2])
+    s = 0.3 / 60.0
+    assert sigma_phi == pytest.approx(model.heading_gain * s / (0.18 / 2.0) + model.heading_floor_rad)
+    assert head_on[0, 2] == pytest.approx(2.0 * sigma_phi ** 2)
+    assert head_on[1, 2] == pytest.approx(0.0, abs=1e-12)
+    assert head_on[0, 0] > 4.0 * sigma_phi ** 2 and np.all(np.linalg.eigvalsh(head_on) > 0.0)
+    assert oblique[2, 2] < head_on[2, 2] / 4.0                  # sin(0.6) = 0.56 >> 0.09
+    gap = landmark_covariance(model, cp, 2.0, math.pi / 2, 3600.0, 0.3, 0.6, 0.18, (0.0, -2.0), 0.03)
+    assert gap[2, 2] == pytest.approx(0.03 ** 2)
+
+
+def test_planar_candidates_are_chosen_by_rms_only(hardware):
+    """After the planar refinement the upright tilt means nothing (both ~0): the lower RMS wins even
+    when the other one is a bit more upright (it picked a 100 deg wrong mirror pose before)."""
+    from agv_aruco.landmarks import choose_candidate
+    c, s = math.cos(0.05), math.sin(0.05)
+    tilted = make_T(np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]]), (0.0, 0.0, 2.0))
+    upright = make_T(np.eye(3), (0.0, 0.0, 2.0))
+    good, mirror = (tilted, (1.0, 1.0, 0.0), 0.76), (upright, (4.9, 1.2, 1.8), 0.99)
+    assert choose_candidate([mirror, good], 0.6, 0.0, hardware, planar=True) is good

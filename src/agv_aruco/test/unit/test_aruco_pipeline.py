@@ -62,7 +62,7 @@ def test_nothing_in_view_gives_empty_arrays(pipeline, renderer):
     assert result.devices == [] and result.landmarks == []
 
 
-CHI2_P90 = {1: 2.706, 2: 4.605}
+CHI2_P90 = {1: 2.706, 2: 4.605, 3: 6.251}
 
 
 def nees_p90_ratio(d2, dof):
@@ -96,7 +96,7 @@ def test_device_covariance_is_not_over_confident(method, pipeline, renderer):
 
 def test_landmark_covariance_is_realistic(pipeline, renderer, scenario):
     rng = np.random.default_rng(12)
-    pos, head = [], []
+    pos, head, full = [], [], []
     for _ in range(40):
         lm = scenario.landmarks.items[int(rng.integers(5))]
         dist, ray = rng.uniform(1.0, 2.5), lm.normal_yaw + rng.uniform(-0.6, 0.6)
@@ -105,9 +105,37 @@ def test_landmark_covariance_is_realistic(pipeline, renderer, scenario):
         image = renderer.render_from_pose(obs, 0.0, [], rng=rng)
         for est in pipeline.process(image, renderer.K, renderer.D, 0.0, None).landmarks:
             if est.landmark_id == lm.id:
-                e = np.array([est.robot_pose[0] - obs[0], est.robot_pose[1] - obs[1]])
-                pos.append(float(e @ np.linalg.solve(est.covariance[:2, :2], e)))
-                head.append(angle_diff(est.robot_pose[2], obs[2]) ** 2 / est.covariance[2, 2])
+                e = np.array([est.robot_pose[0] - obs[0], est.robot_pose[1] - obs[1],
+                              angle_diff(est.robot_pose[2], obs[2])])
+                full.append(float(e @ np.linalg.solve(est.covariance, e)))
+                pos.append(float(e[:2] @ np.linalg.solve(est.covariance[:2, :2], e[:2])))
+                head.append(e[2] ** 2 / est.covariance[2, 2])
     assert len(pos) >= 30
-    assert 0.3 < nees_p90_ratio(pos, 2) < 2.0
-    assert 0.3 < nees_p90_ratio(head, 1) < 2.0
+    # heading and lateral position are correlated (rotation about the diamond): the 3-DOF NEES is
+    # the calibrated figure; the marginals must not be over-confident
+    assert 0.3 < nees_p90_ratio(full, 3) < 2.0
+    assert nees_p90_ratio(pos, 2) < 2.0 and nees_p90_ratio(head, 1) < 2.0
+
+
+def test_landmark_fix_at_the_start_pose_is_consistent_and_correlated(params, hardware, scenario, renderer):
+    """Robot 1 at its start pose (0.5, 1.2, 0) sees landmark 1 almost head-on: the diamond's rotation
+    is poorly seen there and moves the fix along a circle around it. The covariance must say so:
+    heading sigma wider than for an oblique diamond, x and theta correlated (lever ~1.8 m), and the
+    3-DOF NEES calibrated (it was ~14 with the position and heading taken as independent)."""
+    pipeline = VisionPipeline(params, 1, hardware, scenario)
+    rng = np.random.default_rng(21)
+    obs, nees, sig = (0.5, 1.2, 0.0), [], {}
+    for theta_p in np.linspace(1.2, 1.8, 21):
+        image = renderer.render_from_pose(obs, theta_p, [], rng=rng)
+        for est in pipeline.process(image, renderer.K, renderer.D, theta_p, None).landmarks:
+            e = np.array([est.robot_pose[0] - obs[0], est.robot_pose[1] - obs[1],
+                          angle_diff(est.robot_pose[2], obs[2])])
+            assert abs(math.degrees(e[2])) < 2.0
+            nees.append(float(e @ np.linalg.solve(est.covariance, e)))
+            c = est.covariance
+            sig.setdefault(est.landmark_id, []).append(math.sqrt(c[2, 2]))
+            if est.landmark_id == 1:
+                assert c[0, 2] / math.sqrt(c[0, 0] * c[2, 2]) > 0.9       # x moves with theta: lever 1.8 m
+    assert len(sig.get(1, [])) >= 10 and len(sig.get(2, [])) >= 5
+    assert np.median(sig[1]) > 1.5 * np.median(sig[2])                    # head-on vs 35 deg off the normal
+    assert nees_p90_ratio(nees, 3) < 1.5
