@@ -172,6 +172,9 @@ def _run_one(key, env, proxy, log_dir):
 @pytest.mark.parametrize("key", list(NODES))
 def test_fuzz_node(key, master):
     env, proxy, log_dir = master
+    if key == "serial" and not (os.access(HARNESS, os.X_OK) and os.path.exists(FIRMWARE)):
+        pytest.skip("the platform firmware / simavr harness is not built (make -C %s)" % os.path.dirname(
+            os.path.dirname(HARNESS)))
     summary, log_text = _run_one(key, env, proxy, log_dir)
     _record(summary)
     assert summary["crashes"] == 0, "%s died under fuzzing:\n%s" % (key, log_text[-4000:])
