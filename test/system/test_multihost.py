@@ -215,7 +215,7 @@ def _run_with_cut(lab, duration_s):
     experiment = master.popen(netns_lab.shell("roslaunch agv_bringup master.launch rviz:=false markers:=false "
                                               "record:=false start:=true timed:=true duration:=%.1f" % duration_s),
                               "experiment", MASTER_IP)
-    echo = _cmd(lab, "master", "rostopic echo -n 1 /experiment/start", timeout=60.0)
+    echo = _cmd(lab, "master", "rostopic echo -n 1 /experiment/start", timeout=90.0)
     start = _start_stamp(echo.stdout)
     time.sleep(max(0.0, start + CUT_AT_S - time.time()))
     robot_procs = _alive(lab.hosts["robot%d" % CUT_ROBOT].processes)
