@@ -47,40 +47,42 @@ def normalized_points(img_px, K, D):
 
 
 def points_in_base(kind, pts, pose):
-    """Points (N, 3) in the observer's base_link and their derivatives (N, 3, 3) w.r.t. pose.
+    """Points (N, 3) in the observer's base_link and their derivatives w.r.t. pose = (x, y, theta),
+    as three (N, 3) or (3,) arrays (d/dx, d/dy, d/dtheta; z never changes).
 
     ``MAP_POINTS``: b = R(theta)' (P - [x, y, 0]) with pose = observer in map.
     ``OBJECT_POINTS``: b = R(theta) Q + [x, y, 0] with pose = the object's frame in base_link.
     """
     x, y, th = pose
     c, s = math.cos(th), math.sin(th)
-    n = len(pts)
-    d = np.zeros((n, 3, 3))
     if kind == MAP_POINTS:
         px, py = pts[:, 0] - x, pts[:, 1] - y
-        b = np.column_stack([c * px + s * py, -s * px + c * py, pts[:, 2]])
-        d[:, 0, 0], d[:, 1, 0] = -c, s                       # d/dx
-        d[:, 0, 1], d[:, 1, 1] = -s, -c                      # d/dy
-        d[:, 0, 2], d[:, 1, 2] = -s * px + c * py, -c * px - s * py
-        return b, d
+        bx, by = c * px + s * py, -s * px + c * py
+        b = np.column_stack([bx, by, pts[:, 2]])
+        d_theta = np.column_stack([by, -bx, np.zeros(len(pts))])
+        return b, np.array([-c, s, 0.0]), np.array([-s, -c, 0.0]), d_theta
     qx, qy = pts[:, 0], pts[:, 1]
-    b = np.column_stack([c * qx - s * qy + x, s * qx + c * qy + y, pts[:, 2]])
-    d[:, 0, 0], d[:, 1, 1] = 1.0, 1.0
-    d[:, 0, 2], d[:, 1, 2] = -s * qx - c * qy, c * qx - s * qy
-    return b, d
+    rx, ry = c * qx - s * qy, s * qx + c * qy
+    b = np.column_stack([rx + x, ry + y, pts[:, 2]])
+    d_theta = np.column_stack([-ry, rx, np.zeros(len(pts))])
+    return b, np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]), d_theta
 
 
 def _residual_and_jacobian(kind, pts, pose, R_cb, t_cb, obs, focal):
-    b, db = points_in_base(kind, pts, pose)
+    """Residuals (2N,) px and Jacobian (2N, 3) of the pinhole projection (normalized coordinates
+    times ``focal``) of the points at ``pose``."""
+    b, d_x, d_y, d_th = points_in_base(kind, pts, pose)
     cam = b @ R_cb.T + t_cb                       # camera frame
-    dcam = np.einsum("ij,njk->nik", R_cb, db)     # (N, 3, 3)
     z = np.where(np.abs(cam[:, 2]) > 1e-9, cam[:, 2], 1e-9)
     u, v = cam[:, 0] / z, cam[:, 1] / z
-    r = (np.column_stack([u, v]) - obs) * focal
+    r = np.column_stack([u - obs[:, 0], v - obs[:, 1]]) * focal
+    dx, dy, dth = R_cb @ d_x, R_cb @ d_y, d_th @ R_cb.T             # (3,), (3,), (N, 3)
     J = np.empty((len(pts), 2, 3))
-    J[:, 0, :] = (dcam[:, 0, :] - u[:, None] * dcam[:, 2, :]) / z[:, None]
-    J[:, 1, :] = (dcam[:, 1, :] - v[:, None] * dcam[:, 2, :]) / z[:, None]
-    return r.ravel(), J.reshape(-1, 3) * focal
+    J[:, 0, 0], J[:, 1, 0] = dx[0] - u * dx[2], dx[1] - v * dx[2]
+    J[:, 0, 1], J[:, 1, 1] = dy[0] - u * dy[2], dy[1] - v * dy[2]
+    J[:, 0, 2], J[:, 1, 2] = dth[:, 0] - u * dth[:, 2], dth[:, 1] - v * dth[:, 2]
+    J *= (focal / z)[:, None, None]
+    return r.ravel(), J.reshape(-1, 3)
 
 
 def fit_planar(kind, pts, T_base_camera, img_px, K, D, pose0, iterations, tolerance):
