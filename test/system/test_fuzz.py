@@ -189,9 +189,17 @@ RESULTS = {}
 
 
 def _record(summary):
-    RESULTS[summary["node"]] = summary
+    """Adds this node's line to results/faults/fuzz.json (a run of some nodes keeps the others' lines)."""
     out_dir = os.path.join(ROOT, "results", "faults")
     os.makedirs(out_dir, exist_ok=True)
-    with open(os.path.join(out_dir, "fuzz.json"), "w") as f:
+    path = os.path.join(out_dir, "fuzz.json")
+    if not RESULTS and os.path.exists(path):
+        try:
+            with open(path) as f:
+                RESULTS.update({n["node"]: n for n in json.load(f)["nodes"]})
+        except (OSError, ValueError, KeyError, TypeError):
+            pass
+    RESULTS[summary["node"]] = summary
+    with open(path, "w") as f:
         json.dump({"seed": SEED, "nodes": [RESULTS[k] for k in NODES if k in RESULTS]}, f, indent=1)
         f.write("\n")
