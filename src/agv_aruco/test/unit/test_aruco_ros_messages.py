@@ -37,3 +37,25 @@ def test_landmark_msg_fields():
     msg = ros_node.landmark_msg(est)
     assert msg.landmark_id == 3 and (msg.robot_pose.x, msg.robot_pose.theta) == (1.0, 1.5)
     assert abs(msg.distance - 1.7) < 1e-6 and len(msg.covariance) == 9
+
+
+def test_on_image_counts_any_exception_and_keeps_running(params, monkeypatch):
+    """aruco_node's per-frame guard: whatever a frame raises is counted and logged (throttled), the
+    callback returns normally."""
+    import collections
+    from agv_aruco.imaging import ImageError
+    logged = []
+    monkeypatch.setattr(ros_node.rospy, "logerr_throttle", lambda period, text: logged.append((period, text)))
+    node = object.__new__(ros_node.ArucoNode)
+    node.params, node.counts = params, collections.Counter()
+    errors = iter([np.linalg.LinAlgError("SVD did not converge"), ImageError("bad size"), KeyError("x")])
+
+    def failing(msg):
+        raise next(errors)
+
+    node.process = failing
+    for _ in range(3):
+        node.on_image(None)
+    assert node.counts == {"internal_error": 2, "bad_image": 1}
+    assert len(logged) == 3 and all(period == params.timing.log_throttle_s for period, _ in logged)
+    assert "LinAlgError: SVD did not converge" in logged[0][1]
