@@ -253,7 +253,7 @@ def test_ekf_node_killed_control_stops_the_robot_within_its_timeout(run):
     _write("ekf_killed", figures)
     assert figures["odom_after_kill"] == 0                    # the EKF really died (it does not respawn)
     assert speed_at_kill > 0.02                               # robot 1 was driving when it died
-    # the timeout runs from the last estimate; then one control period, plus an allowance: in 2 of 4
+    # the timeout runs from the last estimate; then one control period, plus an allowance: in 2 of 5
     # runs (load ~20 on 2 cores) control published nothing for 0.34-0.39 s simulated right after the
     # EKF's connection dropped, so the zero came 0.69-0.88 s after the last estimate (not explained
     # yet; the hardware's own cmd_timeout_s bounds such a silence anyway)
