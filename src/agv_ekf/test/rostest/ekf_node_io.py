@@ -23,7 +23,7 @@ class EkfNodeIO(unittest.TestCase):
     def setUp(self):
         self.odom, self.diag = [], []
         self.lock = threading.Lock()
-        rospy.Subscriber("ekf/odom", Odometry, self._keep(self.odom))
+        self.odom_sub = rospy.Subscriber("ekf/odom", Odometry, self._keep(self.odom))
         rospy.Subscriber("/diagnostics", DiagnosticArray, self._keep(self.diag))
         self.ticks = rospy.Publisher("wheel_ticks", WheelTicks, queue_size=100)
         self.landmarks = rospy.Publisher("aruco/landmarks", LandmarkObservationArray, queue_size=10)
@@ -34,8 +34,11 @@ class EkfNodeIO(unittest.TestCase):
         self.step = int(round(SPEED / RATE_HZ / (2 * math.pi * drive.wheel_radius_m) * drive.ticks_per_revolution))
         self.step_m = self.step * 2 * math.pi * drive.wheel_radius_m / drive.ticks_per_revolution
         deadline = rospy.Time.now() + rospy.Duration(10.0)
-        while self.ticks.get_num_connections() == 0 or self.landmarks.get_num_connections() == 0:
-            self.assertLess(rospy.Time.now(), deadline, "ekf_node did not subscribe")
+        # both directions connected before the first reading: on a loaded machine the odom link can
+        # come up after the first few readings, which would lose their odom messages
+        while (self.ticks.get_num_connections() == 0 or self.landmarks.get_num_connections() == 0
+               or self.odom_sub.get_num_connections() == 0):
+            self.assertLess(rospy.Time.now(), deadline, "ekf_node and the test did not connect")
             rospy.sleep(0.05)
 
     def _keep(self, store):
