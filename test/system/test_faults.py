@@ -23,7 +23,6 @@ import math
 import os
 import shutil
 import signal
-import socket
 import subprocess
 import sys
 import tempfile
@@ -33,6 +32,7 @@ import xmlrpc.client
 import pytest
 
 import faults_analysis as fa
+from agv_bringup.runner import free_port, stop_process_group
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 WS = os.path.normpath(os.path.join(HERE, "..", ".."))
@@ -55,31 +55,11 @@ BT = _yaml(os.path.join(WS, "src", "agv_bt", "config", "bt.yaml"))
 SIM = _yaml(os.path.join(WS, "src", "agv_sim", "config", "sim.yaml"))
 
 
-def _free_port():
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def _master_up(uri):
     try:
         return xmlrpc.client.ServerProxy(uri).getPid("/test_faults")[0] == 1
     except OSError:
         return False
-
-
-def _stop_group(proc, grace_s=15.0):
-    for sig, wait_s in ((signal.SIGINT, grace_s), (signal.SIGTERM, 5.0), (signal.SIGKILL, 5.0)):
-        if proc.poll() is not None:
-            return
-        try:
-            os.killpg(proc.pid, sig)
-        except ProcessLookupError:
-            return
-        try:
-            proc.wait(wait_s)
-        except subprocess.TimeoutExpired:
-            continue
 
 
 def _kill_pid(pid):
@@ -95,7 +75,7 @@ def run():
     if shutil.which("roslaunch") is None or shutil.which("rosmaster") is None:
         pytest.skip("ROS 1 tools not installed")
     tmp = tempfile.mkdtemp(prefix="agv_faults_")
-    port = _free_port()
+    port = free_port()
     uri = "http://127.0.0.1:%d" % port
     env = dict(os.environ, ROS_MASTER_URI=uri, ROS_HOME=tmp, ROS_IP="127.0.0.1")
     env.pop("ROS_HOSTNAME", None)
@@ -136,7 +116,7 @@ def run():
     finally:
         for proc in (probe, launch):
             if proc is not None:
-                _stop_group(proc)
+                stop_process_group(proc, 15.0)
         _kill_pid(master.pid)
         if os.path.exists(out + ".master_pid"):
             with open(out + ".master_pid") as f:

@@ -13,7 +13,6 @@ import json
 import os
 import re
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -21,6 +20,8 @@ import xmlrpc.client
 
 import pytest
 import yaml
+
+from agv_bringup.runner import free_port
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
@@ -50,12 +51,6 @@ FIRMWARE = os.path.join(SRC, "rotating_platform_arduino", "firmware", "build", "
 NAN_REJECTED = "NaN rejected"   # the firmware's warning (relayed by the bridge) for a NaN goal angle
 
 
-def _free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def _load(rel):
     with open(os.path.join(SRC, rel)) as f:
         return yaml.safe_load(f)
@@ -63,7 +58,7 @@ def _load(rel):
 
 @pytest.fixture(scope="module")
 def master(tmp_path_factory):
-    port = _free_port()
+    port = free_port()
     log_dir = str(tmp_path_factory.mktemp("fuzz"))
     env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, ROS_HOME=log_dir,
                ROS_IP="127.0.0.1", ROS_HOSTNAME="127.0.0.1", PYTHONUNBUFFERED="1")

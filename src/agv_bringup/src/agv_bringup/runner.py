@@ -44,7 +44,7 @@ def launch_command(scenario_file, bag, duration_s, port, rviz):
             "duration:=%.3f" % duration_s, "rviz:=%s" % ("true" if rviz else "false")]
 
 
-def _stop(proc, grace_s):
+def stop_process_group(proc, grace_s):
     """SIGINT the launch's process group (rosbag closes the bag), then SIGTERM/SIGKILL if needed."""
     for sig, wait_s in ((signal.SIGINT, grace_s), (signal.SIGTERM, 5.0), (signal.SIGKILL, 5.0)):
         if proc.poll() is not None:
@@ -69,7 +69,7 @@ def run_launch(cmd, env, log_path, wall_timeout_s):
     rtf = None
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True,
                             universal_newlines=True, bufsize=1)
-    watchdog = threading.Timer(wall_timeout_s, _stop, (proc, 20.0))
+    watchdog = threading.Timer(wall_timeout_s, stop_process_group, (proc, 20.0))
     watchdog.start()
     try:
         with open(log_path, "w") as log:
@@ -87,7 +87,7 @@ def run_launch(cmd, env, log_path, wall_timeout_s):
         proc.wait()
     finally:
         watchdog.cancel()
-        _stop(proc, 20.0)
+        stop_process_group(proc, 20.0)
     if time.monotonic() - t0 >= wall_timeout_s:
         sys.stdout.write("\n[run] stopped at the wall-clock limit of %.0f s\n" % wall_timeout_s)
     return proc.returncode, rtf, time.monotonic() - t0
