@@ -180,9 +180,12 @@ def test_covered_landmark_and_hidden_robots_keep_estimates_bounded_and_bt_falls_
     on, off = _ev(run, "occlusion_on"), _ev(run, "occlusion_off")
     rid = str(on["observer"])
     t_on, t_off, lm = on["t"], off["t"], on["landmark"]
-    settle = 0.3                                              # frames already rendered before the rule came
-    covered_seen = [t for t in fa.landmark_stamps(run["landmarks"][rid], lm) if t_on + settle <= t <= t_off]
-    robots_seen = [t for t, ids in run["devices"][rid] if ids and t_on + settle <= t <= t_off]
+    # The rule reaches the hardware node over a topic, asynchronously to the lock-step clock: frames
+    # rendered just before it arrives (or just after the clearing rule) may still show the hidden
+    # items, so the check leaves a margin at both edges of the 10 s window.
+    settle = 0.5
+    covered_seen = [t for t in fa.landmark_stamps(run["landmarks"][rid], lm) if t_on + settle <= t <= t_off - settle]
+    robots_seen = [t for t, ids in run["devices"][rid] if ids and t_on + settle <= t <= t_off - settle]
     robots_back = [t for t, ids in run["devices"][rid] if ids and t > t_off]
     other_fixes = [t for t in fa.landmark_stamps(run["landmarks"][rid]) if t_on + settle <= t <= t_off]
     odom, truth = run["odom"][rid], run["truth"][rid]
