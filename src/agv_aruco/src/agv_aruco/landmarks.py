@@ -16,7 +16,7 @@ from agv_common.device import T_map_landmark, diamond_inner_corners_local
 from agv_common.transforms import T_from_pose2d, inv_T, make_T, pose2d_from_T
 
 from agv_aruco.covariance import landmark_covariance
-from agv_aruco.markers import finite_solution, face_pitch, shoelace_area
+from agv_aruco.markers import face_pitch, shoelace_area, solve_pnp_all
 from agv_aruco.planar import MAP_POINTS, base_camera, fit_planar
 
 
@@ -76,15 +76,8 @@ def planar_pose_solutions(obj_pts, img_pts, K, D, fallback_rms_px):
 
 
 def _solutions(obj, img, K, D, flags):
-    if not (np.all(np.isfinite(img)) and np.all(np.isfinite(obj))):
-        return []
-    try:
-        count, rvecs, tvecs, errors = cv2.solvePnPGeneric(obj, img, K, D, flags=flags)
-    except cv2.error:          # degenerate points (e.g. collinear corners): no solution
-        return []
-    errors = np.asarray(errors).reshape(-1)
-    return [(make_T(cv2.Rodrigues(rvecs[i])[0], np.asarray(tvecs[i], dtype=float).reshape(3)), float(errors[i]))
-            for i in range(count) if finite_solution(rvecs[i], tvecs[i], errors[i])]
+    """(T, rms px) of every finite solution, from markers.solve_pnp_all."""
+    return [(make_T(R, t), rms) for R, t, rms in solve_pnp_all(obj, img, K, D, flags)]
 
 
 def distinct_solutions(solutions, min_angle_rad):

@@ -53,7 +53,7 @@ def rodrigues(rvec):
     return np.eye(3) + math.sin(theta) * K + (1.0 - math.cos(theta)) * (K @ K)
 
 
-def _solve(obj, img, K, D, flags):
+def solve_pnp_all(obj, img, K, D, flags):
     """(R, t, rms px) of every solution cv2.solvePnPGeneric returns with ``flags``."""
     if not (np.all(np.isfinite(img)) and np.all(np.isfinite(obj))):
         return []
@@ -80,8 +80,8 @@ def ippe_solutions(corners_px, marker_size_m, K, D):
     """
     obj = marker_corners_local(marker_size_m).astype(np.float64)
     img = np.asarray(corners_px, dtype=np.float64).reshape(4, 1, 2)
-    solutions = _solve(obj, img, K, D, cv2.SOLVEPNP_IPPE_SQUARE)
-    sqpnp = _solve(obj, img, K, D, cv2.SOLVEPNP_SQPNP)
+    solutions = solve_pnp_all(obj, img, K, D, cv2.SOLVEPNP_IPPE_SQUARE)
+    sqpnp = solve_pnp_all(obj, img, K, D, cv2.SOLVEPNP_SQPNP)
     if solutions and sqpnp:
         R, t, err = sqpnp[0]
         i = int(np.argmax([float(np.dot(R[:, 2], s[0][:, 2])) for s in solutions]))

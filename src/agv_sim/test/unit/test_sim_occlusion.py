@@ -4,23 +4,12 @@ import math
 import numpy as np
 import pytest
 
-from agv_common import config
 
 from agv_sim.hardware import SimRobot
 from agv_sim.occlusion import OcclusionError, Occlusions, parse_occlusions
 from agv_sim.params import SimParams
 from agv_sim.render import CameraRenderer
 from agv_sim.world import RobotState
-
-
-@pytest.fixture(scope="module")
-def hw():
-    return config.load_robot(config.default_paths()["robot"])
-
-
-@pytest.fixture(scope="module")
-def scenario():
-    return config.load_scenario(config.default_paths()["scenario"])
 
 
 def test_document_forms_and_per_observer_rules():

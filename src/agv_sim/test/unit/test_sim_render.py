@@ -8,23 +8,13 @@ import cv2
 import numpy as np
 import pytest
 
-from agv_common import config, device
+from agv_common import device
 from agv_common.transforms import inv_T, make_T, upright_face_rotation
 
 from agv_sim.params import RenderParams
 from agv_sim.render import CameraRenderer, camera_pose_in_map
 from sim_vision_helpers import (aruco_detector, detected_ids, diamond_pose, marker_pose, marker_poses, refine_quad,
                                 rotation_error_deg)
-
-
-@pytest.fixture(scope="module")
-def hw():
-    return config.load_robot(config.default_paths()["robot"])
-
-
-@pytest.fixture(scope="module")
-def scenario():
-    return config.load_scenario(config.default_paths()["scenario"])
 
 
 @pytest.fixture(scope="module")

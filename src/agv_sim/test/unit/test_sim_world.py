@@ -4,22 +4,11 @@ import math
 import numpy as np
 import pytest
 
-from agv_common import config
 
 from agv_sim.hardware import ANGLE, CAMERA, TICKS, Schedule, SimRobot
 from agv_sim.params import SimParams, SimParamError, sim_params_from_dict
 from agv_sim.world import (Contacts, Lockstep, RobotState, decode_states, encode_states, extrapolate,
                            pacing_delay_s)
-
-
-@pytest.fixture(scope="module")
-def hw():
-    return config.load_robot(config.default_paths()["robot"])
-
-
-@pytest.fixture(scope="module")
-def scenario():
-    return config.load_scenario(config.default_paths()["scenario"])
 
 
 def test_states_round_trip_and_bad_rows_are_rejected():
