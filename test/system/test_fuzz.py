@@ -77,8 +77,11 @@ def master(tmp_path_factory):
     proxy.setParam("/fuzz", "/use_sim_time", False)
     proxy.setParam("/fuzz", "/scenario", _load("agv_bringup/config/paper_experiment.yaml"))
     robot = _load("agv_bringup/config/robot.yaml")
+    with open(os.path.join(SRC, "agv_bringup", "urdf", "agv.urdf")) as f:
+        urdf = f.read()
     for rid in (1, 2, 3, 4):
         proxy.setParam("/fuzz", "/robot%d/robot" % rid, robot)
+        proxy.setParam("/fuzz", "/robot%d/robot_description" % rid, urdf)
         proxy.setParam("/fuzz", "/robot%d/robot_id" % rid, rid)
     for _, _, name, ns, cfg in NODES.values():
         proxy.setParam("/fuzz", ns.rstrip("/") + "/" + name, _load(cfg))

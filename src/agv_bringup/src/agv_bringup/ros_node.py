@@ -23,6 +23,7 @@ from agv_common import config
 from agv_common.transforms import quaternion_from_yaw, yaw_from_quaternion
 
 from agv_bringup import progress, viz
+from agv_bringup.urdf_model import revolute_limits
 
 from agv_msgs.msg import DeviceDetectionArray
 
@@ -106,22 +107,32 @@ class ExperimentNode:
 # ----------------------------------------------------------------------------- relay
 
 class RelayNode:
-    """platform/angle -> joint_states, so robot_state_publisher turns the platform in TF."""
+    """platform/angle -> joint_states, so robot_state_publisher turns the platform in TF.
+
+    Angles that are not finite or lie outside the URDF joint's limits (widened by
+    ``~limit_margin_rad`` for the servo's quantized feedback) are rejected and counted."""
 
     def __init__(self):
         p = _private("platform_joint_relay")
         self.joint_name = str(config._get(p, "joint_name", "relay"))
         self.throttle_s = config._positive(p, "log_throttle_s", "relay")
+        margin = config._get(p, "limit_margin_rad", "relay", float)
+        try:
+            lower, upper = revolute_limits(_param("robot_description", "the URDF"), self.joint_name)
+        except Exception as err:  # noqa: BLE001 - a parse error of the URDF text is reported, not raised raw
+            raise config.ConfigError("platform_joint_relay: %s" % err) from err
+        self.limits_rad = (lower - margin, upper + margin)
         self.rejected = 0
         self.pub = rospy.Publisher("joint_states", JointState, queue_size=10)
         self.sub = rospy.Subscriber("platform/angle", Float32, self.on_angle, queue_size=10)
 
     def on_angle(self, msg):
         angle = float(getattr(msg, "data", float("nan")))
-        if not math.isfinite(angle):
+        lower, upper = self.limits_rad
+        if not math.isfinite(angle) or not lower <= angle <= upper:
             self.rejected += 1
-            rospy.logwarn_throttle(self.throttle_s, "platform/angle %r rejected (not finite); %d rejected so far",
-                                   angle, self.rejected)
+            rospy.logwarn_throttle(self.throttle_s, "platform/angle %r rejected (not finite or outside the joint's "
+                                   "[%.3f, %.3f] rad); %d rejected so far", angle, lower, upper, self.rejected)
             return
         js = JointState(name=[self.joint_name], position=[angle])
         js.header.stamp = rospy.Time.now()

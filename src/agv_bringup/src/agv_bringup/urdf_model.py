@@ -15,6 +15,20 @@ def _rpy_matrix(roll, pitch, yaw):
     return rot_z(yaw) @ Ry @ Rx
 
 
+def revolute_limits(urdf_text, joint_name):
+    """(lower, upper) of revolute joint ``joint_name`` in the URDF XML text, rad.
+
+    Raises ValueError when the joint is missing, not revolute or has no limits."""
+    for joint in ET.fromstring(urdf_text).findall("joint"):
+        if joint.get("name") != joint_name:
+            continue
+        limit = joint.find("limit")
+        if joint.get("type") != "revolute" or limit is None:
+            raise ValueError("URDF joint '%s' is not a revolute joint with <limit>" % joint_name)
+        return float(limit.get("lower")), float(limit.get("upper"))
+    raise ValueError("URDF has no joint '%s'" % joint_name)
+
+
 class UrdfModel:
     """Joints and links of a URDF file, enough to chain fixed and revolute-about-z joints."""
 

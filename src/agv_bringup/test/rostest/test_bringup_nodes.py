@@ -45,16 +45,18 @@ class BringupNodes(unittest.TestCase):
             time.sleep(0.05)
         return predicate()
 
-    def test_relay_turns_angles_into_joint_states_and_rejects_nan(self):
+    def test_relay_turns_angles_into_joint_states_and_rejects_nan_and_out_of_range(self):
         got = []
         sub = rospy.Subscriber("/robot1/joint_states", JointState, got.append)
         pub = rospy.Publisher("/robot1/platform/angle", Float32, queue_size=10)
         self.assertTrue(self.wait_for(lambda: pub.get_num_connections() > 0))
         pub.publish(Float32(float("nan")))
+        pub.publish(Float32(3e38))
+        pub.publish(Float32(-2.7))          # beyond the URDF's -2.618 rad limit plus the 0.05 rad margin
         pub.publish(Float32(0.625))
         self.assertTrue(self.wait_for(lambda: len(got) > 0))
         time.sleep(0.3)
-        self.assertEqual(len(got), 1)                    # the NaN produced nothing
+        self.assertEqual(len(got), 1)                    # the NaN and the out-of-range angles produced nothing
         self.assertEqual(got[0].name, ["platform_joint"])
         self.assertAlmostEqual(got[0].position[0], 0.625, places=6)
         sub.unregister()

@@ -5,7 +5,7 @@ import os
 import numpy as np
 import pytest
 
-from agv_bringup.urdf_model import UrdfModel
+from agv_bringup.urdf_model import UrdfModel, revolute_limits
 from agv_common import config, device
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -34,9 +34,10 @@ def test_camera_frame_matches_device_geometry(model, hw, theta_p):
 
 
 def test_platform_joint_limits_match_servo(model, hw):
-    limit = model.joints["platform_joint"]["limit"]
-    assert float(limit.get("lower")) == pytest.approx(math.radians(hw.servo.min_angle_deg))
-    assert float(limit.get("upper")) == pytest.approx(math.radians(hw.servo.max_angle_deg))
+    with open(URDF) as f:
+        lower, upper = revolute_limits(f.read(), "platform_joint")      # what the joint relay reads
+    assert lower == pytest.approx(math.radians(hw.servo.min_angle_deg))
+    assert upper == pytest.approx(math.radians(hw.servo.max_angle_deg))
     assert np.allclose(model.joints["platform_joint"]["T"][:3, 3], [*hw.axis_xy_m, hw.platform_z_m])
 
 
@@ -60,3 +61,11 @@ def test_body_and_device_parts_match(model, hw):
     cube = model.geometry("cube_link")
     assert [float(v) for v in cube.get("size").split()] == pytest.approx([2 * hw.cube.apothem_m] * 3)
     assert model.T("base_link", "cube_link")[2, 3] == pytest.approx(hw.cube.center_z_m)
+
+
+@pytest.mark.parametrize("joint", ["no_such_joint", "camera_joint_fixed"])
+def test_revolute_limits_of_a_missing_or_fixed_joint_is_an_error(joint):
+    text = '<robot name="r"><link name="a"/><link name="b"/><joint name="camera_joint_fixed" type="fixed">' \
+           '<parent link="a"/><child link="b"/></joint></robot>'
+    with pytest.raises(ValueError, match=joint):
+        revolute_limits(text, joint)
