@@ -141,8 +141,11 @@ class ControlNode:
         if msg.data.is_zero():
             self.reject(START_TOPIC, "zero time")
             return
-        if self.start is None or msg.data != self.start:
+        if self.start is None:
             rospy.loginfo("control: start signal, the virtual robot leaves at t=%.2f s", msg.data.to_sec())
+        elif msg.data != self.start:     # a second experiment node, or garbage: say so, but not per message
+            self.warn(START_TOPIC, "start signal moved from t=%.2f s to t=%.2f s", self.start.to_sec(),
+                      msg.data.to_sec())
         self.start = msg.data
 
     # ------------------------------------------------------------------ output
