@@ -4,6 +4,7 @@ Camera frame: OpenCV's optical frame (z forward, x right, y down). Marker frame:
 the face, y up, z out of the face towards the camera (agv_common.device). A marker pose is the
 marker frame in the camera frame: ``p_cam = R @ p_marker + t``.
 """
+import functools
 import math
 from dataclasses import dataclass
 
@@ -38,8 +39,7 @@ def shoelace_area(corners_px):
     """Eq. 13: A = 1/2 |sum_k (x_k y_(k+1) - x_(k+1) y_k)| of a polygon (N, 2) [px] -> px^2."""
     pts = np.asarray(corners_px, dtype=float).reshape(-1, 2)
     x, y = pts[:, 0], pts[:, 1]
-    nxt = np.arange(1, len(pts) + 1) % len(pts)
-    return 0.5 * abs(float(np.dot(x, y[nxt]) - np.dot(x[nxt], y)))
+    return 0.5 * abs(float(x[:-1] @ y[1:] - x[1:] @ y[:-1] + x[-1] * y[0] - x[0] * y[-1]))
 
 
 def rodrigues(rvec):
@@ -55,20 +55,34 @@ def rodrigues(rvec):
 
 def solve_pnp_all(obj, img, K, D, flags):
     """(R, t, rms px) of every solution cv2.solvePnPGeneric returns with ``flags``."""
-    if not (np.all(np.isfinite(img)) and np.all(np.isfinite(obj))):
+    if not (all_finite(img) and all_finite(obj)):
         return []
     try:
         count, rvecs, tvecs, errors = cv2.solvePnPGeneric(obj, img, K, D, flags=flags)
     except cv2.error:          # degenerate points (e.g. collinear corners): no solution
         return []
-    errors = np.asarray(errors).reshape(-1)     # cv2.Rodrigues = Eqs. 3-6 (rodrigues() above, tested equal)
+    errors = np.asarray(errors, dtype=float).reshape(-1)    # cv2.Rodrigues = Eqs. 3-6 (rodrigues(), tested equal)
     return [(cv2.Rodrigues(rvecs[i])[0], np.asarray(tvecs[i], dtype=float).reshape(3), float(errors[i]))
             for i in range(count) if finite_solution(rvecs[i], tvecs[i], errors[i])]
 
 
+def all_finite(values):
+    """True when an array has no NaN/inf (its sum is finite; only sums beyond 1e308 would also say
+    False). One C reduction: np.all(np.isfinite(x)) costs three numpy calls, on every marker."""
+    return math.isfinite(float(np.asarray(values, dtype=float).sum()))
+
+
 def finite_solution(rvec, tvec, error):
     """A solvePnP solution without NaN/inf (they come out of degenerate corners)."""
-    return bool(np.all(np.isfinite(rvec)) and np.all(np.isfinite(tvec)) and np.isfinite(error))
+    return math.isfinite(float(rvec.sum()) + float(tvec.sum()) + float(error))
+
+
+@functools.lru_cache(maxsize=16)
+def _square_corners(marker_size_m):
+    """agv_common.device.marker_corners_local as float64 (4, 3), read-only, cached per size."""
+    obj = marker_corners_local(marker_size_m).astype(np.float64)
+    obj.setflags(write=False)
+    return obj
 
 
 def ippe_solutions(corners_px, marker_size_m, K, D):
@@ -78,13 +92,14 @@ def ippe_solutions(corners_px, marker_size_m, K, D):
     Levenberg-Marquardt does not repair), so SQPnP's global optimum replaces the IPPE branch
     with the nearer face normal when it fits better; the other branch stays as the alternative.
     """
-    obj = marker_corners_local(marker_size_m).astype(np.float64)
+    obj = _square_corners(float(marker_size_m))
     img = np.asarray(corners_px, dtype=np.float64).reshape(4, 1, 2)
     solutions = solve_pnp_all(obj, img, K, D, cv2.SOLVEPNP_IPPE_SQUARE)
     sqpnp = solve_pnp_all(obj, img, K, D, cv2.SOLVEPNP_SQPNP)
     if solutions and sqpnp:
         R, t, err = sqpnp[0]
-        i = int(np.argmax([float(np.dot(R[:, 2], s[0][:, 2])) for s in solutions]))
+        normal = R[:, 2]
+        i = max(range(len(solutions)), key=lambda k: float(normal @ solutions[k][0][:, 2]))
         if err < solutions[i][2]:
             solutions[i] = (R, t, err)
     solutions.sort(key=lambda s: s[2])

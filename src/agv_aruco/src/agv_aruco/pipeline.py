@@ -12,12 +12,12 @@ from typing import Dict, List, Optional
 import cv2
 import numpy as np
 
-from agv_common.device import R_PLATFORM_OPTICAL, device_faces, robot_of_marker
+from agv_common.device import R_PLATFORM_OPTICAL, device_faces, diamond_inner_corners_local, robot_of_marker
 from agv_common.textures import dictionary as aruco_dictionary
 from agv_common.transforms import compose2d
 
 from agv_aruco.devices import estimate_paper, estimate_rigid, observe_face
-from agv_aruco.landmarks import AMBIGUOUS, estimate_landmark
+from agv_aruco.landmarks import AMBIGUOUS, diamond_marker_corners_local, estimate_landmark
 from agv_aruco.markers import marker_pose, shoelace_area
 from agv_aruco.refine import refine_corners
 
@@ -64,15 +64,12 @@ class VisionPipeline:
         self.detector = make_detector(params)
         self.bare_detector = self.detector      # the speed floor: the same detector, nothing after it
         self.modules = aruco_dictionary(params.dictionary).markerSize + 2
-        board = cv2.aruco.CharucoBoard((3, 3), self.landmarks.square_length_m, self.landmarks.marker_length_m,
-                                       aruco_dictionary(self.landmarks.dictionary))
-        self.diamond_detector = cv2.aruco.CharucoDetector(board)
+        self._inner_local = diamond_inner_corners_local(self.landmarks)[:, :2].copy()
         self.faces = {}
         for spec in scenario.robots:
             for face in device_faces(spec.id, hardware):
                 self.faces[face.marker_id] = face
         self.landmark_marker_ids = {m for lm in self.landmarks.items for m in lm.marker_ids}
-        self.landmark_by_ids = {tuple(lm.marker_ids): lm for lm in self.landmarks.items}
         self.counters = collections.Counter()
 
     def detect(self, gray):
@@ -114,7 +111,7 @@ class VisionPipeline:
         if landmark_markers:
             try:
                 result.landmarks = self._landmarks(gray, landmark_markers, K, D, theta_p_rad, counts)
-            except NUMERICAL_ERRORS:         # detectDiamonds itself failed: no landmark from this frame
+            except NUMERICAL_ERRORS:
                 counts["numerical_error"] += 1
         self.counters.update(counts)
         result.rejections = dict(counts)
@@ -181,23 +178,22 @@ class VisionPipeline:
         return estimate_paper(robot_id, observations, theta_p_rad, self.hardware, self.params)
 
     def _landmarks(self, gray, markers, K, D, theta_p_rad, counts):
-        ids = list(markers)
-        corners = tuple(markers[i].reshape(1, 4, 2).astype(np.float32) for i in ids)
-        diamonds, diamond_ids, _, _ = self.diamond_detector.detectDiamonds(
-            gray, markerCorners=corners, markerIds=np.asarray(ids, dtype=np.int32).reshape(-1, 1))
+        """Landmark fixes from the map's diamonds whose 4 markers were all detected. The diamond is
+        identified by its marker ids (no second detection: cv2 detectDiamonds cost as much as a
+        whole fix); the 4 markers must sit where the map's diamond has them, else ``unknown_diamond``."""
         estimates = []
-        if diamond_ids is None:
-            return estimates
-        for inner, dids in zip(diamonds, np.asarray(diamond_ids).reshape(-1, 4)):
-            landmark = self.landmark_by_ids.get(tuple(int(i) for i in dids))
-            if landmark is None:
-                counts["unknown_diamond"] += 1
+        for landmark in self.landmarks.items:
+            if not all(m in markers for m in landmark.marker_ids):
                 continue
             try:
-                est = estimate_landmark(landmark, self.landmarks, self._inner_corners(gray, inner), markers,
-                                        theta_p_rad, self.hardware, K, D, self.params)
+                inner = self._inner_corners(gray, landmark, markers)
+                est = None if inner is None else estimate_landmark(
+                    landmark, self.landmarks, inner, markers, theta_p_rad, self.hardware, K, D, self.params)
             except NUMERICAL_ERRORS:
                 counts["numerical_error"] += 1
+                continue
+            if inner is None:
+                counts["unknown_diamond"] += 1
                 continue
             if est is AMBIGUOUS:
                 counts["ambiguous_diamond"] += 1
@@ -211,14 +207,28 @@ class VisionPipeline:
             estimates.append(est)
         return estimates
 
-    def _inner_corners(self, gray, inner):
-        """The diamond's 4 inner corners, re-refined with cv2.cornerSubPix: OpenCV 4.10's
-        detectDiamonds reports them about +0.5 px off in x and y (measured on rendered frames and
-        on the bare texture; test_pipeline.py checks the correction)."""
+    def _inner_corners(self, gray, landmark, markers):
+        """The diamond's 4 inner chessboard corners (4, 2) px, TL, TR, BR, BL, or None when its
+        markers do not form the map's diamond.
+
+        The homography of the diamond plane fitted to the 16 (edge-refined) marker corners predicts
+        them; its RMS residual above ``max_reprojection_error_px`` means the 4 markers are not
+        arranged as in the map. With ``landmark.inner_corner_win_px`` > 0 the prediction is then
+        refined by cv2.cornerSubPix on the chessboard saddle (it also absorbs lens distortion,
+        which a pixel-space homography ignores)."""
         lm = self.params.landmark
+        local = diamond_marker_corners_local(self.landmarks, landmark.marker_ids)[:, :, :2].reshape(16, 2)
+        img = np.vstack([markers[m] for m in landmark.marker_ids])
+        H, _ = cv2.findHomography(local, img, 0)
+        if H is None:
+            return None
+        pred = cv2.perspectiveTransform(np.vstack([local, self._inner_local]).reshape(-1, 1, 2), H).reshape(-1, 2)
+        residual = pred[:16] - img
+        if not float(np.sqrt((residual * residual).sum() / 16.0)) <= self.params.max_reprojection_error_px:
+            return None
         if lm.inner_corner_win_px <= 0:
-            return np.asarray(inner, dtype=float).reshape(4, 2)
-        pts = np.asarray(inner, dtype=np.float32).reshape(-1, 1, 2).copy()
+            return pred[16:]
+        pts = pred[16:].astype(np.float32).reshape(-1, 1, 2)
         criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_COUNT, lm.inner_corner_iterations, lm.inner_corner_eps_px)
         win = (lm.inner_corner_win_px, lm.inner_corner_win_px)
         return cv2.cornerSubPix(gray, pts, win, (-1, -1), criteria).reshape(4, 2).astype(float)

@@ -7,6 +7,8 @@ crosses half-way between the black border and the white quiet zone, a line is fi
 edge points (total least squares), and the corners are the intersections of neighbouring lines.
 All markers of a frame are refined together (one remap, batched fits).
 """
+import functools
+
 import cv2
 import numpy as np
 
@@ -15,87 +17,85 @@ PREV = np.array([3, 0, 1, 2])
 
 
 STEPS = np.linspace(-1.0, 1.0, 9)   # samples of each profile, in units of half a module across the side
+STEP = STEPS[1] - STEPS[0]
+
+# Points are complex numbers x + iy throughout (one numpy call does both coordinates) and the profile
+# samples are the leading axis, (S, M, 4, P), so that min/max/argmax over a profile are element-wise
+# over S arrays: numpy's fixed per-call cost and its slow reductions along short last axes were most
+# of a pass's time over the ~14 markers of a frame.
 
 
-def _edge_offsets(profiles, offsets):
-    """Offset (along the normal) of the half-way crossing of each profile (..., S), dark to bright.
-
-    Plain minimum/maximum instead of np.clip and flat indexing: this runs on every marker of every
-    frame, so numpy's per-call overhead is most of its cost."""
-    lo, hi = profiles.min(axis=-1), profiles.max(axis=-1)
-    contrast = hi - lo
-    level = (profiles - (0.5 * (lo + hi))[..., None]) / np.maximum(contrast, 1e-6)[..., None]
-    n = profiles.shape[-1]
-    first = np.minimum(np.maximum(np.argmax(level >= 0.0, axis=-1), 1), n - 1).ravel()
-    rows = np.arange(first.size) * n + first
-    flat_level, flat_off = level.ravel(), offsets.ravel()
-    l0, l1 = flat_level[rows - 1], flat_level[rows]
-    o0, o1 = flat_off[rows - 1], flat_off[rows]
-    gap = l1 - l0
-    frac = np.minimum(np.maximum(-l0 / np.where(np.abs(gap) > 1e-9, gap, 1.0), 0.0), 1.0)
-    return (o0 + frac * (o1 - o0)).reshape(profiles.shape[:-1]), contrast
+@functools.lru_cache(maxsize=8)
+def _side_fractions(start, end, count):
+    """Where each side is sampled, ``count`` values from ``start`` to ``end`` (read-only, cached)."""
+    t = np.linspace(start, end, count)
+    t.setflags(write=False)
+    return t
 
 
-def _sides(corners):
-    """Side start points, vectors and outward unit normals of markers (M, 4, 2) in image order."""
-    a = corners
-    d = corners[:, NEXT] - a
-    length = np.sqrt(d[..., 0] ** 2 + d[..., 1] ** 2)
-    n = np.stack([-d[..., 1], d[..., 0]], axis=-1) / np.maximum(length, 1e-9)[..., None]
-    centre = corners.mean(axis=1, keepdims=True)
-    outward = np.sign(np.sum(n * (a + d / 2.0 - centre), axis=-1, keepdims=True))
-    return a, d, n * np.where(outward == 0, 1.0, outward), length
+def _edge_offsets(profiles, half):
+    """Offset (along the normal, px) of the half-way crossing of each profile (S, M, 4, P), dark to
+    bright, sampled at ``half`` (M, 4) px x STEPS; and the contrast (max - min) of each profile.
+
+    The crossing is the first sample at or above the mid level, linearly interpolated from the one
+    before it (clamped to the profile)."""
+    lo, hi = profiles.min(axis=0), profiles.max(axis=0)
+    mid = 0.5 * (lo + hi)
+    n = profiles.shape[0]
+    first = np.minimum(np.maximum(np.argmax(profiles >= mid, axis=0), 1), n - 1)
+    rows = first * mid.size + np.arange(mid.size).reshape(mid.shape)
+    flat = profiles.ravel()
+    p0, p1 = flat[rows - mid.size], flat[rows]
+    gap = p1 - p0
+    frac = np.minimum(np.maximum((mid - p0) / np.where(gap != 0.0, gap, 1.0), 0.0), 1.0)
+    return half[..., None] * (STEPS[0] + STEP * (first - 1 + frac)), hi - lo
+
+
+def _sides(z):
+    """Side vectors, outward unit normals and lengths of markers (M, 4) complex corners, image order."""
+    d = z[:, NEXT] - z
+    length = np.abs(d)
+    n = 1j * d * (1.0 / np.maximum(length, 1e-9))
+    outward = np.sign((n.conj() * (z + 0.5 * d - z.mean(axis=1, keepdims=True))).real)
+    return d, n * np.where(outward == 0.0, 1.0, outward), length
 
 
 def _fit_lines(points, weights):
-    """Weighted total-least-squares lines through points (L, P, 2): (mean (L, 2), direction (L, 2)).
-
-    The direction is the principal axis of the 2x2 scatter matrix [[a, b], [b, c]], at the angle
-    0.5 atan2(2b, a - c) (closed form, no eigen-solver)."""
+    """Weighted total-least-squares lines through complex points (..., P): (mean (...), unit
+    direction (...)). The direction is the principal axis of the scatter matrix [[a, b], [b, c]], at
+    the angle 0.5 atan2(2b, a - c) = 0.5 arg(sum w q^2) (closed form, no eigen-solver)."""
     w = weights / np.maximum(weights.sum(axis=-1, keepdims=True), 1e-9)
-    mean = np.einsum("lp,lpi->li", w, points)
-    q = points - mean[:, None, :]
-    qx, qy = q[..., 0], q[..., 1]
-    a = (w * qx * qx).sum(axis=-1)
-    b = (w * qx * qy).sum(axis=-1)
-    c = (w * qy * qy).sum(axis=-1)
-    angle = 0.5 * np.arctan2(2.0 * b, a - c)
-    return mean, np.stack([np.cos(angle), np.sin(angle)], axis=-1)
+    mean = (w * points).sum(axis=-1)
+    q = points - mean[..., None]
+    return mean, np.exp(0.5j * np.angle((w * q * q).sum(axis=-1)))
 
 
 def _intersect(p, u, q, v):
-    """Intersections of lines p + s u and q + r v (batched (L, 2)); NaN when parallel."""
-    det = v[:, 0] * u[:, 1] - u[:, 0] * v[:, 1]
-    rhs = q - p
-    s = (v[:, 0] * rhs[:, 1] - rhs[:, 0] * v[:, 1]) / np.where(np.abs(det) > 1e-9, det, np.nan)
-    return p + s[:, None] * u
+    """Intersections of lines p + s u and q + r v (complex, any shape); NaN when parallel."""
+    det = (v.conj() * u).imag
+    s = (v.conj() * (q - p)).imag / np.where(np.abs(det) > 1e-9, det, np.nan)
+    return p + s * u
 
 
 def refine_pass(gray, corners, modules, fraction_range, points_per_side, min_contrast):
     """One refinement pass over markers (M, 4, 2); markers that fail keep their corners."""
-    M = len(corners)
-    a, d, n, length = _sides(corners)
+    z = np.ascontiguousarray(corners, dtype=np.float64).view(np.complex128)[..., 0]      # (M, 4)
+    d, n, length = _sides(z)
     # half a module across each side: the across-side extent is the length of the neighbouring sides
-    half = 0.25 * (length[:, PREV] + length[:, NEXT]) / modules      # (M, 4) px
-    offsets = half[:, :, None, None] * STEPS                           # (M, 4, 1, S), same for every profile
-    t = np.linspace(fraction_range[0], fraction_range[1], points_per_side)
-    bases = a[:, :, None, :] + t[None, None, :, None] * d[:, :, None, :]          # (M, 4, P, 2)
-    pts = bases[..., None, :] + offsets[..., None] * n[:, :, None, None, :]        # (M, 4, P, S, 2)
-    flat = pts.reshape(1, -1, 2).astype(np.float32)
-    profiles = cv2.remap(gray, flat[..., 0], flat[..., 1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-    profiles = profiles.reshape(pts.shape[:4]).astype(np.float32)
-    edge, contrast = _edge_offsets(profiles, np.broadcast_to(offsets, profiles.shape))
-    edge_pts = bases + edge[..., None] * n[:, :, None, :]
+    half = (0.25 / modules) * (length[:, PREV] + length[:, NEXT])     # (M, 4) px
+    t = _side_fractions(float(fraction_range[0]), float(fraction_range[1]), int(points_per_side))
+    bases = z[..., None] + t * d[..., None]                            # (M, 4, P)
+    pts = bases + STEPS[:, None, None, None] * (half * n)[..., None]   # (S, M, 4, P)
+    grid = pts.view(np.float64).reshape(1, -1, 2).astype(np.float32)
+    profiles = cv2.remap(gray, grid, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+    edge, contrast = _edge_offsets(profiles.reshape(pts.shape).astype(np.float32), half)
     weights = (contrast >= min_contrast).astype(float)
-    mean, direction = _fit_lines(edge_pts.reshape(M * 4, points_per_side, 2), weights.reshape(M * 4, -1))
-    mean, direction = mean.reshape(M, 4, 2), direction.reshape(M, 4, 2)
-    new = _intersect(mean[:, PREV].reshape(-1, 2), direction[:, PREV].reshape(-1, 2),   # corner i: sides i-1, i
-                     mean.reshape(-1, 2), direction.reshape(-1, 2)).reshape(M, 4, 2)
-    step = new - corners
-    moved = np.sqrt(step[..., 0] ** 2 + step[..., 1] ** 2).max(axis=1)
+    mean, direction = _fit_lines(bases + edge * n[..., None], weights)          # (M, 4) each
+    new = _intersect(mean[:, PREV], direction[:, PREV], mean, direction)        # corner i: sides i-1, i
+    moved = np.abs(new - z).max(axis=1)
     with np.errstate(invalid="ignore"):
         ok = np.isfinite(moved) & (moved <= half.min(axis=1) + 0.5) & (weights.sum(axis=-1).min(axis=1) >= 3)
-    return np.where(ok[:, None, None], new, corners)
+    return np.where(ok[:, None, None], np.stack([new.real, new.imag], axis=-1), corners)
 
 
 def refine_corners(gray, corners_list, modules, passes, fraction_range, points_per_side, min_contrast):
