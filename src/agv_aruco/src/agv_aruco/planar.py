@@ -13,7 +13,8 @@ import numpy as np
 
 from agv_common.angles import wrap_angle
 from agv_common.device import T_base_camera
-from agv_common.transforms import inv_T
+
+from agv_aruco.markers import all_finite
 
 MAP_POINTS = "map_points"        # points fixed in map, unknown pose of the observer's base_link
 OBJECT_POINTS = "object_points"  # points fixed on another robot, unknown pose in the observer's base_link
@@ -36,8 +37,9 @@ def base_camera(theta_p_rad, hardware):
 
 
 def rms_px(residual):
-    """RMS of 2D residuals (N, 2), px."""
-    return float(np.sqrt(np.mean(np.sum(np.asarray(residual).reshape(-1, 2) ** 2, axis=1))))
+    """RMS of 2D residuals (N, 2) (or the u and v halves (2N,)), px."""
+    r = np.asarray(residual, dtype=float).ravel()
+    return math.sqrt(float(r @ r) / max(r.size // 2, 1))
 
 
 def normalized_points(img_px, K, D):
@@ -46,59 +48,59 @@ def normalized_points(img_px, K, D):
     return cv2.undistortPoints(pts, K, D).reshape(-1, 2)
 
 
-def points_in_base(kind, pts, pose):
-    """Points (N, 3) in the observer's base_link and their derivatives w.r.t. pose = (x, y, theta),
-    as three (N, 3) or (3,) arrays (d/dx, d/dy, d/dtheta; z never changes).
+def pose_linearisation(kind, pose, R_cb, t_cb):
+    """The points' camera coordinates as an affine function of their stored coordinates q at ``pose``
+    = (x, y, theta), with the derivatives w.r.t. the pose:
+    cam = (q - q0) @ C[:3].T + c0, d cam / d theta = (q - q0) @ C[3:].T, d cam / dx = g_x, / dy = g_y.
+    Returns (q0 (3,), C (6, 3), c0 (3,), g_x (3,), g_y (3,)).
 
-    ``MAP_POINTS``: b = R(theta)' (P - [x, y, 0]) with pose = observer in map.
-    ``OBJECT_POINTS``: b = R(theta) Q + [x, y, 0] with pose = the object's frame in base_link.
+    ``MAP_POINTS``: b = R(theta)' (P - [x, y, 0]) with pose = observer in map (q0 = [x, y, 0]).
+    ``OBJECT_POINTS``: b = R(theta) Q + [x, y, 0] with pose = the object's frame in base_link (q0 = 0).
+    In both, cam = R_cb b + t_cb (observer's base_link -> camera).
     """
     x, y, th = pose
     c, s = math.cos(th), math.sin(th)
     if kind == MAP_POINTS:
-        px, py = pts[:, 0] - x, pts[:, 1] - y
-        bx, by = c * px + s * py, -s * px + c * py
-        b = np.column_stack([bx, by, pts[:, 2]])
-        d_theta = np.column_stack([by, -bx, np.zeros(len(pts))])
-        return b, np.array([-c, s, 0.0]), np.array([-s, -c, 0.0]), d_theta
-    qx, qy = pts[:, 0], pts[:, 1]
-    rx, ry = c * qx - s * qy, s * qx + c * qy
-    b = np.column_stack([rx + x, ry + y, pts[:, 2]])
-    d_theta = np.column_stack([-ry, rx, np.zeros(len(pts))])
-    return b, np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]), d_theta
+        rot = np.array([[[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]],       # R(theta)'
+                        [[-s, c, 0.0], [-c, -s, 0.0], [0.0, 0.0, 0.0]]])    # its derivative
+        C = (R_cb @ rot).reshape(6, 3)
+        return np.array([x, y, 0.0]), C, t_cb, -C[:3, 0], -C[:3, 1]
+    rot = np.array([[[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]],           # R(theta)
+                    [[-s, -c, 0.0], [c, -s, 0.0], [0.0, 0.0, 0.0]]])
+    C = (R_cb @ rot).reshape(6, 3)
+    return np.zeros(3), C, R_cb[:, 0] * x + R_cb[:, 1] * y + t_cb, R_cb[:, 0], R_cb[:, 1]
 
 
 def _residual_and_jacobian(kind, pts, pose, R_cb, t_cb, obs, focal):
-    """Residuals (2N,) px and Jacobian (2N, 3) of the pinhole projection (normalized coordinates
-    times ``focal``) of the points at ``pose``."""
-    b, d_x, d_y, d_th = points_in_base(kind, pts, pose)
-    cam = b @ R_cb.T + t_cb                       # camera frame
+    """Residuals (2N,) px (u residuals, then v) and Jacobian (2N, 3) of the pinhole projection
+    (normalized coordinates times ``focal``) of the points at ``pose``."""
+    q0, C, c0, g_x, g_y = pose_linearisation(kind, pose, R_cb, t_cb)
+    w = (pts - q0) @ C.T                                        # (N, 6): camera coords, d/dtheta
+    cam = w[:, :3] + c0
     z = np.where(np.abs(cam[:, 2]) > 1e-9, cam[:, 2], 1e-9)
-    u, v = cam[:, 0] / z, cam[:, 1] / z
-    r = np.column_stack([u - obs[:, 0], v - obs[:, 1]]) * focal
-    dx, dy, dth = R_cb @ d_x, R_cb @ d_y, d_th @ R_cb.T             # (3,), (3,), (N, 3)
-    J = np.empty((len(pts), 2, 3))
-    J[:, 0, 0], J[:, 1, 0] = dx[0] - u * dx[2], dx[1] - v * dx[2]
-    J[:, 0, 1], J[:, 1, 1] = dy[0] - u * dy[2], dy[1] - v * dy[2]
-    J[:, 0, 2], J[:, 1, 2] = dth[:, 0] - u * dth[:, 2], dth[:, 1] - v * dth[:, 2]
-    J *= (focal / z)[:, None, None]
-    return r.ravel(), J.reshape(-1, 3)
+    uv = cam[:, :2] / z[:, None]                                # (N, 2)
+    G = np.empty((len(pts), 3, 3))                              # (point, parameter, camera coord)
+    G[:, 0], G[:, 1], G[:, 2] = g_x, g_y, w[:, 3:]
+    scale = (focal / z)[:, None]
+    J = np.concatenate([(G[:, :, 0] - uv[:, :1] * G[:, :, 2]) * scale, (G[:, :, 1] - uv[:, 1:] * G[:, :, 2]) * scale])
+    return ((uv - obs) * focal).T.ravel(), J
 
 
 def fit_planar(kind, pts, T_base_camera, img_px, K, D, pose0, iterations, tolerance):
     """Gauss-Newton on pose = (x, y, theta) minimising the reprojection error of ``pts`` (N, 3)
-    (see ``points_in_base`` for ``kind``) through the camera at ``T_base_camera``.
+    (see ``pose_linearisation`` for ``kind``) through the camera at ``T_base_camera``.
 
     Stops after ``iterations`` steps or when a step is below ``tolerance`` (m, m, rad).
     Returns (pose, rms px). Residuals are in px (normalized coordinates times the mean focal length).
     """
     obs = normalized_points(img_px, K, D)
     pts = np.asarray(pts, dtype=float).reshape(-1, 3)
-    T_cb = inv_T(T_base_camera)
-    R_cb, t_cb = T_cb[:3, :3], T_cb[:3, 3]
+    R_bc, t_bc = T_base_camera[:3, :3], T_base_camera[:3, 3]
+    R_cb = R_bc.T
+    t_cb = -(R_cb @ t_bc)
     focal = 0.5 * (K[0, 0] + K[1, 1])
     x = np.array(pose0, dtype=float)
-    if not (np.all(np.isfinite(obs)) and np.all(np.isfinite(pts)) and np.all(np.isfinite(x))):
+    if not (all_finite(obs) and all_finite(pts) and all_finite(x)):
         return tuple(float(v) for v in x), float("inf")       # NaN input: a fit nobody will choose
     for _ in range(iterations):
         r, J = _residual_and_jacobian(kind, pts, x, R_cb, t_cb, obs, focal)
@@ -107,18 +109,21 @@ def fit_planar(kind, pts, T_base_camera, img_px, K, D, pose0, iterations, tolera
             return (float(x[0]), float(x[1]), wrap_angle(float(x[2]))), float("inf")
         x += delta
         r = r + J @ delta                     # residual at the new pose, to first order
-        if np.max(np.abs(delta)) < tolerance:     # m, m, rad
+        if float(np.abs(delta).max()) < tolerance:     # m, m, rad
             break
     return (float(x[0]), float(x[1]), wrap_angle(float(x[2]))), rms_px(r)
 
 
 def _gauss_newton_step(J, r):
-    """delta = -(J'J)^-1 J' r (3,), or None when the system is singular or not finite."""
-    A, b = J.T @ J + 1e-9 * np.eye(3), -J.T @ r
-    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(b))):
+    """delta = -(J'J)^-1 J' r (3,), or None when the system is singular or not finite (cv2.solve's
+    LU on the 3x3 normal equations: np.linalg.solve costs twice as much on so small a system)."""
+    A = J.T @ J
+    A.flat[::4] += 1e-9
+    b = -(J.T @ r)
+    if not (all_finite(A) and all_finite(b)):
         return None
-    try:
-        delta = np.linalg.solve(A, b)
-    except np.linalg.LinAlgError:
+    ok, delta = cv2.solve(A, b.reshape(3, 1), flags=cv2.DECOMP_LU)
+    if not ok:
         return None
-    return delta if np.all(np.isfinite(delta)) else None
+    delta = delta.reshape(3)
+    return delta if all_finite(delta) else None
