@@ -27,12 +27,12 @@ def planar_covariance(model, cov_params, distance_m, ray_heading_rad, area_px, r
     sigma_depth = min(model.depth_gain * distance_m * s + model.position_floor_m, cov_params.max_sigma_m)
     sigma_lateral = min(model.lateral_gain * distance_m * s + model.position_floor_m, cov_params.max_sigma_m)
     sigma_heading = min(model.heading_gain * s + model.heading_floor_rad, cov_params.max_sigma_rad)
+    # rot diag(depth^2, lateral^2) rot' with rot the rotation by the ray heading, written out
     c, s_ = math.cos(ray_heading_rad), math.sin(ray_heading_rad)
-    rot = np.array([[c, -s_], [s_, c]])
-    cov = np.zeros((3, 3))
-    cov[:2, :2] = rot @ np.diag([sigma_depth ** 2, sigma_lateral ** 2]) @ rot.T
-    cov[2, 2] = sigma_heading ** 2
-    return cov
+    a, b = sigma_depth ** 2, sigma_lateral ** 2
+    xy = c * s_ * (a - b)
+    return np.array([[c * c * a + s_ * s_ * b, xy, 0.0], [xy, s_ * s_ * a + c * c * b, 0.0],
+                     [0.0, 0.0, sigma_heading ** 2]])
 
 
 def landmark_covariance(model, cov_params, distance_m, ray_heading_rad, area_px, reprojection_error_px,
@@ -58,4 +58,4 @@ def landmark_covariance(model, cov_params, distance_m, ray_heading_rad, area_px,
                     cov_params.max_sigma_rad)
     g = np.array([-float(lever_xy_m[1]), float(lever_xy_m[0]), 1.0])
     cov[2, 2] = 0.0
-    return cov + sigma_phi ** 2 * np.outer(g, g)
+    return cov + (sigma_phi ** 2 * g[:, None]) * g

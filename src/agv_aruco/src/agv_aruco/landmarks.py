@@ -13,11 +13,11 @@ import numpy as np
 
 from agv_common.angles import wrap_angle
 from agv_common.device import T_map_landmark, diamond_inner_corners_local
-from agv_common.transforms import T_from_pose2d, inv_T, make_T, pose2d_from_T
+from agv_common.transforms import inv_T, make_T, pose2d_from_T
 
 from agv_aruco.covariance import landmark_covariance
 from agv_aruco.markers import face_pitch, shoelace_area, solve_pnp_all
-from agv_aruco.planar import MAP_POINTS, base_camera, fit_planar
+from agv_aruco.planar import MAP_POINTS, base_camera, camera_base, fit_planar
 
 
 @dataclass
@@ -85,10 +85,14 @@ def distinct_solutions(solutions, min_angle_rad):
     repeats an IPPE branch). ``solutions`` sorted best first; the order is kept."""
     kept = []
     for T, rms in solutions:
-        if all(np.arccos(np.clip((np.trace(T[:3, :3].T @ T_kept[:3, :3]) - 1.0) / 2.0, -1.0, 1.0)) > min_angle_rad
-               for T_kept, _ in kept):
+        if all(rotation_angle(T[:3, :3], T_kept[:3, :3]) > min_angle_rad for T_kept, _ in kept):
             kept.append((T, rms))
     return kept
+
+
+def rotation_angle(R_a, R_b):
+    """Angle of the rotation R_a' R_b, rad: acos((trace(R_a' R_b) - 1) / 2), trace(R_a' R_b) = sum(R_a * R_b)."""
+    return math.acos(min(max((float((R_a * R_b).sum()) - 1.0) / 2.0, -1.0), 1.0))
 
 
 def upright_tilt(T_camera_landmark, theta_p_rad, hardware):
@@ -100,7 +104,7 @@ def upright_tilt(T_camera_landmark, theta_p_rad, hardware):
 def robot_pose_from_landmark(T_camera_landmark, landmark, theta_p_rad, hardware):
     """Eqs. 19-23, exact chain: T_map_base = T_map_lm inv(T_cam_lm) inv(T_base_cam(theta_p)) -> (x, y, theta)."""
     T_map_camera = landmark_pose_in_map(landmark) @ inv_T(T_camera_landmark)
-    return pose2d_from_T(T_map_camera @ inv_T(base_camera(theta_p_rad, hardware)))
+    return pose2d_from_T(T_map_camera @ camera_base(theta_p_rad, hardware))
 
 
 def heading_eq45(T_camera_landmark, landmark, theta_p_rad):
@@ -173,14 +177,22 @@ def estimate_landmark(landmark, landmark_set, inner_px, marker_px, theta_p_rad, 
     if gap > params.landmark.max_ambiguous_heading_gap_rad:
         return AMBIGUOUS
     T_cam_lm, pose, rms = best
-    distance = float(np.linalg.norm(T_cam_lm[:3, 3]))
-    cam_xy = (T_from_pose2d(pose) @ base_camera(theta_p_rad, hardware))[:2, 3]
-    ray = math.atan2(landmark.y - cam_xy[1], landmark.x - cam_xy[0])
+    t = T_cam_lm[:3, 3]
+    distance = math.sqrt(float(t @ t))
+    cam_x, cam_y = camera_xy_in_map(pose, base_camera(theta_p_rad, hardware))
+    ray = math.atan2(landmark.y - cam_y, landmark.x - cam_x)
     view_angle = wrap_angle(ray + math.pi - landmark.normal_yaw)     # 0: the camera sees the diamond head-on
     area = 9.0 * shoelace_area(inner_px)   # the whole 3x3 diamond
     cov = landmark_covariance(params.covariance.landmark, params.covariance, distance, ray, area, rms, view_angle,
                               1.5 * landmark_set.square_length_m, (pose[0] - landmark.x, pose[1] - landmark.y), gap)
     return LandmarkEstimate(landmark.id, pose, cov, distance, rms, T_cam_lm, img[:4])
+
+
+def camera_xy_in_map(pose, T_base_camera):
+    """(x, y) of the camera in map for base_link at ``pose`` (x, y, theta): pose (+) T_base_camera's xy."""
+    c, si = math.cos(pose[2]), math.sin(pose[2])
+    tx, ty = float(T_base_camera[0, 3]), float(T_base_camera[1, 3])
+    return pose[0] + c * tx - si * ty, pose[1] + si * tx + c * ty
 
 
 def heading_gap(candidates, best, ambiguity_ratio):

@@ -6,6 +6,7 @@ then runs the per-device method (``paper`` or ``rigid``) and the diamond detecto
 landmark markers only.
 """
 import collections
+import math
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional
 
@@ -18,7 +19,7 @@ from agv_common.transforms import compose2d
 
 from agv_aruco.devices import estimate_paper, estimate_rigid, observe_face
 from agv_aruco.landmarks import AMBIGUOUS, diamond_marker_corners_local, estimate_landmark
-from agv_aruco.markers import marker_pose, shoelace_area
+from agv_aruco.markers import all_finite, marker_pose, shoelace_area
 from agv_aruco.refine import refine_corners
 
 # Numerical failures of one detection (degenerate or NaN corners reaching OpenCV / numpy): that
@@ -64,7 +65,7 @@ class VisionPipeline:
         self.detector = make_detector(params)
         self.bare_detector = self.detector      # the speed floor: the same detector, nothing after it
         self.modules = aruco_dictionary(params.dictionary).markerSize + 2
-        self._inner_local = diamond_inner_corners_local(self.landmarks)[:, :2].copy()
+        self._dlt_cache = {}
         self.faces = {}
         for spec in scenario.robots:
             for face in device_faces(spec.id, hardware):
@@ -217,14 +218,12 @@ class VisionPipeline:
         refined by cv2.cornerSubPix on the chessboard saddle (it also absorbs lens distortion,
         which a pixel-space homography ignores)."""
         lm = self.params.landmark
-        local = diamond_marker_corners_local(self.landmarks, landmark.marker_ids)[:, :, :2].reshape(16, 2)
         img = np.vstack([markers[m] for m in landmark.marker_ids])
-        H, _ = cv2.findHomography(local, img, 0)
-        if H is None:
+        pred = self._homography_points(landmark, img)
+        if pred is None:
             return None
-        pred = cv2.perspectiveTransform(np.vstack([local, self._inner_local]).reshape(-1, 1, 2), H).reshape(-1, 2)
         residual = pred[:16] - img
-        if not float(np.sqrt((residual * residual).sum() / 16.0)) <= self.params.max_reprojection_error_px:
+        if not math.sqrt(float((residual * residual).sum()) / 16.0) <= self.params.max_reprojection_error_px:
             return None
         if lm.inner_corner_win_px <= 0:
             return pred[16:]
@@ -232,6 +231,40 @@ class VisionPipeline:
         criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_COUNT, lm.inner_corner_iterations, lm.inner_corner_eps_px)
         win = (lm.inner_corner_win_px, lm.inner_corner_win_px)
         return cv2.cornerSubPix(gray, pts, win, (-1, -1), criteria).reshape(4, 2).astype(float)
+
+    def _homography_points(self, landmark, img):
+        """The 16 marker corners and then the 4 inner corners (20, 2) px mapped by the homography
+        fitted to the 16 detected marker corners ``img`` (16, 2), None if degenerate.
+
+        Linear least squares with h33 = 1 (one cv2.solve, QR; cv2.findHomography's LM refinement
+        cost 4x as much for a start point that cornerSubPix refines anyway); the diamond coordinates
+        are in square lengths so that the columns are of similar size."""
+        A0, points = self._diamond_dlt(landmark)
+        A = A0.copy()
+        xy = points[:16, :2]
+        A[0::2, 6:] = -img[:, :1] * xy
+        A[1::2, 6:] = -img[:, 1:] * xy
+        ok, h = cv2.solve(A, img.reshape(32, 1), flags=cv2.DECOMP_QR)
+        if not ok or not all_finite(h):
+            return None
+        proj = points @ np.append(h.ravel(), 1.0).reshape(3, 3).T
+        return proj[:, :2] / proj[:, 2:]
+
+    def _diamond_dlt(self, landmark):
+        """Constant part (32, 8) of the homography's linear system and the homogeneous diamond
+        points (20, 3) (16 marker corners in ``marker_ids`` order, then the 4 inner corners), in
+        square lengths; cached per landmark."""
+        cached = self._dlt_cache.get(landmark.marker_ids)
+        if cached is None:
+            scale = 1.0 / self.landmarks.square_length_m
+            local = diamond_marker_corners_local(self.landmarks, landmark.marker_ids)[:, :, :2].reshape(16, 2)
+            xy = np.vstack([local, diamond_inner_corners_local(self.landmarks)[:, :2]]) * scale
+            points = np.column_stack([xy, np.ones(20)])
+            A0 = np.zeros((32, 8))
+            A0[0::2, 0:3] = points[:16]
+            A0[1::2, 3:6] = points[:16]
+            cached = self._dlt_cache[landmark.marker_ids] = (A0, points)
+        return cached
 
 
 def estimate_is_finite(pose, covariance):

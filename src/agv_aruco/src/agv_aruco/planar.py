@@ -13,6 +13,7 @@ import numpy as np
 
 from agv_common.angles import wrap_angle
 from agv_common.device import T_base_camera
+from agv_common.transforms import inv_T
 
 from agv_aruco.markers import all_finite
 
@@ -24,16 +25,26 @@ OBJECT_POINTS = "object_points"  # points fixed on another robot, unknown pose i
 def _base_camera_cached(theta_p_rad, hardware):
     T = T_base_camera(theta_p_rad, hardware)
     T.setflags(write=False)
-    return T
+    T_inv = inv_T(T)
+    T_inv.setflags(write=False)
+    return T, T_inv
 
 
 def base_camera(theta_p_rad, hardware):
     """agv_common.device.T_base_camera(theta_p, hardware) (4x4, read-only), cached: one frame asks for
     it about ten times with the same platform angle (hardware is a frozen, hashable dataclass)."""
     try:
-        return _base_camera_cached(float(theta_p_rad), hardware)
+        return _base_camera_cached(float(theta_p_rad), hardware)[0]
     except TypeError:              # an unhashable hardware object: no cache
         return T_base_camera(theta_p_rad, hardware)
+
+
+def camera_base(theta_p_rad, hardware):
+    """inv(T_base_camera(theta_p, hardware)) (4x4, read-only), cached with ``base_camera``."""
+    try:
+        return _base_camera_cached(float(theta_p_rad), hardware)[1]
+    except TypeError:
+        return inv_T(T_base_camera(theta_p_rad, hardware))
 
 
 def rms_px(residual):
