@@ -42,6 +42,13 @@ def shoelace_area(corners_px):
     return 0.5 * abs(float(x[:-1] @ y[1:] - x[1:] @ y[:-1] + x[-1] * y[0] - x[0] * y[-1]))
 
 
+def shoelace_areas(corners_px):
+    """Eq. 13 for many polygons (M, N, 2) [px] at once -> (M,) px^2."""
+    pts = np.asarray(corners_px, dtype=float)
+    nxt = np.roll(pts, -1, axis=1)
+    return 0.5 * np.abs((pts[..., 0] * nxt[..., 1] - nxt[..., 0] * pts[..., 1]).sum(axis=1))
+
+
 def rodrigues(rvec):
     """Eqs. 3-6: theta = |r|, k = r/theta, R = I + sin(theta)[k]x + (1 - cos(theta))[k]x^2."""
     r = np.asarray(rvec, dtype=float).reshape(3)

@@ -19,8 +19,8 @@ from agv_common.transforms import compose2d
 
 from agv_aruco.devices import estimate_paper, estimate_rigid, observe_face
 from agv_aruco.landmarks import AMBIGUOUS, diamond_marker_corners_local, estimate_landmark
-from agv_aruco.markers import all_finite, marker_pose, shoelace_area
-from agv_aruco.refine import refine_corners
+from agv_aruco.markers import all_finite, marker_pose, shoelace_areas
+from agv_aruco.refine import refine_array
 
 # Numerical failures of one detection (degenerate or NaN corners reaching OpenCV / numpy): that
 # detection is dropped and counted, the frame goes on.
@@ -121,12 +121,18 @@ class VisionPipeline:
     def _sort(self, corners, ids, counts):
         devices = collections.defaultdict(list)
         landmarks = {}
-        for c, marker_id in zip(corners, ids):
-            if not np.all(np.isfinite(c)):
+        if not corners:
+            return devices, landmarks
+        stacked = np.asarray(corners, dtype=float).reshape(-1, 4, 2)
+        finite = np.isfinite(stacked).all(axis=(1, 2)).tolist()
+        with np.errstate(invalid="ignore"):
+            small = (shoelace_areas(stacked) < self.params.min_marker_area_px).tolist()  # also degenerate corners
+        for c, marker_id, ok, too_small in zip(corners, ids, finite, small):
+            if not ok:
                 counts["bad_corners"] += 1
                 continue
             if marker_id in self.landmark_marker_ids:
-                if shoelace_area(c) < self.params.min_marker_area_px:    # also catches degenerate corners
+                if too_small:
                     counts["small_marker"] += 1
                 else:
                     landmarks[marker_id] = c
@@ -136,7 +142,7 @@ class VisionPipeline:
                 counts["unknown_marker"] += 1
             elif owner[0] == self.robot_id:
                 counts["own_marker"] += 1
-            elif shoelace_area(c) < self.params.min_marker_area_px:
+            elif too_small:
                 counts["small_marker"] += 1
             else:
                 devices[owner[0]].append((marker_id, c))
@@ -152,13 +158,15 @@ class VisionPipeline:
         if not corners:
             return
         det = self.params.detector
-        refined = refine_corners(gray, corners, self.modules, det.edge_refine_passes, det.edge_refine_side_fraction,
-                                 det.edge_refine_points_per_side, det.edge_refine_min_contrast_gray)
-        for (rid, i), c in zip(keys, refined):
-            if np.all(np.isfinite(c)):      # refine_pass keeps the old corners of a failed marker anyway
+        refined = refine_array(gray, np.asarray(corners, dtype=float), self.modules, det.edge_refine_passes,
+                               det.edge_refine_side_fraction, det.edge_refine_points_per_side,
+                               det.edge_refine_min_contrast_gray)
+        finite = np.isfinite(refined).all(axis=(1, 2)).tolist()   # refine_pass keeps a failed marker's corners
+        for (rid, i), c, ok in zip(keys, refined, finite):
+            if ok:
                 device_markers[rid][i] = (device_markers[rid][i][0], c)
-        for m, c in zip(ids, refined[len(keys):]):
-            if np.all(np.isfinite(c)):
+        for m, c, ok in zip(ids, refined[len(keys):], finite[len(keys):]):
+            if ok:
                 landmark_markers[m] = c
 
     def _device(self, robot_id, items, K, D, theta_p_rad, method, counts):
@@ -269,7 +277,7 @@ class VisionPipeline:
 
 def estimate_is_finite(pose, covariance):
     """True when a pose (x, y, theta) and its 3x3 covariance are all finite."""
-    return bool(np.all(np.isfinite(np.asarray(pose, dtype=float))) and np.all(np.isfinite(covariance)))
+    return math.isfinite(sum(float(v) for v in pose)) and all_finite(covariance)
 
 
 def estimate_for(result, robot_id) -> Optional[object]:

@@ -52,22 +52,24 @@ def _edge_offsets(profiles, half):
 
 
 def _sides(z):
-    """Side vectors, outward unit normals and lengths of markers (M, 4) complex corners, image order."""
+    """Side vectors, outward unit normals and lengths of markers (M, 4) complex corners, image order.
+
+    A marker is convex (the detector's rule), so one winding sign per marker (its signed area,
+    Im(sum conj(z_i) d_i)) turns every side's normal outwards: i d points inwards for a positive area."""
     d = z[:, NEXT] - z
     length = np.abs(d)
-    n = 1j * d * (1.0 / np.maximum(length, 1e-9))
-    outward = np.sign((n.conj() * (z + 0.5 * d - z.mean(axis=1, keepdims=True))).real)
-    return d, n * np.where(outward == 0.0, 1.0, outward), length
+    winding = np.sign((z.conj() * d).imag.sum(axis=1, keepdims=True))
+    return d, d * (-1j * winding / np.maximum(length, 1e-9)), length
 
 
 def _fit_lines(points, weights):
     """Weighted total-least-squares lines through complex points (..., P): (mean (...), unit
     direction (...)). The direction is the principal axis of the scatter matrix [[a, b], [b, c]], at
-    the angle 0.5 atan2(2b, a - c) = 0.5 arg(sum w q^2) (closed form, no eigen-solver)."""
-    w = weights / np.maximum(weights.sum(axis=-1, keepdims=True), 1e-9)
-    mean = (w * points).sum(axis=-1)
+    the angle 0.5 atan2(2b, a - c) = 0.5 arg(sum w q^2) (closed form, no eigen-solver; the angle
+    does not depend on the weights' scale)."""
+    mean = (weights * points).sum(axis=-1) / np.maximum(weights.sum(axis=-1), 1e-9)
     q = points - mean[..., None]
-    return mean, np.exp(0.5j * np.angle((w * q * q).sum(axis=-1)))
+    return mean, np.exp(0.5j * np.angle((weights * q * q).sum(axis=-1)))
 
 
 def _intersect(p, u, q, v):
@@ -93,9 +95,9 @@ def refine_pass(gray, corners, modules, fraction_range, points_per_side, min_con
     mean, direction = _fit_lines(bases + edge * n[..., None], weights)          # (M, 4) each
     new = _intersect(mean[:, PREV], direction[:, PREV], mean, direction)        # corner i: sides i-1, i
     moved = np.abs(new - z).max(axis=1)
-    with np.errstate(invalid="ignore"):
-        ok = np.isfinite(moved) & (moved <= half.min(axis=1) + 0.5) & (weights.sum(axis=-1).min(axis=1) >= 3)
-    return np.where(ok[:, None, None], np.stack([new.real, new.imag], axis=-1), corners)
+    with np.errstate(invalid="ignore"):      # NaN moves (parallel lines) fail the test
+        ok = (moved <= half.min(axis=1) + 0.5) & (weights.sum(axis=-1).min(axis=1) >= 3)
+    return np.where(ok[:, None, None], new.view(np.float64).reshape(-1, 4, 2), corners)
 
 
 def refine_corners(gray, corners_list, modules, passes, fraction_range, points_per_side, min_contrast):
@@ -109,6 +111,11 @@ def refine_corners(gray, corners_list, modules, passes, fraction_range, points_p
     if len(corners_list) == 0:
         return []
     corners = np.asarray(corners_list, dtype=float).reshape(-1, 4, 2)
+    return list(refine_array(gray, corners, modules, passes, fraction_range, points_per_side, min_contrast))
+
+
+def refine_array(gray, corners, modules, passes, fraction_range, points_per_side, min_contrast):
+    """``refine_corners`` on an array of markers (M, 4, 2) -> (M, 4, 2)."""
     for _ in range(passes):
         corners = refine_pass(gray, corners, modules, fraction_range, points_per_side, min_contrast)
-    return list(corners)
+    return corners

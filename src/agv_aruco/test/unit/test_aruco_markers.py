@@ -32,6 +32,15 @@ def test_shoelace_area_square_and_quad():
     assert markers.shoelace_area([[0, 0], [4, 0], [4, 3], [1, 3]]) == pytest.approx(10.5)         # trapezoid
 
 
+def test_shoelace_areas_is_the_batched_shoelace_area():
+    quads = np.array([[[0, 0], [10, 0], [10, 10], [0, 10]], [[0, 0], [0, 10], [10, 10], [10, 0]],
+                      [[0, 0], [4, 0], [4, 3], [1, 3]], [[5, 5], [5, 5], [5, 5], [5, 5]]], dtype=float)
+    rng = np.random.default_rng(4)
+    quads = np.concatenate([quads, rng.uniform(0.0, 640.0, (20, 4, 2))])
+    assert np.allclose(markers.shoelace_areas(quads), [markers.shoelace_area(q) for q in quads], rtol=1e-12, atol=1e-9)
+    assert markers.shoelace_areas(quads[:3]).tolist() == pytest.approx([100.0, 100.0, 10.5])
+
+
 def test_rodrigues_matches_opencv():
     for rvec in ([0.3, -0.2, 1.1], [1e-14, 0.0, 0.0], [-2.0, 0.5, 0.1]):
         R_cv, _ = cv2.Rodrigues(np.array(rvec))
