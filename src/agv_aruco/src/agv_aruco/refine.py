@@ -59,7 +59,7 @@ def _sides(z):
     d = z[:, NEXT] - z
     length = np.abs(d)
     winding = np.sign((z.conj() * d).imag.sum(axis=1, keepdims=True))
-    return d, d * (-1j * winding / np.maximum(length, 1e-9)), length
+    return d, d * (-1j * (winding / np.maximum(length, 1e-9))), length
 
 
 def _fit_lines(points, weights):
