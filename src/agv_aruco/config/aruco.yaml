@@ -22,6 +22,8 @@ detector:
 min_marker_area_px: 40.0      # Shoelace area (Eq. 13) below which a marker is ignored and counted
 max_reprojection_error_px: 2.0   # a marker or diamond pose whose RMS reprojection error exceeds this is rejected
 ambiguity_ratio: 0.6          # IPPE: flag ambiguous when best_error / second_error > this (0..1; 1 = never)
+sqpnp_above_rms_px: 0.3       # per marker, SQPnP's global optimum backs up IPPE_SQUARE (OpenCV 4.10's is inexact on
+                              # oblique views) only when IPPE's best RMS reprojection error exceeds this; 0 = always
 rigid_planar_fit: true        # method rigid: after the 6-DOF solvePnP, fit only (x, y, theta) of the observed
                               # robot (it stands on the floor; tried from both IPPE branches of its largest face)
 planar_fit_iterations: 5      # Gauss-Newton steps of the planar fits (rigid devices, landmark refinement)

@@ -58,7 +58,7 @@ def area_weighted_centre(centres, areas):
     """Eqs. 14-16: A = sum A_i, c_bar = (1/A) sum A_i c_i; centres (N, 3) m, areas (N,) px^2."""
     centres = np.asarray(centres, dtype=float).reshape(-1, 3)
     areas = np.asarray(areas, dtype=float).reshape(-1)
-    return (areas[:, None] * centres).sum(axis=0) / areas.sum()
+    return (areas @ centres) / areas.sum()
 
 
 def bearing_of(centre_camera):
@@ -68,7 +68,8 @@ def bearing_of(centre_camera):
 
 def relative_position(centre_camera, theta_p_rad, hardware):
     """Eq. 17, exact: the centre in the observer's base_link, T_base_camera(theta_p) @ c -> (x, y) m."""
-    p = base_camera(theta_p_rad, hardware) @ np.append(np.asarray(centre_camera, dtype=float), 1.0)
+    T = base_camera(theta_p_rad, hardware)
+    p = T[:2, :3] @ np.asarray(centre_camera, dtype=float).reshape(3) + T[:2, 3]
     return float(p[0]), float(p[1])
 
 
@@ -104,13 +105,14 @@ def _estimate(robot_id, method, centre_camera, heading, faces, theta_p_rad, hard
     if heading_valid:
         xy = body_from_centre(xy, heading, hardware)
     area = float(sum(f.pose.area_px for f in faces))
-    distance = float(np.linalg.norm(centre_camera))
+    centre_camera = np.asarray(centre_camera, dtype=float)
+    distance = math.sqrt(float(centre_camera @ centre_camera))
     ray = wrap_angle(theta_p_rad - bearing_of(centre_camera))
     model = params.covariance.device_rigid if method == "rigid" else params.covariance.device_paper
     cov = planar_covariance(model, params.covariance, distance, ray, area, reproj_px)
     if not heading_valid:
         cov[2, 2] = params.covariance.max_sigma_rad ** 2      # no hexagon face: heading unknown
-    return DeviceEstimate(robot_id, method, np.asarray(centre_camera, dtype=float), bearing_of(centre_camera),
+    return DeviceEstimate(robot_id, method, centre_camera, bearing_of(centre_camera),
                           (xy[0], xy[1], heading if heading_valid else 0.0), heading_valid, cov, distance, area,
                           reproj_px, faces)
 
@@ -122,7 +124,7 @@ def estimate_paper(robot_id, faces, theta_p_rad, hardware, params):
     centre = area_weighted_centre([f.centre_camera for f in faces], [f.pose.area_px for f in faces])
     best = heading_face(faces, params.ambiguous_heading)
     heading = None if best is None else heading_closed_form(best.pose.R, best.face.normal_yaw, theta_p_rad)
-    reproj = float(np.average([f.pose.reprojection_error_px for f in faces], weights=[f.pose.area_px for f in faces]))
+    reproj = sum(f.pose.reprojection_error_px * f.pose.area_px for f in faces) / sum(f.pose.area_px for f in faces)
     est = _estimate(robot_id, "paper", centre, heading, faces, theta_p_rad, hardware, params, reproj)
     if best is not None and best.pose.ambiguous and best.pose.R_second is not None:
         # the other IPPE branch explains the corners as well: its heading is as likely as ours

@@ -68,8 +68,8 @@ def solve_pnp_all(obj, img, K, D, flags):
         count, rvecs, tvecs, errors = cv2.solvePnPGeneric(obj, img, K, D, flags=flags)
     except cv2.error:          # degenerate points (e.g. collinear corners): no solution
         return []
-    errors = np.asarray(errors, dtype=float).reshape(-1)    # cv2.Rodrigues = Eqs. 3-6 (rodrigues(), tested equal)
-    return [(cv2.Rodrigues(rvecs[i])[0], np.asarray(tvecs[i], dtype=float).reshape(3), float(errors[i]))
+    errors = np.asarray(errors, dtype=float).reshape(-1).tolist()   # cv2.Rodrigues = Eqs. 3-6 (rodrigues(), tested equal)
+    return [(cv2.Rodrigues(rvecs[i])[0], np.asarray(tvecs[i], dtype=float).reshape(3), errors[i])
             for i in range(count) if finite_solution(rvecs[i], tvecs[i], errors[i])]
 
 
@@ -81,7 +81,8 @@ def all_finite(values):
 
 def finite_solution(rvec, tvec, error):
     """A solvePnP solution without NaN/inf (they come out of degenerate corners)."""
-    return math.isfinite(float(rvec.sum()) + float(tvec.sum()) + float(error))
+    return math.isfinite(sum(np.asarray(rvec, dtype=float).ravel().tolist())
+                         + sum(np.asarray(tvec, dtype=float).ravel().tolist()) + float(error))
 
 
 @functools.lru_cache(maxsize=16)
@@ -92,16 +93,21 @@ def _square_corners(marker_size_m):
     return obj
 
 
-def ippe_solutions(corners_px, marker_size_m, K, D):
+def ippe_solutions(corners_px, marker_size_m, K, D, sqpnp_above_rms_px=0.0):
     """Both IPPE_SQUARE solutions for one marker: list of (R, t, rms_error_px), best first.
 
-    OpenCV 4.10's IPPE is not exact on some oblique views (0.4 px on noise-free corners, which
-    Levenberg-Marquardt does not repair), so SQPnP's global optimum replaces the IPPE branch
-    with the nearer face normal when it fits better; the other branch stays as the alternative.
+    OpenCV 4.10's IPPE is not exact on some oblique views (0.1 px median, up to 3 px on noise-free
+    corners of very oblique close markers, which Levenberg-Marquardt does not repair), so SQPnP's
+    global optimum replaces the IPPE branch with the nearer face normal when it fits better; the
+    other branch stays as the alternative. SQPnP is run only when IPPE's best RMS exceeds
+    ``sqpnp_above_rms_px`` (it costs twice IPPE; 0 = always).
     """
     obj = _square_corners(float(marker_size_m))
     img = np.asarray(corners_px, dtype=np.float64).reshape(4, 1, 2)
     solutions = solve_pnp_all(obj, img, K, D, cv2.SOLVEPNP_IPPE_SQUARE)
+    if solutions and min(s[2] for s in solutions) <= sqpnp_above_rms_px:
+        solutions.sort(key=lambda s: s[2])
+        return solutions
     sqpnp = solve_pnp_all(obj, img, K, D, cv2.SOLVEPNP_SQPNP)
     if solutions and sqpnp:
         R, t, err = sqpnp[0]
@@ -113,7 +119,7 @@ def ippe_solutions(corners_px, marker_size_m, K, D):
     return solutions
 
 
-def marker_pose(marker_id, corners_px, marker_size_m, K, D, ambiguity_ratio, up_camera=None):
+def marker_pose(marker_id, corners_px, marker_size_m, K, D, ambiguity_ratio, up_camera=None, sqpnp_above_rms_px=0.0):
     """SPEC Sec. 3: the IPPE solution with the lower reprojection error, flagged ``ambiguous`` when
     best_error / second_error > ``ambiguity_ratio`` (the two explain the corners about equally well).
 
@@ -121,7 +127,7 @@ def marker_pose(marker_id, corners_px, marker_size_m, K, D, ambiguity_ratio, up_
     camera frame) is given, an ambiguous pair is resolved in favour of the solution whose face
     normal is closer to horizontal. Returns None when solvePnP gives no solution.
     """
-    solutions = ippe_solutions(corners_px, marker_size_m, K, D)
+    solutions = ippe_solutions(corners_px, marker_size_m, K, D, sqpnp_above_rms_px)
     if not solutions:
         return None
     best, second = solutions[0][2], (solutions[1][2] if len(solutions) > 1 else float("inf"))

@@ -76,6 +76,7 @@ class ArucoParams:
     min_marker_area_px: float
     max_reprojection_error_px: float
     ambiguity_ratio: float
+    sqpnp_above_rms_px: float
     ambiguous_heading: bool
     rigid_planar_fit: bool
     planar_fit_iterations: int
@@ -173,6 +174,7 @@ def params_from_dict(d):
     return ArucoParams(dictionary, method, detector, _nonneg(d, "min_marker_area_px", ""),
                        _positive(d, "max_reprojection_error_px", ""),
                        _number(d, "ambiguity_ratio", "", 0.0, 1.0, low_open=True),
+                       _nonneg(d, "sqpnp_above_rms_px", ""),
                        _flag(d, "ambiguous_heading", ""), _flag(d, "rigid_planar_fit", ""),
                        int(_number(d, "planar_fit_iterations", "", 1, 100)), _positive(d, "planar_fit_tolerance", ""),
                        landmark, covariance, timing)

@@ -173,7 +173,8 @@ class VisionPipeline:
         observations = []
         for marker_id, c in items:
             face = self.faces[marker_id]
-            pose = marker_pose(marker_id, c, face.marker_size_m, K, D, self.params.ambiguity_ratio, UP_CAMERA)
+            pose = marker_pose(marker_id, c, face.marker_size_m, K, D, self.params.ambiguity_ratio, UP_CAMERA,
+                               self.params.sqpnp_above_rms_px)
             if pose is None or not pose.reprojection_error_px <= self.params.max_reprojection_error_px:
                 counts["bad_marker_pose"] += 1
                 continue

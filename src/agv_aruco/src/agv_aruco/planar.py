@@ -83,18 +83,20 @@ def pose_linearisation(kind, pose, R_cb, t_cb):
 
 
 def _residual_and_jacobian(kind, pts, pose, R_cb, t_cb, obs, focal):
-    """Residuals (2N,) px (u residuals, then v) and Jacobian (2N, 3) of the pinhole projection
+    """Residuals (2N,) px (u, v of each point) and Jacobian (2N, 3) of the pinhole projection
     (normalized coordinates times ``focal``) of the points at ``pose``."""
     q0, C, c0, g_x, g_y = pose_linearisation(kind, pose, R_cb, t_cb)
     w = (pts - q0) @ C.T                                        # (N, 6): camera coords, d/dtheta
     cam = w[:, :3] + c0
-    z = np.where(np.abs(cam[:, 2]) > 1e-9, cam[:, 2], 1e-9)
-    uv = cam[:, :2] / z[:, None]                                # (N, 2)
-    G = np.empty((len(pts), 3, 3))                              # (point, parameter, camera coord)
-    G[:, 0], G[:, 1], G[:, 2] = g_x, g_y, w[:, 3:]
-    scale = (focal / z)[:, None]
-    J = np.concatenate([(G[:, :, 0] - uv[:, :1] * G[:, :, 2]) * scale, (G[:, :, 1] - uv[:, 1:] * G[:, :, 2]) * scale])
-    return ((uv - obs) * focal).T.ravel(), J
+    z = np.where(np.abs(cam[:, 2:]) > 1e-9, cam[:, 2:], 1e-9)  # (N, 1)
+    uv = cam[:, :2] / z                                         # (N, 2)
+    # d(uv)/dp = (g_xy - uv g_z) / z for the camera-frame derivative g of each parameter p
+    J = np.empty((len(pts), 2, 3))
+    J[:, :, 0] = g_x[:2] - uv * g_x[2]
+    J[:, :, 1] = g_y[:2] - uv * g_y[2]
+    J[:, :, 2] = w[:, 3:5] - uv * w[:, 5:]
+    J *= (focal / z)[:, :, None]
+    return ((uv - obs) * focal).ravel(), J.reshape(-1, 3)
 
 
 def fit_planar(kind, pts, T_base_camera, img_px, K, D, pose0, iterations, tolerance):
@@ -130,10 +132,7 @@ def _gauss_newton_step(J, r):
     LU on the 3x3 normal equations: np.linalg.solve costs twice as much on so small a system)."""
     A = J.T @ J
     A.flat[::4] += 1e-9
-    b = -(J.T @ r)
-    if not (all_finite(A) and all_finite(b)):
-        return None
-    ok, delta = cv2.solve(A, b.reshape(3, 1), flags=cv2.DECOMP_LU)
+    ok, delta = cv2.solve(A, -(J.T @ r).reshape(3, 1), flags=cv2.DECOMP_LU)   # NaN in A or b: NaN delta
     if not ok:
         return None
     delta = delta.reshape(3)

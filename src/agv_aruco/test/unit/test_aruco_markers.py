@@ -58,6 +58,23 @@ def test_marker_pose_recovers_known_pose(camera):
     assert not pose.ambiguous and pose.reprojection_error_px < 0.2
 
 
+def test_sqpnp_backs_up_inexact_ippe_only_above_the_threshold(camera):
+    """A close, very oblique face (78 deg): OpenCV 4.10's IPPE_SQUARE misses the noise-free corners by
+    ~3 px, SQPnP fits them exactly. Above the threshold SQPnP's pose is taken; a threshold above
+    IPPE's error keeps IPPE's (SQPnP is not run)."""
+    K, D = camera
+    R, t = upright_marker_in_camera(0.4, -0.28, 1.37)
+    corners = project(make_T(R, t), marker_corners_local(0.05), K, D)
+    ippe = markers.solve_pnp_all(marker_corners_local(0.05), corners.reshape(4, 1, 2), K, D, cv2.SOLVEPNP_IPPE_SQUARE)
+    ippe_rms = min(s[2] for s in ippe)
+    assert ippe_rms > 1.0
+    exact = markers.marker_pose(11, corners, 0.05, K, D, 0.6, sqpnp_above_rms_px=0.3)
+    assert exact.reprojection_error_px < 1e-4 and np.linalg.norm(exact.t - t) < 1e-6
+    assert markers.marker_pose(11, corners, 0.05, K, D, 0.6).reprojection_error_px < 1e-4   # default: always
+    kept = markers.marker_pose(11, corners, 0.05, K, D, 0.6, sqpnp_above_rms_px=ippe_rms + 0.1)
+    assert kept.reprojection_error_px == pytest.approx(ippe_rms)
+
+
 def test_ambiguous_far_marker_flagged_and_resolved_by_upright_prior(camera):
     """A small fronto-parallel marker: both IPPE solutions fit the noisy corners about equally well
     (ambiguous); the upright prior picks the one whose normal is horizontal."""

@@ -29,6 +29,7 @@ def test_defaults_load():
     (("detector", "edge_refine_side_fraction"), [0.8, 0.2], "detector.edge_refine_side_fraction"),
     (("detector", "edge_refine_side_fraction"), 0.5, "detector.edge_refine_side_fraction"),
     (("planar_fit_tolerance",), 0.0, "planar_fit_tolerance"),
+    (("sqpnp_above_rms_px",), -0.1, "sqpnp_above_rms_px"),
 ])
 def test_bad_values_name_the_key(raw, path, value, text):
     d = copy.deepcopy(raw)
