@@ -68,7 +68,7 @@ def solve_pnp_all(obj, img, K, D, flags):
         count, rvecs, tvecs, errors = cv2.solvePnPGeneric(obj, img, K, D, flags=flags)
     except cv2.error:          # degenerate points (e.g. collinear corners): no solution
         return []
-    errors = np.asarray(errors, dtype=float).reshape(-1).tolist()   # cv2.Rodrigues = Eqs. 3-6 (rodrigues(), tested equal)
+    errors = np.asarray(errors, dtype=float).reshape(-1).tolist()   # cv2.Rodrigues = Eqs. 3-6 (rodrigues(), tested)
     return [(cv2.Rodrigues(rvecs[i])[0], np.asarray(tvecs[i], dtype=float).reshape(3), errors[i])
             for i in range(count) if finite_solution(rvecs[i], tvecs[i], errors[i])]
 
