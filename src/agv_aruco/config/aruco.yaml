@@ -27,7 +27,9 @@ sqpnp_above_rms_px: 0.3       # per marker, SQPnP's global optimum backs up IPPE
 rigid_planar_fit: true        # method rigid: after the 6-DOF solvePnP, fit only (x, y, theta) of the observed
                               # robot (it stands on the floor; tried from both IPPE branches of its largest face)
 planar_fit_iterations: 5      # Gauss-Newton steps of the planar fits (rigid devices, landmark refinement)
-planar_fit_tolerance: 1.0e-6  # stop when a step changes x, y (m) and theta (rad) by less than this
+planar_fit_tolerance: 1.0e-3  # stop when a step changes x, y (m) and theta (rad) by less than this (Gauss-Newton
+                              # converges quadratically here: a 0.45 mm step is followed by a 0.14 um one, so the
+                              # pose after a step below 1 mm is within ~1 um; 1e-6 cost one more Jacobian per fit)
 ambiguous_heading: false      # false: an ambiguous hexagon marker never sets the heading when another face does
 
 landmark:
