@@ -55,6 +55,16 @@ def diamond_marker_corners_local(landmark_set, marker_ids):
     return local
 
 
+@functools.lru_cache(maxsize=256)
+def diamond_points_local(landmark_set, marker_ids, seen):
+    """The diamond's 4 inner corners, then the corners of its markers number ``seen`` (indices into
+    ``marker_ids``), in the diamond frame ((4 + 4 len(seen)), 3), read-only, cached."""
+    local = diamond_marker_corners_local(landmark_set, marker_ids)
+    pts = np.vstack([diamond_inner_corners_local(landmark_set)] + [local[i] for i in seen])
+    pts.setflags(write=False)
+    return pts
+
+
 @functools.lru_cache(maxsize=64)
 def landmark_pose_in_map(landmark):
     """T_map_landmark of a scenario landmark (agv_common.device), cached: read-only."""
@@ -150,15 +160,10 @@ def estimate_landmark(landmark, landmark_set, inner_px, marker_px, theta_p_rad, 
     ``inner_px`` (4, 2) the inner corners TL, TR, BR, BL; ``marker_px`` dict marker id -> (4, 2)
     corners of the diamond's markers (used when ``landmark.use_marker_corners``).
     """
-    obj = [diamond_inner_corners_local(landmark_set)]
-    img = [np.asarray(inner_px, dtype=float).reshape(4, 2)]
-    if params.landmark.use_marker_corners:
-        local = diamond_marker_corners_local(landmark_set, landmark.marker_ids)
-        for i, marker_id in enumerate(landmark.marker_ids):
-            if marker_id in marker_px:
-                obj.append(local[i])
-                img.append(np.asarray(marker_px[marker_id], dtype=float).reshape(4, 2))
-    obj, img = np.vstack(obj), np.vstack(img)
+    seen = [i for i, m in enumerate(landmark.marker_ids) if m in marker_px and params.landmark.use_marker_corners]
+    obj = diamond_points_local(landmark_set, landmark.marker_ids, tuple(seen))
+    img = np.vstack([np.asarray(inner_px, dtype=float).reshape(4, 2)]
+                    + [np.asarray(marker_px[landmark.marker_ids[i]], dtype=float).reshape(4, 2) for i in seen])
     solutions = planar_pose_solutions(obj, img, K, D, params.max_reprojection_error_px)
     if not solutions:
         return None

@@ -45,7 +45,7 @@ def shoelace_area(corners_px):
 def shoelace_areas(corners_px):
     """Eq. 13 for many polygons (M, N, 2) [px] at once -> (M,) px^2."""
     pts = np.asarray(corners_px, dtype=float)
-    nxt = np.roll(pts, -1, axis=1)
+    nxt = pts[:, list(range(1, pts.shape[1])) + [0]]
     return 0.5 * np.abs((pts[..., 0] * nxt[..., 1] - nxt[..., 0] * pts[..., 1]).sum(axis=1))
 
 

@@ -33,6 +33,14 @@ def _side_fractions(start, end, count):
     return t
 
 
+@functools.lru_cache(maxsize=32)
+def _flat_index(shape):
+    """np.arange(prod(shape)).reshape(shape), read-only, cached per shape."""
+    index = np.arange(int(np.prod(shape))).reshape(shape)
+    index.setflags(write=False)
+    return index
+
+
 def _edge_offsets(profiles, half):
     """Offset (along the normal, px) of the half-way crossing of each profile (S, M, 4, P), dark to
     bright, sampled at ``half`` (M, 4) px x STEPS; and the contrast (max - min) of each profile.
@@ -41,9 +49,8 @@ def _edge_offsets(profiles, half):
     before it (clamped to the profile)."""
     lo, hi = profiles.min(axis=0), profiles.max(axis=0)
     mid = 0.5 * (lo + hi)
-    n = profiles.shape[0]
-    first = np.minimum(np.maximum(np.argmax(profiles >= mid, axis=0), 1), n - 1)
-    rows = first * mid.size + np.arange(mid.size).reshape(mid.shape)
+    first = np.maximum(np.argmax(profiles >= mid, axis=0), 1)      # argmax <= S - 1 already
+    rows = first * mid.size + _flat_index(mid.shape)
     flat = profiles.ravel()
     p0, p1 = flat[rows - mid.size], flat[rows]
     gap = p1 - p0
