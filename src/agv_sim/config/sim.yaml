@@ -11,10 +11,12 @@ render:                       # camera image synthesis (agv_sim.render)
   near_plane_m: 0.05          # geometry closer to the camera is not drawn
   cull_margin_frac: 0.2       # robots/diamonds whose bounding sphere misses the image widened by this are skipped
   body_facets: 24             # polygons of the body cylinder
-  texture_px_per_module: 16   # marker bitmap resolution before mip-mapping
-  diamond_px_per_square: 120  # diamond bitmap resolution before mip-mapping
-  mip_oversample: 1.0         # texels per (fine) pixel of the chosen mip level
-  mip_level_ratio: 1.4142     # size ratio of successive mip levels
+  texture_px_per_module: 24   # marker bitmap texels per module; a 5 cm marker is drawn minified (exact edges) from 0.37 m on
+  diamond_px_per_square: 120  # diamond bitmap texels per square; a diamond is drawn minified (exact edges) from 1.24 m on
+  mip_oversample: 1.0         # texels per (fine) pixel a face is drawn with; 1 = edges exact at any sub-pixel phase
+  mip_level_ratio: 1.4142     # size ratio of successive levels of the texture pyramid (resampling sources)
+  mip_size_step: 1.02         # drawn texture sizes are rounded to a geometric grid this far apart (cache hits)
+  mip_cache_size: 8           # resampled texture sizes kept per texture (LRU)
   supersample: 2              # faces warped this many times finer, then averaged over each pixel
   supersample_budget_px: 200000   # ...while one face's fine region stays below this many px
   min_view_cos: 0.05          # faces seen more edge-on than this are culled

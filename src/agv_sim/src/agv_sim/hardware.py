@@ -30,6 +30,23 @@ def true_start_pose(initial_pose, std_xy_m, std_theta_rad, rng):
     return (x + float(dx), y + float(dy), theta + float(dth))
 
 
+def cmd_vel_problem(v_m_s, omega_rad_s, drive, reject_factor):
+    """Why a cmd_vel (v in m/s, omega in rad/s) is malformed, or None when it may be applied.
+
+    Non-finite values, and magnitudes beyond ``reject_factor`` times what the wheels can reach
+    (|v| <= max_wheel_speed_m_s, |omega| <= 2 max_wheel_speed_m_s / wheel_separation_m,
+    ``drive``: config.Drive), are malformed. Anything below is a real (maybe saturating) command,
+    which the drive model clips to the wheel speed limit."""
+    if not (math.isfinite(v_m_s) and math.isfinite(omega_rad_s)):
+        return "non-finite (%r, %r)" % (v_m_s, omega_rad_s)
+    v_max = reject_factor * drive.max_wheel_speed_m_s
+    omega_max = reject_factor * 2.0 * drive.max_wheel_speed_m_s / drive.wheel_separation_m
+    if abs(v_m_s) > v_max or abs(omega_rad_s) > omega_max:
+        return "(%r m/s, %r rad/s) beyond |v| <= %.3g m/s, |omega| <= %.3g rad/s" % (v_m_s, omega_rad_s, v_max,
+                                                                                 omega_max)
+    return None
+
+
 class Schedule:
     """Fires at a fixed rate in simulated time; after a gap it resumes without bursts."""
 
@@ -77,6 +94,10 @@ class SimRobot:
         self.schedules[CAMERA].next_s = t_s + self.schedules[CAMERA].period_s
 
     # ------------------------------------------------------------------ inputs
+
+    def cmd_problem(self, v_m_s, omega_rad_s):
+        """Why a cmd_vel must be rejected (cmd_vel_problem), or None."""
+        return cmd_vel_problem(v_m_s, omega_rad_s, self.hardware.drive, self.params.hardware.cmd_reject_factor)
 
     def set_cmd(self, v_m_s, omega_rad_s):
         self.drive.set_cmd(v_m_s, omega_rad_s)

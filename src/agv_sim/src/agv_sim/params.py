@@ -23,10 +23,12 @@ class RenderParams:
     near_plane_m: float = 0.05          # geometry closer to the camera than this is not drawn
     cull_margin_frac: float = 0.2       # objects whose bounding sphere misses the image widened by this are skipped
     body_facets: int = 24               # polygons approximating the body cylinder
-    texture_px_per_module: int = 16     # marker bitmap resolution before mip-mapping
-    diamond_px_per_square: int = 120    # diamond bitmap resolution before mip-mapping
-    mip_oversample: float = 1.0         # texture px per (fine) image px of the chosen mip level
-    mip_level_ratio: float = 1.4142     # size ratio of successive mip levels
+    texture_px_per_module: int = 24     # marker bitmap resolution (texels per module) before resampling
+    diamond_px_per_square: int = 120    # diamond bitmap resolution (texels per square) before resampling
+    mip_oversample: float = 1.0         # texels per (fine) image px a face is drawn with (1 = exact edges)
+    mip_level_ratio: float = 1.4142     # size ratio of successive levels of the pyramid resampled from
+    mip_size_step: float = 1.02         # drawn texture sizes are rounded to a geometric grid this far apart
+    mip_cache_size: int = 8             # resampled sizes kept per texture
     supersample: int = 2                # faces are warped up to this many times finer, then area-averaged
     supersample_budget_px: int = 200000  # ... as long as the finer region of one face stays below this
     min_view_cos: float = 0.05          # faces seen more edge-on than this are culled
@@ -152,6 +154,8 @@ def validate(p):
     _check(r.supersample_budget_px >= 1, "parameter 'render.supersample_budget_px' must be >= 1")
     _check(1.1 <= r.mip_level_ratio <= 2.0, "parameter 'render.mip_level_ratio' must be in [1.1, 2]")
     _check(r.mip_oversample >= 1.0, "parameter 'render.mip_oversample' must be >= 1")
+    _check(1.0 < r.mip_size_step <= 1.2, "parameter 'render.mip_size_step' must be in (1, 1.2]")
+    _check(r.mip_cache_size >= 1, "parameter 'render.mip_cache_size' must be >= 1")
     _check(1 <= r.distortion_tiles <= 16, "parameter 'render.distortion_tiles' must be in 1..16")
     _check(r.min_texture_px >= 0.0, "parameter 'render.min_texture_px' must be >= 0")
     _check(0.0 <= r.min_view_cos < 1.0, "parameter 'render.min_view_cos' must be in [0, 1)")

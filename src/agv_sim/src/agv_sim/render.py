@@ -27,10 +27,14 @@ their faces with the homography of their four corners projected by ``cv2.project
 (exact perspective for a distortion-free camera, the D435 colour stream's default; with lens
 distortion each face is cut into ``distortion_tiles``^2 tiles, each with its own homography), into a
 small image region only, up to ``supersample`` times finer (within ``supersample_budget_px``)
-and then averaged over each pixel's area (as a camera pixel integrates light); a mip level close
-to the on-screen size avoids aliasing. Gray bodies are filled as the silhouettes of convex prisms.
+and then averaged over each pixel's area (as a camera pixel integrates light). Each texture is
+area-resampled to one texel per fine pixel in each direction (``_Texture.sized``): no aliasing,
+and the bilinear samples then integrate the texture exactly, so an edge lands where its pixel
+area puts it at any sub-pixel phase (0.01 px; a pyramid level 1-1.41 texels per fine pixel left
+up to 0.05 px). Gray bodies are filled as the silhouettes of convex prisms.
 """
 import math
+from collections import OrderedDict
 
 import cv2
 import numpy as np
@@ -47,23 +51,54 @@ def camera_pose_in_map(pose2d, theta_p_rad, hardware):
 
 
 class _Texture:
-    """A square bitmap covering ``side_m`` on its face, with mip levels (finest first)."""
+    """A square bitmap covering ``side_m`` on its face, resampled to the size it is drawn at.
 
-    def __init__(self, image, side_m, level_ratio, min_px=8):
+    ``levels`` is a pyramid (finest first, ``level_ratio`` apart) to resample from cheaply;
+    ``sized`` returns the bitmap area-resampled to (columns, rows) texels, on a geometric grid of
+    sizes ``size_step`` apart, the last ``cache_size`` of them kept.
+    """
+
+    def __init__(self, image, side_m, level_ratio, size_step, cache_size, min_px=8):
         self.side_m = float(side_m)
         self.mean_gray = float(image.mean())
         self.levels = [image]
         while int(self.levels[-1].shape[0] / level_ratio) >= min_px:
             n = int(self.levels[-1].shape[0] / level_ratio)
             self.levels.append(cv2.resize(image, (n, n), interpolation=cv2.INTER_AREA))
+        self._log_step = math.log(size_step)
+        self._cache_size = int(cache_size)
+        self._cache = OrderedDict()
 
-    def level_for(self, screen_px, oversample):
-        """The coarsest level still holding ``oversample`` texels per image pixel."""
-        best = self.levels[0]
-        for level in self.levels:
-            if level.shape[0] >= oversample * screen_px:
-                best = level
-        return best
+    def _grid(self, texels):
+        """``texels`` rounded to the geometric size grid, at most the finest level, at least 2."""
+        n = math.exp(round(math.log(max(texels, 2.0)) / self._log_step) * self._log_step)
+        return int(min(max(round(n), 2), self.levels[0].shape[0]))
+
+    def sized(self, columns, rows):
+        """The bitmap area-averaged to about ``columns`` x ``rows`` texels (never upsampled).
+
+        A face drawn with one texel per (fine) pixel in each direction has exact edges: bilinear
+        samples of a texture whose texel pitch equals the sample pitch sum to the texture's
+        integral at any sub-pixel phase (its tent kernel is a partition of unity on that grid),
+        so an edge lands where its pixel-area integral puts it. A pyramid level chosen by
+        rounding is off by up to the level ratio and leaves up to ~0.05 px of phase-dependent
+        edge error (2x supersampling); a finer texture than the fine grid is no better."""
+        key = (self._grid(columns), self._grid(rows))
+        if key in self._cache:
+            self._cache.move_to_end(key)
+            return self._cache[key]
+        if key[0] == key[1] == self.levels[0].shape[0]:
+            tex = self.levels[0]
+        else:
+            source = self.levels[0]
+            for level in self.levels:
+                if level.shape[0] >= max(key):
+                    source = level
+            tex = cv2.resize(source, key, interpolation=cv2.INTER_AREA)
+        self._cache[key] = tex
+        while len(self._cache) > self._cache_size:
+            self._cache.popitem(last=False)
+        return tex
 
 
 def _clip_near(points_cam, near_m):
@@ -144,7 +179,7 @@ def _marker_face_texture(marker_id, marker_size_m, face_side_m, params):
     pad = int(math.floor((face_side_m - marker_size_m) / 2.0 / (marker_size_m / n)))
     pad = max(pad, 0)
     image = cv2.copyMakeBorder(image, pad, pad, pad, pad, cv2.BORDER_CONSTANT, value=255)
-    return _Texture(_levels(image, params), marker_size_m * (n + 2.0 * pad) / n, params.mip_level_ratio)
+    return _Texture(_levels(image, params), marker_size_m * (n + 2.0 * pad) / n, *_texture_args(params))
 
 
 class CameraRenderer:
@@ -175,7 +210,7 @@ class CameraRenderer:
         for lm in lms.items:
             image, side_m = textures.diamond_texture(dictionary, lm.marker_ids, lms.square_length_m,
                                                      lms.marker_length_m, self.params.diamond_px_per_square)
-            texture = _Texture(_levels(image, self.params), side_m, self.params.mip_level_ratio)
+            texture = _Texture(_levels(image, self.params), side_m, *_texture_args(self.params))
             out.append((device.T_map_landmark(lm), texture, lm.id))
         return out
 
@@ -184,7 +219,7 @@ class CameraRenderer:
         out = []
         for marker_id, T_map_marker, size_m in wall_markers:
             image, scale = textures.marker_texture(_DICTIONARY, int(marker_id), self.params.texture_px_per_module)
-            texture = _Texture(_levels(image, self.params), size_m * scale, self.params.mip_level_ratio)
+            texture = _Texture(_levels(image, self.params), size_m * scale, *_texture_args(self.params))
             out.append((np.asarray(T_map_marker, dtype=float), texture, None))
         return out
 
@@ -235,8 +270,9 @@ class CameraRenderer:
         if x1 <= x0 or y1 <= y0:
             return False
         s = _supersample_factor((x1 - x0) * (y1 - y0), self.params)
-        screen_px = max(np.linalg.norm(px[1] - px[0]), np.linalg.norm(px[3] - px[0]), 1.0) * s
-        tex = texture.level_for(screen_px, self.params.mip_oversample)
+        columns, rows = _on_screen_sides(px if tiles is None else tiles)
+        k = s * self.params.mip_oversample
+        tex = texture.sized(k * columns, k * rows)
         roi = image[y0:y1, x0:x1]
         # nearest-neighbour up then area down by the same integer factor is the identity on what
         # is already drawn; the new face is integrated over each pixel's area (a camera's pixel)
@@ -257,13 +293,13 @@ class CameraRenderer:
     def _warp_tile(fine, tex, px, origin, s, tile):
         """Tile (i, j) of a g x g grid of texture ``tex`` onto image quad ``px`` in the fine buffer."""
         i, j, g = tile
-        n = tex.shape[0]
+        n_v, n_u = tex.shape[:2]
         # the tile's edges in texture edge coordinates, and the texels cut out for it (one texel
         # of overlap so that neighbouring tiles leave no gap in the fine buffer)
-        u0, u1, v0, v1 = i * n / g, (i + 1) * n / g, j * n / g, (j + 1) * n / g
+        u0, u1, v0, v1 = i * n_u / g, (i + 1) * n_u / g, j * n_v / g, (j + 1) * n_v / g
         m = 1 if g > 1 else 0
-        c0, c1 = max(int(math.floor(u0)) - m, 0), min(int(math.ceil(u1)) + m, n)
-        r0, r1 = max(int(math.floor(v0)) - m, 0), min(int(math.ceil(v1)) + m, n)
+        c0, c1 = max(int(math.floor(u0)) - m, 0), min(int(math.ceil(u1)) + m, n_u)
+        r0, r1 = max(int(math.floor(v0)) - m, 0), min(int(math.ceil(v1)) + m, n_v)
         # OpenCV's warps address pixel centres at integers (edge coordinate e is e - 0.5), and
         # pixel u of the image is (u + 0.5) * s - 0.5 of the s-times finer grid.
         src = np.array([[u0 - c0, v0 - r0], [u1 - c0, v0 - r0], [u1 - c0, v1 - r0], [u0 - c0, v1 - r0]],
@@ -437,6 +473,24 @@ def _frustum_planes(camera, margin_frac):
     b = [(v0 - camera.cy_px) / camera.fy_px, (v1 - camera.cy_px) / camera.fy_px]
     planes = np.array([[1.0, 0.0, -a[0]], [-1.0, 0.0, a[1]], [0.0, 1.0, -b[0]], [0.0, -1.0, b[1]]])
     return planes / np.linalg.norm(planes, axis=1, keepdims=True)
+
+
+def _texture_args(params):
+    return params.mip_level_ratio, params.mip_size_step, params.mip_cache_size
+
+
+def _on_screen_sides(quad):
+    """(width, height) in px of a texture drawn on image quad ``quad`` (4, 2) TL, TR, BR, BL, or
+    on a grid (g+1, g+1, 2) of its points: the longer of its top/bottom and left/right outlines."""
+    if quad.ndim == 2:
+        (x0, y0), (x1, y1), (x2, y2), (x3, y3) = quad.tolist()
+        width = max(math.hypot(x1 - x0, y1 - y0), math.hypot(x2 - x3, y2 - y3))
+        height = max(math.hypot(x3 - x0, y3 - y0), math.hypot(x2 - x1, y2 - y1))
+    else:
+        length = lambda line: float(np.hypot(*np.diff(line, axis=0).T).sum())
+        width = max(length(quad[0, :]), length(quad[-1, :]))
+        height = max(length(quad[:, 0]), length(quad[:, -1]))
+    return max(width, 1.0), max(height, 1.0)
 
 
 def _supersample_factor(roi_px, params):

@@ -160,8 +160,9 @@ class HardwareNode:
 
     def on_cmd_vel(self, msg):
         v, w = msg.linear.x, msg.angular.z
-        if not _finite(v, w):
-            self.rejections.reject("cmd_vel", "non-finite (%r, %r)" % (v, w))
+        why = self.robot.cmd_problem(v, w)
+        if why is not None:                       # malformed: counted, the previous command holds
+            self.rejections.reject("cmd_vel", why)
             return
         with self.lock:
             self.robot.set_cmd(v, w)

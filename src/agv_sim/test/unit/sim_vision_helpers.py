@@ -23,40 +23,49 @@ def aruco_detector(dictionary_name="DICT_5X5_1000"):
     return cv2.aruco.ArucoDetector(textures.dictionary(dictionary_name), params)
 
 
-def refine_quad(image, corners, samples=16, inside_modules=0.8, outside_modules=0.35, modules=7):
+def refine_quad(image, corners, modules=7, inside_modules=0.5, min_inside_px=1.8, outside_px=2.0,
+                corner_margin_px=2.0, level_px=0.3, step_px=0.05):
     """Marker corners (4, 2) from lines fitted to its outer edges (dark inside, bright outside).
 
-    Along each edge's normal the profile runs from ``inside_modules`` into the black border to
-    ``outside_modules`` into the white quiet zone; the edge lies where the dark length (the
-    integral of the normalised darkness) ends, which is exact for a pixel-area-sampled step edge.
+    Along each edge's normal, at one point per pixel of the edge's length (none closer than
+    ``corner_margin_px`` to a corner, where the other edge's transition begins), a profile of
+    bilinear samples ``step_px`` apart runs ``inside_modules`` into the black border (its middle,
+    as far as possible from the data bits) and ``outside_px`` into the white quiet zone (a device
+    face has only 0.39 module of white beside its marker). Each end must lie beyond the whole
+    transition (a pixel's width plus the bilinear sampling: +-1.5 px) plus ``level_px``, hence
+    ``min_inside_px`` and ``outside_px``; reaching further picks up the next edge (a profile
+    0.8 module deep read the data bits' transition: up to 0.16 px of content-dependent bias).
+    The black and white levels are the medians of the profiles' last ``level_px`` at either end
+    over the whole edge (one flat level per edge, as printed and lit). The edge lies where the
+    dark length (the integral of the normalised darkness) ends: exact for an area-sampled step
+    edge at any blur and any sub-pixel phase. (A least-squares shift of each profile against the
+    edge's mean shape has 0.7 times its noise but is phase-dependent: 0.08 px of slope error on a
+    marker turned 0.5 rad, whose near-horizontal edges drift through the pixel phases.)
     """
     q = np.asarray(corners, dtype=float).reshape(4, 2)
     centre = q.mean(axis=0)
     module = np.mean([np.linalg.norm(q[(k + 1) % 4] - q[k]) for k in range(4)]) / modules
-    step = 0.05
-    offsets = np.arange(-max(inside_modules * module, 2.0), max(outside_modules * module, 2.0) + 1e-9, step)
-    ends = int(round(0.3 / step))      # the flat levels are read in the last 0.3 px of each end
+    offsets = np.arange(-max(inside_modules * module, min_inside_px), outside_px + 1e-9, step_px)
+    ends = max(int(round(level_px / step_px)), 1)
     image_f = image.astype(np.float32)
     lines = []
     for k in range(4):
         a, b = q[k], q[(k + 1) % 4]
-        d = (b - a) / np.linalg.norm(b - a)
+        length = np.linalg.norm(b - a)
+        d = (b - a) / length
         n = np.array([-d[1], d[0]])
         if np.dot(n, (a + b) / 2.0 - centre) < 0:
             n = -n
-        base = a[None, :] + np.linspace(0.15, 0.85, samples)[:, None] * (b - a)[None, :]
+        along = np.linspace(corner_margin_px, length - corner_margin_px, max(int(length - 2 * corner_margin_px), 4))
+        base = a[None, :] + along[:, None] * d[None, :]
         pts = (base[:, None, :] + offsets[None, :, None] * n[None, None, :]).astype(np.float32)
-        profiles = cv2.remap(image_f, pts[..., 0], pts[..., 1], cv2.INTER_LINEAR)
-        edge = []
-        for i, p in enumerate(profiles):
-            dark, bright = np.median(p[:ends]), np.median(p[-ends:])
-            if bright - dark < 10.0:
-                continue
-            # the dark length along the normal is the integral of the darkness (area conservation)
-            darkness = np.clip((bright - p) / (bright - dark), 0.0, 1.0)
-            o = offsets[0] + np.trapz(darkness, offsets)
-            edge.append(base[i] + o * n)
-        edge = np.array(edge)
+        profiles = cv2.remap(image_f, pts[..., 0], pts[..., 1], cv2.INTER_LINEAR).astype(np.float64)
+        dark, bright = np.median(profiles[:, :ends]), np.median(profiles[:, -ends:])
+        if bright - dark < 10.0:
+            raise ValueError("no contrast across marker edge %d" % k)
+        darkness = (bright - profiles) / (bright - dark)
+        o = offsets[0] + np.trapz(darkness, offsets, axis=1)
+        edge = base + o[:, None] * n[None, :]
         mean = edge.mean(axis=0)
         lines.append((mean, np.linalg.svd(edge - mean)[2][0]))
     out = []
@@ -65,6 +74,27 @@ def refine_quad(image, corners, samples=16, inside_modules=0.8, outside_modules=
         t = np.linalg.solve(np.column_stack([d1, -d2]), p2 - p1)
         out.append(p1 + t[0] * d1)
     return np.array(out)
+
+
+def area_sampled_marker(marker_id, top_left_px, module_px, shape, black=25.0, white=235.0, background=140.0):
+    """An exact camera image (float, ``shape``) of a DICT_5X5_1000 marker seen face-on, axis-aligned,
+    with a one-module white quiet zone on a uniform background: each pixel (u covers u - 0.5 ..
+    u + 0.5) holds the area average of what it sees. ``top_left_px``: the marker's outer top-left
+    corner (x, y); ``module_px``: the side of one module. Returns (image, corners TL, TR, BR, BL)."""
+    bits = cv2.aruco.generateImageMarker(textures.dictionary("DICT_5X5_1000"), int(marker_id), 7, borderBits=1)
+    cells = np.full((9, 9), white)
+    cells[1:8, 1:8] = np.where(bits > 0, white, black)
+
+    def overlap(start_px, n_px):      # (pixels, 9 cells): length of each pixel inside each cell
+        edges = start_px - module_px + module_px * np.arange(10)
+        u = np.arange(n_px, dtype=float)[:, None]
+        return np.clip(np.minimum(u + 0.5, edges[None, 1:]) - np.maximum(u - 0.5, edges[None, :-1]), 0.0, None)
+
+    cy, cx = overlap(top_left_px[1], shape[0]), overlap(top_left_px[0], shape[1])
+    image = background + cy @ (cells - background) @ cx.T
+    x0, y0 = top_left_px
+    x1, y1 = x0 + 7 * module_px, y0 + 7 * module_px
+    return image, np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=float)
 
 
 def marker_poses(image, marker_id, size_m, K, D, detector=None):

@@ -13,8 +13,8 @@ from agv_common.transforms import inv_T, make_T, upright_face_rotation
 
 from agv_sim.params import RenderParams
 from agv_sim.render import CameraRenderer, camera_pose_in_map
-from sim_vision_helpers import (aruco_detector, detected_ids, diamond_pose, marker_pose, marker_poses, refine_quad,
-                                rotation_error_deg)
+from sim_vision_helpers import (area_sampled_marker, aruco_detector, detected_ids, diamond_pose, marker_pose,
+                                marker_poses, refine_quad, rotation_error_deg)
 
 
 @pytest.fixture(scope="module")
@@ -45,9 +45,71 @@ def wall_marker(position, normal_yaw):
 
 # ----------------------------------------------------------------------------- geometry of the image
 
-@pytest.mark.parametrize("distance_m", [0.25, 0.5, 1.0])
+def test_refine_quad_is_exact_on_an_exactly_area_sampled_marker():
+    """The tests' instrument: corners from the edge fit on an exact image (each pixel the area
+    average of a face-on marker) are right to 0.005 px at any sub-pixel phase and module size
+    (3.5 px: an 8 cm diamond marker at 2 m; 4.4 px: a 5 cm marker at 1 m). A profile reaching 0.8
+    module into the border (as it did) reads the data bits' transition: 0.1-0.6 px off."""
+    worst, worst_deep = 0.0, 0.0
+    for module_px in (3.5, 4.43, 6.0):
+        for phase in ((0.0, 0.5), (0.27, 0.81), (0.5, 0.13), (0.74, 0.36)):
+            for marker_id in (42, 7):
+                image, truth = area_sampled_marker(marker_id, (300.0 + phase[0], 200.0 + phase[1]), module_px,
+                                                   (480, 640))
+                image = np.round(image).astype(np.uint8)
+                corners, ids, _ = aruco_detector().detectMarkers(image)
+                assert ids.ravel().tolist() == [marker_id]
+                worst = max(worst, np.abs(refine_quad(image, corners[0]) - truth).max())
+                deep = refine_quad(image, corners[0], inside_modules=0.8, min_inside_px=2.0)
+                worst_deep = max(worst_deep, np.abs(deep - truth).max())
+    assert worst < 0.005                                     # px
+    assert worst_deep > 0.4
+
+
+def _dark_edges_px(image, corners, white, black):
+    """Positions (left, right, top, bottom) of a face-on, axis-aligned marker's outer black edges
+    from exact pixel sums (dark length = sum of the normalised darkness of 5 pixels across the
+    edge), averaged over the edge's middle rows/columns. Independent of refine_quad."""
+    dark = (white - image.astype(np.float64)) / (white - black)
+    (left, top), (right, _), (_, bottom) = corners[0], corners[1], corners[2]
+    rows = np.arange(int(top + 8), int(bottom - 8))
+    cols = np.arange(int(left + 8), int(right - 8))
+    a, b = int(round(left)), int(round(right))
+    c, d = int(round(top)), int(round(bottom))
+    return np.array([a + 2.5 - dark[rows, a - 2:a + 3].sum(axis=1).mean(),
+                     b - 2.5 + dark[rows, b - 2:b + 3].sum(axis=1).mean(),
+                     c + 2.5 - dark[c - 2:c + 3, cols].sum(axis=0).mean(),
+                     d - 2.5 + dark[d - 2:d + 3, cols].sum(axis=0).mean()])
+
+
+def test_face_on_marker_edges_lie_where_their_pixel_area_puts_them(hw):
+    """Renderer against an independent truth: the outer edges of a face-on 5 cm marker, measured
+    by exact pixel sums, lie where cv2.projectPoints puts its corners, to 0.015 px at every sub-pixel
+    phase from 0.5 to 1.2 m (texture resampled to one texel per fine pixel: its bilinear tent is
+    then a partition of unity; a fixed mip level gave up to 0.054 px)."""
+    p = RenderParams()
+    T_mc = camera_at(0.0, 0.0, 0.3, 0.0)
+    K, D = K_D(hw)
+    worst = 0.0
+    for distance_m in (0.5, 0.7, 1.0, 1.2):
+        for lateral in np.linspace(0.0, 0.0016, 4) * distance_m:        # 0 .. 1 px of sub-pixel phase
+            T_map_marker = wall_marker((distance_m, lateral, 0.3 + 0.02 * distance_m + lateral / 3.0), math.pi)
+            T_cm = inv_T(T_mc) @ T_map_marker
+            truth, _ = cv2.projectPoints(device.marker_corners_local(0.05), cv2.Rodrigues(T_cm[:3, :3])[0],
+                                         T_cm[:3, 3], K, D)
+            truth = truth.reshape(4, 2)
+            image = CameraRenderer(hw, None, wall_markers=[(42, T_map_marker, 0.05)]).render(T_mc, [])
+            measured = _dark_edges_px(image, truth, p.white_level, p.black_level)
+            expected = np.array([truth[0, 0], truth[1, 0], truth[0, 1], truth[2, 1]])
+            worst = max(worst, np.abs(measured - expected).max())
+    assert worst < 0.015                                      # px
+
+
+@pytest.mark.parametrize("distance_m, tolerance_px", [(0.25, 0.05), (0.5, 0.02), (1.0, 0.02)])
 @pytest.mark.parametrize("yaw", [0.0, 0.2, 0.5])
-def test_marker_corners_land_where_projectPoints_puts_them(hw, distance_m, yaw):
+def test_marker_corners_land_where_projectPoints_puts_them(hw, distance_m, tolerance_px, yaw):
+    """Within 0.02 px (measured <= 0.01) where the texture is drawn minified (from 0.37 m on for a
+    5 cm marker); at 0.25 m it is magnified 1.5x, and corners are within 0.04 px."""
     T_mc = camera_at(0.0, 0.0, 0.3, 0.0)
     T_map_marker = wall_marker((distance_m, 0.02, 0.31), math.pi + yaw)
     image = CameraRenderer(hw, None, wall_markers=[(7, T_map_marker, 0.05)]).render(T_mc, [])
@@ -58,8 +120,7 @@ def test_marker_corners_land_where_projectPoints_puts_them(hw, distance_m, yaw):
     expected, _ = cv2.projectPoints(device.marker_corners_local(0.05), cv2.Rodrigues(T_cm[:3, :3])[0], T_cm[:3, 3],
                                     K, D)
     error = refine_quad(image, corners[0]) - expected.reshape(4, 2)
-    assert np.abs(error).max() < 0.2                        # px, each corner
-    assert np.linalg.norm(error.mean(axis=0)) < 0.1         # px, the marker as a whole
+    assert np.abs(error).max() < tolerance_px                 # px, each corner
 
 
 def test_render_equals_a_four_times_finer_render_averaged(hw, scenario):
@@ -80,21 +141,49 @@ def test_render_equals_a_four_times_finer_render_averaged(hw, scenario):
 
 # ----------------------------------------------------------------------------- recovered poses
 
-@pytest.mark.parametrize("noisy", [False, True])
-@pytest.mark.parametrize("lateral_m, heading_tol_deg", [(0.013, 3.0), (-0.2, 1.0)])
-def test_5cm_marker_at_1m_facing_the_camera(hw, noisy, lateral_m, heading_tol_deg):
-    """Position within 5 mm. Heading within 1 deg once the line of sight is 11 deg off the normal;
-    seen exactly face-on a 31 px square's heading is barely observable (1 deg changes its edge
-    heights by 0.03 px), so there the bound is 3 deg."""
+def signed_heading_error_deg(R, R_true):
+    psi = lambda M: math.atan2(-M[0, 2], M[2, 2])
+    return math.degrees(math.remainder(psi(R) - psi(R_true), 2.0 * math.pi))
+
+
+@pytest.mark.parametrize("lateral_m", [0.013, -0.2])
+def test_5cm_marker_at_1m_facing_the_camera(hw, lateral_m):
+    """Noise-free: position within 5 mm, heading within 1 deg (measured 0.1 deg; asserted 0.3)
+    exactly face-on (lateral 0.013 m) and 11 deg off-axis (-0.2 m)."""
     T_mc = camera_at(0.0, 0.0, 0.3, 0.0)
     T_map_marker = wall_marker((1.0, lateral_m, 0.32), math.pi)
-    r = CameraRenderer(hw, None, wall_markers=[(42, T_map_marker, 0.05)])
-    image = r.render(T_mc, [], rng=np.random.default_rng(4) if noisy else None)
+    image = CameraRenderer(hw, None, wall_markers=[(42, T_map_marker, 0.05)]).render(T_mc, [])
     R, t = marker_pose(image, 42, 0.05, *K_D(hw))
     T_true = inv_T(T_mc) @ T_map_marker
     assert np.linalg.norm(t - T_true[:3, 3]) <= 0.005
-    assert heading_error_deg(R, T_true[:3, :3]) <= heading_tol_deg
-    assert rotation_error_deg(R, T_true[:3, :3]) <= 6.0
+    assert heading_error_deg(R, T_true[:3, :3]) <= 0.3
+    assert rotation_error_deg(R, T_true[:3, :3]) <= 1.0
+
+
+@pytest.mark.parametrize("lateral_m", [0.013, -0.2])
+def test_5cm_marker_at_1m_with_sensor_noise(hw, lateral_m):
+    """20 noisy frames (default noise, each frame on its own): position within 5 mm in every one.
+    Heading: 11 deg off-axis within 1 deg in every frame (200 seeds: max 0.5 deg). Exactly
+    face-on the heading is noise-bound: 1 deg moves the edge heights by only 0.03 px, and the edge
+    fit has 0.011 px of noise per corner (200 seeds: |error| median 0.8 deg, 90 % 1.8 deg, max
+    3.8 deg); it must be unbiased (mean within 0.75 deg; the old renderer/helper were 1.5 deg
+    off noise-free) with an rms within 1.5 deg (measured 1.0-1.1)."""
+    T_mc = camera_at(0.0, 0.0, 0.3, 0.0)
+    T_map_marker = wall_marker((1.0, lateral_m, 0.32), math.pi)
+    T_true = inv_T(T_mc) @ T_map_marker
+    r = CameraRenderer(hw, None, wall_markers=[(42, T_map_marker, 0.05)])
+    headings = []
+    for seed in range(20):
+        R, t = marker_pose(r.render(T_mc, [], rng=np.random.default_rng(seed)), 42, 0.05, *K_D(hw))
+        assert np.linalg.norm(t - T_true[:3, 3]) <= 0.005
+        assert rotation_error_deg(R, T_true[:3, :3]) <= 6.0
+        headings.append(signed_heading_error_deg(R, T_true[:3, :3]))
+    headings = np.array(headings)
+    if abs(lateral_m) > 0.1:
+        assert np.abs(headings).max() <= 1.0
+    else:
+        assert abs(headings.mean()) <= 0.75
+        assert np.sqrt(np.mean(headings ** 2)) <= 1.5
 
 
 @pytest.mark.parametrize("noisy", [False, True])
@@ -200,10 +289,10 @@ def test_render_time_of_a_busy_frame(hw, scenario, renderer):
     image = renderer.render(T_mc, robots, rng=rng)
     assert len(detected_ids(image)) >= 10          # two diamonds' markers and device faces
     times = []
-    for _ in range(10):
-        start = time.perf_counter()
+    for _ in range(10):           # CPU time: on the shared machine, wall time also counts others' work
+        start = time.process_time()
         renderer.render(T_mc, robots, rng=rng)
-        times.append(time.perf_counter() - start)
+        times.append(time.process_time() - start)
     assert np.median(times) < 0.05                 # s; the bench measures the real figure
 
 
