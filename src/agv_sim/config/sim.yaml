@@ -49,6 +49,8 @@ hardware:                     # the per-robot hardware node
   others_max_extrapolation_s: 0.5   # other robots are extrapolated from their last state at most this long
   servo: model                # model | external (a real firmware / simavr HIL publishes platform/angle)
   image_encoding: mono8       # mono8 | bgr8
+  cmd_reject_factor: 10.0     # cmd_vel with |v| or |omega| beyond 10x what the wheels reach (0.4 m/s -> 4 m/s, 33 rad/s) is
+                              # malformed: rejected and counted like NaN (the previous command holds); below, the drive clips it
 world:                        # the world node
   real_time_factor: 1.0       # simulated s per wall s (sim time); <= 0 = as fast as possible
   clock_step_s: 0.01          # one /clock lock-step (<= 0.01: physics >= 100 Hz)

@@ -73,6 +73,7 @@ class HardwareParams:
     others_max_extrapolation_s: float = 0.5   # others' last known state is extrapolated at most this long
     servo: str = "model"                # model | external (real firmware publishes platform/angle)
     image_encoding: str = "mono8"       # mono8 | bgr8
+    cmd_reject_factor: float = 10.0     # cmd_vel beyond this many times the wheels' reach is malformed: rejected
 
 
 @dataclass(frozen=True)
@@ -177,6 +178,7 @@ def validate(p):
     _check(h.placement_std_xy_m >= 0.0 and h.placement_std_theta_rad >= 0.0, "placement std must be >= 0")
     _check(h.servo in ("model", "external"), "parameter 'hardware.servo' must be 'model' or 'external'")
     _check(h.image_encoding in ("mono8", "bgr8"), "parameter 'hardware.image_encoding' must be mono8 or bgr8")
+    _check(h.cmd_reject_factor >= 1.0, "parameter 'hardware.cmd_reject_factor' must be >= 1")
     for key in ("clock_step_s", "vrpn_rate_hz", "world_state_rate_hz", "step_timeout_s", "startup_timeout_s",
                 "resend_period_s"):
         _check(getattr(w, key) > 0.0, "parameter 'world.%s' must be > 0" % key)
