@@ -195,8 +195,8 @@ def test_diamond_at_2m(hw, scenario, renderer, noisy, yaw):
     R, t = diamond_pose(image, lm, scenario.landmarks, *K_D(hw))
     T_true = inv_T(T_mc) @ device.T_map_landmark(lm)
     assert 1.9 < np.linalg.norm(T_true[:3, 3]) < 2.1
-    assert np.linalg.norm(t - T_true[:3, 3]) <= 0.005
-    assert heading_error_deg(R, T_true[:3, :3]) <= 1.0
+    assert np.linalg.norm(t - T_true[:3, 3]) <= 0.002      # measured <= 0.44 mm (1.2 before the fixes)
+    assert heading_error_deg(R, T_true[:3, :3]) <= 0.3      # measured <= 0.07 deg (0.6 before)
     assert rotation_error_deg(R, T_true[:3, :3]) <= 2.0
 
 
