@@ -15,6 +15,11 @@ detector:
                                     # (OpenCV's minMarkerPerimeterRate; 0.02 x 640 = 12.8 px)
   edge_refine_passes: 2             # passes of agv_aruco.refine (border edge lines) on every kept marker;
                                     # 0 = OpenCV's corners only (biased ~5 % small on 12 px markers)
+  edge_refine_profile_modules: [-0.5, 0.5]  # each intensity profile across a side runs from 0.5 module inside
+                                    # (black border) to 0.5 module outside (quiet zone) of the current side line.
+                                    # 1 pass of [-0.5, 1.0] (13 samples) is faster and more accurate (README "Speed")
+                                    # but leaves the paper heading's covariance over-confident: not the default
+  edge_refine_profile_samples: 9    # samples per profile (1/8 module apart)
   edge_refine_side_fraction: [0.2, 0.8]   # part of each side (from corner i to i+1) sampled for its edge line
   edge_refine_points_per_side: 8    # intensity profiles across each side per pass
   edge_refine_min_contrast_gray: 20.0     # a profile whose max - min is below this (gray levels) is not used

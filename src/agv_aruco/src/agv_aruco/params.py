@@ -26,6 +26,7 @@ class DetectorParams:
     edge_refine_side_fraction: tuple
     edge_refine_points_per_side: int
     edge_refine_min_contrast_gray: float
+    edge_refine_profile: tuple          # (start modules, end modules, samples)
 
 
 @dataclass(frozen=True)
@@ -132,6 +133,18 @@ def _fraction_range(d, key, where):
     return (lo, hi)
 
 
+def _profile(d, key, samples_key, where):
+    """(start, end, samples): a profile from ``start`` < 0 modules (inside the border) to ``end`` > 0
+    modules (outside), in at least 3 samples."""
+    value = _get(d, key, where)
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise ParamError("parameter '%s%s' must be [start, end], got %r" % (where, key, value))
+    lo, hi = (_number({"v": v}, "v", where + key + ".", -10.0, 10.0) for v in value)
+    if not lo < 0.0 < hi:
+        raise ParamError("parameter '%s%s' must have start < 0 < end, got %r" % (where, key, value))
+    return (lo, hi, int(_number(d, samples_key, where, 3, 101)))
+
+
 def _sigma_model(d, where):
     return SigmaModel(*(_nonneg(d, k, where) for k in ("depth_gain", "lateral_gain", "heading_gain")),
                       _positive(d, "position_floor_m", where), _positive(d, "heading_floor_rad", where))
@@ -150,7 +163,8 @@ def params_from_dict(d):
                               int(_number(det, "edge_refine_passes", "detector.", 0, 10)),
                               _fraction_range(det, "edge_refine_side_fraction", "detector."),
                               int(_number(det, "edge_refine_points_per_side", "detector.", 3, 100)),
-                              _nonneg(det, "edge_refine_min_contrast_gray", "detector."))
+                              _nonneg(det, "edge_refine_min_contrast_gray", "detector."),
+                              _profile(det, "edge_refine_profile_modules", "edge_refine_profile_samples", "detector."))
     lm = _get(d, "landmark", "")
     landmark = LandmarkParams(_flag(lm, "use_marker_corners", "landmark."),
                               int(_number(lm, "inner_corner_win_px", "landmark.", 0, 50)),

@@ -160,7 +160,7 @@ class VisionPipeline:
         det = self.params.detector
         refined = refine_array(gray, np.asarray(corners, dtype=float), self.modules, det.edge_refine_passes,
                                det.edge_refine_side_fraction, det.edge_refine_points_per_side,
-                               det.edge_refine_min_contrast_gray)
+                               det.edge_refine_min_contrast_gray, det.edge_refine_profile)
         finite = np.isfinite(refined).all(axis=(1, 2)).tolist()   # refine_pass keeps a failed marker's corners
         for (rid, i), c, ok in zip(keys, refined, finite):
             if ok:

@@ -39,7 +39,8 @@ def test_refined_corners_are_unbiased_on_small_markers():
                 continue
             c = corners[0].reshape(4, 2)
             r = refine_corners(image, [c], modules, det.edge_refine_passes, det.edge_refine_side_fraction,
-                               det.edge_refine_points_per_side, det.edge_refine_min_contrast_gray)[0]
+                               det.edge_refine_points_per_side, det.edge_refine_min_contrast_gray,
+                               det.edge_refine_profile)[0]
             side = truth[1, 0] - truth[0, 0]
             opencv_err.append(((c[1, 0] - c[0, 0]) - side) / side)
             refined_err.append(((r[1, 0] - r[0, 0]) - side) / side)
@@ -55,6 +56,39 @@ def test_flat_image_keeps_the_corners():
     corners = np.array([[10.0, 10.0], [30.0, 10.0], [30.0, 30.0], [10.0, 30.0]])
     out = refine_corners(np.full((40, 40), 128, np.uint8), [corners], 7, det.edge_refine_passes,
                          det.edge_refine_side_fraction, det.edge_refine_points_per_side,
-                         det.edge_refine_min_contrast_gray)
+                         det.edge_refine_min_contrast_gray, det.edge_refine_profile)
     assert np.array_equal(out[0], corners)
-    assert refine_corners(np.zeros((5, 5), np.uint8), [], 7, 2, (0.2, 0.8), 8, 20.0) == []
+    assert refine_corners(np.zeros((5, 5), np.uint8), [], 7, 2, (0.2, 0.8), 8, 20.0, (-0.5, 1.0, 13)) == []
+
+
+def corner_errors(passes, profile, scales=(0.2, 0.25, 0.3, 0.4, 0.5)):
+    """Largest corner error (px) of each refined small marker (11-28 px) against its true corners."""
+    params = load_params()
+    det = params.detector
+    detector = make_detector(params)
+    errors = []
+    for scale in scales:
+        for offset in np.linspace(5.0, 6.0, 7):
+            image, truth, modules = small_marker(scale, offset)
+            corners, ids, _ = detector.detectMarkers(image)
+            if ids is None:
+                continue
+            r = refine_corners(image, [corners[0].reshape(4, 2)], modules, passes, det.edge_refine_side_fraction,
+                               det.edge_refine_points_per_side, det.edge_refine_min_contrast_gray, profile)[0]
+            errors.append(float(np.abs(r - truth).max()))
+    return np.array(errors)
+
+
+def test_one_pass_with_an_outward_reaching_profile_beats_two_symmetric_passes():
+    """OpenCV's corners lie inside the true border, so a profile of +-0.5 module (the default) around
+    the first side line misses part of the transition: one such pass leaves up to 0.5 px, two still
+    0.28 px. Reaching 1 module outwards, one pass gets every corner within 0.25 px (not the default:
+    see README "Speed")."""
+    symmetric = (-0.5, 0.5, 9)
+    default = load_params().detector
+    assert default.edge_refine_passes == 2 and default.edge_refine_profile == symmetric
+    one, two = corner_errors(1, symmetric), corner_errors(2, symmetric)
+    wide = corner_errors(1, (-0.5, 1.0, 13))
+    assert len(wide) == len(two) >= 30
+    assert one.max() > 0.4 and two.max() > 0.25
+    assert wide.max() < 0.25 and np.percentile(wide, 90) < np.percentile(two, 90)

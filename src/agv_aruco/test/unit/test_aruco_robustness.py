@@ -52,7 +52,7 @@ def test_base_camera_is_the_exact_chain_and_read_only(hardware):
 
 def test_refine_keeps_nan_corners_without_raising():
     gray = np.full((60, 60), 128, np.uint8)
-    out = refine_corners(gray, [NAN_CORNERS, POINT_CORNERS * 0.1], 7, 2, (0.2, 0.8), 8, 20.0)
+    out = refine_corners(gray, [NAN_CORNERS, POINT_CORNERS * 0.1], 7, 2, (0.2, 0.8), 8, 20.0, (-0.5, 1.0, 13))
     assert np.isnan(out[0][1, 0]) and np.array_equal(out[0][[0, 2, 3]], NAN_CORNERS[[0, 2, 3]])
     assert np.array_equal(out[1], POINT_CORNERS * 0.1)
 
