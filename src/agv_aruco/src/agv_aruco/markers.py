@@ -38,6 +38,9 @@ class MarkerPose:
 def shoelace_area(corners_px):
     """Eq. 13: A = 1/2 |sum_k (x_k y_(k+1) - x_(k+1) y_k)| of a polygon (N, 2) [px] -> px^2."""
     pts = np.asarray(corners_px, dtype=float).reshape(-1, 2)
+    if len(pts) == 4:    # the same sum regrouped: (p2 - p0) x (p3 - p1), on Python floats (every marker)
+        (x0, y0), (x1, y1), (x2, y2), (x3, y3) = pts.tolist()
+        return 0.5 * abs((x2 - x0) * (y3 - y1) - (x3 - x1) * (y2 - y0))
     x, y = pts[:, 0], pts[:, 1]
     return 0.5 * abs(float(x[:-1] @ y[1:] - x[1:] @ y[:-1] + x[-1] * y[0] - x[0] * y[-1]))
 
