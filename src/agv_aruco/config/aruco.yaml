@@ -41,7 +41,7 @@ landmark:
   use_marker_corners: true    # solvePnP on the 4 inner corners plus the 16 corners of the diamond's markers
                               # (false: the 4 inner corners only, IPPE_SQUARE)
   inner_corner_win_px: 5      # half window of cv2.cornerSubPix re-run on the diamond's inner corners
-                              # (OpenCV 4.10's detectDiamonds leaves them ~0.5 px off); 0 = keep OpenCV's
+                              # (predicted by the homography of the 16 marker corners); 0 = keep the prediction
   inner_corner_iterations: 30 # cornerSubPix iterations
   inner_corner_eps_px: 0.001  # cornerSubPix stops when a corner moves less than this
   duplicate_solution_rad: 0.02  # pose candidates whose rotations differ less than this are one candidate

@@ -2,8 +2,8 @@
 
 ``VisionPipeline.process`` detects every marker once (ArUco, sub-pixel corners), sorts them into
 other robots' devices, the landmark diamonds' markers, this robot's own markers and unknown IDs,
-then runs the per-device method (``paper`` or ``rigid``) and the diamond detector on the
-landmark markers only.
+refines their corners on the border edges (agv_aruco.refine), then runs the per-device method
+(``paper`` or ``rigid``) and identifies the map's diamonds from the landmark markers' ids.
 """
 import collections
 import math
