@@ -36,5 +36,14 @@ def renderer(hardware, scenario):
 
 
 @pytest.fixture()
+def fresh_renderer(hardware, scenario):
+    """A renderer of its own for the statistical tests: agv_sim's noise bank is drawn from the first
+    frame's rng and kept, so with the shared one their numbers depended on which test rendered first
+    (the covariance tests passed alone and failed in the whole run)."""
+    from agv_sim.render import CameraRenderer
+    return CameraRenderer(hardware, scenario)
+
+
+@pytest.fixture()
 def pipeline(params, hardware, scenario):
     return VisionPipeline(params, 1, hardware, scenario)

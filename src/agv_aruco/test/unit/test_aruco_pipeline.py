@@ -71,9 +71,10 @@ def nees_p90_ratio(d2, dof):
 
 
 @pytest.mark.parametrize("method", ["paper", "rigid"])
-def test_device_covariance_is_not_over_confident(method, pipeline, renderer):
+def test_device_covariance_is_not_over_confident(method, pipeline, fresh_renderer):
     """On rendered frames (another seed than the calibration) 90 % of the position errors fall
     inside about the 90 % ellipse: the ratio stays in [0.3, 2] (not over-confident, not useless)."""
+    renderer = fresh_renderer
     rng = np.random.default_rng(11)
     pos, head = [], []
     for _ in range(40):
@@ -94,7 +95,8 @@ def test_device_covariance_is_not_over_confident(method, pipeline, renderer):
     assert 0.3 < nees_p90_ratio(head, 1) < 2.0
 
 
-def test_landmark_covariance_is_realistic(pipeline, renderer, scenario):
+def test_landmark_covariance_is_realistic(pipeline, fresh_renderer, scenario):
+    renderer = fresh_renderer
     rng = np.random.default_rng(12)
     pos, head, full = [], [], []
     for _ in range(40):
@@ -117,11 +119,13 @@ def test_landmark_covariance_is_realistic(pipeline, renderer, scenario):
     assert nees_p90_ratio(pos, 2) < 2.0 and nees_p90_ratio(head, 1) < 2.0
 
 
-def test_landmark_fix_at_the_start_pose_is_consistent_and_correlated(params, hardware, scenario, renderer):
+def test_landmark_fix_at_the_start_pose_is_consistent_and_correlated(params, hardware, scenario,
+                                                                    fresh_renderer):
     """Robot 1 at its start pose (0.5, 1.2, 0) sees landmark 1 almost head-on: the diamond's rotation
     is poorly seen there and moves the fix along a circle around it. The covariance must say so:
     heading sigma wider than for an oblique diamond, x and theta correlated (lever ~1.8 m), and the
     3-DOF NEES calibrated (it was ~14 with the position and heading taken as independent)."""
+    renderer = fresh_renderer
     pipeline = VisionPipeline(params, 1, hardware, scenario)
     rng = np.random.default_rng(21)
     obs, nees, sig = (0.5, 1.2, 0.0), [], {}
