@@ -23,7 +23,7 @@ camera draws the others where they are and theirs draw robot 1 where it is, as r
 odometry) is cut; test_link_cut_leaves_only_the_physical_world checks that routing.
 
 Known limit, measured and left visible (KNOWN_LIMIT): robots 1 and 2 then pass closer than
-r = 0.45 m. Eleven runs: 0.400-0.500 m (median 0.413 m) at 25-27 s, at the rejoin; three with a
+r = 0.45 m. Thirteen runs: 0.400-0.500 m (median 0.410 m) at 25-27 s, at the rejoin; four with a
 contact (0.3997-0.3999 m < 2 body radii; the world node counted 1). So for that pair only, and only
 inside the cut's window (the cut until RECOVERY_S after the rejoin), "min distance" and "contacts"
 are reported (figures ``encounter``, ``known_limit_failed``, ``sim_contacts``; a pytest warning)
@@ -79,7 +79,7 @@ REJOIN_MAX_S = 15.0         # robot 1's topics must reach the master's bag withi
 PARTNER = 2                 # the moving robot robot 1 meets during the cut (within R from ~21 to ~37 s)
 KNOWN_LIMIT = True          # pair 1-2 inside the cut's window is reported, not asserted (docstring); False: strict
 RECOVERY_S = 1.0            # the window ends this long after robot 1's rejoin: the APF then has fresh positions
-                            # (measured: pair 1-2 >= 0.52 m from 1 s after the rejoin in 11 runs, 0.40-0.51 m at it), s
+                            # (measured: pair 1-2 >= 0.52 m from 1 s after the rejoin in 13 runs, 0.40-0.51 m at it), s
 MIN_RATE_FRACTION = 0.5     # during the cut, robot 1's own loop runs at >= this fraction of its rate before
 STARTUP_TIMEOUT_S = 90.0    # every robot's EKF publishing, wall s
 MASTER_IP = "%s.1" % netns_lab.SUBNET
