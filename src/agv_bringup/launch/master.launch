@@ -16,6 +16,7 @@
   <arg name="timed" default="false" doc="true: end the whole launch after duration (the start node is required)"/>
 
   <rosparam command="load" file="$(arg scenario_file)" ns="/scenario"/>
+  <param name="/rosout_disable_topics_generation" value="false"/>   <!-- why: robot.launch -->
   <node if="$(arg start)" pkg="agv_bringup" type="experiment_node" name="experiment" output="screen" required="$(arg timed)">
     <rosparam command="load" file="$(find agv_bringup)/config/experiment.yaml"/>
     <param name="duration_s" value="$(arg duration)" type="double"/>

@@ -23,6 +23,10 @@
   <arg name="drivers_launch" default="" doc="real robot: the lab's launch file of camera driver and low-level controller, included in robotN (args robot_id)"/>
 
   <rosparam if="$(arg load_scenario)" command="load" file="$(arg scenario_file)" ns="/scenario"/>
+  <!-- Set, so rospy never asks the master for it: unset, every rospy log call of a robot whose WiFi is
+       down blocks on that request until the link is back (ros/ros_comm#2337; docs/DEPLOYMENT.md).
+       false keeps rosout's topic lists, the ROS default. -->
+  <param name="/rosout_disable_topics_generation" value="false"/>
   <include file="$(find agv_bringup)/launch/description.launch"><arg name="robot_id" value="$(arg robot_id)"/></include>
 
   <group ns="robot$(arg robot_id)">
