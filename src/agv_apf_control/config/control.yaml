@@ -28,3 +28,13 @@ obstacle_source: both    # where other robots' positions come from: vision (aruc
                          # for robot 1) while robot 2 comes head-on outside its view; unseen, the two
                          # meet at 0.29 m (< r) in the kinematic run. vision reproduces the paper's sensing.
 log_throttle_s: 2.0      # period of repeated warnings (stale odom, rejected detections), s
+# Beyond the paper: a robot's remembered position (vision memory, or its last network report when
+# the WiFi drops out) is as old as the report, and the robot may have driven on since. r_m and R_m
+# of such a robot grow by stale_growth_m_s * max(0, age - stale_grace_s), capped at
+# stale_growth_max_m: a bound on where it can be (reachable set), so a stale obstacle is never
+# treated as current. Robots the scenario declares static never grow. README "Stale obstacles".
+stale_growth_m_s: 0.25   # m/s, >= 0 (0 = the paper's obstacle): the robots' drive.max_v_m_s (robot.yaml) -
+                         # no robot can have moved farther than max_v x age since its report
+stale_grace_s: 0.5       # s, >= 0: reports younger than this are used as they are (network odometry
+                         # ~45 Hz, vision ~15 Hz, plus latency: fresh reports are well below 0.5 s)
+stale_growth_max_m: 1.0  # m, >= 0: largest margin (reached 4.5 s after the last report)

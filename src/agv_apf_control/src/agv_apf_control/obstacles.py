@@ -4,8 +4,14 @@ Vision (the paper): a robot seen by this robot's camera, placed in map through t
 pose (DeviceDetection.global), is remembered for ``memory_s`` after its last sighting, because
 the camera looks away (at the landmarks) for seconds at a time. Network (beyond the paper): the
 other robots' own ``ekf/odom``. ``both`` uses whichever is newer. Times in s, positions in m.
+
+Beyond the paper: a remembered position is as old as its report, and the robot it belongs to
+may have driven on since. ``StaleGrowth`` grows the r and R of Eq. 50 of such an obstacle by a
+bound on how far it can have moved (a reachable-set bound), so a stale obstacle is never treated
+as current (issue 10: a 5 s WiFi cut mid-encounter brought two robots closer than r).
 """
 import math
+from dataclasses import dataclass
 from typing import Dict, Iterable, Optional, Tuple
 
 from agv_apf_control.params import OBSTACLE_SOURCES
@@ -44,8 +50,9 @@ class ObstacleTracker:
     def _channels(self):
         return ("vision", "network") if self.source == "both" else (self.source,)
 
-    def positions(self, now_s) -> Dict[int, Tuple[float, float]]:
-        """Robot id -> (x_m, y_m) of every robot reported within ``memory_s`` before ``now_s``."""
+    def reports(self, now_s) -> Dict[int, Tuple[float, float, float]]:
+        """Robot id -> (x_m, y_m, age_s) of the newest report of every robot reported within
+        ``memory_s`` before ``now_s``; age_s = now_s - the report's stamp (clamped at 0)."""
         newest: Dict[int, Tuple[float, float, float]] = {}
         for channel in self._channels():
             for robot_id, entry in self._seen[channel].items():
@@ -53,12 +60,53 @@ class ObstacleTracker:
                     continue
                 if robot_id not in newest or entry[2] > newest[robot_id][2]:
                     newest[robot_id] = entry
-        return {robot_id: (e[0], e[1]) for robot_id, e in newest.items()}
+        return {robot_id: (e[0], e[1], max(0.0, now_s - e[2])) for robot_id, e in newest.items()}
+
+    def positions(self, now_s) -> Dict[int, Tuple[float, float]]:
+        """Robot id -> (x_m, y_m) of every robot reported within ``memory_s`` before ``now_s``."""
+        return {robot_id: (e[0], e[1]) for robot_id, e in self.reports(now_s).items()}
 
 
-def robot_obstacles(positions: Dict[int, Tuple[float, float]], r_m, R_m):
-    """Other robots as APF obstacles (key = robot id) with the robot-robot r and R of Eq. 50."""
-    return [Obstacle(robot_id, xy[0], xy[1], r_m, R_m) for robot_id, xy in sorted(positions.items())]
+@dataclass(frozen=True)
+class StaleGrowth:
+    """Margin added to r and R (Eq. 50) of a robot last reported ``age_s`` ago (beyond the paper).
+
+    margin_m = min(max_m, rate_m_s * max(0, age_s - grace_s)): ``rate_m_s`` bounds the other
+    robot's speed (its max_v), so it is within margin_m of where it was reported (reachable-set
+    bound); ``grace_s`` is about the report period, so fresh reports are used as they are;
+    ``max_m`` caps the margin of a long-stale robot. rate 0 recovers the paper's obstacle.
+    """
+    rate_m_s: float
+    grace_s: float
+    max_m: float
+
+    def margin_m(self, age_s):
+        return min(self.max_m, self.rate_m_s * max(0.0, age_s - self.grace_s))
+
+
+#: No growth: every report is used as if current (the paper's obstacle).
+NO_GROWTH = StaleGrowth(0.0, 0.0, 0.0)
+
+
+def stale_growth(params):
+    """The ``StaleGrowth`` of a ControlParams (stale_growth_m_s, stale_grace_s, stale_growth_max_m)."""
+    return StaleGrowth(params.stale_growth_m_s, params.stale_grace_s, params.stale_growth_max_m)
+
+
+def robot_obstacles(positions: Dict[int, Tuple[float, ...]], r_m, R_m, growth: StaleGrowth = NO_GROWTH,
+                    static_ids: Iterable[int] = ()):
+    """Other robots as APF obstacles (key = robot id) with the robot-robot r and R of Eq. 50.
+
+    ``positions``: id -> (x_m, y_m) or (x_m, y_m, age_s). With an age, r and R both grow by
+    ``growth.margin_m(age_s)`` (the width R - r of the potential is kept), except for
+    ``static_ids`` (robots the scenario declares static: they cannot have moved).
+    """
+    static = frozenset(static_ids)
+    obstacles = []
+    for robot_id, report in sorted(positions.items()):
+        margin = growth.margin_m(report[2]) if len(report) > 2 and robot_id not in static else 0.0
+        obstacles.append(Obstacle(robot_id, report[0], report[1], r_m + margin, R_m + margin))
+    return obstacles
 
 
 def static_obstacles(scenario_obstacles):

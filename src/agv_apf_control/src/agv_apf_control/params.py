@@ -33,21 +33,27 @@ class ControlParams:
     obstacle_memory_s: float    # how long a robot is remembered after its last sighting, s
     obstacle_source: str        # vision | network | both
     log_throttle_s: float       # period of repeated warnings, s
+    stale_growth_m_s: float     # r and R of a stale robot grow by this per s of age (>= 0; 0 = paper), m/s
+    stale_grace_s: float        # ... beyond this age (about the report period; >= 0), s
+    stale_growth_max_m: float   # ... up to this margin (>= 0), m
 
 
 _REQUIRED_POSITIVE = ("k1", "k2", "k3", "r_m", "R_m", "apf_gain", "max_slope_per_m", "max_position_error_m",
                       "rate_hz", "odom_timeout_s", "obstacle_memory_s", "log_throttle_s")
 
+_REQUIRED_NON_NEGATIVE = ("stale_growth_m_s", "stale_grace_s", "stale_growth_max_m")
 
-def _number(d, key):
+
+def _number(d, key, minimum_ok=False):
     if key not in d:
         raise ParamError("missing parameter '~%s'" % key)
     try:
         value = float(d[key])
     except (TypeError, ValueError) as err:
         raise ParamError("parameter '~%s' must be a number, got %r" % (key, d[key])) from err
-    if not math.isfinite(value) or value <= 0.0:
-        raise ParamError("parameter '~%s' must be a finite number > 0, got %r" % (key, d[key]))
+    if not math.isfinite(value) or value < 0.0 or (value == 0.0 and not minimum_ok):
+        raise ParamError("parameter '~%s' must be a finite number %s 0, got %r"
+                         % (key, ">=" if minimum_ok else ">", d[key]))
     return value
 
 
@@ -63,6 +69,7 @@ def params_from_dict(d, hardware):
     if not isinstance(d, dict):
         raise ParamError("the controller parameters must be a dict, got %r" % (d,))
     values = {key: _number(d, key) for key in _REQUIRED_POSITIVE}
+    values.update({key: _number(d, key, minimum_ok=True) for key in _REQUIRED_NON_NEGATIVE})
     if values["R_m"] <= values["r_m"]:
         raise ParamError("parameter '~R_m' (%g) must exceed '~r_m' (%g)" % (values["R_m"], values["r_m"]))
     if values["max_position_error_m"] >= values["max_slope_per_m"]:

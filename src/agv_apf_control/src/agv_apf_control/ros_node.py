@@ -21,7 +21,7 @@ from nav_msgs.msg import Odometry
 from std_msgs.msg import Time as TimeMsg
 
 from agv_apf_control.controller import Controller
-from agv_apf_control.obstacles import ObstacleTracker, robot_obstacles, static_obstacles
+from agv_apf_control.obstacles import ObstacleTracker, robot_obstacles, stale_growth, static_obstacles
 from agv_apf_control.params import ParamError, params_from_dict
 from agv_apf_control.virtual_robot import VirtualRobot
 from agv_common import config
@@ -71,6 +71,8 @@ class ControlNode:
                                      static_obstacles(scenario.static_obstacles))
         self.tracker = ObstacleTracker(self.robot_id, [r.id for r in scenario.robots], self.params.obstacle_source,
                                        self.params.obstacle_memory_s)
+        self.growth = stale_growth(self.params)
+        self.static_ids = frozenset(r.id for r in scenario.robots if not r.moving)   # never grow (cannot move)
         self.rejected = Counter()
         self._last_warning = {}     # what -> monotonic time of its last warning
         self.odom = None            # (pose, rospy.Time)
@@ -178,7 +180,8 @@ class ControlNode:
             self.warn("odom", "%s -> zero cmd_vel", problem)
             return
         pose = self.odom[0]
-        obstacles = robot_obstacles(self.tracker.positions(now.to_sec()), self.params.r_m, self.params.R_m)
+        obstacles = robot_obstacles(self.tracker.reports(now.to_sec()), self.params.r_m, self.params.R_m,
+                                    self.growth, self.static_ids)
         out = self.controller.step(pose, t_s, obstacles)
         self.publish_cmd(out.v_m_s, out.omega_rad_s)
         self.publish_virtual(now, out.reference)

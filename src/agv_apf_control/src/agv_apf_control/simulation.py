@@ -5,7 +5,9 @@ Every moving robot integrates the unicycle (Eq. 53) exactly under a zero-order h
 their initial poses; the other moving robots are obstacles at their current (true) positions.
 ``Disturbances`` stand in for the real stack: pose noise and bias (EKF error), command delay and
 drive lag (latency), other robots frozen part of the time (the behaviour tree's camera looking at
-the landmarks, bridged by the controller's obstacle memory).
+the landmarks) or withheld in time windows (a WiFi cut). Each robot keeps the other moving robots
+in its own ``ObstacleTracker`` (memory ``obstacle_memory_s``, reports aged and grown by the
+``stale_growth`` parameters) as the node does; static robots are always current.
 """
 import math
 from dataclasses import dataclass, field
@@ -14,7 +16,7 @@ from typing import Dict, List, Optional, Tuple
 import numpy as np
 
 from agv_apf_control.controller import Controller
-from agv_apf_control.obstacles import robot_obstacles, static_obstacles
+from agv_apf_control.obstacles import ObstacleTracker, robot_obstacles, stale_growth, static_obstacles
 from agv_apf_control.virtual_robot import VirtualRobot, unicycle_motion
 from agv_common.angles import wrap_angle
 
@@ -57,7 +59,9 @@ class Disturbances:
     other robots frozen at their last sighting for ``blind_s`` of every ``blind_s + seen_s``.
     ``initial_offsets`` / ``bias``: robot id -> (dx_m, dy_m, dtheta_rad) added to the initial pose /
     to the pose its controller sees (a constant estimate error). ``mutual``: False hides the
-    moving robots from each other (a camera that never sees them).
+    moving robots from each other (a camera that never sees them). ``withheld``: tuples (from_s,
+    to_s, receiver_id, sender_id): in that window of simulated time the receiver gets no report of
+    the sender's position (a link cut: one tuple per direction).
     """
     noise_xy_m: float = 0.0
     noise_theta_rad: float = 0.0
@@ -68,14 +72,24 @@ class Disturbances:
     initial_offsets: Dict[int, Tuple[float, float, float]] = field(default_factory=dict)
     bias: Dict[int, Tuple[float, float, float]] = field(default_factory=dict)
     mutual: bool = True
+    withheld: Tuple[Tuple[float, float, int, int], ...] = ()
+
+    def reported(self, t_s, receiver_id, sender_id, k):
+        """Whether ``receiver_id`` gets a report of ``sender_id`` at step ``k`` (time ``t_s``)."""
+        if not self.mutual:
+            return False
+        if any(a <= t_s < b and (rx, tx) == (receiver_id, sender_id) for a, b, rx, tx in self.withheld):
+            return False
+        return k == 0 or t_s % (self.blind_s + self.seen_s) >= self.blind_s
 
 
 class _SimRobot:
     """One moving robot: its controller, true pose, drive state, command queue and log."""
 
-    def __init__(self, spec, params, fixed_obstacles, disturbances):
+    def __init__(self, spec, params, fixed_obstacles, disturbances, ids):
         self.id = spec.id
         self.controller = Controller(params, VirtualRobot(spec.trajectory), fixed_obstacles)
+        self.tracker = ObstacleTracker(spec.id, ids, "network", params.obstacle_memory_s)
         self.pose = np.add(spec.initial_pose, disturbances.initial_offsets.get(spec.id, (0.0, 0.0, 0.0)))
         self.bias = disturbances.bias.get(spec.id, (0.0, 0.0, 0.0))
         self.pending = [(0.0, 0.0)] * disturbances.delay_steps
@@ -114,21 +128,23 @@ def simulate(scenario, params, duration_s: Optional[float] = None, seed: Optiona
     rng = np.random.default_rng(seed) if seed is not None else None
     statics = {spec.id: np.array(spec.initial_pose[:2]) for spec in scenario.robots if not spec.moving}
     fixed = static_obstacles(scenario.static_obstacles)
-    robots = [_SimRobot(spec, params, fixed, d) for spec in scenario.robots if spec.moving]
+    ids = [spec.id for spec in scenario.robots]
+    robots = [_SimRobot(spec, params, fixed, d, ids) for spec in scenario.robots if spec.moving]
     follow = 1.0 - math.exp(-dt_s / d.lag_s) if d.lag_s > 0.0 else 1.0
     steps = int(round(duration_s / dt_s)) + 1
-    sighted = {}
+    growth = stale_growth(params)
     for k in range(steps):
         t = k * dt_s
         since_start = t - scenario.start_time_s if t >= scenario.start_time_s else None
-        if not sighted or t % (d.blind_s + d.seen_s) >= d.blind_s:
-            sighted = {r.id: (r.pose[0], r.pose[1]) for r in robots}
+        for robot in robots:
+            for other in robots:
+                if other is not robot and d.reported(t, robot.id, other.id, k):
+                    robot.tracker.update("network", other.id, other.pose[0], other.pose[1], t)
         commands = []
         for robot in robots:
             others = {i: tuple(xy) for i, xy in statics.items()}
-            if d.mutual:
-                others.update({i: xy for i, xy in sighted.items() if i != robot.id})
-            obstacles = robot_obstacles(others, params.r_m, params.R_m)
+            others.update(robot.tracker.reports(t))
+            obstacles = robot_obstacles(others, params.r_m, params.R_m, growth, statics)
             commands.append(robot.control(robot.observed_pose(rng, d), since_start, obstacles))
         for robot, command in zip(robots, commands):
             robot.move(command, follow, dt_s)

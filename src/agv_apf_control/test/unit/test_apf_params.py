@@ -13,6 +13,14 @@ def test_yaml_defaults(params, hardware):
     assert params.max_omega_rad_s == hardware.drive.max_omega_rad_s == 1.5
     assert params.max_wheel_speed_m_s == hardware.drive.max_wheel_speed_m_s == 0.40
     assert params.wheel_separation_m == hardware.drive.wheel_separation_m
+    # a stale robot grows at the robots' own top speed (robot.yaml), after about one report period
+    assert params.stale_growth_m_s == hardware.drive.max_v_m_s == 0.25
+    assert (params.stale_grace_s, params.stale_growth_max_m) == (0.5, 1.0)
+
+
+def test_stale_growth_zero_is_allowed(control_dict, hardware):
+    p = params_from_dict(dict(control_dict, stale_growth_m_s=0.0, stale_grace_s=0.0, stale_growth_max_m=0.0), hardware)
+    assert (p.stale_growth_m_s, p.stale_grace_s, p.stale_growth_max_m) == (0.0, 0.0, 0.0)
 
 
 def test_explicit_limits_override_robot(control_dict, hardware):
@@ -23,7 +31,9 @@ def test_explicit_limits_override_robot(control_dict, hardware):
 @pytest.mark.parametrize("key, value, words", [
     ("k2", None, "~k2"), ("k1", -1.0, "~k1"), ("rate_hz", "fast", "~rate_hz"), ("apf_gain", float("nan"), "~apf_gain"),
     ("R_m", 0.4, "~R_m"), ("max_position_error_m", 1.0, "~max_position_error_m"),
-    ("obstacle_source", "radio", "vision|network|both"), ("max_v_m_s", 0.0, "~max_v_m_s")])
+    ("obstacle_source", "radio", "vision|network|both"), ("max_v_m_s", 0.0, "~max_v_m_s"),
+    ("stale_growth_m_s", None, "~stale_growth_m_s"), ("stale_growth_m_s", -0.1, ">= 0"),
+    ("stale_grace_s", float("inf"), "~stale_grace_s"), ("stale_growth_max_m", "far", "~stale_growth_max_m")])
 def test_bad_values_fail_clearly(control_dict, hardware, key, value, words):
     d = dict(control_dict)
     if value is None:
