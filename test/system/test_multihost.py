@@ -22,23 +22,29 @@ camera draws the others where they are and theirs draw robot 1 where it is, as r
 0.38 m at 26.8 s). Everything else to and from robot 1 (master, recorder, the other robots' network
 odometry) is cut; test_link_cut_leaves_only_the_physical_world checks that routing.
 
-Known limit, measured and left visible (KNOWN_LIMIT): robots 1 and 2 then pass closer than
-r = 0.45 m. Thirteen runs: 0.400-0.500 m (median 0.410 m) at 25-27 s, at the rejoin; four with a
-contact (0.3997-0.3999 m < 2 body radii; the world node counted 1). So for that pair only, and only
-inside the cut's window (the cut until RECOVERY_S after the rejoin), "min distance" and "contacts"
-are reported (figures ``encounter``, ``known_limit_failed``, ``sim_contacts``; a pytest warning)
-instead of asserted; that pair outside the window and every other pair over the whole run are held
-to r (so no contact), and every world-node contact must be that pair inside the window.
-KNOWN_LIMIT = False restores the strict check. Cause, not the rig: agv_apf_control's
-ObstacleTracker (obstacle_source both) uses a robot's last network position as if current for
-obstacle_memory_s = 6 s, then drops it. Robot 2's camera does not look at robot 1 in this
-encounter (the tree tracks its closest robot, static robot 3), so robot 2 knows robot 1 from the
-network only: it avoids robot 1's position at the cut (1.28 m away; robot 1 drives on towards it),
-and from cut + 6 s until the rejoin (restore + 1.0-1.8 s, TCP back-off) it does not know robot 1
-at all (figure ``encounter.unaware_s``: 1.75-2.2 s with robot 1 within R). Robot 1 sees robot 2 by
-vision only now and then. A real WiFi drop-out does the same, so the fix belongs to the controller
-(docs/BENCHMARKS.md "Link cut": in a kinematic model, growing a stale obstacle's r and R by
-max_v x its age keeps >= 0.45 m).
+Stale obstacles (KNOWN_LIMIT, now False: strict). Found: robots 1 and 2 passed closer than r =
+0.45 m. Thirteen runs: 0.400-0.500 m (median 0.410 m) at 25-27 s, at the rejoin; four with a
+contact (0.3997-0.3999 m < 2 body radii; the world node counted 1). Cause, not the rig:
+agv_apf_control's ObstacleTracker (obstacle_source both) used a robot's last network position as
+if current for obstacle_memory_s = 6 s, then dropped it. Robot 2's camera does not look at robot 1
+in this encounter (the tree tracks its closest robot, static robot 3), so robot 2 knows robot 1
+from the network only: it avoided robot 1's position at the cut (1.28 m away; robot 1 drives on
+towards it), and from cut + 6 s until the rejoin (restore + 1.0-1.8 s, TCP back-off) it did not
+know robot 1 at all. A real WiFi drop-out does the same, so the fix is in the controller:
+agv_apf_control now grows a stale robot's r and R by stale_growth_m_s (0.25 m/s = max_v) x
+(age - stale_grace_s 0.5 s), at most stale_growth_max_m 1.0 m (a bound on where it can be; its
+README "Stale obstacles"). With it, four runs (2026-12-13 06:58-07:07 UTC, load average 1-18; the
+last three with KNOWN_LIMIT False and the final parameters, all passed): pair 1-2 in the cut's
+window 0.666-0.742 m (robot 2 now keeps away from the whole region robot 1 can have reached),
+0.560-0.563 m over the whole run (at the later, normal encounter), 0 contacts, every pair >= 0.560 m;
+robot 2 still drops robot 1 at cut + 6 s (``encounter.unaware_s`` 0.55-0.65 s, before 1.75-2.2 s),
+harmless now that it has stayed clear; final tracking 0.08-0.34 cm. The price: robot 1's tracking
+RMSE after the cut 9.9-13.8 cm (5.7 cm in the last run before): the detour is wider.
+KNOWN_LIMIT = True brings back the exemption (pair 1-2 inside the cut's window, the cut until
+RECOVERY_S after the rejoin: "min distance" and "contacts" reported in figures ``encounter``,
+``known_limit_failed``, ``sim_contacts`` and a pytest warning instead of asserted; that pair
+outside the window and every other pair held to r, every world-node contact must be that pair
+inside the window).
 
 rospy logging and the master: with ``/rosout_disable_topics_generation`` unset, every rospy log call
 (rospy.loginfo/_throttle, logwarn, ...) asks the master for it over XMLRPC (ros/ros_comm#2337), so a
@@ -77,7 +83,7 @@ CUT_AT_S = 20.0             # after the start signal, s: mid-encounter (robot 4 
 CUT_S = 5.0                 # link down this long, s
 REJOIN_MAX_S = 15.0         # robot 1's topics must reach the master's bag within this after the restore
 PARTNER = 2                 # the moving robot robot 1 meets during the cut (within R from ~21 to ~37 s)
-KNOWN_LIMIT = True          # pair 1-2 inside the cut's window is reported, not asserted (docstring); False: strict
+KNOWN_LIMIT = False         # True: pair 1-2 in the cut's window reported, not asserted (docstring); False: strict
 RECOVERY_S = 1.0            # the window ends this long after robot 1's rejoin: the APF then has fresh positions
                             # (measured: pair 1-2 >= 0.52 m from 1 s after the rejoin in 13 runs, 0.40-0.51 m at it), s
 MIN_RATE_FRACTION = 0.5     # during the cut, robot 1's own loop runs at >= this fraction of its rate before
