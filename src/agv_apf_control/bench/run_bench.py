@@ -10,7 +10,11 @@ on the landmarks), over ``--seeds`` seeds (worst case reported). "latency": as n
 but a 0.3 s first-order drive lag and a 0.3 s command delay. "gain1": the same clean run with
 the potential of Eq. 52 unscaled (apf_gain 1), showing why the default scales it. Distances are
 centre to centre over the whole run (r = 0.45 m); final errors at duration_s against the virtual
-robot's end pose. Speed: median wall time of one Controller.step with 3 obstacles.
+robot's end pose. "linkcut": the latency conditions (seed 3, no periodic blindness) with robots 1
+and 2 getting no report of each other for 5 / 5.85 / 6.7 s from 19 / 20 / 21 / 22 / 22.5 s after
+the start (issue 10's WiFi cut mid-encounter), 15 cuts, smallest pair 1-2 distance and worst final
+error; "linkcut_nogrowth" the same with stale_growth_m_s 0 (every report used as if current).
+Speed: median wall time of one Controller.step with 3 obstacles.
 """
 import argparse
 import json
@@ -44,6 +48,9 @@ def summary(result):
 
 NOISY = dict(noise_xy_m=0.04, noise_theta_rad=0.04, delay_steps=4, blind_s=5.0, seen_s=5.0)
 LATENCY = dict(noise_xy_m=0.03, noise_theta_rad=0.03, delay_steps=6, lag_s=0.3, blind_s=5.0, seen_s=5.0)
+CUT = dict(noise_xy_m=0.03, noise_theta_rad=0.03, delay_steps=6, lag_s=0.3)
+CUT_STARTS_S = (19.0, 20.0, 21.0, 22.0, 22.5)     # after the start signal, s
+CUT_DURATIONS_S = (5.0, 5.85, 6.7)                # the 5 s cut plus a rejoin of 0-1.7 s, s
 
 
 def worst_case(scenario, params, seeds, conditions):
@@ -53,6 +60,20 @@ def worst_case(scenario, params, seeds, conditions):
         offsets = {i: (rng.normal(0, 0.03), rng.normal(0, 0.03), rng.normal(0, 0.05)) for i in (1, 2)}
         d, e, _, _ = summary(simulate(scenario, params, seed=seed, initial_offsets=offsets, **conditions))
         worst_d, worst_e = min(worst_d, d), max(worst_e, e)
+    return worst_d, worst_e
+
+
+def link_cut(scenario, params):
+    """(smallest pair 1-2 distance m, worst final position error m) over the 15 link cuts."""
+    worst_d, worst_e = math.inf, 0.0
+    for since_start_s in CUT_STARTS_S:
+        for duration_s in CUT_DURATIONS_S:
+            a = scenario.start_time_s + since_start_s
+            withheld = ((a, a + duration_s, 1, 2), (a, a + duration_s, 2, 1))
+            result = simulate(scenario, params, seed=3, withheld=withheld, **CUT)
+            pair = float(np.hypot(*(result.poses[1][:, :2] - result.poses[2][:, :2]).T).min())
+            worst_d = min(worst_d, pair)
+            worst_e = max(worst_e, max(result.final_error(i)[0] for i in result.poses))
     return worst_d, worst_e
 
 
@@ -82,12 +103,16 @@ def main():
     nd, ne = worst_case(scenario, params, args.seeds, NOISY)
     ld, le = worst_case(scenario, params, args.seeds, LATENCY)
     gd, ge, _, _ = summary(simulate(scenario, params_from_dict(dict(control, apf_gain=1.0), hardware)))
+    cd, ce = link_cut(scenario, params)
+    cd0, ce0 = link_cut(scenario, params_from_dict(dict(control, stale_growth_m_s=0.0), hardware))
     figures = {
         "control.clean_min_distance_m": d, "control.clean_final_pos_err_max_m": e,
         "control.clean_final_heading_err_max_deg": h, "control.clean_max_tracking_err_m": tracking,
         "control.noisy_min_distance_min_m": nd, "control.noisy_final_pos_err_max_m": ne,
         "control.latency_min_distance_min_m": ld, "control.latency_final_pos_err_max_m": le,
         "control.gain1_min_distance_m": gd, "control.gain1_final_pos_err_max_m": ge,
+        "control.linkcut_pair_min_distance_min_m": cd, "control.linkcut_final_pos_err_max_m": ce,
+        "control.linkcut_nogrowth_pair_min_distance_min_m": cd0, "control.linkcut_nogrowth_final_pos_err_max_m": ce0,
         "control.step_us_median": step_time_us(scenario, params),
     }
     with open(args.out, "w") as stream:
