@@ -298,11 +298,17 @@ def tracked_robot(run, robot, phase, memory_s):
     The BT enters the phase only with a remembered robot, so when the bag holds no sighting before it (the
     recording started after it, e.g. in the first second of a run) the candidates are the robots detected in
     the phase (the BT turns to the remembered one and finds it); none at all: the closest of all.
+    When the recording starts inside the memory window, the BT may remember robots the recording missed (a
+    subscriber that connected after the first images): the robots detected in the phase are then candidates
+    too.
     Returns the robot id or None (no other robot with a known position).
     """
     me_x, me_y = _positions(_position_source(robot), np.array([phase.t0]))
-    seen = (_seen_in(robot.device_frames, phase.t0 - memory_s, phase.t0)
-            or _seen_in(robot.device_frames, phase.t0, phase.t1))
+    frames = robot.device_frames
+    seen = _seen_in(frames, phase.t0 - memory_s, phase.t0)
+    window_incomplete = len(frames.t) > 0 and frames.t[0] > phase.t0 - memory_s
+    if not seen or window_incomplete:
+        seen = seen | _seen_in(frames, phase.t0, phase.t1)
     best, best_d = None, float("inf")
     for other_id, other in sorted(run.robots.items()):
         if other_id == robot.robot_id or (seen and other_id not in seen):

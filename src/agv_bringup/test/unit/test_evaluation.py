@@ -4,11 +4,11 @@ import os
 
 import numpy as np
 import pytest
-from synthetic_run import (EKF_HEADING_OFFSET_RAD, EKF_OFFSET_M, FINAL_LAG_M, SETTLE_S, expected_min_distance,
-                           perception_run, two_robot_run)
+from synthetic_run import (EKF_HEADING_OFFSET_RAD, EKF_OFFSET_M, FINAL_LAG_M, SETTLE_S, START_S, expected_min_distance,
+                           perception_run, static_robot, two_robot_run)
 
 from agv_bringup import evaluation
-from agv_bringup.evaluation import EvalParams, PoseSeries
+from agv_bringup.evaluation import EvalParams, Frames, PoseSeries
 
 PARAMS = EvalParams(body_radius_m=0.2, sample_dt_s=0.05)
 
@@ -151,6 +151,21 @@ def test_the_tracked_robot_without_earlier_sightings():
     run = perception_run(blind=True)                    # nothing seen at all: the closest of all
     m = evaluation.perception_metrics(run, run.robots[1], PERCEPTION)
     assert m["tracked_robots"] == [3, 4] and m["tracking_target_fraction"] == pytest.approx(0.0)
+
+
+def test_the_tracked_robot_when_the_recording_missed_the_first_images():
+    """The BT saw robot 4 in images the recording lost (a late subscriber); the recording saw only far robot 2
+    before the phase: robot 4, seen in the phase and the closest, is the target, not robot 2."""
+    run = perception_run()
+    run.robots[2] = static_robot(2, (3.5, 2.8))
+    r1 = run.robots[1]
+    keep = r1.device_frames.t >= 1.0
+    t = r1.device_frames.t[keep]
+    kept_ids = [i for i, k in zip(r1.device_frames.ids, keep) if k]
+    ids = [frozenset([2]) if tk < START_S else i for tk, i in zip(t, kept_ids)]
+    r1.device_frames = Frames(t, ids)
+    m = evaluation.perception_metrics(run, r1, PERCEPTION)
+    assert m["tracked_robots"] == [4, 4] and m["tracking_target_fraction"] == pytest.approx(70 / 90)
 
 
 def test_settle_time_drops_the_first_images_of_each_phase():
