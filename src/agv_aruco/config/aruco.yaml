@@ -98,3 +98,8 @@ timing:
   odom_max_age_s: 0.5         # ekf/odom older than this (vs. the image stamp): the `global` fields are not filled
   log_throttle_s: 5.0         # minimum time between two log lines of one kind
   stats_period_s: 30.0        # period of the info line with the frame and rejection counters
+  angle_latency_s: 0.03       # how far (s) the platform angle taken for an image may be off in time: platform/angle
+                              # has no stamp, so its samples are stamped on arrival (transport, clock step, 20 ms
+                              # sample period). A landmark fix's theta_p sigma is |platform rate| x this (README
+                              # "Platform motion"; make experiment: |heading error| / rate p90 0.031 s); 0 = off
+  angle_rate_window_s: 0.1    # the platform rate is the larger |mean rate| over this window before and after the stamp

@@ -59,3 +59,12 @@ def landmark_covariance(model, cov_params, distance_m, ray_heading_rad, area_px,
     g = np.array([-float(lever_xy_m[1]), float(lever_xy_m[0]), 1.0])
     cov[2, 2] = 0.0
     return cov + (sigma_phi ** 2 * g[:, None]) * g
+
+
+def add_platform_angle_term(cov, jacobian, theta_p_sigma_rad, cov_params):
+    """``cov`` + sigma^2 J J': an output computed with a platform angle theta_p uncertain by
+    ``theta_p_sigma_rad`` (the platform turning while the image was taken, the angle's timing only known
+    to ``timing.angle_latency_s``), ``jacobian`` J = d output / d theta_p. sigma capped at max_sigma_rad."""
+    sigma = min(float(theta_p_sigma_rad), cov_params.max_sigma_rad)
+    J = np.asarray(jacobian, dtype=float)
+    return cov + (sigma * sigma) * np.outer(J, J)

@@ -41,6 +41,17 @@ class AngleHistory:
         j = 0 if i == 0 else len(self.times) - 1
         return self.angles[j] if abs(self.times[j] - t_s) <= max_gap_s else None
 
+    def rate(self, t_s, window_s, max_gap_s):
+        """|theta_p rate| at ``t_s``, rad/s: the larger |mean rate| over ``window_s`` before and after
+        it (``at`` at both ends; beyond the newest sample the angle is held, so a turn that has just
+        started still shows in the window before). 0 when the history cannot say."""
+        here = self.at(t_s, max_gap_s)
+        if here is None:
+            return 0.0
+        rates = [abs(here - a) / window_s for a in (self.at(t_s - window_s, max_gap_s),
+                                                    self.at(t_s + window_s, max_gap_s)) if a is not None]
+        return max(rates, default=0.0)
+
 
 class FrameGate:
     """Accepts images in stamp order and counts the ones never seen (gaps in header.seq)."""

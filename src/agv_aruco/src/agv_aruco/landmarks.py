@@ -15,7 +15,7 @@ from agv_common.angles import wrap_angle
 from agv_common.device import T_map_landmark, diamond_inner_corners_local
 from agv_common.transforms import inv_T, make_T, pose2d_from_T
 
-from agv_aruco.covariance import landmark_covariance
+from agv_aruco.covariance import add_platform_angle_term, landmark_covariance
 from agv_aruco.markers import face_pitch, shoelace_area, solve_pnp_all
 from agv_aruco.planar import MAP_POINTS, base_camera, camera_base, fit_planar
 
@@ -153,12 +153,15 @@ def choose_candidate(candidates, ambiguity_ratio, theta_p_rad, hardware, planar=
     return min(ranked[:2], key=lambda c: upright_tilt(c[0], theta_p_rad, hardware))
 
 
-def estimate_landmark(landmark, landmark_set, inner_px, marker_px, theta_p_rad, hardware, K, D, params):
+def estimate_landmark(landmark, landmark_set, inner_px, marker_px, theta_p_rad, hardware, K, D, params,
+                      theta_p_sigma_rad=0.0):
     """One diamond -> LandmarkEstimate, None when its pose cannot be solved, or ``AMBIGUOUS`` when two
     pose branches fit about equally well with headings more than ``max_ambiguous_heading_gap_rad`` apart.
 
     ``inner_px`` (4, 2) the inner corners TL, TR, BR, BL; ``marker_px`` dict marker id -> (4, 2)
-    corners of the diamond's markers (used when ``landmark.use_marker_corners``).
+    corners of the diamond's markers (used when ``landmark.use_marker_corners``). ``theta_p_sigma_rad``:
+    how uncertain ``theta_p_rad`` is (the platform turning while the image was taken), propagated
+    into the covariance through d pose / d theta_p.
     """
     seen = [i for i, m in enumerate(landmark.marker_ids) if m in marker_px and params.landmark.use_marker_corners]
     obj = diamond_points_local(landmark_set, landmark.marker_ids, tuple(seen))
@@ -190,7 +193,19 @@ def estimate_landmark(landmark, landmark_set, inner_px, marker_px, theta_p_rad, 
     area = 9.0 * shoelace_area(inner_px)   # the whole 3x3 diamond
     cov = landmark_covariance(params.covariance.landmark, params.covariance, distance, ray, area, rms, view_angle,
                               1.5 * landmark_set.square_length_m, (pose[0] - landmark.x, pose[1] - landmark.y), gap)
+    if theta_p_sigma_rad > 0.0:
+        cov = add_platform_angle_term(cov, platform_angle_jacobian(T_cam_lm, landmark, theta_p_rad, hardware),
+                                      theta_p_sigma_rad, params.covariance)
     return LandmarkEstimate(landmark.id, pose, cov, distance, rms, T_cam_lm, img[:4])
+
+
+def platform_angle_jacobian(T_camera_landmark, landmark, theta_p_rad, hardware, step_rad=1e-4):
+    """d (x, y, theta) of base_link in map / d theta_p through the exact chain (Eqs. 19-23), central
+    difference: the camera stays where the image puts it, so a platform angle error turns the base
+    about the platform axis (theta by -1 per rad, the position by the lever base - axis)."""
+    a = robot_pose_from_landmark(T_camera_landmark, landmark, theta_p_rad + step_rad, hardware)
+    b = robot_pose_from_landmark(T_camera_landmark, landmark, theta_p_rad - step_rad, hardware)
+    return np.array([a[0] - b[0], a[1] - b[1], float(wrap_angle(a[2] - b[2]))]) / (2.0 * step_rad)
 
 
 def camera_xy_in_map(pose, T_base_camera):

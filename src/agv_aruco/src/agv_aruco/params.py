@@ -67,6 +67,8 @@ class TimingParams:
     odom_max_age_s: float
     log_throttle_s: float
     stats_period_s: float
+    angle_latency_s: float
+    angle_rate_window_s: float
 
 
 @dataclass(frozen=True)
@@ -183,7 +185,8 @@ def params_from_dict(d):
     tim = _get(d, "timing", "")
     timing = TimingParams(*(_positive(tim, k, "timing.") for k in
                             ("angle_history_s", "angle_max_gap_s", "odom_max_age_s", "log_throttle_s",
-                             "stats_period_s")))
+                             "stats_period_s")),
+                          _nonneg(tim, "angle_latency_s", "timing."), _positive(tim, "angle_rate_window_s", "timing."))
     dictionary = str(_get(d, "dictionary", ""))
     return ArucoParams(dictionary, method, detector, _nonneg(d, "min_marker_area_px", ""),
                        _positive(d, "max_reprojection_error_px", ""),

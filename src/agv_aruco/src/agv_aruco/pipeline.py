@@ -88,8 +88,9 @@ class VisionPipeline:
             return [], []
         return [np.asarray(c, dtype=float).reshape(4, 2) for c in corners], [int(i) for i in ids.reshape(-1)]
 
-    def process(self, gray, K, D, theta_p_rad, ekf_pose=None, method=None):
-        """Run the whole pipeline on one grey image. ``ekf_pose`` (x, y, theta) in map or None."""
+    def process(self, gray, K, D, theta_p_rad, ekf_pose=None, method=None, theta_p_sigma_rad=0.0):
+        """Run the whole pipeline on one grey image. ``ekf_pose`` (x, y, theta) in map or None;
+        ``theta_p_sigma_rad``: uncertainty of ``theta_p_rad`` (platform turning), widens the landmark fixes."""
         result = FrameResult()
         counts = collections.Counter()
         corners, ids = self.detect(gray)
@@ -111,7 +112,8 @@ class VisionPipeline:
                 result.devices.append(estimate)
         if landmark_markers:
             try:
-                result.landmarks = self._landmarks(gray, landmark_markers, K, D, theta_p_rad, counts)
+                result.landmarks = self._landmarks(gray, landmark_markers, K, D, theta_p_rad, counts,
+                                                   theta_p_sigma_rad)
             except NUMERICAL_ERRORS:
                 counts["numerical_error"] += 1
         self.counters.update(counts)
@@ -187,7 +189,7 @@ class VisionPipeline:
             return estimate_rigid(robot_id, observations, theta_p_rad, self.hardware, K, D, self.params)
         return estimate_paper(robot_id, observations, theta_p_rad, self.hardware, self.params)
 
-    def _landmarks(self, gray, markers, K, D, theta_p_rad, counts):
+    def _landmarks(self, gray, markers, K, D, theta_p_rad, counts, theta_p_sigma_rad=0.0):
         """Landmark fixes from the map's diamonds whose 4 markers were all detected. The diamond is
         identified by its marker ids (no second detection: cv2 detectDiamonds cost as much as a
         whole fix); the 4 markers must sit where the map's diamond has them, else ``unknown_diamond``."""
@@ -198,7 +200,8 @@ class VisionPipeline:
             try:
                 inner = self._inner_corners(gray, landmark, markers)
                 est = None if inner is None else estimate_landmark(
-                    landmark, self.landmarks, inner, markers, theta_p_rad, self.hardware, K, D, self.params)
+                    landmark, self.landmarks, inner, markers, theta_p_rad, self.hardware, K, D, self.params,
+                    theta_p_sigma_rad)
             except NUMERICAL_ERRORS:
                 counts["numerical_error"] += 1
                 continue

@@ -148,11 +148,16 @@ class ArucoNode:
         except ImageError as err:
             self.reject("bad_camera_info", str(err))
             return
-        theta_p = self.angles.at(rospy.get_time() if stamp == 0.0 else stamp, self.params.timing.angle_max_gap_s)
+        timing = self.params.timing
+        t_image = rospy.get_time() if stamp == 0.0 else stamp
+        theta_p = self.angles.at(t_image, timing.angle_max_gap_s)
         if theta_p is None:
             self.reject("no_platform_angle", "no platform/angle near the image stamp %.3f" % stamp)
             return
-        result = self.pipeline.process(gray, K, D, theta_p, self.ekf_pose(stamp))
+        # platform/angle is stamped on arrival: while the platform turns, theta_p is uncertain by rate x latency
+        theta_p_sigma = timing.angle_latency_s * self.angles.rate(t_image, timing.angle_rate_window_s,
+                                                                  timing.angle_max_gap_s)
+        result = self.pipeline.process(gray, K, D, theta_p, self.ekf_pose(stamp), theta_p_sigma_rad=theta_p_sigma)
         self.counts.update(result.rejections)
         self.counts["processed"] += 1
         self.publish(msg.header.stamp, result)

@@ -25,6 +25,8 @@ def test_defaults_load():
     (("max_reprojection_error_px",), -1.0, "max_reprojection_error_px"),
     (("covariance", "device_paper", "position_floor_m"), 0.0, "covariance.device_paper.position_floor_m"),
     (("timing", "angle_max_gap_s"), "soon", "timing.angle_max_gap_s"),
+    (("timing", "angle_latency_s"), -0.01, "timing.angle_latency_s"),
+    (("timing", "angle_rate_window_s"), 0.0, "timing.angle_rate_window_s"),
     (("landmark", "planar_refine"), "yes", "landmark.planar_refine"),
     (("detector", "edge_refine_side_fraction"), [0.8, 0.2], "detector.edge_refine_side_fraction"),
     (("detector", "edge_refine_side_fraction"), 0.5, "detector.edge_refine_side_fraction"),

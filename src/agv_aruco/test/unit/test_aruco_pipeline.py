@@ -8,6 +8,7 @@ import pytest
 from agv_common.angles import angle_diff
 from agv_common.transforms import make_T, relative2d, upright_face_rotation
 
+from agv_aruco import landmarks
 from agv_aruco.pipeline import VisionPipeline, estimate_for
 
 
@@ -143,3 +144,65 @@ def test_landmark_fix_at_the_start_pose_is_consistent_and_correlated(params, har
     assert len(sig.get(1, [])) >= 10 and len(sig.get(2, [])) >= 5
     assert np.median(sig[1]) > 1.5 * np.median(sig[2])                    # head-on vs 35 deg off the normal
     assert nees_p90_ratio(nees, 3) < 1.5
+
+
+# Robot 3's true pose in make_experiment's bag (2026-12-13, placement noise included): static, it sees
+# landmark 4 head-on from 0.9 m and landmarks 2/3 obliquely while its platform sweeps.
+ROBOT3_TRUE_POSE = (2.72905, 2.12264, math.radians(-177.2697))
+
+
+@pytest.mark.parametrize("noisy", [False, True])
+def test_no_per_landmark_heading_bias_at_robot3s_static_pose(params, hardware, scenario, fresh_renderer, noisy):
+    """The EKF's gate lock-outs of robot 3 looked like a ~2 deg bias of the head-on landmark 4. Rendered
+    at its true pose, every landmark's fix is within 0.25 deg and within its claimed heading sigma
+    (measured: landmark 4 -0.14..+0.08 deg noise-free, sigma 0.22 deg; landmarks 2/3 within 0.1 deg,
+    sigma 0.12-0.16 deg), and landmark 4's mean error over the head-on sweep is below 0.1 deg: the
+    fixes at rest agree with each other and with the truth (landmark 4 was the right one)."""
+    renderer = fresh_renderer
+    pipeline = VisionPipeline(params, 3, hardware, scenario)
+    rng = np.random.default_rng(31) if noisy else None
+    errors = {}
+    for theta_p_deg in (-95, -90, -85, -80, -75, -65, -60, -50, -45, -40):
+        theta_p = math.radians(theta_p_deg)
+        image = renderer.render_from_pose(ROBOT3_TRUE_POSE, theta_p, [], rng=rng)
+        for est in pipeline.process(image, renderer.K, renderer.D, theta_p, None).landmarks:
+            e = angle_diff(est.robot_pose[2], ROBOT3_TRUE_POSE[2])
+            assert abs(math.degrees(e)) < 0.25
+            assert abs(e) < 1.2 * math.sqrt(est.covariance[2, 2])
+            errors.setdefault(est.landmark_id, []).append(e)
+    assert len(errors.get(4, [])) == 5 and len(errors.get(3, [])) >= 3 and len(errors.get(2, [])) >= 3
+    assert abs(math.degrees(np.mean(errors[4]))) < 0.1
+
+
+def test_a_turning_platform_widens_the_landmark_fix(params, hardware, scenario, fresh_renderer):
+    """make experiment: with the platform turning at ~3 rad/s, robot 3's landmark fixes were 1.6-7 deg
+    off (platform/angle is stamped on arrival: the angle taken for the image is some 10-40 ms old) with a
+    claimed heading sigma of 0.12-0.16 deg, so the EKF took them and then gated out the right ones.
+    Rendered at theta_p, processed with theta_p - 0.03 rad (10 ms at 3 rad/s): the error is that offset,
+    the theta_p sigma (3 rad/s x timing.angle_latency_s) makes it consistent, d pose / d theta_p is the
+    pose's real change, and sigma 0 leaves the covariance as it was."""
+    renderer = fresh_renderer
+    pipeline = VisionPipeline(params, 3, hardware, scenario)
+    theta_p, lag = math.radians(-60.0), 0.03
+    image = renderer.render_from_pose(ROBOT3_TRUE_POSE, theta_p, [], rng=None)
+    K, D = renderer.K, renderer.D
+    plain = {e.landmark_id: e for e in pipeline.process(image, K, D, theta_p - lag, None).landmarks}
+    zero = {e.landmark_id: e for e in pipeline.process(image, K, D, theta_p - lag, None,
+                                                       theta_p_sigma_rad=0.0).landmarks}
+    sigma = 3.0 * params.timing.angle_latency_s
+    wide = {e.landmark_id: e for e in pipeline.process(image, K, D, theta_p - lag, None,
+                                                       theta_p_sigma_rad=sigma).landmarks}
+    est = wide[3]
+    e = np.array([est.robot_pose[0] - ROBOT3_TRUE_POSE[0], est.robot_pose[1] - ROBOT3_TRUE_POSE[1],
+                  angle_diff(est.robot_pose[2], ROBOT3_TRUE_POSE[2])])
+    assert abs(e[2] - lag) < 0.003                                  # the heading is off by the lag
+    assert float(e @ np.linalg.solve(plain[3].covariance, e)) > 100.0   # claimed sigma 0.12 deg: absurd
+    assert float(e @ np.linalg.solve(est.covariance, e)) < 3.0          # widened: consistent
+    assert math.sqrt(est.covariance[2, 2]) > 0.9 * sigma
+    np.testing.assert_array_equal(zero[3].covariance, plain[3].covariance)
+    J = landmarks.platform_angle_jacobian(est.T_camera_landmark, scenario.landmarks.items[2], theta_p - lag,
+                                          hardware)
+    assert abs(J[2] + 1.0) < 1e-3
+    step = {e.landmark_id: e for e in pipeline.process(image, K, D, theta_p - lag + 0.01, None).landmarks}[3]
+    moved = np.array(step.robot_pose[:2]) - np.array(est.robot_pose[:2])
+    np.testing.assert_allclose(moved, 0.01 * J[:2], atol=2e-5)
