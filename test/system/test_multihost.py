@@ -22,7 +22,7 @@ camera draws the others where they are and theirs draw robot 1 where it is, as r
 0.38 m at 26.8 s). Everything else to and from robot 1 (master, recorder, the other robots' network
 odometry) is cut; test_link_cut_leaves_only_the_physical_world checks that routing.
 
-Stale obstacles (KNOWN_LIMIT, now False: strict). Found: robots 1 and 2 passed closer than r =
+Stale obstacles. Found: robots 1 and 2 passed closer than r =
 0.45 m. Thirteen runs: 0.400-0.500 m (median 0.410 m) at 25-27 s, at the rejoin; four with a
 contact (0.3997-0.3999 m < 2 body radii; the world node counted 1). Cause, not the rig:
 agv_apf_control's ObstacleTracker (obstacle_source both) used a robot's last network position as
@@ -34,17 +34,13 @@ know robot 1 at all. A real WiFi drop-out does the same, so the fix is in the co
 agv_apf_control now grows a stale robot's r and R by stale_growth_m_s (0.25 m/s = max_v) x
 (age - stale_grace_s 0.5 s), at most stale_growth_max_m 1.0 m (a bound on where it can be; its
 README "Stale obstacles"). With it, four runs (2026-12-13 06:58-07:07 UTC, load average 1-18; the
-last three with KNOWN_LIMIT False and the final parameters, all passed): pair 1-2 in the cut's
+last three with the strict check and the final parameters, all passed): pair 1-2 in the cut's
 window 0.666-0.742 m (robot 2 now keeps away from the whole region robot 1 can have reached),
 0.560-0.563 m over the whole run (at the later, normal encounter), 0 contacts, every pair >= 0.560 m;
 robot 2 still drops robot 1 at cut + 6 s (``encounter.unaware_s`` 0.55-0.65 s, before 1.75-2.2 s),
 harmless now that it has stayed clear; final tracking 0.08-0.34 cm. The price: robot 1's tracking
-RMSE after the cut 9.9-13.8 cm (5.7 cm in the last run before): the detour is wider.
-KNOWN_LIMIT = True brings back the exemption (pair 1-2 inside the cut's window, the cut until
-RECOVERY_S after the rejoin: "min distance" and "contacts" reported in figures ``encounter``,
-``known_limit_failed``, ``sim_contacts`` and a pytest warning instead of asserted; that pair
-outside the window and every other pair held to r, every world-node contact must be that pair
-inside the window).
+RMSE after the cut 9.9-13.8 cm (5.7 cm in the last run before): the detour is wider. Every pair is
+now held to r over the whole run; figure ``encounter`` reports pair 1-2 inside the cut's window.
 
 rospy logging and the master: with ``/rosout_disable_topics_generation`` unset, every rospy log call
 (rospy.loginfo/_throttle, logwarn, ...) asks the master for it over XMLRPC (ros/ros_comm#2337), so a
@@ -66,7 +62,6 @@ import signal
 import subprocess
 import sys
 import time
-import warnings
 
 import numpy as np
 import pytest
@@ -83,7 +78,6 @@ CUT_AT_S = 20.0             # after the start signal, s: mid-encounter (robot 4 
 CUT_S = 5.0                 # link down this long, s
 REJOIN_MAX_S = 15.0         # robot 1's topics must reach the master's bag within this after the restore
 PARTNER = 2                 # the moving robot robot 1 meets during the cut (within R from ~21 to ~37 s)
-KNOWN_LIMIT = False         # True: pair 1-2 in the cut's window reported, not asserted (docstring); False: strict
 RECOVERY_S = 1.0            # the window ends this long after robot 1's rejoin: the APF then has fresh positions
                             # (measured: pair 1-2 >= 0.52 m from 1 s after the rejoin in 13 runs, 0.40-0.51 m at it), s
 MIN_RATE_FRACTION = 0.5     # during the cut, robot 1's own loop runs at >= this fraction of its rate before
@@ -424,13 +418,9 @@ def judge(out, master_bag, local_bag, scenario, start, t_cut, t_restore, extra, 
     active = {CUT_ROBOT: _active_obstacles(local_bag, CUT_ROBOT), PARTNER: _active_obstacles(master_bag, PARTNER)}
     encounter = encounter_figures(run, active, report.apf_radii(cfg)[1], 2.0 * hardware.body_radius_m,
                                   t_cut, t_restore, cut["rejoin_delay_s"], cfg.sample_dt_s)
-    pair = ("robot%d" % CUT_ROBOT, "robot%d" % PARTNER)
-    exempt = {"%s %s" % (name, what) for name in pair for what in ("min distance", "contacts")}
-    exempt = exempt if KNOWN_LIMIT else set()
-    known = [[name, bool(ok), text] for name, ok, text in checks if not ok and name in exempt]
     sim_contacts = _sim_contacts(master_bag)
     figures = dict(extra, robot="robot%d" % CUT_ROBOT, camera_rate_hz=hardware.camera.rate_hz, out_dir=out)
-    figures.update({"cut": cut, "encounter": encounter, "known_limit_failed": known, "sim_contacts": sim_contacts,
+    figures.update({"cut": cut, "encounter": encounter, "sim_contacts": sim_contacts,
                     "robots": {k: {key: v[key] for key in ("ekf_rmse_xy_m", "ekf_max_xy_m", "track_final_m",
                                                           "min_distance_m", "min_distance_to_m", "contacts")
                                    if key in v}
@@ -444,26 +434,13 @@ def judge(out, master_bag, local_bag, scenario, start, t_cut, t_restore, extra, 
 
     assert alive_in_cut, "a process of robot %d ended during the cut" % CUT_ROBOT
     assert ekf_alive, "robot %d's EKF node did not answer after the run" % CUT_ROBOT
-    failed = [c for c in checks if not c[1] and c[0] not in exempt]
+    failed = [c for c in checks if not c[1]]
     assert not failed, "one-machine bounds not met across hosts: %s" % failed
-    r_m = cfg.bounds["min_distance_m"]
-    if exempt:
-        # the exemption is pair 1-2 inside the cut's window only: their other pairs and the rest of the run are strict
-        for name in pair:
-            others = {k: v for k, v in metrics["robots"][name]["min_distance_to_m"].items() if k not in pair}
-            assert all(v >= r_m for v in others.values()), (name, others)
-        assert encounter["min_distance_outside_m"] >= r_m, encounter
-        outside = [c for c in sim_contacts if {c[1], c[2]} != set(pair) or not
-                   encounter["window_s"][0] <= c[0] - run.start_time_s <= encounter["window_s"][1]]
-        assert not outside, "the world node counted contacts besides the known limit: %s" % outside
-        if known or sim_contacts:
-            warnings.warn("known limit (docstring): robots %d and %d during the cut: %s, world contacts %s, "
-                          "encounter %s" % (CUT_ROBOT, PARTNER, known, sim_contacts, encounter), stacklevel=1)
-    else:
-        for name, m in metrics["robots"].items():
-            assert m["contacts"] == 0, "%s touched another robot" % name
-        if run.sim_contact_count is not None:
-            assert run.sim_contact_count == 0, "the world node counted %d contacts" % run.sim_contact_count
+    for name, m in metrics["robots"].items():
+        assert m["contacts"] == 0, "%s touched another robot" % name
+    assert not sim_contacts, "the world node counted contacts: %s" % sim_contacts
+    if run.sim_contact_count is not None:
+        assert run.sim_contact_count == 0, "the world node counted %d contacts" % run.sim_contact_count
     # robot 1 kept its own loop: localizing, detecting, driving, with bounded error, while cut off
     # (mid-encounter the behaviour tree may aim the camera at the robots for the whole cut: landmarks or robots)
     assert cut["ekf_during"]["samples"] > 0 and cut["landmark_obs_during"] + cut["device_obs_during"] > 0, cut

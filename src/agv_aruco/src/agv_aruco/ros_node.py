@@ -154,9 +154,8 @@ class ArucoNode:
         if theta_p is None:
             self.reject("no_platform_angle", "no platform/angle near the image stamp %.3f" % stamp)
             return
-        # platform/angle is stamped on arrival: while the platform turns, theta_p is uncertain by rate x latency
-        theta_p_sigma = timing.angle_latency_s * self.angles.rate(t_image, timing.angle_rate_window_s,
-                                                                  timing.angle_max_gap_s)
+        theta_p_sigma = self.angles.timing_sigma(t_image, timing.angle_latency_s, timing.angle_rate_window_s,
+                                                 timing.angle_max_gap_s)
         result = self.pipeline.process(gray, K, D, theta_p, self.ekf_pose(stamp), theta_p_sigma_rad=theta_p_sigma)
         self.counts.update(result.rejections)
         self.counts["processed"] += 1

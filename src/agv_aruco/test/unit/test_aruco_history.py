@@ -56,3 +56,5 @@ def test_platform_rate_around_a_stamp():
         newest.add(t, 3.0 * max(t - 1.0, 0.0))
     assert abs(newest.rate(1.12, 0.1, 0.25) - (3.0 * 0.1 - 3.0 * 0.02) / 0.1) < 1e-9
     assert AngleHistory(1.0).rate(1.0, 0.1, 0.25) == 0.0        # empty history: nothing to say
+    assert abs(h.timing_sigma(1.25, 0.03, 0.1, 0.25) - 0.09) < 1e-9   # 30 ms of timing at 3 rad/s
+    assert h.timing_sigma(0.5, 0.03, 0.1, 0.25) == 0.0          # a still platform: no timing error
