@@ -27,6 +27,10 @@ device:
     center_z_m: 0.275
   platform_z_m: 0.25        # origin of platform_link above the floor (top of the hexagon part)
   ids_per_robot: 10         # robot k owns 10(k-1)+1 .. 10(k-1)+10 (SPEC Sec. 2)
+  # Measured placement of printed markers on their faces (device calibration, docs/CALIBRATION.md):
+  # marker_id: [dx, dy, dz (m), roll, pitch, yaw (rad)] of the marker in its nominal face frame
+  # (x right, y up, z out of the face); markers not listed sit as designed. Empty = as designed.
+  marker_offsets: {}
 camera:                     # RealSense-like colour stream
   mount_xyz_m: [0.03, 0.0, 0.08]   # optical centre in platform_link
   width_px: 640

@@ -254,10 +254,37 @@ class RobotHardware:
     ids_per_robot: int
     camera: Camera
     servo: Servo
+    # per-face marker placement as measured by device calibration: ((marker_id, (dx, dy, dz [m],
+    # roll, pitch, yaw [rad])), ...) of the printed marker in its nominal face frame; () = as designed
+    marker_offsets: Tuple[Tuple[int, Tuple[float, ...]], ...] = ()
+
+    def marker_offset(self, marker_id):
+        """The (dx, dy, dz, roll, pitch, yaw) offset of a marker, or None when it sits as designed."""
+        for mid, offset in self.marker_offsets:
+            if mid == marker_id:
+                return offset
+        return None
 
 
 def _part(d, where):
     return DevicePart(*(_positive(d, k, where) for k in ("apothem_m", "marker_size_m", "face_height_m", "center_z_m")))
+
+
+def _marker_offsets(d):
+    """``device.marker_offsets``: {marker_id: [dx, dy, dz, roll, pitch, yaw]} (m, rad), optional."""
+    raw = d.get("marker_offsets") or {}
+    if not isinstance(raw, dict):
+        raise ConfigError("parameter 'device.marker_offsets' must map marker ids to 6 numbers")
+    out = []
+    for key, values in sorted(raw.items(), key=lambda kv: int(kv[0])):
+        try:
+            offset = tuple(float(v) for v in values)
+        except (TypeError, ValueError) as err:
+            raise ConfigError("parameter 'device.marker_offsets.%s' must be 6 numbers" % key) from err
+        if len(offset) != 6 or not all(math.isfinite(v) for v in offset):
+            raise ConfigError("parameter 'device.marker_offsets.%s' must be 6 finite numbers" % key)
+        out.append((int(key), offset))
+    return tuple(out)
 
 
 def robot_from_dict(d):
@@ -283,7 +310,7 @@ def robot_from_dict(d):
                          _part(_get(dev, "hexagon", "device"), "device.hexagon"),
                          _part(_get(dev, "cube", "device"), "device.cube"),
                          _positive(dev, "platform_z_m", "device"), int(_positive(dev, "ids_per_robot", "device")),
-                         camera, servo)
+                         camera, servo, _marker_offsets(dev))
 
 
 def load_yaml(path):

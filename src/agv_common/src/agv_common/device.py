@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from agv_common.angles import wrap_angle
-from agv_common.transforms import make_T, rot_z, upright_face_rotation
+from agv_common.transforms import make_T, rot_rpy, rot_z, upright_face_rotation
 
 HEXAGON = "hexagon"  # part 1, fixed to the robot body
 CUBE = "cube"        # part 3, turns with the platform
@@ -69,8 +69,16 @@ def face_normal_yaw(index):
     raise ValueError("face index must be 1..10, got %r" % index)
 
 
+def marker_offset_T(offset):
+    """4x4 of a marker's placement error (dx, dy, dz, roll, pitch, yaw) in its nominal face frame."""
+    return make_T(rot_rpy(*offset[3:6]), offset[:3])
+
+
 def device_faces(robot_id, hardware):
-    """The ten faces of robot ``robot_id``'s device, from ``RobotHardware`` (config.py)."""
+    """The ten faces of robot ``robot_id``'s device, from ``RobotHardware`` (config.py).
+
+    A face whose marker has a calibrated ``hardware.marker_offsets`` entry gets the marker's
+    measured pose: the nominal face frame times the offset (device calibration)."""
     faces = []
     ax, ay = hardware.axis_xy_m
     for index in range(1, HEXAGON_FACES + CUBE_FACES + 1):
@@ -82,9 +90,13 @@ def device_faces(robot_id, hardware):
             centre = np.array([ax, ay, part.center_z_m]) + part.apothem_m * normal
         else:  # platform_link sits on the axis at platform_z_m
             centre = np.array([0.0, 0.0, part.center_z_m - hardware.platform_z_m]) + part.apothem_m * normal
-        faces.append(Face(marker_id_range(robot_id, hardware.ids_per_robot)[index - 1],
-                          HEXAGON if is_hexagon else CUBE, index, alpha, part.marker_size_m,
-                          part.apothem_m, make_T(upright_face_rotation(alpha), centre)))
+        marker_id = marker_id_range(robot_id, hardware.ids_per_robot)[index - 1]
+        T_part_face = make_T(upright_face_rotation(alpha), centre)
+        offset = hardware.marker_offset(marker_id)
+        if offset is not None:
+            T_part_face = T_part_face @ marker_offset_T(offset)
+        faces.append(Face(marker_id, HEXAGON if is_hexagon else CUBE, index, alpha, part.marker_size_m,
+                          part.apothem_m, T_part_face))
     return faces
 
 

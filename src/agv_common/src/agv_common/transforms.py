@@ -17,6 +17,20 @@ def rot_z(yaw_rad):
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
+def rot_rpy(roll_rad, pitch_rad, yaw_rad):
+    """Rotation matrix (3x3) R_z(yaw) R_y(pitch) R_x(roll) (fixed-axis x, then y, then z)."""
+    cr, sr = math.cos(roll_rad), math.sin(roll_rad)
+    cp, sp = math.cos(pitch_rad), math.sin(pitch_rad)
+    rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
+    ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
+    return rot_z(yaw_rad) @ ry @ rx
+
+
+def rpy_of(R):
+    """(roll, pitch, yaw) in rad of a rotation matrix, the inverse of ``rot_rpy`` (|pitch| < pi/2)."""
+    return (math.atan2(R[2, 1], R[2, 2]), math.asin(max(-1.0, min(1.0, -R[2, 0]))), math.atan2(R[1, 0], R[0, 0]))
+
+
 def make_T(R, t):
     """Homogeneous 4x4 from a 3x3 rotation and a translation of shape (3,)."""
     T = np.eye(4)

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from agv_common import config, device
+from agv_common import config, device, transforms
 from agv_common.angles import angle_diff, wrap_angle
 from agv_common.transforms import (compose2d, inv_T, inverse2d, make_T, pose2d_from_T, relative2d, rot_z,
                                    T_from_pose2d, upright_face_rotation, yaw_from_quaternion, quaternion_from_yaw)
@@ -105,3 +105,28 @@ def test_robot_names():
     assert config.robot_name(4) == "robot4" and config.robot_id_from_name("/robot12/") == 12
     with pytest.raises(config.ConfigError):
         config.robot_id_from_name("turtle")
+
+
+def test_marker_offsets_from_robot_yaml_move_only_their_faces():
+    d = config.load_yaml(config.default_paths()["robot"])
+    nominal = config.robot_from_dict(d)
+    d["device"]["marker_offsets"] = {3: [0.002, -0.001, 0.0005, 0.0, 0.0, 0.02]}
+    calibrated = config.robot_from_dict(d)
+    assert calibrated.marker_offset(3) == (0.002, -0.001, 0.0005, 0.0, 0.0, 0.02)
+    assert calibrated.marker_offset(4) is None
+    before, after = device.device_faces(1, nominal), device.device_faces(1, calibrated)
+    for a, b in zip(before, after):
+        if a.marker_id != 3:
+            assert np.array_equal(a.T_part_face, b.T_part_face)
+    moved = np.linalg.inv(before[2].T_part_face) @ after[2].T_part_face
+    assert np.allclose(moved[:3, 3], [0.002, -0.001, 0.0005])
+    assert transforms.rpy_of(moved[:3, :3]) == pytest.approx((0.0, 0.0, 0.02))
+    d["device"]["marker_offsets"] = {3: [0.0, 1.0]}
+    with pytest.raises(config.ConfigError, match="marker_offsets.3"):
+        config.robot_from_dict(d)
+
+
+def test_rpy_round_trip():
+    R = transforms.rot_rpy(0.1, -0.2, 0.3)
+    assert transforms.rpy_of(R) == pytest.approx((0.1, -0.2, 0.3))
+    assert np.allclose(R @ R.T, np.eye(3))

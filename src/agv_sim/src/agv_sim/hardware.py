@@ -10,9 +10,9 @@ import math
 
 import numpy as np
 
-from agv_common import device
 from agv_common.transforms import T_from_pose2d
 
+from agv_sim import imperfections as imp_mod
 from agv_sim.drive import DiffDrive
 from agv_sim.occlusion import Occlusions
 from agv_sim.render import CameraRenderer
@@ -64,20 +64,28 @@ class Schedule:
 
 
 class SimRobot:
-    """``hardware``: config.RobotHardware; ``scenario``: config.Scenario; ``params``: SimParams."""
+    """``hardware``: config.RobotHardware (nominal); ``scenario``: config.Scenario; ``params``:
+    SimParams; ``imperfections``: agv_sim.imperfections.Imperfections (the lab's errors; none by
+    default). The drive, servo and camera follow the TRUE robot (``self.truth``), every output is
+    what the real sensors would report."""
 
-    def __init__(self, robot_id, hardware, scenario, params, start_s=0.0, render=True):
+    def __init__(self, robot_id, hardware, scenario, params, start_s=0.0, render=True, imperfections=None):
         self.robot_id, self.hardware, self.params = robot_id, hardware, params
+        self.imperfections = imperfections or imp_mod.Imperfections()
+        truths = {r.id: imp_mod.draw_robot(self.imperfections, r.id, hardware) for r in scenario.robots}
+        self.truth = truths.get(robot_id) or imp_mod.draw_robot(self.imperfections, robot_id, hardware)
         seeds = np.random.SeedSequence(params.hardware.seed * 1000 + robot_id).spawn(4)
         self.rng_place, rng_drive, rng_servo, self.rng_camera = (np.random.default_rng(s) for s in seeds)
         hp = params.hardware
         pose = true_start_pose(scenario.robot(robot_id).initial_pose, hp.placement_std_xy_m,
                                hp.placement_std_theta_rad, self.rng_place)
-        self.drive = DiffDrive(hardware.drive, params.drive, pose, rng_drive)
+        self.drive = DiffDrive(hardware.drive, imp_mod.true_drive_params(params.drive, self.truth), pose, rng_drive)
         self.servo = AX12Servo(hardware.servo, params.servo, 0.0, rng_servo)
         self.external_servo = hp.servo == "external"
         self.t_s = start_s
-        self.renderer = CameraRenderer(hardware, scenario, params.render) if render else None
+        self.renderer = CameraRenderer(self.truth.hardware, imp_mod.true_scenario(self.imperfections, scenario),
+                                       params.render, {rid: t.hardware for rid, t in truths.items()}) \
+            if render else None
         self.others = {}
         self.occlusions = Occlusions()
         self.schedules = {TICKS: Schedule(hp.ticks_rate_hz), ANGLE: Schedule(hp.angle_rate_hz),
@@ -142,10 +150,14 @@ class SimRobot:
 
     # ------------------------------------------------------------------ outputs
 
+    def true_platform_angle(self):
+        """The platform's true angle: the servo's own (reported) angle plus its zero offset, rad."""
+        return self.servo.theta_rad + self.truth.servo_zero_rad
+
     def state(self, stamp_s):
         x, y, theta = self.drive.pose
         return RobotState(self.robot_id, stamp_s, x, y, theta, self.drive.v_m_s, self.drive.omega_rad_s,
-                          self.servo.theta_rad, self.servo.rate_rad_s)
+                          self.true_platform_angle(), self.servo.rate_rad_s)
 
     def others_at(self, t_s):
         """[(robot_id, pose2d, theta_p)] of the other robots extrapolated to t_s."""
@@ -153,11 +165,15 @@ class SimRobot:
         return [(rid,) + extrapolate(s, t_s, max_s) for rid, s in sorted(self.others.items())]
 
     def T_map_camera(self):
-        return T_from_pose2d(self.drive.pose) @ device.T_base_camera(self.servo.theta_rad, self.hardware)
+        """The true optical frame in map (true pose, platform angle and camera mount)."""
+        return T_from_pose2d(self.drive.pose) @ self.truth.T_base_camera(self.true_platform_angle())
 
     def render(self, t_s, noisy=True):
         """The camera frame at t_s, without the landmarks and robots occluded for this robot."""
         hidden_landmarks, hidden_robots = self.occlusions.hidden_for(self.robot_id)
         others = [o for o in self.others_at(t_s) if o[0] not in hidden_robots]
-        return self.renderer.render(self.T_map_camera(), others, self.rng_camera if noisy else None,
-                                    hidden_landmarks=hidden_landmarks)
+        image = self.renderer.render(self.T_map_camera(), others, self.rng_camera if noisy else None,
+                                     hidden_landmarks=hidden_landmarks)
+        yaw_rate = self.drive.omega_rad_s + self.servo.rate_rad_s
+        return imp_mod.motion_blur(image, yaw_rate, self.truth.hardware.camera.fx_px,
+                                   self.imperfections.motion_blur_exposure_s)

@@ -17,11 +17,8 @@ def test_state_messages_round_trip_and_label_their_fields():
 
 
 def test_camera_info_carries_robot_yaml_intrinsics():
-    node = object.__new__(ros_node.HardwareNode)
-    node.hardware = config.load_robot(config.default_paths()["robot"])
-    node.name = "robot2"
-    info = node._camera_info()
-    cam = node.hardware.camera
+    cam = config.load_robot(config.default_paths()["robot"]).camera
+    info = ros_node.camera_info_msg(cam, "robot2/camera_color_optical_frame")
     assert (info.width, info.height) == (cam.width_px, cam.height_px)
     assert info.header.frame_id == "robot2/camera_color_optical_frame"
     assert list(info.K) == [cam.fx_px, 0.0, cam.cx_px, 0.0, cam.fy_px, cam.cy_px, 0.0, 0.0, 1.0]
