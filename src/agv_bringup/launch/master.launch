@@ -2,8 +2,11 @@
   <!-- What runs on the lab PC (roslaunch starts the roscore): the scenario in /scenario, rviz with
        agv_bringup/rviz/agv.rviz (installed with the package; the workspace's rviz/agv.rviz links to it) and the markers node (/viz/markers), the start signal (/experiment/start) and the
        recorder (rosbag of every topic the evaluation reads). Publishes no TF.
-       Real robots: start robot.launch sim:=false load_scenario:=false on each robot with ROS_MASTER_URI
-       pointing here; ground truth comes from the lab's vrpn_client_node (/vrpn_client_node/robotN/pose). -->
+       Real robots (docs/DEPLOYMENT.md): robot.launch sim:=false on each robot with ROS_MASTER_URI pointing here;
+       ground truth from OptiTrack with mocap:=vrpn (drivers/mocap_vrpn.launch, /vrpn_client_node/robotN/pose).
+       The run does not start by itself: `rosrun agv_bringup start` publishes /experiment/start once every robot
+       is localized, `rosrun agv_bringup stop` stops every controller. start:=true (the simulator's
+       sim_experiment.launch) publishes the start at the scenario's start_time_s after launch instead. -->
   <arg name="scenario" default="paper_experiment" doc="scenario name: agv_bringup/config/SCENARIO.yaml"/>
   <arg name="scenario_file" default="$(find agv_bringup)/config/$(arg scenario).yaml" doc="scenario YAML path"/>
   <arg name="rviz" default="true" doc="start rviz"/>
@@ -11,7 +14,9 @@
   <arg name="markers" default="$(arg rviz)" doc="publish /viz/markers (needed by rviz's marker display)"/>
   <arg name="record" default="true" doc="record the evaluation's topics"/>
   <arg name="bag" default="$(env HOME)/agv_$(arg scenario).bag" doc="bag file (rosbag record -O)"/>
-  <arg name="start" default="true" doc="publish /experiment/start start_time_s after launch (false: the operator does)"/>
+  <arg name="start" default="false" doc="true: publish /experiment/start start_time_s after launch; false: the operator runs `rosrun agv_bringup start`"/>
+  <arg name="mocap" default="none" doc="ground truth: vrpn (OptiTrack through vrpn_client_ros, drivers/mocap_vrpn.launch) | none"/>
+  <arg name="mocap_server" default="192.168.1.100" doc="mocap:=vrpn: the Motive PC's address"/>
   <arg name="duration" default="0" doc="end the run after this many s (0: the scenario's duration_s)"/>
   <arg name="timed" default="false" doc="true: end the whole launch after duration (the start node is required)"/>
 
@@ -22,6 +27,9 @@
     <param name="duration_s" value="$(arg duration)" type="double"/>
     <param name="shutdown_at_end" value="$(arg timed)"/>
   </node>
+  <include if="$(eval mocap == 'vrpn')" file="$(find agv_bringup)/launch/drivers/mocap_vrpn.launch">
+    <arg name="server" value="$(arg mocap_server)"/>
+  </include>
   <node if="$(arg markers)" pkg="agv_bringup" type="markers_node" name="markers" respawn="true" respawn_delay="1">
     <rosparam command="load" file="$(find agv_bringup)/config/markers.yaml"/>
   </node>

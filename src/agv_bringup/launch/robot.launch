@@ -6,23 +6,28 @@
        (sim:=false), the platform's rosserial bridge serial_node on serial_port (platform.launch); bridge:=auto
        (default) runs rosserial_python's serial_node.py when that package is installed, else ours.
        TF: robotN/base_link -> device frames (robot_state_publisher); map -> robotN/odom -> robotN/base_link (ekf).
-       A real robot's camera driver and low-level controller publish camera/color/*, wheel_ticks and
-       take cmd_vel in this namespace (INTERFACES.md); they are the lab's own launch file, included
-       here when drivers_launch:=FILE is given (it receives robot_id). -->
+       A real robot (sim:=false): the camera driver from launch/drivers/ (camera:=realsense|usb_cam|none), the base
+       driver from the lab's drivers_launch:=FILE (it receives robot_id; it publishes wheel_ticks and takes cmd_vel
+       in this namespace, INTERFACES.md "Base driver contract"), or its JointState / Odometry through
+       base:=joint_state|odometry (drivers/base_adapter.launch); driver_watchdog logs an error naming every driver
+       topic that stays silent (config/watchdog.yaml). sim has no default: a forgotten argument must not drive a
+       real robot on simulated hardware. A real robot never writes /scenario (master.launch loads it). -->
   <arg name="robot_id" doc="robot number N (namespace robotN, TF prefix robotN/, marker ids of SPEC Sec. 2)"/>
   <arg name="scenario" default="paper_experiment" doc="scenario name: agv_bringup/config/SCENARIO.yaml"/>
   <arg name="scenario_file" default="$(find agv_bringup)/config/$(arg scenario).yaml" doc="scenario YAML path"/>
-  <arg name="load_scenario" default="true" doc="load the scenario into /scenario (false when the caller already did)"/>
+  <arg name="load_scenario" default="false" doc="with sim:=true only: load the scenario into /scenario (a robot simulated alone; master.launch loads it otherwise)"/>
   <arg name="robot_config" default="$(find agv_bringup)/config/robot.yaml" doc="hardware YAML loaded into robotN/robot"/>
-  <arg name="sim" default="true" doc="true: agv_sim hardware node; false: real drivers"/>
+  <arg name="sim" doc="required: true = agv_sim hardware node; false = the real robot's drivers"/>
   <arg name="hil" default="false" doc="with sim:=true: the platform firmware in simavr (HIL) instead of the simulated servo"/>
   <arg name="moving" default="true" doc="true: run the tracking controller (control); false: a static obstacle robot"/>
   <arg name="serial_port" default="/dev/ttyACM0" doc="rosserial port of the platform's Arduino (real robot)"/>
   <arg name="bridge" default="auto" doc="platform serial bridge (real robot and HIL): auto = rosserial_python serial_node.py when installed, else rotating_platform_arduino's; ours; rosserial_python"/>
   <arg name="respawn" default="true" doc="restart aruco, bt and the description nodes when they die"/>
-  <arg name="drivers_launch" default="" doc="real robot: the lab's launch file of camera driver and low-level controller, included in robotN (args robot_id)"/>
+  <arg name="drivers_launch" default="" doc="real robot: the lab's launch file of the base driver (and any other driver), included in robotN (args robot_id)"/>
+  <arg name="camera" default="realsense" doc="real robot: camera driver, realsense | usb_cam | none (none: drivers_launch publishes camera/color/*)"/>
+  <arg name="base" default="none" doc="real robot: none (drivers_launch publishes wheel_ticks) | joint_state | odometry (base_adapter)"/>
 
-  <rosparam if="$(arg load_scenario)" command="load" file="$(arg scenario_file)" ns="/scenario"/>
+  <rosparam if="$(eval sim and load_scenario)" command="load" file="$(arg scenario_file)" ns="/scenario"/>
   <!-- Set, so rospy never asks the master for it: unset, every rospy log call of a robot whose WiFi is
        down blocks on that request until the link is back (ros/ros_comm#2337; docs/DEPLOYMENT.md).
        false keeps rosout's topic lists, the ROS default. -->
@@ -48,6 +53,15 @@
     <include if="$(eval not sim and drivers_launch != '')" file="$(arg drivers_launch)" pass_all_args="false">
       <arg name="robot_id" value="$(arg robot_id)"/>
     </include>
+    <include if="$(eval not sim and camera != 'none')" file="$(find agv_bringup)/launch/drivers/camera_$(arg camera).launch">
+      <arg name="robot_id" value="$(arg robot_id)"/>
+    </include>
+    <include if="$(eval not sim and base != 'none')" file="$(find agv_bringup)/launch/drivers/base_adapter.launch">
+      <arg name="input" value="$(arg base)"/>
+    </include>
+    <node unless="$(arg sim)" pkg="agv_bringup" type="driver_watchdog" name="driver_watchdog" respawn="true" respawn_delay="1">
+      <rosparam command="load" file="$(find agv_bringup)/config/watchdog.yaml"/>
+    </node>
 
     <!-- perception, estimation, behaviour, control -->
     <node pkg="agv_aruco" type="aruco_node" name="aruco" respawn="$(arg respawn)" respawn_delay="1">

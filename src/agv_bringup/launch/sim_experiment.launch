@@ -28,22 +28,23 @@
     <arg name="bag" value="$(arg bag)"/>
     <arg name="duration" value="$(arg duration)"/>
     <arg name="timed" value="$(arg timed)"/>
+    <arg name="start" value="true"/>   <!-- the simulated run starts by itself; real runs: rosrun agv_bringup start -->
   </include>
 
   <include file="$(find agv_bringup)/launch/robot.launch">
     <arg name="robot_id" value="1"/><arg name="moving" value="true"/>
-    <arg name="scenario_file" value="$(arg scenario_file)"/><arg name="load_scenario" value="false"/>
+    <arg name="scenario_file" value="$(arg scenario_file)"/><arg name="load_scenario" value="false"/><arg name="sim" value="true"/>
   </include>
   <include file="$(find agv_bringup)/launch/robot.launch">
     <arg name="robot_id" value="2"/><arg name="moving" value="true"/>
-    <arg name="scenario_file" value="$(arg scenario_file)"/><arg name="load_scenario" value="false"/>
+    <arg name="scenario_file" value="$(arg scenario_file)"/><arg name="load_scenario" value="false"/><arg name="sim" value="true"/>
   </include>
   <include file="$(find agv_bringup)/launch/robot.launch">
     <arg name="robot_id" value="3"/><arg name="moving" value="false"/>
-    <arg name="scenario_file" value="$(arg scenario_file)"/><arg name="load_scenario" value="false"/>
+    <arg name="scenario_file" value="$(arg scenario_file)"/><arg name="load_scenario" value="false"/><arg name="sim" value="true"/>
   </include>
   <include file="$(find agv_bringup)/launch/robot.launch">
     <arg name="robot_id" value="4"/><arg name="moving" value="false"/>
-    <arg name="scenario_file" value="$(arg scenario_file)"/><arg name="load_scenario" value="false"/>
+    <arg name="scenario_file" value="$(arg scenario_file)"/><arg name="load_scenario" value="false"/><arg name="sim" value="true"/>
   </include>
 </launch>

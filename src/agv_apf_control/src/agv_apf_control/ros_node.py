@@ -2,7 +2,8 @@
 
 One node per moving robot, in its namespace ``/robotN``:
 - subscribes ``ekf/odom`` (nav_msgs/Odometry, map), ``aruco/devices`` (agv_msgs/DeviceDetectionArray),
-  ``/experiment/start`` (std_msgs/Time, latched; the common start signal) and, with
+  ``/experiment/start`` (std_msgs/Time, latched; the common start signal), ``/experiment/stop``
+  (std_msgs/Time, latched: zero cmd_vel from then on, held until the node restarts) and, with
   ``~obstacle_source`` network|both, ``/robotM/ekf/odom`` of every other scenario robot M (the one
   documented exception to relative names);
 - publishes ``cmd_vel`` (geometry_msgs/Twist), ``virtual_robot/pose`` (geometry_msgs/PoseStamped,
@@ -29,6 +30,7 @@ from agv_common.transforms import quaternion_from_yaw, yaw_from_quaternion
 from agv_msgs.msg import ControlState, DeviceDetectionArray
 
 START_TOPIC = "/experiment/start"
+STOP_TOPIC = "/experiment/stop"
 MAP_FRAME = "map"
 #: Wall time given to the publisher thread to send the last zero command before the topics close, s.
 _SHUTDOWN_FLUSH_S = 0.1
@@ -77,6 +79,7 @@ class ControlNode:
         self._last_warning = {}     # what -> monotonic time of its last warning
         self.odom = None            # (pose, rospy.Time)
         self.start = None           # rospy.Time of the start signal
+        self.stopped = False        # /experiment/stop received: zero cmd_vel for good
         self._connect([r.id for r in scenario.robots if r.id != self.robot_id])
         self.timer = rospy.Timer(rospy.Duration.from_sec(1.0 / self.params.rate_hz), self.on_timer)
         rospy.on_shutdown(self.stop)
@@ -91,6 +94,7 @@ class ControlNode:
         rospy.Subscriber("ekf/odom", Odometry, self.on_odom, queue_size=1)
         rospy.Subscriber("aruco/devices", DeviceDetectionArray, self.on_devices, queue_size=5)
         rospy.Subscriber(START_TOPIC, TimeMsg, self.on_start, queue_size=1)
+        rospy.Subscriber(STOP_TOPIC, TimeMsg, self.on_stop, queue_size=1)
         if self.params.obstacle_source in ("network", "both"):
             for other in other_ids:     # absolute names: the one documented exception (README)
                 topic = "/%s/ekf/odom" % config.robot_name(other)
@@ -150,6 +154,11 @@ class ControlNode:
                       msg.data.to_sec())
         self.start = msg.data
 
+    def on_stop(self, _msg):
+        if not self.stopped:
+            rospy.logwarn("control: %s received -> zero cmd_vel, held until this node restarts", STOP_TOPIC)
+        self.stopped = True
+
     # ------------------------------------------------------------------ output
     def odom_problem(self, now):
         if self.odom is None:
@@ -169,6 +178,9 @@ class ControlNode:
             self.reject("control step", "%s: %s" % (type(err).__name__, err))
 
     def control_step(self):
+        if self.stopped:
+            self.publish_cmd(0.0, 0.0)
+            return
         now = rospy.Time.now()
         t_s = (now - self.start).to_sec() if self.start is not None else None
         if t_s is not None and t_s < 0.0:

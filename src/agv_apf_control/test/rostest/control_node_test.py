@@ -122,6 +122,21 @@ class ControlNodeTest(unittest.TestCase):
         late = self.last_cmd_after(t_silent + 0.7)
         self.assertTrue(late and all(c[1] == 0.0 and c[2] == 0.0 for c in late))
 
+        # /experiment/stop (latched): zero from the next period on and held, with good odometry and even
+        # when the start signal comes again
+        type(self).mode = "good"
+        t_ok = rospy.get_time()
+        self.assertTrue(self.wait_for(lambda: any(c[1] != 0.0 for c in self.last_cmd_after(t_ok)), 2.0))
+        stop_pub = rospy.Publisher("/experiment/stop", TimeMsg, queue_size=1, latch=True)
+        stop_pub.publish(TimeMsg(rospy.Time.now()))
+        t_stop = rospy.get_time()
+        time.sleep(0.8)
+        self.start_pub.publish(TimeMsg(rospy.Time.now()))
+        time.sleep(1.0)
+        late = self.last_cmd_after(t_stop + 0.3)
+        self.assertGreater(len(late), 20)
+        self.assertTrue(all(c[1] == 0.0 and c[2] == 0.0 for c in late), "moved after /experiment/stop")
+
 
 if __name__ == "__main__":
     rostest.rosrun("agv_apf_control", "control_node_closed_loop", ControlNodeTest)

@@ -1,8 +1,14 @@
 """The ROS side of agv_bringup: the only module importing rospy and messages.
 
-Three small nodes, one ``main(kind)``:
+Small nodes, one ``main(kind)``:
 - ``experiment``: publishes ``/experiment/start`` (std_msgs/Time, latched) at the scenario's
   start_time_s, prints a progress line, and ends a timed run (the node is ``required``).
+- ``start`` (``rosrun agv_bringup start``): waits until every scenario robot's ``ekf/odom`` is
+  alive and localized (agv_bringup.readiness), then publishes ``/experiment/start`` (latched).
+- ``stop`` (``rosrun agv_bringup stop``): publishes ``/experiment/stop`` (std_msgs/Time, latched);
+  every control node then commands zero and holds.
+- ``watchdog``: a real robot's driver topics; an error naming each one silent after ``~timeout_s``.
+- ``base_adapter``: a lab base driver's JointState or Odometry -> ``wheel_ticks`` (agv_bringup.base_adapter).
 - ``relay``: ``platform/angle`` (std_msgs/Float32, rad) -> ``joint_states`` (platform_joint).
 - ``markers``: ``/viz/markers`` (visualization_msgs/MarkerArray) for rviz: APF activation
   circles, EKF / ground-truth / virtual paths, virtual robots, detected devices.
@@ -22,10 +28,10 @@ from visualization_msgs.msg import Marker, MarkerArray
 from agv_common import config
 from agv_common.transforms import quaternion_from_yaw, yaw_from_quaternion
 
-from agv_bringup import progress, viz
+from agv_bringup import base_adapter, progress, readiness, viz
 from agv_bringup.urdf_model import revolute_limits
 
-from agv_msgs.msg import DeviceDetectionArray
+from agv_msgs.msg import DeviceDetectionArray, WheelTicks
 
 
 def _param(name, where):
@@ -102,6 +108,158 @@ class ExperimentNode:
     def _print(line):
         sys.stdout.write(line + "\n")
         sys.stdout.flush()
+
+
+# ----------------------------------------------------------------------------- start / stop tools
+
+START_TOPIC = "/experiment/start"
+STOP_TOPIC = "/experiment/stop"
+
+
+class StartTool:
+    """``rosrun agv_bringup start``: the start signal of a real run, once the whole team is localized."""
+
+    def __init__(self):
+        p = _private("start_tool")
+        self.params = readiness.ReadinessParams.from_dict(p, "start")
+        self.lead_s = config._get(p, "lead_s", "start", float)
+        self.timeout_s = config._get(p, "timeout_s", "start", float)
+        self.status_period_s = config._positive(p, "status_period_s", "start")
+        self.scenario = config.scenario_from_dict(_param("/scenario", "scenario YAML (master.launch)"))
+        self.robot_ids = [r.id for r in self.scenario.robots]
+        self.latest = {}                  # robot id -> (stamp_s, (sigma_x, sigma_y, sigma_yaw))
+        self.pub = rospy.Publisher(START_TOPIC, TimeMsg, queue_size=1, latch=True)
+        self.subs = [rospy.Subscriber("/%s/ekf/odom" % config.robot_name(rid), Odometry, self.on_odom, rid,
+                                      queue_size=1) for rid in self.robot_ids]
+
+    def on_odom(self, msg, rid):
+        self.latest[rid] = (msg.header.stamp.to_sec(), readiness.pose_std(msg.pose.covariance))
+
+    def run(self):
+        rospy.loginfo("start: waiting until robots %s of scenario %s are alive and localized", self.robot_ids,
+                      self.scenario.name)
+        wall0, last_status = time.monotonic(), -math.inf
+        while not rospy.is_shutdown():
+            now = rospy.Time.now()
+            problems = readiness.team_problems(self.latest, self.robot_ids, now.to_sec(), self.params)
+            if not problems:
+                start = now + rospy.Duration.from_sec(self.lead_s)
+                self.pub.publish(TimeMsg(data=start))
+                rospy.loginfo("start: every robot localized; /experiment/start published for t=%.2f s (latched; "
+                              "keep this tool running, Ctrl-C ends it)", start.to_sec())
+                rospy.spin()
+                return
+            if time.monotonic() - last_status >= self.status_period_s:
+                last_status = time.monotonic()
+                rospy.loginfo("start: not ready: %s", "; ".join("%s %s" % (config.robot_name(r), why)
+                                                               for r, why in sorted(problems.items())))
+            if self.timeout_s > 0.0 and time.monotonic() - wall0 > self.timeout_s:
+                raise RuntimeError("team not ready within %.0f s: %s" % (self.timeout_s, problems))
+            time.sleep(0.05)
+
+
+class StopTool:
+    """``rosrun agv_bringup stop``: the latched stop; every control node commands zero and holds."""
+
+    def __init__(self):
+        self.pub = rospy.Publisher(STOP_TOPIC, TimeMsg, queue_size=1, latch=True)
+        self.rejected = 0
+
+    def run(self):
+        now = rospy.Time.now()
+        self.pub.publish(TimeMsg(data=now))
+        rospy.logwarn("stop: /experiment/stop published at t=%.2f s (latched; keep this tool running so that a "
+                      "restarted controller sees it too)", now.to_sec())
+        rospy.spin()
+
+
+# ----------------------------------------------------------------------------- driver watchdog
+
+class WatchdogNode:
+    """A real robot's driver topics: an error naming each topic that stays silent after ``~timeout_s``
+    (and again every ``~repeat_s`` while it stays silent); info when it comes (back)."""
+
+    def __init__(self):
+        p = _private("driver_watchdog")
+        self.timeout_s = config._positive(p, "timeout_s", "watchdog")
+        self.repeat_s = config._positive(p, "repeat_s", "watchdog")
+        topics = config._get(p, "topics", "watchdog")
+        if not isinstance(topics, list) or not topics or not all(isinstance(t, str) for t in topics):
+            raise config.ConfigError("watchdog.topics must be a non-empty list of topic names, got %r" % (topics,))
+        self.last = {rospy.resolve_name(t): None for t in topics}     # topic -> wall time of its last message
+        self.reported = {t: None for t in self.last}
+        self.t0 = time.monotonic()
+        self.rejected = 0
+        self.subs = [rospy.Subscriber(t, rospy.AnyMsg, self.on_msg, t, queue_size=1) for t in self.last]
+        self.timer = rospy.Timer(rospy.Duration.from_sec(0.5), self.on_timer)
+
+    def on_msg(self, _msg, topic):
+        if self.reported[topic] is not None:
+            rospy.loginfo("watchdog: %s is publishing now", topic)
+            self.reported[topic] = None
+        self.last[topic] = time.monotonic()
+
+    def on_timer(self, _event):
+        now = time.monotonic()
+        for topic, last in self.last.items():
+            silent_s = now - (last if last is not None else self.t0)
+            if silent_s < self.timeout_s:
+                continue
+            if self.reported[topic] is None or now - self.reported[topic] >= self.repeat_s:
+                self.reported[topic] = now
+                rospy.logerr("watchdog: no message on %s for %.0f s: is its driver running (docs/DEPLOYMENT.md)?",
+                             topic, silent_s)
+
+
+# ----------------------------------------------------------------------------- base adapter
+
+class BaseAdapterNode:
+    """A lab base driver's output -> ``wheel_ticks`` for the EKF (agv_bringup.base_adapter)."""
+
+    def __init__(self):
+        p = _private("base_adapter")
+        hardware = config.robot_from_dict(_param("robot", "robot.yaml"))
+        self.ticks_per_rev = hardware.drive.ticks_per_revolution
+        self.throttle_s = config._positive(p, "log_throttle_s", "base_adapter")
+        self.input = str(config._get(p, "input", "base_adapter"))
+        self.rejected = 0
+        self.pub = rospy.Publisher("wheel_ticks", WheelTicks, queue_size=10)
+        if self.input == "joint_state":
+            self.joints = (str(config._get(p, "left_joint", "base_adapter")),
+                           str(config._get(p, "right_joint", "base_adapter")))
+            self.sub = rospy.Subscriber("base/joint_states", JointState, self.on_joint_state, queue_size=10)
+        elif self.input == "odometry":
+            self.integrator = base_adapter.TwistIntegrator(hardware.drive.wheel_radius_m,
+                                                           hardware.drive.wheel_separation_m,
+                                                           config._positive(p, "max_gap_s", "base_adapter"))
+            self.sub = rospy.Subscriber("base/odom", Odometry, self.on_odometry, queue_size=10)
+        else:
+            raise config.ConfigError("base_adapter.input must be joint_state or odometry, got %r" % self.input)
+
+    def reject(self, reason):
+        self.rejected += 1
+        rospy.logwarn_throttle(self.throttle_s, "base_adapter: %s; %d rejected so far", reason, self.rejected)
+
+    def on_joint_state(self, msg):
+        wheels = base_adapter.joint_positions(msg.name, msg.position, *self.joints)
+        if isinstance(wheels, str):
+            self.reject(wheels)
+            return
+        self.publish(msg.header.stamp, *wheels)
+
+    def on_odometry(self, msg):
+        t = msg.twist.twist
+        reason = self.integrator.step(msg.header.stamp.to_sec(), t.linear.x, t.angular.z)
+        if reason is not None:
+            self.reject(reason)
+            return
+        self.publish(msg.header.stamp, self.integrator.left_rad, self.integrator.right_rad)
+
+    def publish(self, stamp, left_rad, right_rad):
+        msg = WheelTicks(left=base_adapter.ticks_from_angle(left_rad, self.ticks_per_rev),
+                         right=base_adapter.ticks_from_angle(right_rad, self.ticks_per_rev))
+        msg.header.stamp = stamp if not stamp.is_zero() else rospy.Time.now()
+        self.pub.publish(msg)
 
 
 # ----------------------------------------------------------------------------- relay
@@ -285,7 +443,9 @@ PALETTE = ((0.12, 0.47, 0.71, 1.0), (1.0, 0.5, 0.05, 1.0), (0.17, 0.63, 0.17, 1.
 # ----------------------------------------------------------------------------- entry point
 
 NODES = {"experiment": ("experiment_node", ExperimentNode), "relay": ("platform_joint_relay", RelayNode),
-         "markers": ("markers_node", MarkersNode)}
+         "markers": ("markers_node", MarkersNode), "start": ("start_tool", StartTool), "stop": ("stop_tool", StopTool),
+         "watchdog": ("driver_watchdog", WatchdogNode), "base_adapter": ("base_adapter", BaseAdapterNode)}
+TOOLS = ("experiment", "start", "stop")     # run() to the end; the others spin
 
 
 def main(kind):
@@ -296,7 +456,7 @@ def main(kind):
     except (config.ConfigError, ValueError) as err:
         rospy.logfatal("%s: %s", name, err)
         sys.exit(2)
-    if kind == "experiment":
+    if kind in TOOLS:
         try:
             node.run()
         except RuntimeError as err:

@@ -27,19 +27,28 @@ def test_sim_experiment_includes_the_scenarios_robots():
     assert all(a["load_scenario"] == "false" for a in robots)      # /scenario is loaded once (master.launch)
 
 
-def _roslaunch(*argv):
-    out = subprocess.run(["roslaunch"] + list(argv), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                         universal_newlines=True, timeout=60)
+def _run(*argv, package_path=None):
+    env = dict(os.environ)
+    if package_path is not None:
+        env["ROS_PACKAGE_PATH"] = package_path + os.pathsep + env.get("ROS_PACKAGE_PATH", "")
+    return subprocess.run(["roslaunch"] + list(argv), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                          universal_newlines=True, timeout=60, env=env)
+
+
+def _roslaunch(*argv, package_path=None):
+    out = _run(*argv, package_path=package_path)
     assert out.returncode == 0, out.stdout
     return out.stdout
 
 
 def test_real_robot_launch_has_the_fixed_node_names():
-    nodes = _roslaunch("--nodes", os.path.join(LAUNCH, "robot.launch"), "robot_id:=2", "sim:=false").split()
+    nodes = _roslaunch("--nodes", os.path.join(LAUNCH, "robot.launch"), "robot_id:=2", "sim:=false",
+                       "camera:=none").split()
     assert sorted(nodes) == sorted("/robot2/" + n for n in ("robot_state_publisher", "platform_joint_relay",
-                                                            "serial_node", "aruco", "ekf", "bt", "control"))
+                                                            "serial_node", "aruco", "ekf", "bt", "control",
+                                                            "driver_watchdog"))
     static = _roslaunch("--nodes", os.path.join(LAUNCH, "robot.launch"), "robot_id:=4", "sim:=false",
-                        "moving:=false").split()
+                        "moving:=false", "camera:=none").split()
     assert "/robot4/control" not in static and "/robot4/ekf" in static
 
 
@@ -58,28 +67,28 @@ def _subtree(flat, prefix):
 
 def test_robot_launch_parameters():
     params = yaml.safe_load(_roslaunch("--dump-params", os.path.join(LAUNCH, "robot.launch"), "robot_id:=3",
-                                       "sim:=false", "serial_port:=/dev/ttyUSB7"))
+                                       "sim:=false", "camera:=none", "serial_port:=/dev/ttyUSB7"))
     assert params["/robot3/robot_id"] == 3
     hw = config.robot_from_dict(_subtree(params, "/robot3/robot"))
     assert hw.body_radius_m == pytest.approx(0.20)
     assert params["/robot3/robot_state_publisher/tf_prefix"] == "robot3"
     assert params["/robot3/serial_node/port"] == "/dev/ttyUSB7"
-    assert config.scenario_from_dict(_subtree(params, "/scenario")).name == "paper_experiment"
+    assert not any(key.startswith("/scenario") for key in params)      # robots never write /scenario
     assert params["/robot3/platform_joint_relay/joint_name"] == "platform_joint"
     assert "<robot name=\"agv\">" in params["/robot3/robot_description"]
 
 
 def test_workspace_entry_point_includes_the_package_launch():
-    nodes = _roslaunch("--nodes", os.path.join(WS_LAUNCH, "robot.launch"), "robot_id:=1").split()
+    nodes = _roslaunch("--nodes", os.path.join(WS_LAUNCH, "robot.launch"), "robot_id:=1", "camera:=none").split()
     assert "/robot1/control" in nodes and "/robot1/serial_node" in nodes
 
 
 def test_hil_robot_uses_the_firmware_for_the_platform():
     params = yaml.safe_load(_roslaunch("--dump-params", os.path.join(LAUNCH, "robot.launch"), "robot_id:=1",
-                                       "hil:=true"))
+                                       "sim:=true", "hil:=true"))
     assert params["/robot1/hardware/hardware/servo"] == "external"      # sim.yaml hardware.servo
     assert params["/robot1/hardware/servo/feedback_noise_steps"] == 0   # sim.yaml's servo section untouched
-    nodes = _roslaunch("--nodes", os.path.join(LAUNCH, "robot.launch"), "robot_id:=1", "hil:=true").split()
+    nodes = _roslaunch("--nodes", os.path.join(LAUNCH, "robot.launch"), "robot_id:=1", "sim:=true", "hil:=true").split()
     assert "/robot1/simavr_harness" in nodes and "/robot1/serial_node" in nodes and "/robot1/hardware" in nodes
 
 
@@ -87,25 +96,25 @@ def test_the_labs_driver_launch_is_included_in_the_robots_namespace(tmp_path):
     drivers = tmp_path / "lab_drivers.launch"
     drivers.write_text('<launch><arg name="robot_id"/>'
                        '<node pkg="agv_bringup" type="platform_joint_relay" name="camera_$(arg robot_id)"/></launch>')
-    nodes = _roslaunch("--nodes", os.path.join(LAUNCH, "robot.launch"), "robot_id:=2", "sim:=false",
+    nodes = _roslaunch("--nodes", os.path.join(LAUNCH, "robot.launch"), "robot_id:=2", "sim:=false", "camera:=none",
                        "drivers_launch:=%s" % drivers).split()
     assert "/robot2/camera_2" in nodes
     assert "/robot2/camera_2" not in _roslaunch("--nodes", os.path.join(LAUNCH, "robot.launch"), "robot_id:=2",
-                                                "drivers_launch:=%s" % drivers).split()     # not in the simulator
+                                                "sim:=true", "drivers_launch:=%s" % drivers).split()  # not simulated
 
 
 def _serial_node_args(launch_file, *argv):
     return _roslaunch("--args", "/robot1/serial_node", launch_file, "robot_id:=1", *argv).split()
 
 
-@pytest.mark.parametrize("extra", [("sim:=false",), ("hil:=true",)])
+@pytest.mark.parametrize("extra", [("sim:=false", "camera:=none"), ("sim:=true", "hil:=true")])
 def test_robot_launch_passes_the_bridge_choice_to_the_platform(extra):
     """Issue 9: serial_node picks rosserial_python when installed (auto, the default); an argument overrides."""
     args = _serial_node_args(os.path.join(LAUNCH, "robot.launch"), *extra)
     assert args[args.index("--bridge") + 1] == "auto"
     args = _serial_node_args(os.path.join(LAUNCH, "robot.launch"), "bridge:=rosserial_python", *extra)
     assert args[args.index("--bridge") + 1] == "rosserial_python"
-    args = _serial_node_args(os.path.join(WS_LAUNCH, "robot.launch"), "bridge:=ours")
+    args = _serial_node_args(os.path.join(WS_LAUNCH, "robot.launch"), "bridge:=ours", "camera:=none")
     assert args[args.index("--bridge") + 1] == "ours"
 
 
@@ -118,3 +127,103 @@ def test_master_launch_finds_rviz_config_in_the_package():
     ws_entry = os.path.join(WS_LAUNCH, "..", "rviz", "agv.rviz")          # the workspace's entry: the same file
     assert os.path.samefile(ws_entry, config_file)
     assert "Fixed Frame: map" in open(config_file).read()
+
+
+# ----------------------------------------------------------------------------- issue 16: real robots
+
+def test_robot_launch_has_no_silent_simulator_default():
+    out = _run("--nodes", os.path.join(LAUNCH, "robot.launch"), "robot_id:=1")
+    assert out.returncode != 0 and "sim" in out.stdout
+    params = yaml.safe_load(_roslaunch("--dump-params", os.path.join(LAUNCH, "robot.launch"), "robot_id:=1",
+                                       "sim:=false", "camera:=none", "load_scenario:=true"))
+    assert not any(key.startswith("/scenario") for key in params)      # even when asked: a robot never writes it
+    params = yaml.safe_load(_roslaunch("--dump-params", os.path.join(LAUNCH, "robot.launch"), "robot_id:=1",
+                                       "sim:=true", "load_scenario:=true"))
+    assert config.scenario_from_dict(_subtree(params, "/scenario")).name == "paper_experiment"   # a lone sim robot
+
+
+def test_master_launch_does_not_start_by_itself():
+    nodes = _roslaunch("--nodes", os.path.join(LAUNCH, "master.launch"), "rviz:=false", "record:=false").split()
+    assert "/experiment" not in nodes
+    nodes = _roslaunch("--nodes", os.path.join(LAUNCH, "master.launch"), "rviz:=false", "record:=false",
+                       "start:=true").split()
+    assert "/experiment" in nodes
+    sim = _roslaunch("--nodes", os.path.join(LAUNCH, "sim_experiment.launch")).split()
+    assert "/experiment" in sim                                        # the simulated run still starts itself
+
+
+@pytest.mark.parametrize("launch_file, argv, package, apt", [
+    ("robot.launch", ["robot_id:=1", "sim:=false"], "realsense2_camera", "ros-noetic-realsense2-camera"),
+    ("robot.launch", ["robot_id:=1", "sim:=false", "camera:=usb_cam"], "usb_cam", "ros-noetic-usb-cam"),
+    ("master.launch", ["rviz:=false", "record:=false", "mocap:=vrpn"], "vrpn_client_ros", "ros-noetic-vrpn-client-ros"),
+])
+def test_a_missing_driver_package_is_named(launch_file, argv, package, apt):
+    """The driver packages are not installed here: parsing fails with the package and its apt name."""
+    out = _run("--nodes", os.path.join(LAUNCH, launch_file), *argv)
+    assert out.returncode != 0
+    assert "not found" in out.stdout and package in out.stdout and "apt install " + apt in out.stdout
+
+
+def _fake_package(tmp_path, name, launch_text=None):
+    """A package ``name`` standing in for a driver on the returned ROS_PACKAGE_PATH entry; for realsense2_camera
+    its launch/rs_camera.launch declares the arguments of the documented interface that the workspace passes
+    (an argument it does not declare fails the include) and echoes them as parameters."""
+    pkg = tmp_path / name
+    (pkg / "launch").mkdir(parents=True)
+    (pkg / "package.xml").write_text('<?xml version="1.0"?><package format="2"><name>%s</name><version>0.0.0'
+                                     '</version><description>fake</description><maintainer email="a@b.c">t'
+                                     '</maintainer><license>BSD</license></package>' % name)
+    if launch_text is not None:
+        (pkg / "launch" / "rs_camera.launch").write_text(launch_text)
+    return str(tmp_path)
+
+
+RS_ARGS = ("camera", "tf_prefix", "publish_tf", "serial_no", "enable_color", "color_width", "color_height",
+           "color_fps", "enable_depth", "enable_infra1", "enable_infra2", "enable_pointcloud")
+
+
+def test_realsense_driver_arguments(tmp_path):
+    fake = "<launch>%s<group ns=\"$(arg camera)\">%s</group></launch>" % (
+        "".join('<arg name="%s"/>' % a for a in RS_ARGS),
+        "".join('<param name="seen/%s" value="$(arg %s)"/>' % (a, a) for a in RS_ARGS))
+    drivers = os.path.join(LAUNCH, "drivers", "camera_realsense.launch")
+    params = yaml.safe_load(_roslaunch("--dump-params", drivers, "robot_id:=3",
+                                       package_path=_fake_package(tmp_path, "realsense2_camera", fake)))
+    seen = {k.split("/")[-1]: v for k, v in params.items() if "/seen/" in k}
+    hw = config.load_robot(config.default_paths()["robot"])
+    assert seen["camera"] == "camera" and seen["tf_prefix"] == "robot3/camera" and seen["publish_tf"] is False
+    assert (seen["color_width"], seen["color_height"], seen["color_fps"]) == (
+        hw.camera.width_px, hw.camera.height_px, hw.camera.rate_hz)
+    assert seen["enable_depth"] is False and seen["enable_color"] is True
+
+
+def test_usb_cam_driver_topics_and_size(tmp_path):
+    drivers = os.path.join(LAUNCH, "drivers", "camera_usb_cam.launch")
+    params = yaml.safe_load(_roslaunch("--dump-params", drivers, "robot_id:=2",
+                                       package_path=_fake_package(tmp_path, "usb_cam")))
+    hw = config.load_robot(config.default_paths()["robot"])
+    assert (params["/usb_cam/image_width"], params["/usb_cam/image_height"], params["/usb_cam/framerate"]) == (
+        hw.camera.width_px, hw.camera.height_px, hw.camera.rate_hz)
+    assert params["/usb_cam/camera_frame_id"] == "robot2/camera_color_optical_frame"
+    root = ET.parse(drivers).getroot()
+    remaps = {r.get("from"): r.get("to") for r in root.iter("remap")}
+    assert remaps == {"usb_cam/image_raw": "camera/color/image_raw", "usb_cam/camera_info": "camera/color/camera_info"}
+
+
+def test_vrpn_driver_parameters(tmp_path):
+    params = yaml.safe_load(_roslaunch("--dump-params", os.path.join(LAUNCH, "drivers", "mocap_vrpn.launch"),
+                                       "server:=10.0.0.9", package_path=_fake_package(tmp_path, "vrpn_client_ros")))
+    assert params["/vrpn_client_node/frame_id"] == "map" and params["/vrpn_client_node/broadcast_tf"] is False
+    assert params["/vrpn_client_node/server"] == "10.0.0.9"
+    assert params["/vrpn_client_node/trackers"] == ["robot1", "robot2", "robot3", "robot4"]
+
+
+def test_base_adapter_is_selected_by_the_base_argument():
+    params = yaml.safe_load(_roslaunch("--dump-params", os.path.join(LAUNCH, "robot.launch"), "robot_id:=1",
+                                       "sim:=false", "camera:=none", "base:=odometry"))
+    assert params["/robot1/base_adapter/input"] == "odometry"
+    nodes = _roslaunch("--nodes", os.path.join(LAUNCH, "robot.launch"), "robot_id:=1", "sim:=false",
+                       "camera:=none").split()
+    assert "/robot1/base_adapter" not in nodes and "/robot1/driver_watchdog" in nodes
+    assert "/robot1/driver_watchdog" not in _roslaunch("--nodes", os.path.join(LAUNCH, "robot.launch"),
+                                                       "robot_id:=1", "sim:=true").split()
