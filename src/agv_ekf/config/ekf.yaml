@@ -41,13 +41,17 @@ gate_chi2: 16.266
 
 # Gate lock-out recovery (agv_ekf/recovery.py). One wrong fix accepted while P was large, or a
 # drift, can leave the filter wrong AND confident; the gate then rejects every correct fix for
-# good. When at least recovery_min_fixes gated-out fixes (any landmarks; no fix accepted in
-# between), all within recovery_window_s (s) and spread over at least recovery_min_span_s (s),
+# good. When at least recovery_min_fixes gated-out fixes of at least recovery_min_landmarks
+# different landmarks (no fix accepted in between), all within recovery_window_s (s) and spread over at least recovery_min_span_s (s),
 # agree with the newest of them, the pose is re-initialised from their consensus with the
 # covariance of one fix (logged as a warning, counted as landmark_recovered). At 15 Hz, 8 fixes
 # over >= 0.5 s: a single outlier, or a burst of wrong fixes from one frame's processing, cannot
 # do it, and a locked-out robot recovers in about a second of seeing a landmark.
 recovery_min_fixes: 8        # integer >= 2
+# Fixes of one landmark made with one wrong platform angle agree with each other and would
+# re-initialise the heading wrong (issue 20: 139 deg); fixes of two landmarks agree only when the
+# angle is right. 2 means a robot that sees a single landmark cannot recover (it stays gated).
+recovery_min_landmarks: 2    # integer >= 1
 recovery_window_s: 3.0       # s, > 0
 recovery_min_span_s: 0.5     # s, >= 0 and < recovery_window_s
 # Agreement of two fixes (the newest and one carried to its stamp by the encoder motion):

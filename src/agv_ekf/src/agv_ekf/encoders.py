@@ -16,7 +16,8 @@ OK = "ok"
 NONFINITE = "nonfinite"
 OUT_OF_ORDER = "out_of_order"
 JUMP = "jump"
-REJECTIONS = (NONFINITE, OUT_OF_ORDER, JUMP)
+IMPLAUSIBLE = "implausible"   # refused before conversion (agv_common.plausibility: stamp window), counted by the caller
+REJECTIONS = (NONFINITE, OUT_OF_ORDER, JUMP, IMPLAUSIBLE)
 
 
 @dataclass(frozen=True)
@@ -47,7 +48,7 @@ class TickConverter:
         self.jump_margin = jump_margin
         self.jump_slack_ticks = jump_slack_ticks
         self.counters = {"ticks_accepted": 0}
-        self.counters.update({"ticks_rejected_" + name: 0 for name in REJECTIONS})
+        self.counters.update({"ticks_rejected_" + name: 0 for name in (NONFINITE, OUT_OF_ORDER, JUMP)})
         self._last = None  # (t_s, left, right) of the reference reading
 
     def reset(self):

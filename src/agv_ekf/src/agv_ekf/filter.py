@@ -18,6 +18,7 @@ cleared), and every later measurement is re-applied after it. Counted as ``landm
 """
 import bisect
 from dataclasses import dataclass, field
+from typing import Optional
 
 import numpy as np
 from filterpy.kalman import ExtendedKalmanFilter
@@ -71,6 +72,7 @@ class _Event:
     seq: int
     z: np.ndarray
     R: np.ndarray
+    source: Optional[int] = None   # landmark id of a LANDMARK event (None: unknown)
     x_after: np.ndarray = field(default=None, repr=False)
     P_after: np.ndarray = field(default=None, repr=False)
 
@@ -110,7 +112,8 @@ class Localizer:
         self.last_mahalanobis_sq = float("nan")
         self.last_recovery = None   # (recovery.Consensus, pose before (x, y, theta)) of the newest recovery
         self.lockout = recovery.LockoutMonitor(params.recovery_min_fixes, params.recovery_window_s,
-                                               params.recovery_min_span_s, params.recovery_consensus_chi2)
+                                               params.recovery_min_span_s, params.recovery_consensus_chi2,
+                                               params.recovery_min_landmarks)
         self._events = []
         self._keys = []
         self._base = None  # (t_s, x, P): the state before the first kept event
@@ -165,13 +168,14 @@ class Localizer:
         self.counters["encoder_" + status] += 1
         return status
 
-    def add_landmark(self, t_s, pose, covariance=None):
-        """Landmark fix z = [x, y, theta] (Eqs. 46-47) stamped ``t_s`` with 3x3 covariance (or the param R)."""
+    def add_landmark(self, t_s, pose, covariance=None, landmark_id=None):
+        """Landmark fix z = [x, y, theta] (Eqs. 46-47) stamped ``t_s`` with 3x3 covariance (or the param R),
+        from landmark ``landmark_id`` (the lock-out recovery needs fixes of several landmarks)."""
         R = self.R_landmark_param if covariance is None else np.asarray(covariance, dtype=float).reshape(3, 3)
         z = np.asarray(pose, dtype=float).reshape(3)
         status = self._landmark_status(t_s, z, R)
         if status == ACCEPTED:
-            status = self._insert(_Event(float(t_s), LANDMARK, self._next_seq(), z, R))
+            status = self._insert(_Event(float(t_s), LANDMARK, self._next_seq(), z, R, landmark_id))
             if status in (ACCEPTED, RECOVERED):
                 self._horizon_s = max(self._horizon_s, float(t_s))
         self.counters["landmark_" + status] += 1
@@ -215,7 +219,7 @@ class Localizer:
 
     def _gated_out(self, x_prior, event):
         """A gated-out fix: kept by the lock-out monitor; RECOVERED when it and the earlier ones outvote the filter."""
-        consensus = self.lockout.add(recovery.GatedFix(event.t_s, event.z, event.R, x_prior))
+        consensus = self.lockout.add(recovery.GatedFix(event.t_s, event.z, event.R, x_prior, event.source))
         if consensus is None:
             return REJECTED_GATE
         index = bisect.bisect_right(self._keys, (event.t_s, RECOVERY, self._seq + 1))

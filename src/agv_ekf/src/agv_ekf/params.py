@@ -37,6 +37,7 @@ class EkfParams:
     landmark_covariance_scale: float
     gate_chi2: float
     recovery_min_fixes: int
+    recovery_min_landmarks: int
     recovery_window_s: float
     recovery_min_span_s: float
     recovery_consensus_chi2: float
@@ -89,6 +90,9 @@ def ekf_params_from_dict(d):
     min_fixes = _number(d, "recovery_min_fixes")
     if min_fixes < 2 or min_fixes != int(min_fixes):
         raise ParamsError("EKF parameter '~recovery_min_fixes' must be an integer >= 2, got %r" % min_fixes)
+    min_landmarks = _number(d, "recovery_min_landmarks")
+    if min_landmarks != int(min_landmarks):
+        raise ParamsError("EKF parameter '~recovery_min_landmarks' must be an integer >= 1, got %r" % min_landmarks)
     window_s = _number(d, "recovery_window_s")
     min_span_s = _number(d, "recovery_min_span_s", positive=False)
     if not 0.0 <= min_span_s < window_s:
@@ -107,6 +111,7 @@ def ekf_params_from_dict(d):
         landmark_covariance_scale=_number(d, "landmark_covariance_scale"),
         gate_chi2=_number(d, "gate_chi2"),
         recovery_min_fixes=int(min_fixes),
+        recovery_min_landmarks=int(min_landmarks),
         recovery_window_s=window_s,
         recovery_min_span_s=min_span_s,
         recovery_consensus_chi2=_number(d, "recovery_consensus_chi2"),

@@ -4,13 +4,21 @@ Ticks become checked encoder intervals (``encoders.TickConverter``), which feed 
 (``filter.Localizer``) and the encoder-only dead reckoning of the odom frame. The output is the
 fused pose in map, the odom pose and map->odom = fused (+) inverse(odom), so that
 map->odom->base_link equals the fused pose (REP 105). Initialisation follows ``init_from``.
+
+Plausibility (``agv_common.plausibility``, issue 20): with the receiving node's clock ``now_s``,
+ticks and landmark fixes stamped beyond the future tolerance or older than the age limit are
+rejected (a future stamp would make every later real reading out of order); a landmark message
+with more observations than ``max_array_length`` is rejected whole; ``set_pose`` outside the
+arena plus its margin, or with a quaternion that is not a unit, upright one, is refused. Each is
+counted by reason (``ticks_rejected_stamp_future``, ``set_pose_rejected_outside_arena``, ...).
 """
 from dataclasses import dataclass
 from typing import Optional, Tuple
 
 import numpy as np
 
-from agv_common.transforms import compose2d, inverse2d
+from agv_common import plausibility
+from agv_common.transforms import compose2d, inverse2d, yaw_from_quaternion
 from agv_ekf import encoders, filter as ekf_filter
 from agv_ekf.filter import Localizer, is_spd, pose_of
 from agv_ekf.models import dead_reckon
@@ -40,15 +48,22 @@ class LandmarkFix:
 class EkfPipeline:
     """Ticks and landmark fixes in; fused pose, odom pose and map->odom out."""
 
-    def __init__(self, params, drive, initial_pose=None, landmark_ids=None):
+    def __init__(self, params, drive, initial_pose=None, landmark_ids=None, bounds=None):
+        """``bounds``: agv_common.plausibility.Bounds of this robot (None: no arena check, default tolerances)."""
         if params.init_from == "scenario" and initial_pose is None:
             raise ValueError("init_from: scenario needs the robot's initial_pose from /scenario")
         self.params = params
         self.initial_pose = initial_pose
         self.landmark_ids = None if landmark_ids is None else frozenset(landmark_ids)
         self.drive = drive
+        self.bounds = bounds
+        self.tolerances = bounds.tolerances if bounds is not None else plausibility.Tolerances()
         self.extra_counters = {"landmark_" + REJECTED_UNKNOWN_ID: 0, "landmark_" + REJECTED_MALFORMED: 0,
                                "set_pose_accepted": 0, "set_pose_rejected": 0, "time_jumps": 0}
+        for what, reasons in (("ticks", (plausibility.STAMP_FUTURE, plausibility.STAMP_OLD)),
+                              ("landmark", (plausibility.STAMP_FUTURE, plausibility.STAMP_OLD, plausibility.TOO_LARGE)),
+                              ("set_pose", (plausibility.OUTSIDE_ARENA, plausibility.BAD_QUATERNION))):
+            self.extra_counters.update({"%s_rejected_%s" % (what, r): 0 for r in reasons})
         self._start()
 
     def _start(self):
@@ -75,8 +90,20 @@ class EkfPipeline:
 
     # ------------------------------------------------------------------ inputs
 
-    def on_ticks(self, t_s, left, right):
-        """One wheel_ticks reading; returns the TickResult (status encoders.OK means a new output)."""
+    def _implausible(self, what, problem):
+        """Count a plausibility ``problem`` of input ``what``; returns its detail, None when plausible."""
+        if problem is None:
+            return None
+        self.extra_counters["%s_rejected_%s" % (what, problem[0])] += 1
+        return "%s: %s" % problem
+
+    def on_ticks(self, t_s, left, right, now_s=None):
+        """One wheel_ticks reading (``now_s``: the node's clock, None: no stamp check); returns the
+        TickResult (status encoders.OK means a new output)."""
+        if now_s is not None and np.isfinite(t_s):
+            detail = self._implausible("ticks", plausibility.stamp_problem(t_s, now_s, self.tolerances))
+            if detail is not None:
+                return encoders.TickResult(encoders.IMPLAUSIBLE, detail=detail)
         result = self.ticks.push(t_s, left, right)
         if result.status == encoders.FIRST:
             self.odom_time_s = t_s
@@ -90,8 +117,15 @@ class EkfPipeline:
                 self.localizer.add_encoder(interval)
         return result
 
-    def on_landmarks(self, t_s, fixes, frame_id):
-        """All fixes of one image (stamp ``t_s``, frame ``frame_id``); returns one status per fix."""
+    def on_landmarks(self, t_s, fixes, frame_id, now_s=None):
+        """All fixes of one image (stamp ``t_s``, frame ``frame_id``, ``now_s``: the node's clock or None);
+        returns one status per fix."""
+        problem = plausibility.size_problem(len(fixes), self.tolerances.max_array_length, "landmark observations")
+        if problem is None and now_s is not None and np.isfinite(t_s):
+            problem = plausibility.stamp_problem(t_s, now_s, self.tolerances)
+        if problem is not None:
+            self._implausible("landmark", problem)
+            return ["rejected_" + problem[0]] * len(fixes)
         if frame_id != self.params.map_frame:
             self.extra_counters["landmark_" + REJECTED_MALFORMED] += len(fixes)
             return [REJECTED_MALFORMED] * len(fixes)
@@ -109,7 +143,7 @@ class EkfPipeline:
             covariance = None
         if not self.localizer.initialised and self.params.init_from == "landmark":
             return self._init_from_fix(t_s, fix, covariance)
-        return self.localizer.add_landmark(t_s, fix.pose, covariance)
+        return self.localizer.add_landmark(t_s, fix.pose, covariance, fix.landmark_id)
 
     def _init_from_fix(self, t_s, fix, covariance):
         R = self.localizer.R_landmark_param if covariance is None else covariance
@@ -123,15 +157,28 @@ class EkfPipeline:
         self.localizer.counters["landmark_" + ekf_filter.ACCEPTED] += 1
         return ekf_filter.ACCEPTED
 
-    def on_set_pose(self, t_s, pose, covariance3):
-        """Re-initialise the filter (set_pose); t_s None or <= 0 means 'at the newest data'. Returns bool."""
+    def on_set_pose(self, t_s, position, quaternion, covariance3):
+        """Re-initialise the filter (set_pose) at ``position`` (x, y) m heading the yaw of ``quaternion``
+        (x, y, z, w); t_s None or <= 0 means 'at the newest data'. Returns None when accepted, else why not."""
         if t_s is None or t_s <= 0.0:
             t_s = self.localizer.time_s if self.localizer.initialised else self.odom_time_s
-        ok = (t_s is not None and np.isfinite(t_s) and np.all(np.isfinite(pose)) and is_spd(covariance3))
-        self.extra_counters["set_pose_accepted" if ok else "set_pose_rejected"] += 1
-        if ok:
+        why = self._set_pose_problem(t_s, position, quaternion, covariance3)
+        self.extra_counters["set_pose_accepted" if why is None else "set_pose_rejected"] += 1
+        if why is None:
+            pose = (float(position[0]), float(position[1]), yaw_from_quaternion(*quaternion))
             self.localizer.reset(t_s, pose, np.asarray(covariance3, dtype=float))
-        return bool(ok)
+        return why
+
+    def _set_pose_problem(self, t_s, position, quaternion, covariance3):
+        if not (t_s is not None and np.isfinite(t_s) and np.all(np.isfinite(position))
+                and np.all(np.isfinite(quaternion))):
+            return "not finite, or no data yet to stamp it at"
+        if not is_spd(covariance3):
+            return "covariance not positive definite"
+        problem = plausibility.quaternion_problem(*quaternion, self.tolerances)
+        if problem is None and self.bounds is not None:
+            problem = plausibility.position_problem(position[0], position[1], self.bounds)
+        return self._implausible("set_pose", problem)
 
     # ------------------------------------------------------------------ output
 

@@ -14,11 +14,19 @@ frame, which does not depend on the (wrong) absolute pose. A fix z_i is carried 
 instant as z_i (+) that motion, its covariance R_i as J R_i J' (J: Jacobian of the composition with
 respect to z_i).
 
+Who may outvote the filter: the agreeing fixes must come from at least ``min_landmarks`` different
+landmarks. Fixes of one landmark computed with one wrong platform angle (or one biased marker)
+agree with each other; fixes of two landmarks in different directions agree only when the
+platform angle and the markers are right, since a wrong angle moves each landmark's fix to a
+different position.
+
 Agreement: fix i agrees with the reference fix when (p_i - z_ref)' (C_i + R_ref)^-1 (p_i - z_ref)
 <= ``consensus_chi2`` (chi-square test of the difference of two independent 3-DOF fixes). The
 consensus is the information-weighted mean of the agreeing fixes; its covariance is the mean of
 their covariances, i.e. that of a single fix, not the information sum, because the fixes of one
-marker share the same bias and are far from independent.
+marker share the same bias and are far from independent. Its heading variance is at least the
+square of the agreeing fixes' own heading spread (largest deviation from the consensus): the jump
+of a recovery is never trusted beyond what the fixes agree on, so a later fix can still correct it.
 """
 import math
 from dataclasses import dataclass
@@ -32,21 +40,25 @@ from agv_common.transforms import compose2d, inverse2d
 
 @dataclass(frozen=True)
 class GatedFix:
-    """A gated-out fix: stamp (s), z = (x, y, theta) (m, m, rad), 3x3 R, filter prior state (5,) at t_s."""
+    """A gated-out fix: stamp (s), z = (x, y, theta) (m, m, rad), 3x3 R, filter prior state (5,) at t_s,
+    and the landmark it came from (None: unknown, counted as one landmark)."""
     t_s: float
     z: np.ndarray
     R: np.ndarray
     x_prior: np.ndarray
+    landmark_id: Optional[int] = None
 
 
 @dataclass(frozen=True)
 class Consensus:
-    """Pose (m, m, rad) and 3x3 covariance at ``t_s`` agreed by ``n_fixes`` gated-out fixes over ``span_s``."""
+    """Pose (m, m, rad) and 3x3 covariance at ``t_s`` agreed by ``n_fixes`` gated-out fixes of
+    ``n_landmarks`` landmarks over ``span_s``."""
     t_s: float
     pose: Tuple[float, float, float]
     covariance: np.ndarray
     n_fixes: int
     span_s: float
+    n_landmarks: int = 1
 
 
 def composition_jacobian(a, b):
@@ -74,8 +86,9 @@ def pose_difference(a, b):
 class LockoutMonitor:
     """Keeps the recent gated-out fixes and says when they outvote the filter (module doc)."""
 
-    def __init__(self, min_fixes, window_s, min_span_s, consensus_chi2):
+    def __init__(self, min_fixes, window_s, min_span_s, consensus_chi2, min_landmarks=1):
         self.min_fixes = int(min_fixes)
+        self.min_landmarks = int(min_landmarks)
         self.window_s = float(window_s)
         self.min_span_s = float(min_span_s)
         self.consensus_chi2 = float(consensus_chi2)
@@ -97,11 +110,12 @@ class LockoutMonitor:
         agreeing = self._agreeing(fix)
         stamps = [f.t_s for f, _, _ in agreeing]
         span_s = max(stamps) - min(stamps)
-        if len(agreeing) < self.min_fixes or span_s < self.min_span_s:
+        n_landmarks = len({f.landmark_id for f, _, _ in agreeing})
+        if len(agreeing) < self.min_fixes or span_s < self.min_span_s or n_landmarks < self.min_landmarks:
             return None
         self.clear()
         pose, covariance = self._mean(fix, agreeing)
-        return Consensus(fix.t_s, pose, covariance, len(agreeing), span_s)
+        return Consensus(fix.t_s, pose, covariance, len(agreeing), span_s, n_landmarks)
 
     def _agreeing(self, ref):
         """[(fix, pose, covariance)] of the kept fixes, carried to ``ref``'s stamp, that agree with ``ref``."""
@@ -115,7 +129,8 @@ class LockoutMonitor:
 
     @staticmethod
     def _mean(ref, agreeing):
-        """Information-weighted mean pose (headings as offsets from ref's) and the mean covariance."""
+        """Information-weighted mean pose (headings as offsets from ref's) and the mean covariance, its
+        heading variance floored to the squared heading spread of the agreeing fixes (module doc)."""
         info = np.zeros((3, 3))
         weighted = np.zeros(3)
         for _, pose, C in agreeing:
@@ -125,4 +140,7 @@ class LockoutMonitor:
         offset = np.linalg.solve(info, weighted)
         pose = (float(ref.z[0] + offset[0]), float(ref.z[1] + offset[1]), wrap_angle(float(ref.z[2] + offset[2])))
         covariance = sum(C for _, _, C in agreeing) / len(agreeing)
-        return pose, 0.5 * (covariance + covariance.T)
+        spread_rad = max(abs(wrap_angle(float(p[2]) - pose[2])) for _, p, _ in agreeing)
+        covariance = 0.5 * (covariance + covariance.T)
+        covariance[2, 2] = max(covariance[2, 2], spread_rad ** 2)
+        return pose, covariance

@@ -4,7 +4,8 @@ Subscribes (relative): wheel_ticks (agv_msgs/WheelTicks), aruco/landmarks
 (agv_msgs/LandmarkObservationArray), set_pose (geometry_msgs/PoseWithCovarianceStamped).
 Publishes: ekf/odom (nav_msgs/Odometry, one per accepted wheel_ticks reading, i.e. 50 Hz),
 TF map -> robotN/odom and robotN/odom -> robotN/base_link, /diagnostics (DiagnosticArray).
-Parameters: private ones from config/ekf.yaml; `robot` (robot.yaml), `robot_id`, `/scenario`.
+Parameters: private ones from config/ekf.yaml; `robot` (robot.yaml), `robot_id`, `/scenario`;
+`~plausibility` (agv_common.plausibility.Tolerances keys, optional: stamp window, arena margin, sizes).
 """
 import math
 import threading
@@ -16,8 +17,9 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseWithCovarianceStamped, TransformStamped
 from nav_msgs.msg import Odometry
 
+from agv_common import plausibility
 from agv_common.config import ConfigError, robot_from_dict, robot_name, scenario_from_dict
-from agv_common.transforms import quaternion_from_yaw, yaw_from_quaternion
+from agv_common.transforms import quaternion_from_yaw
 from agv_ekf import encoders
 from agv_ekf.filter import ACCEPTED, RECOVERED
 from agv_ekf.models import OMEGA, THETA, V, X, Y
@@ -49,12 +51,14 @@ class EkfNode:
         self.params = ekf_params_from_dict(rospy.get_param("~", {}))
         hardware = robot_from_dict(rospy.get_param("robot"))
         self.name = robot_name(int(rospy.get_param("robot_id")))
-        initial_pose, landmark_ids = None, None
+        initial_pose, landmark_ids, scenario = None, None, None
         if rospy.has_param("/scenario") or self.params.init_from == "scenario":
             scenario = scenario_from_dict(rospy.get_param("/scenario"))
             landmark_ids = [lm.id for lm in scenario.landmarks.items]
             initial_pose = scenario.robot(int(rospy.get_param("robot_id"))).initial_pose
-        self.pipeline = EkfPipeline(self.params, drive_from_robot(hardware), initial_pose, landmark_ids)
+        bounds = plausibility.bounds_from(hardware, scenario,
+                                          plausibility.tolerances_from_dict(rospy.get_param("~plausibility", {})))
+        self.pipeline = EkfPipeline(self.params, drive_from_robot(hardware), initial_pose, landmark_ids, bounds)
         self.odom_frame = self.name + "/odom"
         self.base_frame = self.name + "/base_link"
         self.lock = threading.Lock()
@@ -79,11 +83,11 @@ class EkfNode:
 
     def warn_recovery(self, landmark_id, consensus, pose_before):
         """Every recovery is logged (they need >= recovery_min_fixes fixes each, so they cannot flood)."""
-        rospy.logwarn("ekf: gate lock-out: %d gated-out fixes over %.2f s (newest landmark %d) agree, pose "
-                      "re-initialised from (%.3f, %.3f, %.1f deg) to (%.3f, %.3f, %.1f deg); recoveries so far: %d",
-                      consensus.n_fixes, consensus.span_s, landmark_id, pose_before[0], pose_before[1],
-                      math.degrees(pose_before[2]), consensus.pose[0], consensus.pose[1],
-                      math.degrees(consensus.pose[2]), self.pipeline.counters["landmark_recovered"])
+        rospy.logwarn("ekf: gate lock-out: %d gated-out fixes of %d landmarks over %.2f s (newest landmark %d) "
+                      "agree, pose re-initialised from (%.3f, %.3f, %.1f deg) to (%.3f, %.3f, %.1f deg); "
+                      "recoveries so far: %d", consensus.n_fixes, consensus.n_landmarks, consensus.span_s, landmark_id,
+                      pose_before[0], pose_before[1], math.degrees(pose_before[2]), consensus.pose[0],
+                      consensus.pose[1], math.degrees(consensus.pose[2]), self.pipeline.counters["landmark_recovered"])
 
     def check_clock(self):
         """Restart the filter when ROS time jumps back by more than history_s (simulation restarted)."""
@@ -97,12 +101,10 @@ class EkfNode:
     def on_ticks(self, msg):
         try:
             t_s = msg.header.stamp.to_sec()
-            if t_s > rospy.get_time() + self.params.history_s:   # one far-future stamp would lock every later
-                self.warn("wheel_ticks", "stamp %.3f ahead of the clock %.3f" % (t_s, rospy.get_time()))   # reading out
-                t_s = float("nan")                                # counted as a non-finite stamp
             with self.lock:
                 self.check_clock()
-                result = self.pipeline.on_ticks(t_s if t_s > 0.0 else float("nan"), msg.left, msg.right)
+                result = self.pipeline.on_ticks(t_s if t_s > 0.0 else float("nan"), msg.left, msg.right,
+                                                now_s=rospy.get_time())
                 output = self.pipeline.output() if result.status == encoders.OK else None
             if result.status in encoders.REJECTIONS:
                 self.warn("wheel_ticks", "%s: %s" % (result.status, result.detail))
@@ -113,10 +115,16 @@ class EkfNode:
 
     def on_landmarks(self, msg):
         try:
+            if len(msg.observations) > self.pipeline.tolerances.max_array_length:   # not even converted
+                with self.lock:
+                    self.pipeline.on_landmarks(0.0, msg.observations, "")
+                self.warn("aruco/landmarks", "%d observations in one message" % len(msg.observations))
+                return
             fixes = [LandmarkFix(int(o.landmark_id), (o.robot_pose.x, o.robot_pose.y, o.robot_pose.theta),
                                  tuple(o.covariance)) for o in msg.observations]
             with self.lock:
-                statuses = self.pipeline.on_landmarks(msg.header.stamp.to_sec(), fixes, msg.header.frame_id)
+                statuses = self.pipeline.on_landmarks(msg.header.stamp.to_sec(), fixes, msg.header.frame_id,
+                                                      now_s=rospy.get_time())
                 last_recovery = self.pipeline.localizer.last_recovery
             for fix, status in zip(fixes, statuses):
                 if status == RECOVERED:
@@ -128,15 +136,15 @@ class EkfNode:
 
     def on_set_pose(self, msg):
         try:
-            q = msg.pose.pose.orientation
-            pose = (msg.pose.pose.position.x, msg.pose.pose.position.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
+            q, p = msg.pose.pose.orientation, msg.pose.pose.position
             with self.lock:
-                ok = self.pipeline.on_set_pose(msg.header.stamp.to_sec(), pose,
-                                               pose3_covariance(msg.pose.covariance))
-            if ok:
-                rospy.loginfo("ekf: set_pose to (%.3f, %.3f, %.3f)", *pose)
+                why = self.pipeline.on_set_pose(msg.header.stamp.to_sec(), (p.x, p.y), (q.x, q.y, q.z, q.w),
+                                                pose3_covariance(msg.pose.covariance))
+            if why is None:
+                rospy.loginfo("ekf: set_pose to (%.3f, %.3f) m, quaternion (%.3f, %.3f, %.3f, %.3f)",
+                              p.x, p.y, q.x, q.y, q.z, q.w)
             else:
-                self.warn("set_pose", "not finite or covariance not positive definite")
+                self.warn("set_pose", why)
         except Exception as err:
             self.warn("set_pose", "%s: %s" % (type(err).__name__, err))
 

@@ -1,6 +1,8 @@
 #!/usr/bin/env python3
 """rostest of ekf_node: 2 s of fake 50 Hz ticks (straight at ~0.1 m/s from the scenario's start
-pose), one late landmark fix 3 cm to the left, one with an unknown id; asserts ekf/odom, TF, diagnostics."""
+pose), one late landmark fix 3 cm to the left, one with an unknown id, and the implausible input of
+issue 20 (a reading stamped 0.5 s ahead, set_pose 1000 km away, set_pose with a zero quaternion), which
+must be refused and counted; asserts ekf/odom, TF, diagnostics."""
 import math
 import threading
 import unittest
@@ -9,7 +11,7 @@ import rospy
 import rostest
 import tf2_ros
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import Pose2D
+from geometry_msgs.msg import Pose2D, PoseWithCovarianceStamped
 from nav_msgs.msg import Odometry
 
 from agv_common.config import robot_from_dict, scenario_from_dict
@@ -27,6 +29,7 @@ class EkfNodeIO(unittest.TestCase):
         rospy.Subscriber("/diagnostics", DiagnosticArray, self._keep(self.diag))
         self.ticks = rospy.Publisher("wheel_ticks", WheelTicks, queue_size=100)
         self.landmarks = rospy.Publisher("aruco/landmarks", LandmarkObservationArray, queue_size=10)
+        self.set_pose = rospy.Publisher("set_pose", PoseWithCovarianceStamped, queue_size=10)
         self.buffer = tf2_ros.Buffer()
         self.listener = tf2_ros.TransformListener(self.buffer)
         drive = robot_from_dict(rospy.get_param("robot")).drive
@@ -37,7 +40,7 @@ class EkfNodeIO(unittest.TestCase):
         # both directions connected before the first reading: on a loaded machine the odom link can
         # come up after the first few readings, which would lose their odom messages
         while (self.ticks.get_num_connections() == 0 or self.landmarks.get_num_connections() == 0
-               or self.odom_sub.get_num_connections() == 0):
+               or self.odom_sub.get_num_connections() == 0 or self.set_pose.get_num_connections() == 0):
             self.assertLess(rospy.Time.now(), deadline, "ekf_node and the test did not connect")
             rospy.sleep(0.05)
 
@@ -54,6 +57,14 @@ class EkfNodeIO(unittest.TestCase):
                                                 covariance=[1e-4, 0, 0, 0, 1e-4, 0, 0, 0, 1e-4])]
         self.landmarks.publish(msg)
 
+    def absurd_set_pose(self, x, y, quaternion):
+        msg = PoseWithCovarianceStamped()
+        msg.pose.pose.position.x, msg.pose.pose.position.y = x, y
+        o = msg.pose.pose.orientation
+        o.x, o.y, o.z, o.w = quaternion
+        msg.pose.covariance = [1e-4 if i in (0, 7, 35) else (1.0 if i in (14, 21, 28) else 0.0) for i in range(36)]
+        self.set_pose.publish(msg)
+
     def test_odom_tf_and_diagnostics(self):
         rate = rospy.Rate(RATE_HZ)
         n = int(SECONDS * RATE_HZ)
@@ -62,6 +73,12 @@ class EkfNodeIO(unittest.TestCase):
             stamps.append(rospy.Time.now())
             self.ticks.publish(WheelTicks(header=rospy.Header(stamp=stamps[-1]), left=k * self.step,
                                           right=k * self.step))
+            if k == 20:   # a forged reading 0.5 s ahead: refused, the later real readings all accepted
+                self.ticks.publish(WheelTicks(header=rospy.Header(stamp=stamps[-1] + rospy.Duration(0.5)),
+                                              left=k * self.step, right=k * self.step))
+            if k == 30:   # issue 20: both were accepted before and held the EKF 1000 km away
+                self.absurd_set_pose(1e6, -1e6, (0.0, 0.0, 0.0, 1.0))
+                self.absurd_set_pose(1.0, 1.0, (0.0, 0.0, 0.0, 0.0))
             if k == 55:   # a fix of the instant of reading 50, arriving 5 readings (100 ms) late
                 x_at_50 = self.start[0] + 50 * self.step_m
                 self.fix(stamps[50], 3, (x_at_50, self.start[1] + 0.03, 0.0))
@@ -108,6 +125,10 @@ class EkfNodeIO(unittest.TestCase):
         self.assertEqual(values["landmark_accepted"], "1")
         self.assertEqual(values["landmark_out_of_sequence"], "1")
         self.assertEqual(values["ticks_accepted"], str(n))
+        self.assertEqual(values["ticks_rejected_stamp_future"], "1")
+        self.assertEqual(values["set_pose_rejected_outside_arena"], "1")
+        self.assertEqual(values["set_pose_rejected_bad_quaternion"], "1")
+        self.assertEqual(values["set_pose_accepted"], "0")
 
 
 if __name__ == "__main__":

@@ -5,14 +5,17 @@ import math
 import numpy as np
 import pytest
 
+from agv_common import plausibility
 from agv_common.config import load_robot, load_scenario, default_paths
-from agv_common.transforms import compose2d
+from agv_common.transforms import compose2d, quaternion_from_yaw
 from agv_ekf import filter as ekf_filter
 from agv_ekf.params import drive_from_robot, load_default_params
 from agv_ekf.pipeline import REJECTED_MALFORMED, REJECTED_UNKNOWN_ID, EkfPipeline, LandmarkFix
 
 SCENARIO = load_scenario(default_paths()["scenario"])
-DRIVE = drive_from_robot(load_robot(default_paths()["robot"]))
+ROBOT = load_robot(default_paths()["robot"])
+DRIVE = drive_from_robot(ROBOT)
+BOUNDS = plausibility.bounds_from(ROBOT, SCENARIO)
 START = SCENARIO.robot(1).initial_pose
 IDS = [lm.id for lm in SCENARIO.landmarks.items]
 COV = (4e-4, 0, 0, 0, 4e-4, 0, 0, 0, 4e-4)
@@ -24,7 +27,7 @@ def ticks_per_step(v_m_s):
 
 
 def pipeline(**changes):
-    return EkfPipeline(dataclasses.replace(load_default_params(), **changes), DRIVE, START, IDS)
+    return EkfPipeline(dataclasses.replace(load_default_params(), **changes), DRIVE, START, IDS, BOUNDS)
 
 
 def feed(p, steps, left_step, right_step, k0=0, left0=0, right0=0):
@@ -100,8 +103,8 @@ def test_param_covariance_ignores_message():
 def test_set_pose_reinitialises_and_rejects_bad_covariance():
     p = pipeline()
     feed(p, 10, 5, 5)
-    assert not p.on_set_pose(0.0, (1.0, 1.0, 0.0), np.diag([1e-4, -1e-4, 1e-4]))
-    assert p.on_set_pose(0.0, (3.0, 2.0, -1.0), np.diag([1e-4, 1e-4, 1e-4]))
+    assert p.on_set_pose(0.0, (1.0, 1.0), quaternion_from_yaw(0.0), np.diag([1e-4, -1e-4, 1e-4])) is not None
+    assert p.on_set_pose(0.0, (3.0, 2.0), quaternion_from_yaw(-1.0), np.diag([1e-4, 1e-4, 1e-4])) is None
     out = p.output()
     assert out.x[:3] == pytest.approx((3.0, 2.0, -1.0))
     assert compose2d(out.map_to_odom, out.odom_pose) == pytest.approx((3.0, 2.0, -1.0), abs=1e-12)
@@ -148,3 +151,49 @@ def test_restart_starts_over():
     assert out.t_s == pytest.approx(2 * DT)
     assert out.x[1] == pytest.approx(START[1]) and out.odom_pose[1] == 0.0
     assert p.counters["time_jumps"] == 1 and p.counters["landmark_accepted"] == 0
+
+
+def test_set_pose_far_outside_the_arena_or_with_a_zero_quaternion_is_refused():
+    """Issue 20: (1e6, -1e6) with a zero quaternion was accepted and held the EKF 1000 km away."""
+    p = pipeline()
+    feed(p, 10, 5, 5)
+    before = p.output().x.copy()
+    cov = np.diag([1e-4, 1e-4, 1e-4])
+    assert "outside_arena" in p.on_set_pose(0.0, (1e6, -1e6), quaternion_from_yaw(0.0), cov)
+    assert "bad_quaternion" in p.on_set_pose(0.0, (1.0, 1.0), (0.0, 0.0, 0.0, 0.0), cov)
+    assert "bad_quaternion" in p.on_set_pose(0.0, (1.0, 1.0), (0.0, 0.0, 0.0, 3.0), cov)
+    assert p.output().x == pytest.approx(before)       # the node keeps what it had
+    assert p.counters["set_pose_rejected_outside_arena"] == 1
+    assert p.counters["set_pose_rejected_bad_quaternion"] == 2
+
+
+def test_ticks_stamped_ahead_of_the_clock_cannot_lock_out_the_real_ones():
+    """Issue 20: ticks stamped up to 1 s ahead made every real tick out of order (a 2 Hz stream held the robot)."""
+    p = pipeline()
+    step = ticks_per_step(0.1)
+    accepted = 0
+    for k in range(100):
+        t = k * DT
+        if k % 25 == 5:   # 2 Hz of forged readings 0.5 s ahead of the node's clock
+            result = p.on_ticks(t + 0.5, 0, 0, now_s=t)
+            assert result.status == "implausible" and "stamp_future" in result.detail
+        accepted += p.on_ticks(t, k * step, k * step, now_s=t).status == "ok"
+    assert accepted == 99
+    assert p.output().t_s == pytest.approx(99 * DT)       # never stamped ahead of the clock
+    assert p.counters["ticks_rejected_stamp_future"] == 4
+    # within the tolerance: accepted (clock steps between hosts), and older than the age limit: refused
+    assert p.on_ticks(100 * DT + 0.01, 100 * step, 100 * step, now_s=100 * DT).status == "ok"
+    assert p.on_ticks(101 * DT, 101 * step, 101 * step, now_s=101 * DT + 5.0).status == "implausible"
+    assert p.counters["ticks_rejected_stamp_old"] == 1
+
+
+def test_landmark_messages_oversized_or_future_are_rejected_whole():
+    p = pipeline()
+    feed(p, 10, 5, 5)
+    x = p.output().x
+    fix = LandmarkFix(IDS[0], (x[0], x[1], x[2]), COV)
+    limit = plausibility.Tolerances().max_array_length
+    assert set(p.on_landmarks(0.18, [fix] * (limit + 1), "map", now_s=0.18)) == {"rejected_too_large"}
+    assert p.on_landmarks(0.18 + 1e5, [fix], "map", now_s=0.18) == ["rejected_stamp_future"]
+    assert p.counters["landmark_rejected_too_large"] == 1 and p.counters["landmark_rejected_stamp_future"] == 1
+    assert p.on_landmarks(0.18, [fix], "map", now_s=0.18) == [ekf_filter.ACCEPTED]

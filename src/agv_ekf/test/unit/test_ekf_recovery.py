@@ -25,11 +25,12 @@ def params(**changes):
     return dataclasses.replace(load_default_params(), **changes)
 
 
-def run(loc, seconds, v=0.12, omega=0.15, outliers=(), seed=5, fix_delay_steps=2):
+def run(loc, seconds, v=0.12, omega=0.15, outliers=(), seed=5, fix_delay_steps=2, landmarks=(1, 2)):
     """Drive the true unicycle; feed encoders and fixes (late by fix_delay_steps); return (truth, statuses).
 
     ``outliers``: {fix index: (dx, dy, dtheta)} added to that fix. Fixes are delivered
-    ``fix_delay_steps`` encoder steps after their stamp, as images are.
+    ``fix_delay_steps`` encoder steps after their stamp, as images are; the fixes come from
+    ``landmarks`` in turn.
     """
     rng = np.random.default_rng(seed)
     truth, truths, statuses, pending, n_fix = TRUE_START, [], [], [], 0
@@ -38,14 +39,14 @@ def run(loc, seconds, v=0.12, omega=0.15, outliers=(), seed=5, fix_delay_steps=2
         t0 = k * DT
         if k % FIX_EVERY == 0:
             z = np.array(truth) + rng.normal(0.0, FIX_STD) + np.array(outliers.get(n_fix, (0.0, 0.0, 0.0)))
-            pending.append((k + fix_delay_steps, t0, z))
+            pending.append((k + fix_delay_steps, t0, z, landmarks[n_fix % len(landmarks)]))
             n_fix += 1
         assert loc.add_encoder(EncoderInterval(t0, t0 + DT, v, omega)) == ekf_filter.ACCEPTED
         truth = dead_reckon(truth, v, omega, DT)
         truths.append((t0 + DT, truth))
         while pending and pending[0][0] <= k:
-            _, t_fix, z = pending.pop(0)
-            statuses.append(loc.add_landmark(t_fix, z, R_FIX))
+            _, t_fix, z, landmark_id = pending.pop(0)
+            statuses.append(loc.add_landmark(t_fix, z, R_FIX, landmark_id))
     return truths, statuses
 
 
@@ -81,6 +82,31 @@ def test_wrong_confident_filter_recovers_within_a_second():
     assert consensus.n_fixes >= p.recovery_min_fixes
     assert abs(math.remainder(before[2] - consensus.pose[2], 2 * math.pi)) == pytest.approx(math.radians(15),
                                                                                              abs=math.radians(1))
+
+
+def test_fixes_of_one_landmark_alone_cannot_reinitialise():
+    """Issue 20: a wrong platform angle (1e30) made one landmark's fixes agree with each other, and the
+    recovery turned the heading 139 deg wrong. Fixes of a single landmark never outvote the filter."""
+    loc = wrong_filter()
+    _, statuses = run(loc, 4.0, landmarks=(1,))
+    assert set(statuses) == {ekf_filter.REJECTED_GATE}
+    assert loc.counters["landmark_recovered"] == 0
+    loc = wrong_filter(recovery_min_landmarks=1)   # the parameter is what decides it
+    _, statuses = run(loc, 4.0, landmarks=(1,))
+    assert ekf_filter.RECOVERED in statuses
+
+
+def test_recovered_heading_variance_covers_the_fixes_spread():
+    """The consensus is never trusted beyond the agreeing fixes' own heading spread."""
+    m = LockoutMonitor(min_fixes=3, window_s=1.0, min_span_s=0.0, consensus_chi2=1e9, min_landmarks=2)
+    x = np.array([0.0, 0.0, 0.0, 0.0, 0.0])
+    headings = (0.50, 0.56, 0.62)
+    consensus = None
+    for i, heading in enumerate(headings):
+        consensus = m.add(GatedFix(0.1 * i, np.array([1.0, 1.0, heading]), R_FIX, x, landmark_id=i % 2))
+    assert consensus is not None and consensus.n_landmarks == 2
+    spread = max(abs(h - consensus.pose[2]) for h in headings)
+    assert consensus.covariance[2, 2] >= spread ** 2 > R_FIX[2, 2]
 
 
 def test_without_recovery_the_same_filter_stays_locked_out():
@@ -149,7 +175,7 @@ def test_fix_carried_by_the_filter_motion_not_its_absolute_pose():
 
 
 def test_monitor_window_forgets_old_fixes():
-    m = LockoutMonitor(min_fixes=3, window_s=1.0, min_span_s=0.0, consensus_chi2=48.8)
+    m = LockoutMonitor(min_fixes=3, window_s=1.0, min_span_s=0.0, consensus_chi2=48.8, min_landmarks=1)
     x = np.array([1.0, 1.0, 0.0, 0.0, 0.0])
     z = np.array([1.5, 1.0, 0.0])
     assert m.add(GatedFix(0.0, z, R_FIX, x)) is None
