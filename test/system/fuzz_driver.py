@@ -33,7 +33,7 @@ GOOD_X_M = 1.234         # a recognisable good x position
 
 def robot_inputs(ns):
     return {
-        "hardware": [(ns + "cmd_vel", Twist), (ns + "platform/goal_angle", Float32),
+        "hardware": [(ns + "cmd_vel", Twist), (ns + "cmd_vel_override", Twist), (ns + "platform/goal_angle", Float32),
                      ("/sim/world_state", Float64MultiArray)],
         "aruco": [(ns + "camera/color/camera_info", CameraInfo), (ns + "platform/angle", Float32),
                   (ns + "ekf/odom", Odometry), (ns + "camera/color/image_raw", Image)],
@@ -90,9 +90,10 @@ def _near(a, b, tol=1e-3):
 def good_hardware(pubs, ns):
     first = rospy.wait_for_message(ns + "wheel_ticks", WheelTicks, timeout=5.0)
     ans = Answer(ns + "wheel_ticks", WheelTicks, lambda m: m.left - first.left > 20 and m.right - first.right > 20)
-    got = ans.wait(lambda: pubs[ns + "cmd_vel"].publish(Twist(linear=_vec(0.2))))
-    pubs[ns + "cmd_vel"].publish(Twist())
-    return got is not None, "cmd_vel 0.2 m/s turned the wheels: ticks %s -> %s" % (
+    # the driver is not the robot's control node: only the operator's override input moves the robot
+    got = ans.wait(lambda: pubs[ns + "cmd_vel_override"].publish(Twist(linear=_vec(0.2))))
+    pubs[ns + "cmd_vel_override"].publish(Twist())
+    return got is not None, "cmd_vel_override 0.2 m/s turned the wheels: ticks %s -> %s" % (
         (first.left, first.right), (got.left, got.right) if got else None)
 
 

@@ -50,7 +50,11 @@ hardware:                     # the per-robot hardware node
   servo: model                # model | external (a real firmware / simavr HIL publishes platform/angle)
   image_encoding: mono8       # mono8 | bgr8
   cmd_reject_factor: 10.0     # cmd_vel with |v| or |omega| beyond 10x what the wheels reach (0.4 m/s -> 4 m/s, 33 rad/s) is
-                              # malformed: rejected and counted like NaN (the previous command holds); below, the drive clips it
+                              # malformed: rejected and counted like NaN (the previous command holds); below, it is clamped
+                              # to robot.yaml's drive max_v_m_s and max_omega_rad_s (counted as cmd_vel/clamped)
+  cmd_sources: [control]      # the only publishers (caller ids) whose cmd_vel is obeyed; relative names are in the
+                              # robot's namespace (/robotN/control); [] = any publisher (a test driving the simulator)
+  override_hold_s: 0.5        # s: a command on cmd_vel_override (the operator's mux input) has priority this long
 world:                        # the world node
   real_time_factor: 1.0       # simulated s per wall s (sim time); <= 0 = as fast as possible
   clock_step_s: 0.01          # one /clock lock-step (<= 0.01: physics >= 100 Hz)

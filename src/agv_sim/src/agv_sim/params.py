@@ -74,6 +74,8 @@ class HardwareParams:
     servo: str = "model"                # model | external (real firmware publishes platform/angle)
     image_encoding: str = "mono8"       # mono8 | bgr8
     cmd_reject_factor: float = 10.0     # cmd_vel beyond this many times the wheels' reach is malformed: rejected
+    cmd_sources: Tuple[str, ...] = ("control",)   # nodes allowed on cmd_vel (relative: in the robot's namespace)
+    override_hold_s: float = 0.5        # cmd_vel_override has priority this long after its newest message
 
 
 @dataclass(frozen=True)
@@ -103,6 +105,10 @@ class SimParams:
 def _convert(section, key, default, value):
     where = "%s.%s" % (section, key)
     try:
+        if isinstance(default, tuple) and default and isinstance(default[0], str):   # a list of names, any length
+            if isinstance(value, str):
+                raise ValueError
+            return tuple(str(v) for v in value)
         if isinstance(default, tuple):
             value = tuple(float(v) for v in value)
             if default and len(value) != len(default):
@@ -179,6 +185,9 @@ def validate(p):
     _check(h.servo in ("model", "external"), "parameter 'hardware.servo' must be 'model' or 'external'")
     _check(h.image_encoding in ("mono8", "bgr8"), "parameter 'hardware.image_encoding' must be mono8 or bgr8")
     _check(h.cmd_reject_factor >= 1.0, "parameter 'hardware.cmd_reject_factor' must be >= 1")
+    _check(all(isinstance(n, str) and n for n in h.cmd_sources),
+           "parameter 'hardware.cmd_sources' must be a list of node names")
+    _check(h.override_hold_s > 0.0, "parameter 'hardware.override_hold_s' must be > 0")
     for key in ("clock_step_s", "vrpn_rate_hz", "world_state_rate_hz", "step_timeout_s", "startup_timeout_s",
                 "resend_period_s"):
         _check(getattr(w, key) > 0.0, "parameter 'world.%s' must be > 0" % key)

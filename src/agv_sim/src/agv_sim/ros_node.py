@@ -1,7 +1,9 @@
 """ROS side of agv_sim: the per-robot hardware node and the world node (the only module importing rospy).
 
 hardware node (``agv_sim/hardware_node``, name ``hardware``, in ``/robotN``):
-  subscribes ``cmd_vel``, ``platform/goal_angle`` (``~hardware/servo: model``) or ``platform/angle``
+  subscribes ``cmd_vel`` (obeyed only from ``~hardware/cmd_sources``, the robot's control node, by the
+  publisher's caller id), ``cmd_vel_override`` (the operator's mux input, priority; agv_sim.command),
+  ``platform/goal_angle`` (``~hardware/servo: model``) or ``platform/angle``
   (``external``: a real firmware drives the platform), ``/sim/world_state``, ``/clock`` (sim time);
   and ``/sim/occlusions`` (JSON, agv_sim.occlusion: landmarks/robots hidden from the cameras, for fault tests);
   publishes ``wheel_ticks``, ``platform/angle`` (model only), ``camera/color/image_raw``,
@@ -25,9 +27,10 @@ from std_msgs.msg import Float32, Float64MultiArray, Int32, MultiArrayDimension,
 
 from agv_msgs.msg import WheelTicks
 
-from agv_common import config
+from agv_common import config, plausibility
 from agv_common.transforms import quaternion_from_yaw
 
+from agv_sim import command
 from agv_sim.hardware import ANGLE, CAMERA, TICKS, SimRobot
 from agv_sim.imperfections import describe_truth, imperfections_from_scenario
 from agv_sim.occlusion import OcclusionError, parse_occlusions
@@ -140,6 +143,10 @@ class HardwareNode:
         self.started = False
         self.lock = threading.Lock()
         self.rejections = Rejections()
+        self.mux = command.CommandMux(
+            command.resolve_sources(self.params.hardware.cmd_sources, rospy.get_namespace()),
+            plausibility.bounds_from(self.hardware, self.scenario), self.hardware.drive,
+            self.params.hardware.cmd_reject_factor, self.params.hardware.override_hold_s)
         self.info = self._camera_info()
         self._make_io()
         rospy.loginfo("%s hardware: true start pose %s (scenario %s), servo %s, %s time", self.name,
@@ -154,7 +161,8 @@ class HardwareNode:
         self.pub_image = rospy.Publisher("camera/color/image_raw", Image, queue_size=2)
         self.pub_info = rospy.Publisher("camera/color/camera_info", CameraInfo, queue_size=2)
         self.pub_state = step_publisher(ROBOT_STATE_TOPIC, Float64MultiArray, self.sim_time)
-        rospy.Subscriber("cmd_vel", Twist, self.on_cmd_vel, queue_size=10)
+        rospy.Subscriber(command.CONTROL, Twist, self.on_cmd_vel, callback_args=command.CONTROL, queue_size=10)
+        rospy.Subscriber(command.OVERRIDE, Twist, self.on_cmd_vel, callback_args=command.OVERRIDE, queue_size=10)
         if hp.servo == "external":
             rospy.Subscriber("platform/angle", Float32, self.on_external_angle, queue_size=10)
         else:
@@ -173,14 +181,20 @@ class HardwareNode:
 
     # ------------------------------------------------------------------ inputs
 
-    def on_cmd_vel(self, msg):
-        v, w = msg.linear.x, msg.angular.z
-        why = self.robot.cmd_problem(v, w)
-        if why is not None:                       # malformed: counted, the previous command holds
-            self.rejections.reject("cmd_vel", why)
-            return
+    def on_cmd_vel(self, msg, topic=command.CONTROL):
+        """cmd_vel or cmd_vel_override: the mux decides (source, priority, limits); refused ones are counted."""
+        caller = getattr(msg, "_connection_header", {}).get("callerid")
+        now = time.monotonic()
         with self.lock:
-            self.robot.set_cmd(v, w)
+            was_overriding = self.mux.overriding(now)
+            decision = self.mux.decide(topic, caller, msg.linear.x, msg.angular.z, now)
+            if decision.apply:
+                self.robot.set_cmd(decision.v_m_s, decision.omega_rad_s)
+        if decision.reason is not None:           # refused ones: the previous command holds
+            self.rejections.reject("%s/%s" % (topic, decision.reason), decision.detail)
+        if topic == command.OVERRIDE and decision.apply and not was_overriding:
+            rospy.logwarn("%s hardware: operator override from %s on %s: cmd_vel ignored while it lasts",
+                          self.name, caller, command.OVERRIDE)
 
     def on_goal_angle(self, msg):
         if not _finite(msg.data):

@@ -27,7 +27,7 @@ class TestSimAlone(unittest.TestCase):
         rospy.Subscriber("/robot3/wheel_ticks", WheelTicks, keep("ticks"), queue_size=100)
         rospy.Subscriber("/robot3/platform/angle", Float32, keep("angle"), queue_size=100)
         rospy.Subscriber("/robot3/camera/color/image_raw", Image, keep("image"), queue_size=5)
-        cmd = rospy.Publisher("/robot3/cmd_vel", Twist, queue_size=1)
+        cmd = rospy.Publisher("/robot3/cmd_vel_override", Twist, queue_size=1)
         goal = rospy.Publisher("/robot3/platform/goal_angle", Float32, queue_size=1)
         deadline = time.monotonic() + 30.0
         while not got["image"] and time.monotonic() < deadline:

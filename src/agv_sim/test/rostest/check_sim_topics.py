@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """rostest: two simulated robots publish the INTERFACES.md topics at their rates in sim time, the
-world publishes ground truth at 100 Hz, and cmd_vel moves the ground truth."""
+world publishes ground truth at 100 Hz, and cmd_vel_override (the operator mux input; the test node is
+not the robot's control node, so its cmd_vel would be refused) moves the ground truth."""
 import math
 import threading
 import unittest
@@ -46,7 +47,7 @@ class TestSimTopics(unittest.TestCase):
         topics["/sim/contact_count"] = (Int32, Counter())
         for name, (kind, counter) in topics.items():
             rospy.Subscriber(name, kind, counter, queue_size=50)
-        cmd = rospy.Publisher("/robot1/cmd_vel", Twist, queue_size=1)
+        cmd = rospy.Publisher("/robot1/cmd_vel_override", Twist, queue_size=1)
         goal = rospy.Publisher("/robot2/platform/goal_angle", Float32, queue_size=1)
         deadline = rospy.Time.now() + rospy.Duration(60.0)
         while not rospy.is_shutdown() and topics["/vrpn_client_node/robot1/pose"][1].last is None:

@@ -19,7 +19,7 @@ class TestSimWallWorld(unittest.TestCase):
                 poses.append((time.monotonic(), msg))
 
         rospy.Subscriber("/vrpn_client_node/robot1/pose", PoseStamped, keep, queue_size=200)
-        cmd = rospy.Publisher("/robot1/cmd_vel", Twist, queue_size=1)
+        cmd = rospy.Publisher("/robot1/cmd_vel_override", Twist, queue_size=1)
         deadline = time.monotonic() + 30.0
         while not poses and time.monotonic() < deadline:
             time.sleep(0.1)

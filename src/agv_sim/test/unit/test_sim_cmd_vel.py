@@ -1,11 +1,58 @@
 """cmd_vel screening: NaN, infinite and absurdly large commands are rejected and counted; real
-(even saturating) commands go to the drive, which clips them at the wheel speed limit."""
+(even saturating) commands are clamped to the drive's limits; only the robot's own control node
+is obeyed on cmd_vel, and the operator's cmd_vel_override has priority (agv_sim.command, issue 20)."""
 import threading
 
 import pytest
 
+from agv_common import plausibility
+from agv_sim import command
+from agv_sim.command import CommandMux, resolve_sources
 from agv_sim.hardware import SimRobot, cmd_vel_problem
-from agv_sim.params import SimParams
+from agv_sim.params import SimParams, sim_params_from_dict
+
+
+def mux(hw, scenario, sources=("/robot1/control",)):
+    return CommandMux(sources, plausibility.bounds_from(hw, scenario), hw.drive, 10.0, 0.5)
+
+
+def test_a_second_cmd_vel_publisher_is_refused_and_counted(hw, scenario):
+    """Issue 20: a second publisher at 3.9 m/s, 30 rad/s (under the 10x reject factor) drove robot 1 into a wall."""
+    m = mux(hw, scenario)
+    d = m.decide(command.CONTROL, "/intruder", 3.9, 30.0, 0.0)
+    assert not d.apply and d.reason == command.WRONG_SOURCE and "/intruder" in d.detail
+    d = m.decide(command.CONTROL, None, 0.1, 0.0, 0.0)      # no caller id at all
+    assert not d.apply and d.reason == command.WRONG_SOURCE
+    d = m.decide(command.CONTROL, "/robot1/control", 0.1, 0.2, 0.0)
+    assert d.apply and (d.v_m_s, d.omega_rad_s) == (0.1, 0.2) and d.reason is None
+    assert resolve_sources(SimParams().hardware.cmd_sources, "/robot1/") == ("/robot1/control",)
+    assert resolve_sources(("/lab/teleop", "control"), "/robot2") == ("/lab/teleop", "/robot2/control")
+
+
+def test_commands_are_clamped_to_the_drive_limits_not_ten_times_them(hw, scenario):
+    m = mux(hw, scenario)
+    d = m.decide(command.CONTROL, "/robot1/control", 3.9, 30.0, 0.0)
+    assert d.apply and d.reason == command.CLAMPED
+    assert (d.v_m_s, d.omega_rad_s) == (hw.drive.max_v_m_s, hw.drive.max_omega_rad_s)
+    d = m.decide(command.CONTROL, "/robot1/control", 1e30, 0.0, 0.0)
+    assert not d.apply and d.reason == command.MALFORMED
+
+
+def test_operator_override_has_priority_while_it_lasts(hw, scenario):
+    m = mux(hw, scenario)
+    assert m.decide(command.OVERRIDE, "/operator", 0.0, 0.0, 10.0).apply          # any caller: the operator
+    d = m.decide(command.CONTROL, "/robot1/control", 0.2, 0.0, 10.3)
+    assert not d.apply and d.reason == command.OVERRIDDEN
+    assert m.decide(command.OVERRIDE, "/operator", 1.0, 0.0, 10.4).v_m_s == hw.drive.max_v_m_s   # clamped too
+    assert not m.decide(command.CONTROL, "/robot1/control", 0.2, 0.0, 10.8).apply
+    d = m.decide(command.CONTROL, "/robot1/control", 0.2, 0.0, 11.0)                 # 0.6 s after the last one
+    assert d.apply and d.v_m_s == 0.2
+
+
+def test_cmd_sources_parameter():
+    assert sim_params_from_dict({"hardware": {"cmd_sources": []}}).hardware.cmd_sources == ()
+    assert sim_params_from_dict({"hardware": {"cmd_sources": ["control", "/teleop"]}}).hardware.cmd_sources == (
+        "control", "/teleop")
 
 
 def test_commands_beyond_ten_times_the_wheels_reach_are_malformed(hw):
@@ -37,6 +84,7 @@ def test_hardware_node_rejects_and_counts_huge_cmd_vel(hw, scenario):
     node = object.__new__(ros_node.HardwareNode)
     node.hardware, node.lock, node.rejections = hw, threading.Lock(), ros_node.Rejections()
     node.robot = SimRobot(1, hw, scenario, SimParams(), render=False)
+    node.name, node.mux = "robot1", mux(hw, scenario, sources=())
     good = Twist()
     good.linear.x, good.angular.z = 0.1, 0.5
     node.on_cmd_vel(good)
@@ -44,5 +92,5 @@ def test_hardware_node_rejects_and_counts_huge_cmd_vel(hw, scenario):
         bad = Twist()
         bad.linear.x, bad.angular.z = v, w
         node.on_cmd_vel(bad)
-    assert node.rejections.counts == {"cmd_vel": 3}
+    assert node.rejections.counts == {"cmd_vel/malformed": 3}
     assert node.robot.drive.cmd == (0.1, 0.5)         # the last good command holds

@@ -38,6 +38,8 @@ def test_bad_input_is_counted_and_never_applied():
     from geometry_msgs.msg import Twist
     from std_msgs.msg import Float32, Float64MultiArray
 
+    from agv_common import plausibility
+    from agv_sim import command
     from agv_sim.hardware import SimRobot
     from agv_sim.params import SimParams
 
@@ -46,13 +48,14 @@ def test_bad_input_is_counted_and_never_applied():
     node = object.__new__(ros_node.HardwareNode)
     node.hardware, node.lock, node.rejections = hw, threading.Lock(), ros_node.Rejections()
     node.robot = SimRobot(1, hw, scenario, SimParams(), render=False)
+    node.name, node.mux = "robot1", command.CommandMux((), plausibility.bounds_from(hw, scenario), hw.drive, 10.0, 0.5)
     bad = Twist()
     bad.linear.x = float("nan")
     node.on_cmd_vel(bad)
     node.on_goal_angle(Float32(float("inf")))
     node.on_external_angle(Float32(3.0))                       # beyond +150 deg
     node.on_world_state(Float64MultiArray(data=[1.0, 2.0, 3.0]))
-    assert node.rejections.counts == {"cmd_vel": 1, "platform/goal_angle": 1, "platform/angle": 1,
+    assert node.rejections.counts == {"cmd_vel/malformed": 1, "platform/goal_angle": 1, "platform/angle": 1,
                                       "/sim/world_state": 1}
     assert node.robot.drive.cmd == (0.0, 0.0) and node.robot.servo.goal_rad == 0.0
     good = Twist()
