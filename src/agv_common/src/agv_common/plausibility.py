@@ -29,9 +29,11 @@ class PlausibilityError(ValueError):
 class Tolerances:
     """Tolerances of the rules (the defaults are the documented parameter defaults).
 
-    future_tolerance_s: how far (s) a stamp may lie ahead of the receiving node's clock: clock
-      steps (0.01 s in simulation) and NTP/chrony offsets between hosts; well under one control
-      period (0.05 s at 20 Hz) so a future stamp cannot outlive the real data.
+    future_tolerance_s: how far (s) a stamp may lie ahead of the receiving node's clock: the
+      spread of the clock between nodes (in a loaded simulation a node's /clock lags the
+      publisher's by up to 0.03 s, measured: 3 lock-steps) and NTP/chrony offsets between
+      hosts; under one control period (0.05 s at 20 Hz), so a forged future stamp costs at most
+      two real encoder readings and cannot outlive the real data.
     max_age_s: how old (s) a stamped input may be on arrival (latency of landmark fixes is
       20-100 ms; the EKF keeps 1 s of history).
     arena_margin_m: a pose up to this far (m) outside the arena's walls is still plausible
@@ -41,7 +43,7 @@ class Tolerances:
     max_image_pixels_factor: an image may have at most this many times the camera's pixel count.
     max_array_length: observations/detections per message (a real frame has < 50 of each).
     """
-    future_tolerance_s: float = 0.02
+    future_tolerance_s: float = 0.04
     max_age_s: float = 1.0
     arena_margin_m: float = 0.5
     quaternion_norm_tolerance: float = 0.01

@@ -51,7 +51,8 @@ class CommandMux:
     def decide(self, topic, caller, v_m_s, omega_rad_s, now_s):
         """Decision for a command (v m/s, omega rad/s) from ``caller`` on ``topic`` (CONTROL or OVERRIDE)."""
         if topic == CONTROL and self.sources and caller not in self.sources:
-            return Decision(False, reason=WRONG_SOURCE, detail="publisher %r is not %s" % (caller, sorted(self.sources)))
+            return Decision(False, reason=WRONG_SOURCE,
+                            detail="publisher %r is not %s" % (caller, sorted(self.sources)))
         why = cmd_vel_problem(v_m_s, omega_rad_s, self.drive, self.reject_factor)
         if why is not None:
             return Decision(False, reason=MALFORMED, detail=why)
