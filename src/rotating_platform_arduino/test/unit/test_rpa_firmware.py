@@ -3,7 +3,9 @@
 The host side here is the package's own protocol module talking to the firmware over the
 harness's pty: handshake with md5sums, parameter request, goal -> AX-12A emulator -> feedback.
 """
+import hashlib
 import os
+import shutil
 import struct
 import subprocess
 import time
@@ -137,3 +139,37 @@ def test_harness_flags_half_duplex_errors(built, tmp_path, mode, expected):
                    stdout=subprocess.DEVNULL, timeout=30)
     st = read_status(status)
     assert {k: int(st[k]) for k in expected} == expected
+
+
+def _sha(path):
+    with open(path, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest()
+
+
+def test_a_full_ros_lib_rebuilds_everything_into_its_own_folder(built, tmp_path):
+    """make ROS_LIB_DIR=... after a normal build compiles every object against that ros_lib, into a folder of
+    its own (it used to relink the project's own objects: the same ELF). The stand-in for a generated
+    ros_lib is ros_lib_mini with make_libraries.py's Mega buffer sizes (512 B) and a .cpp of its own, as the
+    generated one has (time.cpp, duration.cpp)."""
+    own = _sha(built)
+    lib = tmp_path / "ros_lib"
+    shutil.copytree(os.path.join(FW, "ros_lib_mini"), str(lib))
+    header = (lib / "ros.h").read_text()
+    header = header.replace("#define ROS_MINI_INPUT_SIZE 160", "#define ROS_MINI_INPUT_SIZE 512")
+    header = header.replace("#define ROS_MINI_OUTPUT_SIZE 160", "#define ROS_MINI_OUTPUT_SIZE 512")
+    (lib / "ros.h").write_text(header)
+    (lib / "time.cpp").write_text('#include "ros/time.h"\nint ros_lib_stand_in_marker() { return 42; }\n')
+    out = subprocess.run(["make", "-s", "-C", FW, "ROS_LIB_DIR=%s" % lib], check=True, stdout=subprocess.PIPE,
+                         universal_newlines=True).stdout
+    other = os.path.join(FW, out.split("firmware ")[-1].split(":")[0])
+    assert os.path.dirname(other) != os.path.dirname(built) and os.path.isfile(other)
+    folder = os.path.dirname(other)
+    assert os.path.isfile(os.path.join(folder, "ros_lib", "time.cpp.o"))           # the ros_lib's own sources
+    assert os.path.isfile(os.path.join(folder, "sketch", "platform_firmware.ino.o"))  # the sketch, rebuilt
+    assert os.path.isfile(os.path.join(folder, "core.a"))                            # the core, rebuilt
+    assert _sha(other) != own
+    ram = lambda elf: section_sizes(elf)[".data"] + section_sizes(elf).get(".bss", 0)  # noqa: E731
+    assert ram(other) >= ram(built) + 2 * (512 - 160)                                   # its buffers, not ours
+    subprocess.run(["make", "-s", "-C", FW], check=True, stdout=subprocess.PIPE)
+    assert _sha(built) == own                                                        # our ELF untouched
+    shutil.rmtree(folder)
