@@ -1,0 +1,82 @@
+"""Simulated calibration data with known injected errors (agv_sim with an imperfections block)."""
+import os
+import runpy
+
+import numpy as np
+
+from agv_common import config
+
+from agv_sim import imperfections
+from agv_sim.hardware import SimRobot
+from agv_sim.params import SimParams
+
+HW = config.load_robot(config.default_paths()["robot"])
+SCENARIO = config.load_scenario(config.default_paths()["scenario"])
+SCRIPTS = os.path.join(os.path.dirname(__file__), "..", "..", "scripts")
+
+
+def lab(seed=11, **spreads):
+    """An enabled imperfect lab with the default spreads (or those given)."""
+    return imperfections.imperfections_from_scenario({"imperfections": {"enabled": True, "seed": seed,
+                                                                        "spreads": spreads}})
+
+
+def script_main(name):
+    """The ``main`` of scripts/<name> (run in-process, argv as a list)."""
+    return runpy.run_path(os.path.join(SCRIPTS, name), run_name="calibration_test")["main"]
+
+
+# a driven path with turns of both signs, straight runs and turns on the spot: (v m/s, omega rad/s, s)
+CALIBRATION_PATH = ((0.15, 0.0, 3.0), (0.1, 0.5, 3.0), (0.12, -0.4, 3.0), (0.0, 0.8, 2.0), (0.2, 0.15, 3.0),
+                    (0.05, -0.7, 3.0), (-0.1, 0.0, 2.0), (0.0, -0.9, 2.0))
+
+
+def drive_path(robot_id, block, repeats=3, truth_noise_m=0.0005, seed=0):
+    """Drive CALIBRATION_PATH; returns (ticks rows (t, l, r) at 50 Hz, reference rows (t, x, y, theta)
+    at 100 Hz with OptiTrack-like noise, the SimRobot)."""
+    robot = SimRobot(robot_id, HW, SCENARIO, SimParams(), render=False, imperfections=block)
+    rng = np.random.default_rng(seed)
+    ticks, truth = [], []
+    t = 0.0
+    for _ in range(repeats):
+        for v, w, duration in CALIBRATION_PATH:
+            robot.set_cmd(v, w)
+            end = t + duration
+            while t < end - 1e-9:
+                t = round(t + 0.01, 6)
+                robot.advance_to(t)
+                robot.set_cmd(v, w)
+                x, y, th = robot.drive.pose
+                truth.append((t, x + rng.normal(0, truth_noise_m), y + rng.normal(0, truth_noise_m),
+                              th + rng.normal(0, 0.001)))
+                if int(round(t * 100)) % 2 == 0:
+                    ticks.append((t,) + robot.drive.ticks())
+    return np.array(ticks, dtype=float), np.array(truth, dtype=float), robot
+
+
+def write_bag(path, robot_id, ticks, truth):
+    """A bag of /robotN/wheel_ticks and /vrpn_client_node/robotN/pose (as recorded in the lab)."""
+    import rosbag
+    import rospy
+    from agv_msgs.msg import WheelTicks
+    from geometry_msgs.msg import PoseStamped
+    from agv_common.transforms import quaternion_from_yaw
+    from agv_bringup.calibration import io
+    with rosbag.Bag(path, "w") as bag:
+        for t, left, right in ticks:
+            msg = WheelTicks()
+            msg.header.stamp = rospy.Time.from_sec(t)
+            msg.left, msg.right = int(left), int(right)
+            bag.write(io.ticks_topic(robot_id), msg, msg.header.stamp)
+        for t, x, y, th in truth:
+            msg = PoseStamped()
+            msg.header.stamp, msg.header.frame_id = rospy.Time.from_sec(t), "map"
+            msg.pose.position.x, msg.pose.position.y = x, y
+            q = quaternion_from_yaw(th)
+            msg.pose.orientation.x, msg.pose.orientation.y, msg.pose.orientation.z, msg.pose.orientation.w = q
+            bag.write(io.truth_topic(robot_id), msg, msg.header.stamp)
+
+
+def effective_radii(robot):
+    """The true rolling radii (left, right) with the mean slip in them, m."""
+    return tuple(float(r) * (1.0 - robot.params.drive.slip_mean) for r in robot.drive.true_radius)
