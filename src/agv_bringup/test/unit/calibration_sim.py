@@ -80,3 +80,31 @@ def write_bag(path, robot_id, ticks, truth):
 def effective_radii(robot):
     """The true rolling radii (left, right) with the mean slip in them, m."""
     return tuple(float(r) * (1.0 - robot.params.drive.slip_mean) for r in robot.drive.true_radius)
+
+
+def checkerboard_views(hardware, pattern, square_m, n_views=20, seed=0):
+    """Gray images of a checkerboard held in front of ``hardware``'s camera (its true K and D) at
+    varied distances, tilts and image positions (corners included), with sensor noise."""
+    from agv_common.transforms import make_T, rot_rpy
+    from agv_sim.params import RenderParams
+    from agv_sim.render import CameraRenderer
+    from agv_bringup.calibration import intrinsics
+    image, n_squares = intrinsics.checkerboard_image(pattern, px_per_square=24)
+    side_m = n_squares * square_m
+    cam = hardware.camera
+    rng = np.random.default_rng(seed)
+    K_inv = np.linalg.inv(np.array([[cam.fx_px, 0, cam.cx_px], [0, cam.fy_px, cam.cy_px], [0, 0, 1.0]]))
+    views = []
+    for k in range(n_views):
+        # the board's centre on a ray through a spread of image points, 0.45-0.75 m away
+        u = cam.width_px * (0.12 + 0.76 * ((k * 0.618) % 1.0))
+        v = cam.height_px * (0.12 + 0.76 * ((k * 0.382 + 0.5) % 1.0))
+        ray = K_inv @ np.array([u, v, 1.0])
+        centre = ray / ray[2] * rng.uniform(0.45, 0.75)
+        # board frame: z out of the board towards the camera (optical -z), y up (optical -y)
+        R_face = np.array([[1.0, 0, 0], [0, -1.0, 0], [0, 0, -1.0]])
+        R = rot_rpy(*rng.uniform(-0.5, 0.5, 3) * np.array([1.0, 1.0, 0.3])) @ R_face
+        T_cam_board = make_T(R, centre)
+        renderer = CameraRenderer(hardware, None, RenderParams(), wall_images=[(image, T_cam_board, side_m)])
+        views.append(renderer.render(np.eye(4), [], rng))
+    return views

@@ -11,6 +11,8 @@ API (stable, used by agv_aruco's tests and benchmarks)::
 - ``scenario``: ``agv_common.config.Scenario`` (the diamonds on the wall), or None for none.
 - ``wall_markers``: optional free-standing DICT_5X5_1000 markers ``(id, T_map_marker 4x4, side_m)``
   (OpenCV marker frame: z out of the face), each with a one-module white quiet zone (for tests).
+- ``wall_images``: optional free-standing square bitmaps ``(image uint8 0..255, T_map_image 4x4,
+  side_m)`` (image top along +y of its frame, z out of the face), e.g. a calibration checkerboard.
 - ``T_map_camera``: 4x4 pose of the optical frame (z forward, x right, y down) in map;
   ``camera_pose_in_map(pose2d, theta_p, hardware)`` builds it from the robot's base pose and
   platform angle (``T_map_base @ device.T_base_camera``).
@@ -185,7 +187,7 @@ def _marker_face_texture(marker_id, marker_size_m, face_side_m, params):
 class CameraRenderer:
     """Renders the camera image of one robot (see the module docstring for the API)."""
 
-    def __init__(self, hardware, scenario=None, params=None, hardware_by_robot=None, wall_markers=()):
+    def __init__(self, hardware, scenario=None, params=None, hardware_by_robot=None, wall_markers=(), wall_images=()):
         self.params = params or RenderParams()
         self.hardware = hardware
         self.camera = hardware.camera
@@ -195,7 +197,8 @@ class CameraRenderer:
         self._hardware_by_robot = dict(hardware_by_robot or {})
         self._marker_textures = {}
         self._robot_models = {}
-        self._landmarks = self._make_landmarks(scenario) + self._make_wall_markers(wall_markers)
+        self._landmarks = (self._make_landmarks(scenario) + self._make_wall_markers(wall_markers)
+                           + self._make_wall_images(wall_images))
         self._noise = None
         self._planes = _frustum_planes(self.camera, self.params.cull_margin_frac)
 
@@ -222,6 +225,12 @@ class CameraRenderer:
             texture = _Texture(_levels(image, self.params), size_m * scale, *_texture_args(self.params))
             out.append((np.asarray(T_map_marker, dtype=float), texture, None))
         return out
+
+    def _make_wall_images(self, wall_images):
+        """Free-standing square bitmaps ``(image, T_map_image, side_m)`` in printed black/white."""
+        return [(np.asarray(T, dtype=float), _Texture(_levels(np.asarray(image, dtype=np.uint8), self.params),
+                                                      side_m, *_texture_args(self.params)), None)
+                for image, T, side_m in wall_images]
 
     def _robot_model(self, robot_id):
         if robot_id not in self._robot_models:
