@@ -10,6 +10,7 @@
   <build_depend>python3-setuptools</build_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>roslib</exec_depend>
+  <exec_depend>agv_common</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>python3-serial</exec_depend>

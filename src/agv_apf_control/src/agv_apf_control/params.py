@@ -7,10 +7,12 @@ robot hardware (agv_common.config.RobotHardware) for the default velocity limits
 import math
 from dataclasses import dataclass
 
+from agv_common import schema
+
 OBSTACLE_SOURCES = ("vision", "network", "both")
 
 
-class ParamError(ValueError):
+class ParamError(schema.ParamError):
     """A controller parameter is missing or invalid; the message names the key."""
 
 
@@ -68,6 +70,7 @@ def params_from_dict(d, hardware):
     """Validate the private parameters ``d`` (dict) against ``hardware`` (RobotHardware)."""
     if not isinstance(d, dict):
         raise ParamError("the controller parameters must be a dict, got %r" % (d,))
+    schema.reject_unknown(d, schema.key_tree(ControlParams), "~", ParamError)
     values = {key: _number(d, key) for key in _REQUIRED_POSITIVE}
     values.update({key: _number(d, key, minimum_ok=True) for key in _REQUIRED_NON_NEGATIVE})
     if values["R_m"] <= values["r_m"]:

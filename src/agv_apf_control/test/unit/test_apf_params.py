@@ -42,3 +42,10 @@ def test_bad_values_fail_clearly(control_dict, hardware, key, value, words):
         d[key] = value
     with pytest.raises(ParamError, match=words.replace("|", r"\|")):
         params_from_dict(d, hardware)
+
+
+def test_typo_refused_with_suggestion(control_dict, hardware):
+    d = dict(control_dict)
+    d["apf_gian"] = d.pop("apf_gain")
+    with pytest.raises(ParamError, match=r"unknown parameter '~apf_gian' \(did you mean '~apf_gain'\?\)"):
+        params_from_dict(d, hardware)

@@ -9,10 +9,12 @@ from dataclasses import dataclass
 
 import yaml
 
+from agv_common import schema
+
 METHODS = ("paper", "rigid")
 
 
-class ParamError(ValueError):
+class ParamError(schema.ParamError):
     """A parameter of agv_aruco is missing or invalid; the message names it."""
 
 
@@ -152,8 +154,17 @@ def _sigma_model(d, where):
                       _positive(d, "position_floor_m", where), _positive(d, "heading_floor_rad", where))
 
 
+def _declared_keys():
+    """The keys of config/aruco.yaml: the dataclass fields, with the edge profile as its two keys."""
+    tree = schema.key_tree(ArucoParams)
+    del tree["detector"]["edge_refine_profile"]
+    tree["detector"].update(edge_refine_profile_modules=None, edge_refine_profile_samples=None)
+    return tree
+
+
 def params_from_dict(d):
     """Validate the private parameters of ``aruco_node`` (the keys of config/aruco.yaml)."""
+    schema.reject_unknown(d, _declared_keys(), "~", ParamError)
     method = _get(d, "method", "")
     if method not in METHODS:
         raise ParamError("parameter 'method' must be one of %s, got %r" % (METHODS, method))

@@ -47,3 +47,15 @@ def test_missing_key(raw):
     del raw["timing"]["odom_max_age_s"]
     with pytest.raises(ParamError, match="timing.odom_max_age_s"):
         params_from_dict(raw)
+
+
+def test_typo_refused_with_suggestion(raw):
+    bad = copy.deepcopy(raw)
+    bad["methd"] = bad.pop("method")
+    with pytest.raises(ParamError, match=r"unknown parameter '~methd' \(did you mean '~method'\?\)"):
+        params_from_dict(bad)
+    bad = copy.deepcopy(raw)
+    bad["detector"]["edge_refine_profile_module"] = bad["detector"].pop("edge_refine_profile_modules")
+    with pytest.raises(ParamError, match=r"'~detector.edge_refine_profile_module' \(did you mean "
+                                         r"'~detector.edge_refine_profile_modules'\?\)"):
+        params_from_dict(bad)

@@ -9,6 +9,7 @@ import os
 from dataclasses import dataclass, field, fields
 
 from agv_common.config import ConfigError, load_yaml
+from agv_common.schema import key_tree, reject_unknown
 
 
 def _number(d, key, default, where):
@@ -68,6 +69,7 @@ class BtParams:
     def from_dict(cls, d):
         """Validate a dict of the keys of ``bt.yaml``; missing keys keep their defaults."""
         d = d if isinstance(d, dict) else {}
+        reject_unknown(d, key_tree(BtParams), "~")
         values = {f.name: _number(d, f.name, f.default, "~") for f in fields(cls) if f.name != "pid"}
         for key, value in values.items():
             if key == "servo_margin_rad":

@@ -36,3 +36,13 @@ def test_values_read():
 def test_bad_values_fail_naming_the_key(d, key):
     with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
         BtParams.from_dict(d)
+
+
+@pytest.mark.parametrize("d, text", [
+    ({"tick_rate": 5.0}, "'~tick_rate' (did you mean '~tick_rate_hz'?)"),
+    ({"pid": {"k_p": 0.5}}, "'~pid.k_p' (did you mean '~pid.kp'?)"),
+])
+def test_typo_refused_with_suggestion(d, text):
+    with pytest.raises(ConfigError) as err:
+        BtParams.from_dict(d)
+    assert text in str(err.value)

@@ -8,12 +8,14 @@ import math
 from dataclasses import dataclass
 from typing import Tuple
 
+from agv_common.schema import ParamError, key_tree, reject_unknown
+
 INIT_SOURCES = ("scenario", "landmark")
 LANDMARK_COVARIANCE_SOURCES = ("message", "param")
 
 
-class ParamsError(ValueError):
-    """An EKF parameter is missing or invalid; the message names the key."""
+class ParamsError(ParamError):
+    """An EKF parameter is unknown, missing or invalid; the message names the key."""
 
 
 @dataclass(frozen=True)
@@ -84,6 +86,7 @@ def _choice(d, key, choices):
 
 def ekf_params_from_dict(d):
     """Validate the private parameter dict of ekf_node; raises ParamsError naming a bad key."""
+    reject_unknown(d, key_tree(EkfParams), "~", ParamsError)
     slack = _number(d, "tick_jump_slack_ticks", positive=False)
     if slack < 0 or slack != int(slack):
         raise ParamsError("EKF parameter '~tick_jump_slack_ticks' must be an integer >= 0, got %r" % slack)

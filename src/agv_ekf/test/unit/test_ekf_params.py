@@ -54,3 +54,10 @@ def test_bad_values_named(key, value):
     d[key] = value
     with pytest.raises(ParamsError, match="'~%s'" % key):
         ekf_params_from_dict(d)
+
+
+def test_typo_refused_with_suggestion():
+    d = dict(load_yaml(default_params_path()))
+    d["gate_chi"] = d.pop("gate_chi2")
+    with pytest.raises(ParamsError, match=r"unknown parameter '~gate_chi' \(did you mean '~gate_chi2'\?\)"):
+        ekf_params_from_dict(d)

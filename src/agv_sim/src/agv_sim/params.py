@@ -7,8 +7,10 @@ so that tools and tests can build the models without a file. A wrong value raise
 from dataclasses import dataclass, field, fields
 from typing import Tuple
 
+from agv_common import schema
 
-class SimParamError(ValueError):
+
+class SimParamError(schema.ParamError):
     """A simulator parameter is missing or invalid; the message names the key."""
 
 
@@ -132,10 +134,7 @@ def _section(cls, name, d):
         d = {}
     if not isinstance(d, dict):
         raise SimParamError("parameter '%s' must be a mapping" % name)
-    known = {f.name: f for f in fields(cls)}
-    unknown = sorted(set(d) - set(known))
-    if unknown:
-        raise SimParamError("unknown parameter(s) %s in '%s'" % (", ".join("'%s'" % u for u in unknown), name))
+    schema.reject_unknown(d, {f.name: None for f in fields(cls)}, "~%s." % name, SimParamError)
     default = cls()
     values = {k: _convert(name, k, getattr(default, k), v) for k, v in d.items()}
     return cls(**values)
@@ -204,7 +203,5 @@ def sim_params_from_dict(d):
         raise SimParamError("sim parameters must be a mapping")
     sections = {"render": RenderParams, "drive": DriveParams, "servo": ServoParams,
                 "hardware": HardwareParams, "world": WorldParams}
-    unknown = sorted(set(d) - set(sections))
-    if unknown:
-        raise SimParamError("unknown sim parameter section(s): %s" % ", ".join(unknown))
+    schema.reject_unknown(d, dict.fromkeys(sections), "~", SimParamError)
     return validate(SimParams(**{name: _section(cls, name, d.get(name)) for name, cls in sections.items()}))

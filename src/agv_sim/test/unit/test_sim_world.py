@@ -95,6 +95,10 @@ def test_params_reject_bad_values():
         sim_params_from_dict({"world": {"clock_step_s": 0.05}})
     with pytest.raises(SimParamError, match="unknown"):
         sim_params_from_dict({"drive": {"tau": 1.0}})
+    with pytest.raises(SimParamError, match=r"'~drive.cmd_timeout' \(did you mean '~drive.cmd_timeout_s'\?\)"):
+        sim_params_from_dict({"drive": {"cmd_timeout": 1.0}})
+    with pytest.raises(SimParamError, match=r"'~rendr' \(did you mean '~render'\?\)"):
+        sim_params_from_dict({"rendr": {}})
     with pytest.raises(SimParamError, match="hardware.servo"):
         sim_params_from_dict({"hardware": {"servo": "magic"}})
     assert sim_params_from_dict({"world": {"robots": [1, 2]}}).world.robots == (1.0, 2.0)

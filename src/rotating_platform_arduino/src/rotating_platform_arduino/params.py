@@ -2,10 +2,12 @@
 from dataclasses import dataclass, fields
 from typing import Any, Dict, List, Tuple
 
+from agv_common import schema
+
 BRIDGE_MODES = ("auto", "ours", "rosserial_python")   # launch arg `bridge` of platform.launch
 
 
-class ParamError(ValueError):
+class ParamError(schema.ParamError):
     """A missing, mistyped or out-of-range bridge parameter."""
 
 
@@ -28,6 +30,7 @@ class BridgeParams:
     @classmethod
     def from_dict(cls, d: Dict[str, Any]) -> "BridgeParams":
         """Builds from a (private-parameter) dict, keeping defaults for absent keys; raises ParamError."""
+        schema.reject_unknown(d, schema.key_tree(cls), "~", ParamError)
         kw = {}
         for f in fields(cls):
             if f.name not in d:

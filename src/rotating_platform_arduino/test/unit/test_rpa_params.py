@@ -36,3 +36,8 @@ def test_split_bridge_arg_keeps_ros_arguments():
     assert split_bridge_arg(argv) == ("auto", ["serial_node", "__name:=serial_node", "_port:=/tmp/x"])
     assert split_bridge_arg(["n", "--bridge=rosserial_python", "a:=b"]) == ("rosserial_python", ["n", "a:=b"])
     assert split_bridge_arg(["n", "__log:=/x"]) == ("ours", ["n", "__log:=/x"])
+
+
+def test_typo_refused_with_suggestion():
+    with pytest.raises(ParamError, match=r"unknown parameter '~baudrate' \(did you mean '~baud'\?\)"):
+        BridgeParams.from_dict({"baudrate": 57600})
