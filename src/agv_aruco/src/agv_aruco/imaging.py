@@ -38,8 +38,18 @@ def encode_bgr(image):
     return "bgr8", h, w, 3 * w, image.tobytes()
 
 
-def camera_model(K_row_major, D):
-    """K (3, 3) and D from camera_info's K (9 values) and D; ImageError when unusable."""
+# distortion models of sensor_msgs/CameraInfo and the number of D coefficients each takes
+PINHOLE_MODELS = {"plumb_bob": (0, 5), "rational_polynomial": (8,)}
+EQUIDISTANT = "equidistant"
+
+
+def camera_model(K_row_major, D, distortion_model="plumb_bob"):
+    """K (3, 3) and D (OpenCV's pinhole model) from camera_info's K (9 values), D and distortion_model.
+
+    ``plumb_bob`` (k1 k2 p1 p2 k3) and ``rational_polynomial`` (k1 k2 p1 p2 k3 k4 k5 k6) are OpenCV's
+    pinhole model as they are; an empty model is accepted only with no or all-zero D. ``equidistant``
+    is not a pinhole model (use ``camera_from_info``); anything else is refused. ImageError says why.
+    """
     K = np.asarray(K_row_major, dtype=float).reshape(-1)
     D = np.asarray(D, dtype=float).reshape(-1)
     if K.size != 9 or not np.all(np.isfinite(K)) or not np.all(np.isfinite(D)):
@@ -47,9 +57,42 @@ def camera_model(K_row_major, D):
     K = K.reshape(3, 3)
     if K[0, 0] <= 0.0 or K[1, 1] <= 0.0:
         raise ImageError("camera_info K has no focal length (fx=%g, fy=%g)" % (K[0, 0], K[1, 1]))
-    if D.size not in (0, 4, 5, 8, 12, 14):
-        raise ImageError("camera_info D has %d coefficients" % D.size)
+    if distortion_model == "" and not np.any(D):
+        return K, np.zeros(5)
+    if distortion_model not in PINHOLE_MODELS:
+        raise ImageError("camera_info distortion_model '%s' is not supported (supported: %s, %s)"
+                         % (distortion_model, ", ".join(sorted(PINHOLE_MODELS)), EQUIDISTANT))
+    if D.size not in PINHOLE_MODELS[distortion_model]:
+        raise ImageError("camera_info D has %d coefficients; %s takes %s" % (
+            D.size, distortion_model, " or ".join(str(n) for n in PINHOLE_MODELS[distortion_model])))
     return K, (D if D.size else np.zeros(5))
+
+
+class FisheyeRectifier:
+    """Remaps an ``equidistant`` (OpenCV fisheye, D = k1..k4) image to the pinhole camera K without
+    distortion (cv2.fisheye.initUndistortRectifyMap), so the pinhole pipeline sees a true pinhole image."""
+
+    def __init__(self, K, D4, width, height):
+        self.map1, self.map2 = cv2.fisheye.initUndistortRectifyMap(K, np.asarray(D4, dtype=float).reshape(4, 1),
+                                                                   np.eye(3), K, (int(width), int(height)),
+                                                                   cv2.CV_16SC2)
+
+    def apply(self, gray):
+        return cv2.remap(gray, self.map1, self.map2, cv2.INTER_LINEAR)
+
+
+def camera_from_info(K_row_major, D, distortion_model, width, height):
+    """(K, D, rectifier or None) for the pipeline: pinhole models as they are (``camera_model``);
+    ``equidistant`` through OpenCV's fisheye model: the image is rectified to K, D = 0."""
+    if distortion_model != EQUIDISTANT:
+        return camera_model(K_row_major, D, distortion_model) + (None,)
+    K, _ = camera_model(K_row_major, [], "plumb_bob")
+    D = np.asarray(D, dtype=float).reshape(-1)
+    if D.size != 4 or not np.all(np.isfinite(D)):
+        raise ImageError("camera_info D has %d coefficients; equidistant takes 4 finite ones" % D.size)
+    if not (width and height):
+        raise ImageError("camera_info of an equidistant camera needs its width and height")
+    return K, np.zeros(5), FisheyeRectifier(K, D, width, height)
 
 
 def check_image_size(info_width, info_height, width, height):

@@ -4,6 +4,9 @@ Subscribes camera/color/image_raw, camera/color/camera_info, platform/angle, ekf
 aruco/devices and aruco/landmarks for every processed frame (empty arrays when nothing is seen)
 and aruco/debug_image only while someone subscribes. Only the newest frame is processed
 (queue_size=1); skipped and rejected frames are counted and reported in throttled logs.
+Plausibility (agv_common.plausibility, ``~plausibility`` tolerances): images larger than the camera
+of robot.yaml, images stamped outside the stamp window, platform angles outside the servo's joint
+limits are refused and counted; camera_info's distortion_model is honoured (imaging.camera_from_info).
 """
 import collections
 import math
@@ -17,11 +20,12 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import Float32
 
+from agv_common import plausibility
 from agv_common.config import ConfigError, robot_from_dict, robot_name, scenario_from_dict
 from agv_common.transforms import yaw_from_quaternion
 
 from agv_aruco.history import AngleHistory, FrameGate
-from agv_aruco.imaging import ImageError, camera_model, check_image_size, decode_gray, draw_debug, encode_bgr
+from agv_aruco.imaging import ImageError, camera_from_info, check_image_size, decode_gray, draw_debug, encode_bgr
 from agv_aruco.params import ParamError, params_from_dict
 from agv_aruco.pipeline import VisionPipeline
 
@@ -62,10 +66,13 @@ class ArucoNode:
         self.hardware = robot_from_dict(rospy.get_param("robot"))
         self.scenario = scenario_from_dict(rospy.get_param("/scenario"))
         self.params = params_from_dict(rospy.get_param("~"))
+        self.bounds = plausibility.bounds_from(self.hardware, self.scenario,
+                                               plausibility.tolerances_from_dict(rospy.get_param("~plausibility", {})))
         self.base_frame = robot_name(self.robot_id) + "/base_link"
         self.pipeline = VisionPipeline(self.params, self.robot_id, self.hardware, self.scenario)
         self.angles = AngleHistory(self.params.timing.angle_history_s)
         self.camera_info = None
+        self.camera = None        # (key of camera_info's model fields, (K, D, rectifier) or the ImageError)
         self.odom = None          # (stamp s, (x, y, theta))
         self.gate = FrameGate()
         self.counts = collections.Counter()
@@ -92,6 +99,13 @@ class ArucoNode:
 
     def on_angle(self, msg):
         stamp = rospy.get_time()
+        problem = plausibility.platform_angle_problem(float(msg.data), self.bounds)
+        if problem is not None:   # a finite 1e30 would make every fix agree on a wrong heading (issue 20)
+            reason = "platform_angle_" + problem[0]
+            self.counts[reason] += 1
+            rospy.logwarn_throttle(self.params.timing.log_throttle_s, "aruco_node: platform/angle ignored: %s "
+                                   "[%d so far]" % (problem[1], self.counts[reason]))
+            return
         if not self.angles.add(stamp, float(msg.data)):
             self.counts["bad_platform_angle"] += 1
             rospy.logwarn_throttle(self.params.timing.log_throttle_s,
@@ -106,6 +120,19 @@ class ArucoNode:
             return
         self.odom = (msg.header.stamp.to_sec(), pose)
 
+    def camera_model(self):
+        """(K, D, rectifier) of the newest camera_info, computed once per change (a fisheye map is costly)."""
+        info = self.camera_info
+        key = (tuple(info.K), tuple(info.D), info.distortion_model, info.width, info.height)
+        if self.camera is None or self.camera[0] != key:
+            try:
+                self.camera = (key, camera_from_info(info.K, info.D, info.distortion_model, info.width, info.height))
+            except ImageError as err:
+                self.camera = (key, err)
+        if isinstance(self.camera[1], ImageError):
+            raise self.camera[1]
+        return self.camera[1]
+
     def ekf_pose(self, stamp_s):
         if self.odom is None or abs(stamp_s - self.odom[0]) > self.params.timing.odom_max_age_s:
             return None
@@ -115,9 +142,10 @@ class ArucoNode:
         """Stamp order and dropped-frame count; returns the stamp (s) or None when rejected."""
         stamp = msg.header.stamp.to_sec()
         now = rospy.get_time()
-        if stamp > now + self.params.timing.angle_max_gap_s:   # no platform angle (stamped on arrival) can match
-            self.reject("future_image", "stamp %.3f ahead of the clock %.3f" % (stamp, now))   # and it would
-            return None                                                                        # lock the gate
+        problem = plausibility.stamp_problem(stamp, now, self.bounds.tolerances) if stamp != 0.0 else None
+        if problem is not None:   # a future stamp would lock the gate; no platform angle matches either
+            self.reject("image_" + problem[0], problem[1])
+            return None
         accepted, dropped = self.gate.accept(stamp, msg.header.seq)
         if dropped:
             self.counts["dropped_frames"] += dropped
@@ -135,6 +163,10 @@ class ArucoNode:
             self.reject("internal_error", "%s: %s" % (type(err).__name__, err))
 
     def process(self, msg):
+        problem = plausibility.image_problem(msg.width, msg.height, self.bounds)
+        if problem is not None:   # before decoding: a 4000 x 3000 frame starved the CPU (issue 20)
+            self.reject("image_" + problem[0], problem[1])
+            return
         stamp = self.check_frame(msg)
         if stamp is None:
             return
@@ -143,11 +175,13 @@ class ArucoNode:
             self.reject("no_camera_info", "no camera_info received yet")
             return
         try:
-            K, D = camera_model(self.camera_info.K, self.camera_info.D)
+            K, D, rectifier = self.camera_model()
             check_image_size(self.camera_info.width, self.camera_info.height, msg.width, msg.height)
         except ImageError as err:
             self.reject("bad_camera_info", str(err))
             return
+        if rectifier is not None:
+            gray = rectifier.apply(gray)
         timing = self.params.timing
         t_image = rospy.get_time() if stamp == 0.0 else stamp
         theta_p = self.angles.at(t_image, timing.angle_max_gap_s)

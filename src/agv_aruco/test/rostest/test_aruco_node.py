@@ -69,9 +69,10 @@ class ArucoNodeTest(unittest.TestCase):
         cls.pub_odom.publish(odom)
 
     @classmethod
-    def publish_info(cls, K=None, D=None):
+    def publish_info(cls, K=None, D=None, model="plumb_bob", size=None):
         cam = cls.hw.camera
-        info = CameraInfo(width=cam.width_px, height=cam.height_px, distortion_model="plumb_bob")
+        width, height = size or (cam.width_px, cam.height_px)
+        info = CameraInfo(width=width, height=height, distortion_model=model)
         info.K = K if K is not None else [cam.fx_px, 0, cam.cx_px, 0, cam.fy_px, cam.cy_px, 0, 0, 1]
         info.D = D if D is not None else list(cam.distortion)
         cls.pub_info.publish(info)
@@ -146,6 +147,36 @@ class ArucoNodeTest(unittest.TestCase):
         dev, _ = self.wait_reply(self.send(self.good_image))
         self.assertIsNotNone(dev)
         self.assertEqual([d.robot_id for d in dev.detections], [2])
+
+    def test_5_implausible_input_of_issue_20(self):
+        """Refused: an unknown distortion model, a 4000 x 3000 frame (with matching camera_info), a frame
+        stamped 1e5 s ahead; a platform angle of 1e30 is ignored (the fixes keep using the servo's angle)."""
+        bad = []
+        self.publish_info(D=[0.1, 0.0, 0.0, 0.0], model="kannala_brandt")
+        bad.append(self.send(self.good_image))
+        rospy.sleep(0.5)
+        self.publish_info(size=(4000, 3000))
+        bad.append(self.send(np.zeros((3000, 4000), np.uint8)))
+        rospy.sleep(1.0)
+        self.publish_info()
+        bad.append(self.send(self.good_image, stamp=rospy.Time.now() + rospy.Duration(1e5)))
+        rospy.sleep(0.5)
+        for i, stamp in enumerate(bad):
+            self.assertEqual(self.wait_reply(stamp, timeout_s=0.3), (None, None), "implausible frame %d answered" % i)
+        for _ in range(5):
+            self.pub_angle.publish(Float32(1e30))
+        rospy.sleep(0.1)
+        dev, lms = self.wait_reply(self.send(self.good_image))
+        self.assertIsNotNone(dev, "node stopped answering after implausible input")
+        self.assertEqual(sorted(o.landmark_id for o in lms.observations), [2, 3])
+        for o in lms.observations:   # computed with theta_p = 0.1, not 1e30
+            self.assertLess(math.hypot(o.robot_pose.x - OBSERVER[0], o.robot_pose.y - OBSERVER[1]), 0.03)
+        # equidistant through OpenCV's fisheye model: with zero coefficients the same answer
+        self.publish_info(D=[0.0, 0.0, 0.0, 0.0], model="equidistant")
+        dev, lms = self.wait_reply(self.send(self.good_image))
+        self.publish_info()
+        self.assertIsNotNone(dev, "no answer with an equidistant camera_info")
+        self.assertEqual(sorted(o.landmark_id for o in lms.observations), [2, 3])
 
     def test_4_debug_image_only_while_subscribed(self):
         got = []
