@@ -10,6 +10,9 @@ One node per moving robot, in its namespace ``/robotN``:
   map) and ``control/state`` (agv_msgs/ControlState) at ``~rate_hz``.
 Safety: no, stale (> ``~odom_timeout_s``) or non-finite ``ekf/odom`` -> zero cmd_vel and a
 throttled warning; zero cmd_vel on shutdown. Bad input is counted and logged, never raised.
+Plausibility (agv_common.plausibility, ``~plausibility`` tolerances): odometry and detections stamped
+beyond the future tolerance, detections older than the age limit and detection arrays beyond the size
+limit are rejected; obstacle reports are kept at min(stamp, now), so they expire by this node's clock.
 """
 import math
 import sys
@@ -25,7 +28,7 @@ from agv_apf_control.controller import Controller
 from agv_apf_control.obstacles import ObstacleTracker, robot_obstacles, stale_growth, static_obstacles
 from agv_apf_control.params import ParamError, params_from_dict
 from agv_apf_control.virtual_robot import VirtualRobot
-from agv_common import config
+from agv_common import config, plausibility
 from agv_common.transforms import quaternion_from_yaw, yaw_from_quaternion
 from agv_msgs.msg import ControlState, DeviceDetectionArray
 
@@ -64,7 +67,9 @@ class ControlNode:
         self.robot_id = int(_param("robot_id"))
         scenario = config.scenario_from_dict(_param("/scenario"))
         hardware = config.robot_from_dict(_param("robot"))
-        self.params = params_from_dict(rospy.get_param("~", {}), hardware)
+        private = dict(rospy.get_param("~", {}))
+        self.tolerances = plausibility.tolerances_from_dict(private.pop("plausibility", {}))
+        self.params = params_from_dict(private, hardware)
         spec = scenario.robot(self.robot_id)
         if not spec.moving:
             raise config.ConfigError("robot %d is static in scenario '%s': it needs no control node"
@@ -120,9 +125,9 @@ class ControlNode:
             self.reject("ekf/odom", pose)
             return
         ahead_s = (msg.header.stamp - rospy.Time.now()).to_sec()
-        if ahead_s > self.params.odom_timeout_s:   # it would never time out: the robot would drive on it forever
+        if ahead_s > self.tolerances.future_tolerance_s:   # it would not time out: the robot would drive on it
             self.odom = None
-            self.reject("ekf/odom", "stamped %.2f s ahead of the clock" % ahead_s)
+            self.reject("ekf/odom", "stamped %.3f s ahead of the clock" % ahead_s)
             return
         self.odom = (pose, msg.header.stamp)
 
@@ -131,15 +136,36 @@ class ControlNode:
         if isinstance(pose, str):
             self.reject("/robot%d/ekf/odom" % robot_id, pose)
             return
-        reason = self.tracker.update("network", robot_id, pose[0], pose[1], msg.header.stamp.to_sec())
+        stamp_s = self.memory_stamp(msg.header.stamp.to_sec(), "/robot%d/ekf/odom" % robot_id)
+        if stamp_s is None:
+            return
+        reason = self.tracker.update("network", robot_id, pose[0], pose[1], stamp_s)
         if reason is not None:
             self.reject("/robot%d/ekf/odom" % robot_id, reason)
 
+    def memory_stamp(self, stamp_s, what):
+        """The stamp (s) an obstacle report is kept at, min(stamp, now): memories expire by this node's
+        clock, never by the message's (issue 20: a detection stamped 1e5 s ahead never expired); None
+        (rejected) outside the stamp window."""
+        now_s = rospy.get_time()
+        problem = plausibility.stamp_problem(stamp_s, now_s, self.tolerances)
+        if problem is not None:
+            self.reject(what, "%s: %s" % problem)
+            return None
+        return min(stamp_s, now_s)
+
     def on_devices(self, msg):
-        stamp = msg.header.stamp if not msg.header.stamp.is_zero() else rospy.Time.now()
+        problem = plausibility.size_problem(len(msg.detections), self.tolerances.max_array_length, "detections")
+        if problem is not None:
+            self.reject("aruco/devices", "%s: %s" % problem)
+            return
+        stamp_s = self.memory_stamp(msg.header.stamp.to_sec() if not msg.header.stamp.is_zero() else rospy.get_time(),
+                                    "aruco/devices")
+        if stamp_s is None:
+            return
         for detection in msg.detections:
             where = detection.global_
-            reason = self.tracker.update("vision", detection.robot_id, where.x, where.y, stamp.to_sec())
+            reason = self.tracker.update("vision", detection.robot_id, where.x, where.y, stamp_s)
             if reason is not None:
                 self.reject("aruco/devices detection", reason)
 

@@ -105,6 +105,20 @@ class ControlNodeTest(unittest.TestCase):
         self.assertLess(self.states[-1].apf_y, 0.0)
         self.assertTrue(math.isfinite(self.states[-1].v))
 
+        # issue 20: a phantom robot 2 on top of robot 1, stamped 1e5 s ahead, used to win for good;
+        # rejected now (stamp window), and a report within the tolerance is kept at the node's clock
+        with self.lock:
+            x, y, _ = self.pose
+        phantom = DeviceDetectionArray()
+        phantom.header.stamp = rospy.Time.now() + rospy.Duration(1e5)
+        phantom.header.frame_id = "robot1/base_link"
+        d = DeviceDetection(robot_id=2, method="paper")
+        d.global_.x, d.global_.y = x + 0.1, y
+        phantom.detections.append(d)
+        self.devices_pub.publish(phantom)
+        self.assertFalse(self.wait_for(lambda: 2 in list(self.states[-1].active_obstacles), 1.0),
+                         "a detection stamped 1e5 s ahead became an obstacle")
+
         # NaN estimate -> zero velocity at the next control period
         type(self).mode = "nan"
         t_nan = rospy.get_time()

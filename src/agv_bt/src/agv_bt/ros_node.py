@@ -5,7 +5,10 @@ namespace) and writes them to the tree's blackboard; ticks the tree at ``~tick_r
 publishes ``platform/goal_angle`` (std_msgs/Float32, every tick) and ``bt/active``
 (std_msgs/String, latched, on change). Reads ``/scenario`` (landmarks, robot ids, this robot's
 initial pose as the pose prior until the EKF speaks), ``robot`` (servo range, camera mount) and
-``robot_id``. Never reads ground truth. Bad input is logged (throttled), counted and dropped.
+``robot_id``. Never reads ground truth. Bad input is logged (throttled), counted and dropped;
+implausible input too (agv_common.plausibility, ``~plausibility`` tolerances): platform angles
+outside the servo's joint limits, detection arrays beyond the size limit, detections stamped
+outside the stamp window. Sightings are kept at min(stamp, now): they expire by this node's clock.
 """
 import collections
 import math
@@ -19,6 +22,7 @@ from std_msgs.msg import Float32, String
 from agv_bt.inputs import AngleHistory, DeviceSighting
 from agv_bt.params import BtParams
 from agv_bt.tree import PerceptionTree
+from agv_common import plausibility
 from agv_common.config import ConfigError, robot_from_dict, scenario_from_dict
 from agv_common.transforms import compose2d, yaw_from_quaternion
 
@@ -28,12 +32,14 @@ MAP_FRAMES = ("map", "")  # ekf/odom must be in map (INTERFACES.md); an empty fr
 
 class BtNode:
     def __init__(self):
-        private = rospy.get_param("~", {})
+        private = dict(rospy.get_param("~", {}))
+        tolerances = plausibility.tolerances_from_dict(private.pop("plausibility", {}))
         if "tick_rate_hz" not in private:
             rospy.logwarn("bt: ~tick_rate_hz not set (config/bt.yaml not loaded?): using the built-in defaults")
         self.params = BtParams.from_dict(private)
         scenario = scenario_from_dict(rospy.get_param("/scenario"))
         hardware = robot_from_dict(rospy.get_param("robot"))
+        self.bounds = plausibility.bounds_from(hardware, scenario, tolerances)
         self.robot_id = int(rospy.get_param("robot_id"))
         self.other_ids = {r.id for r in scenario.robots} - {self.robot_id}
         self.tree = PerceptionTree(self.params, scenario.landmarks.items, hardware)
@@ -75,12 +81,23 @@ class BtNode:
         if not math.isfinite(msg.data):
             self.reject("platform_angle_nan")
             return
+        problem = plausibility.platform_angle_problem(msg.data, self.bounds)
+        if problem is not None:
+            self.reject("platform_angle_" + problem[0], problem[1])
+            return
         with self.lock:
             self.history.add(rospy.get_time(), msg.data)
             self.tree.inputs.set_platform_angle(msg.data)
 
     def on_devices(self, msg):
-        stamp = msg.header.stamp.to_sec() or rospy.get_time()
+        now = rospy.get_time()
+        stamp = msg.header.stamp.to_sec() or now
+        problem = (plausibility.size_problem(len(msg.detections), self.bounds.tolerances.max_array_length, "detections")
+                   or plausibility.stamp_problem(stamp, now, self.bounds.tolerances))
+        if problem is not None:   # a stamp 1e5 s ahead made a sighting that never expired (issue 20)
+            self.reject("devices_" + problem[0], problem[1])
+            return
+        stamp = min(stamp, now)
         with self.lock:
             theta_p = self.history.at(stamp)
             for d in msg.detections:

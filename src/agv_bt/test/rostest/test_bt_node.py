@@ -5,7 +5,10 @@ Robot 1 stands at (0.5, 1.2, 0) facing +x with its platform at 0.5 rad. Robot 4 
 bearing 0.2 rad (and an unknown robot 99, which must be rejected) until the node tracks it, plus
 0.5 s; then nothing. Expected: landmarks (goal = landmark 1 at atan2(1.8, 0.1)), closest robot
 (goal = 0.5 - kp * 0.2: P only, |e| is outside the integral band), straight (goal 0) once robot 4
-has been lost for 1 s, then landmarks again. A NaN odometry message on the way must not stop it.
+has been lost for 1 s, then landmarks again. A NaN odometry message on the way must not stop it,
+nor the implausible input of issue 20: a platform angle of 1e30 after every good one (ignored: the
+goals keep the servo's 0.5 rad), and, once the devices stop, a phantom robot 4 stamped 1e5 s ahead
+(rejected: the sighting would never expire and the tree would track it for good).
 """
 import math
 import threading
@@ -56,6 +59,7 @@ class TestBtNode(unittest.TestCase):
         odom.pose.pose.orientation.w = 1.0
         self.odom_pub.publish(odom)
         self.angle_pub.publish(Float32(THETA_P_RAD))
+        self.angle_pub.publish(Float32(1e30))
         with self.lock:
             stop = self.stop_devices_at
         devices = DeviceDetectionArray()
@@ -67,6 +71,14 @@ class TestBtNode(unittest.TestCase):
                 d.relative.x, d.relative.y = 1.0, -0.2
                 devices.detections.append(d)
         self.devices_pub.publish(devices)
+        if stop is not None and rospy.get_time() >= stop:
+            phantom = DeviceDetectionArray()
+            phantom.header.stamp = rospy.Time.now() + rospy.Duration(1e5)
+            phantom.header.frame_id = "robot1/base_link"
+            d = DeviceDetection(robot_id=4, method="paper", bearing=BEARING_RAD)
+            d.relative.x, d.relative.y = 1.0, -0.2
+            phantom.detections.append(d)
+            self.devices_pub.publish(phantom)
 
     def test_sequence(self):
         rate = rospy.Rate(15.0)
