@@ -108,3 +108,51 @@ def checkerboard_views(hardware, pattern, square_m, n_views=20, seed=0):
         renderer = CameraRenderer(hardware, None, RenderParams(), wall_images=[(image, T_cam_board, side_m)])
         views.append(renderer.render(np.eye(4), [], rng))
     return views
+
+
+def wall_views(robot_id, block, poses, angles_rad):
+    """[(t, image, theta_p reported, pose2d)] of a robot standing at each of ``poses`` with its
+    platform at each of ``angles_rad`` (the servo's own reading), and the robot (its truth)."""
+    from agv_sim.servo import angle_to_raw, raw_to_angle
+    robot = SimRobot(robot_id, HW, SCENARIO, SimParams(), imperfections=block)
+    views = []
+    t = 1.0
+    for pose in poses:
+        for angle in angles_rad:
+            robot.drive.pose = tuple(pose)
+            robot.servo.theta_rad = raw_to_angle(angle_to_raw(angle, HW.servo), HW.servo)
+            views.append((t, robot.render(t), robot.servo.feedback_rad(), tuple(pose)))
+            t += 1.0
+    return views, robot
+
+
+def write_view_bag(path, robot_id, views, camera):
+    """A bag of camera frames + camera_info, platform/angle and the OptiTrack pose around each frame."""
+    import rosbag
+    import rospy
+    from geometry_msgs.msg import PoseStamped
+    from sensor_msgs.msg import Image
+    from std_msgs.msg import Float32
+    from agv_common.transforms import quaternion_from_yaw
+    from agv_sim.ros_node import camera_info_msg
+    ns = "/robot%d/" % robot_id
+    with rosbag.Bag(path, "w") as bag:
+        for t, image, theta_p, (x, y, th) in views:
+            for dt in (-0.05, 0.0, 0.05):
+                stamp = rospy.Time.from_sec(t + dt)
+                bag.write(ns + "platform/angle", Float32(theta_p), stamp)
+                msg = PoseStamped()
+                msg.header.stamp, msg.header.frame_id = stamp, "map"
+                msg.pose.position.x, msg.pose.position.y = x, y
+                q = quaternion_from_yaw(th)
+                msg.pose.orientation.x, msg.pose.orientation.y, msg.pose.orientation.z, msg.pose.orientation.w = q
+                bag.write("/vrpn_client_node/robot%d/pose" % robot_id, msg, stamp)
+            stamp = rospy.Time.from_sec(t)
+            img = Image()
+            img.header.stamp = stamp
+            img.height, img.width = image.shape
+            img.encoding, img.step, img.data = "mono8", image.shape[1], image.tobytes()
+            bag.write(ns + "camera/color/image_raw", img, stamp)
+            info = camera_info_msg(camera, "robot%d/camera_color_optical_frame" % robot_id)
+            info.header.stamp = stamp
+            bag.write(ns + "camera/color/camera_info", info, stamp)

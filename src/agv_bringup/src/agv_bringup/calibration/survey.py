@@ -1,0 +1,150 @@
+"""Landmark survey: each diamond's pose in map by least squares over many views whose camera
+poses are known (OptiTrack, or the simulator's truth) (no ROS).
+
+Per view the diamond's ArUco markers are detected (sub-pixel corners); a landmark's pose
+p = (x, y, z, yaw of its normal) in map (upright on the wall, as the scenario's landmark block
+holds it) minimises the reprojection error of all its marker corners over all views,
+sum_v sum_k |pi(K, D, T_cam_map,v T_map_lm(p) X_k) - u_vk|^2, by Gauss-Newton from the mean of the
+per-view PnP poses. The result is written as the scenario's landmark block.
+"""
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from agv_aruco.landmarks import diamond_marker_corners_local
+from agv_common import device, textures
+from agv_common.angles import wrap_angle
+from agv_common.transforms import T_from_pose2d, inv_T, make_T, upright_face_rotation
+
+MIN_MARKERS = 2          # a view counts for a landmark once this many of its markers are seen
+
+
+@dataclass(frozen=True)
+class SurveyedLandmark:
+    id: int
+    x: float
+    y: float
+    z: float
+    normal_yaw: float
+    views: int
+    rms_px: float
+    std: tuple               # 1-sigma of (x, y, z, yaw) from the residuals and the Jacobian
+
+
+def detector(dictionary_name):
+    params = cv2.aruco.DetectorParameters()
+    params.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_SUBPIX
+    return cv2.aruco.ArucoDetector(textures.dictionary(dictionary_name), params)
+
+
+def observations(views, landmark_set, K, D):
+    """{landmark id: [(T_cam_map, object points (N, 3) in the diamond frame, image points (N, 2))]}
+    from ``views``: [(T_map_camera 4x4, gray image)]."""
+    det = detector(landmark_set.dictionary)
+    owner = {mid: (lm, k) for lm in landmark_set.items for k, mid in enumerate(lm.marker_ids)}
+    out = {lm.id: [] for lm in landmark_set.items}
+    for T_map_camera, image in views:
+        corners, ids, _ = det.detectMarkers(image)
+        if ids is None:
+            continue
+        seen = {}
+        for c, mid in zip(corners, ids.ravel()):
+            if int(mid) in owner:
+                lm, k = owner[int(mid)]
+                seen.setdefault(lm.id, (lm, []))[1].append((k, np.asarray(c, dtype=float).reshape(4, 2)))
+        T_cam_map = inv_T(np.asarray(T_map_camera, dtype=float))
+        for lm_id, (lm, marks) in seen.items():
+            if len(marks) < MIN_MARKERS:
+                continue
+            local = diamond_marker_corners_local(landmark_set, lm.marker_ids)
+            obj = np.vstack([local[k] for k, _ in marks])
+            img = np.vstack([c for _, c in marks])
+            out[lm_id].append((T_cam_map, obj, img))
+    return out
+
+
+def _T_map_lm(p):
+    return make_T(upright_face_rotation(p[3]), p[:3])
+
+
+def _residuals(p, obs, K, D):
+    T = _T_map_lm(p)
+    res = []
+    for T_cam_map, obj, img in obs:
+        T_cam_lm = T_cam_map @ T
+        rvec, _ = cv2.Rodrigues(T_cam_lm[:3, :3])
+        px, _ = cv2.projectPoints(obj, rvec, T_cam_lm[:3, 3], K, D)
+        res.append((px.reshape(-1, 2) - img).ravel())
+    return np.concatenate(res)
+
+
+def _initial(obs, K, D):
+    """Mean of the per-view PnP poses in map (x, y, z, normal yaw)."""
+    poses = []
+    for T_cam_map, obj, img in obs:
+        ok, rvec, tvec = cv2.solvePnP(obj, img, K, D, flags=cv2.SOLVEPNP_IPPE)
+        if not ok:
+            continue
+        R, _ = cv2.Rodrigues(rvec)
+        T_map_lm = inv_T(T_cam_map) @ make_T(R, tvec.ravel())
+        normal = T_map_lm[:3, 2]
+        poses.append(np.r_[T_map_lm[:3, 3], math.atan2(normal[1], normal[0])])
+    if not poses:
+        raise ValueError("no view gave a pose")
+    poses = np.array(poses)
+    yaw = math.atan2(np.sin(poses[:, 3]).mean(), np.cos(poses[:, 3]).mean())
+    return np.r_[np.median(poses[:, :3], axis=0), yaw]
+
+
+def survey_landmark(obs, K, D, iterations=20, step=(1e-5, 1e-5, 1e-5, 1e-5)):
+    """(pose p, views, rms px, std) of one landmark from its observations (Gauss-Newton)."""
+    p = _initial(obs, K, D)
+    for _ in range(iterations):
+        r = _residuals(p, obs, K, D)
+        J = np.column_stack([(_residuals(p + np.eye(4)[i] * step[i], obs, K, D) - r) / step[i] for i in range(4)])
+        dp = np.linalg.lstsq(J, -r, rcond=None)[0]
+        p = p + dp
+        if np.max(np.abs(dp)) < 1e-7:
+            break
+    r = _residuals(p, obs, K, D)
+    dof = max(len(r) - 4, 1)
+    sigma2 = float(r @ r) / dof
+    J = np.column_stack([(_residuals(p + np.eye(4)[i] * step[i], obs, K, D) - r) / step[i] for i in range(4)])
+    std = np.sqrt(np.diag(sigma2 * np.linalg.inv(J.T @ J)))
+    p[3] = wrap_angle(p[3])
+    return p, len(obs), math.sqrt(float(r @ r) / len(r)), tuple(float(v) for v in std)
+
+
+def survey(views, landmark_set, K, D, min_views=3):
+    """[SurveyedLandmark] of every landmark seen in at least ``min_views`` views; ValueError naming
+    the landmarks seen too rarely."""
+    obs = observations(views, landmark_set, np.asarray(K, dtype=float), np.asarray(D, dtype=float))
+    missing = [lm_id for lm_id, o in obs.items() if len(o) < min_views]
+    if missing:
+        raise ValueError("landmark(s) %s seen in fewer than %d views: record views of each" % (missing, min_views))
+    out = []
+    for lm in landmark_set.items:
+        p, n, rms, std = survey_landmark(obs[lm.id], np.asarray(K, float), np.asarray(D, float))
+        out.append(SurveyedLandmark(lm.id, float(p[0]), float(p[1]), float(p[2]), float(p[3]), n, rms, std))
+    return out
+
+
+def landmark_block(scenario_dict, surveyed):
+    """The scenario's ``landmarks.items`` with the surveyed poses (ids and marker ids kept)."""
+    by_id = {s.id: s for s in surveyed}
+    items = []
+    for item in scenario_dict["landmarks"]["items"]:
+        s = by_id.get(int(item["id"]))
+        new = dict(item)
+        if s is not None:
+            new.update({"x": round(s.x, 5), "y": round(s.y, 5), "z": round(s.z, 5),
+                        "normal_yaw": round(s.normal_yaw, 6)})
+        items.append(new)
+    return items
+
+
+def camera_pose(pose2d, theta_p_rad, hardware):
+    """T_map_camera of a robot at ``pose2d`` (OptiTrack) with platform angle theta_p (robot.yaml chain)."""
+    return T_from_pose2d(pose2d) @ device.T_base_camera(theta_p_rad, hardware)

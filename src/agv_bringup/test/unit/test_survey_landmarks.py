@@ -1,0 +1,36 @@
+"""survey_landmarks on a simulated bag with known landmark pose errors recovers the true poses."""
+import math
+
+import numpy as np
+
+from calibration_sim import HW, SCENARIO, imperfections, lab, script_main, wall_views, write_view_bag
+
+from agv_common import config
+
+POSITION_BOUND_M = 0.004     # each surveyed landmark centre within 4 mm of the truth
+YAW_BOUND_RAD = 0.01         # its normal heading within 0.57 deg
+ZERO_CAMERA = dict(distortion_mean=(0.0,) * 5, distortion_std=(0.0,) * 5, focal_std_frac=0.0,
+                   principal_point_std_px=0.0, mount_xyz_std_m=0.0, mount_rpy_std_rad=0.0, servo_zero_std_rad=0.0,
+                   wheel_radius_std_frac=0.0, wheel_separation_std_frac=0.0)
+POSES = [(x, y, math.pi / 2) for x in (0.8, 1.5, 2.2, 2.9) for y in (1.7, 2.2)]
+ANGLES = (-0.35, 0.0, 0.35)
+
+
+def test_recovers_injected_landmark_poses_from_a_bag(tmp_path):
+    block = lab(seed=5, landmark_xyz_std_m=0.02, landmark_yaw_std_rad=0.04, **ZERO_CAMERA)
+    views, _ = wall_views(1, block, POSES, ANGLES)
+    bag = str(tmp_path / "survey.bag")
+    write_view_bag(bag, 1, views, HW.camera)
+    out = str(tmp_path / "surveyed.yaml")
+    assert script_main("survey_landmarks")([bag, "--robot", "1", "--out", out]) == 0
+    surveyed = config.load_scenario(out)
+    truth = imperfections.true_scenario(block, SCENARIO)
+    nominal_err = [math.dist((a.x, a.y, a.z), (b.x, b.y, b.z)) for a, b in zip(SCENARIO.landmarks.items,
+                                                                             truth.landmarks.items)]
+    assert max(nominal_err) > 5 * POSITION_BOUND_M                      # the injected errors are real
+    for got, true in zip(surveyed.landmarks.items, truth.landmarks.items):
+        assert got.id == true.id and got.marker_ids == true.marker_ids
+        assert math.dist((got.x, got.y, got.z), (true.x, true.y, true.z)) < POSITION_BOUND_M
+        assert abs(got.normal_yaw - true.normal_yaw) < YAW_BOUND_RAD
+    assert surveyed.robots == SCENARIO.robots                          # the rest of the scenario is kept
+    assert np.isfinite(surveyed.duration_s)
