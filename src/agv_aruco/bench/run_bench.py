@@ -260,12 +260,20 @@ def accuracy_keys(out, prefix, stats):
     out["%s.heading_err_p90_deg" % prefix] = p90(pooled(stats, "head"))
 
 
-def nees_keys(out, name, condition, stats, dof, worst):
+def nees_keys(out, name, condition, stats, dof, worst, needed):
+    """NEES-in-2-sigma per bin; ``worst`` keeps the lowest per output, ``needed`` the largest factor
+    on the sigmas that would put 90 % of a bin's errors inside the 2-sigma region (sqrt of the NEES
+    90 % quantile over the chi-square 95.45 % point; below 1: the model is wide enough there)."""
     for b in BINS:
-        value = in_2sigma(stats[b]["nees"], dof)
+        nees = stats[b]["nees"]
+        value = in_2sigma(nees, dof)
         out["vision.nees_in_2sigma.%s.%s.%s" % (name, condition, b)] = value
         if math.isfinite(value):
             worst[name] = min(worst.get(name, 1.0), value)
+        if len(nees) >= 5:
+            factor = math.sqrt(float(np.percentile(nees, 90)) / CHI2_2SIGMA[dof])
+            needed[name] = max(needed.get(name, 0.0), factor)
+            needed.setdefault("by_bin", {})["%s.%s.%s" % (name, condition, b)] = round(factor, 2)
 
 
 def main():
@@ -295,7 +303,7 @@ def main():
     out["vision.corner_bias_px.large"] = float(np.mean(bias["large"])) if bias["large"] else float("nan")
     out["vision.false_detections_per_1000_frames"] = 1000.0 * bench_false_detections(pipe, renderer, rng,
                                                                                      args.empty_frames)
-    worst, info = {}, {"timing_scene_devices_landmarks": seen,
+    worst, needed, info = {}, {}, {"timing_scene_devices_landmarks": seen,
                        "corner_markers": {k: len(v) // 4 for k, v in bias.items()}}
     for condition in args.conditions.split(","):
         cond_renderer, cond_hw, post = make_condition(condition, hw, scenario)
@@ -305,8 +313,8 @@ def main():
         devices = bench_devices(cond_pipe, cond_renderer, post, rng, n_dev)
         landmarks = bench_landmarks(cond_pipe, cond_renderer, post, rng, n_lm)
         for m in METHODS:
-            nees_keys(out, m, condition, devices[m], 2, worst)
-        nees_keys(out, "landmark", condition, landmarks, 3, worst)
+            nees_keys(out, m, condition, devices[m], 2, worst, needed)
+        nees_keys(out, "landmark", condition, landmarks, 3, worst, needed)
         if condition == "default":
             for m in METHODS:
                 accuracy_keys(out, "vision.%s" % m, devices[m])
@@ -324,8 +332,10 @@ def main():
             info[condition] = {"device_detect_rate.3m": devices["paper"]["3m"]["found"] / max(
                 devices["paper"]["3m"]["frames"], 1), "landmark_fix_rate.3m": landmarks["3m"]["found"] / max(
                 landmarks["3m"]["frames"], 1)}
+    info["sigma_factor_needed_by_bin"] = needed.pop("by_bin", {})
     for name, value in worst.items():
         out["vision.nees_in_2sigma.%s" % name] = value
+        out["vision.nees_sigma_factor_needed.%s" % name] = needed.get(name, float("nan"))
     info["rejections"] = dict(pipe.counters)
     with open(args.out, "w") as stream:
         json.dump(out, stream, indent=2, sort_keys=True)

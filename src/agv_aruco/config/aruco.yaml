@@ -70,12 +70,15 @@ covariance:
     heading_gain: 5.4
     position_floor_m: 0.0023
     heading_floor_rad: 0.04
+    inflation: 1.0            # every sigma above x this (1 = as fitted on agv_sim's default frames; README
+                              # "Covariance check": the factor measured on unseen rendering conditions)
   device_rigid:               # method rigid (planar fit over all hexagon corners)
     depth_gain: 0.174
     lateral_gain: 0.058
     heading_gain: 3.08
     position_floor_m: 0.00058
     heading_floor_rad: 0.0308
+    inflation: 1.0            # as device_paper.inflation
   landmark:                   # landmark fixes (covariance.landmark_covariance): the diamond's rotation phi moves
                               # the robot on a circle around it, so heading and lateral position are correlated
                               # (cov += sigma_phi^2 g g', g = [-ly, lx, 1], l = base - landmark), and
@@ -89,6 +92,7 @@ covariance:
     heading_gain: 0.7
     position_floor_m: 0.0012
     heading_floor_rad: 0.0006
+    inflation: 1.0            # as device_paper.inflation (also scales the rotation term sigma_phi)
   max_sigma_m: 5.0
   max_sigma_rad: 3.14
 

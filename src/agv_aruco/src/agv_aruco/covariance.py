@@ -4,7 +4,9 @@ A pose from corners of side L px seen at distance z m is uncertain by about z * 
 the image plane and more along the ray; L ~ sqrt(area). With s = sigma_px / sqrt(area_px):
   sigma_depth = depth_gain * z * s + floor, sigma_lateral = lateral_gain * z * s + floor,
   sigma_heading = heading_gain * s + heading_floor,
-sigma_px = max(reprojection error, pixel noise floor). The gains live in config/aruco.yaml.
+sigma_px = max(reprojection error, pixel noise floor). The gains live in config/aruco.yaml; every
+sigma of a model is then multiplied by its ``inflation`` (1 = as fitted on agv_sim's default frames;
+above 1 where the bench's unseen rendering conditions measured the fitted model over-confident).
 """
 import math
 
@@ -24,9 +26,10 @@ def planar_covariance(model, cov_params, distance_m, ray_heading_rad, area_px, r
     sigma lies along it, the lateral sigma across it. ``model`` is a params.SigmaModel.
     """
     s = corner_noise_ratio(area_px, reprojection_error_px, cov_params.pixel_noise_floor_px)
-    sigma_depth = min(model.depth_gain * distance_m * s + model.position_floor_m, cov_params.max_sigma_m)
-    sigma_lateral = min(model.lateral_gain * distance_m * s + model.position_floor_m, cov_params.max_sigma_m)
-    sigma_heading = min(model.heading_gain * s + model.heading_floor_rad, cov_params.max_sigma_rad)
+    k = model.inflation
+    sigma_depth = min(k * (model.depth_gain * distance_m * s + model.position_floor_m), cov_params.max_sigma_m)
+    sigma_lateral = min(k * (model.lateral_gain * distance_m * s + model.position_floor_m), cov_params.max_sigma_m)
+    sigma_heading = min(k * (model.heading_gain * s + model.heading_floor_rad), cov_params.max_sigma_rad)
     # rot diag(depth^2, lateral^2) rot' with rot the rotation by the ray heading, written out
     c, s_ = math.cos(ray_heading_rad), math.sin(ray_heading_rad)
     a, b = sigma_depth ** 2, sigma_lateral ** 2
@@ -54,8 +57,8 @@ def landmark_covariance(model, cov_params, distance_m, ray_heading_rad, area_px,
     cov = planar_covariance(model, cov_params, distance_m, ray_heading_rad, area_px, reprojection_error_px)
     s = corner_noise_ratio(area_px, reprojection_error_px, cov_params.pixel_noise_floor_px)
     leverage = abs(math.sin(view_angle_rad)) + half_side_m / max(distance_m, 1e-6)
-    sigma_phi = min(max(model.heading_gain * s / leverage + model.heading_floor_rad, abs(heading_gap_rad)),
-                    cov_params.max_sigma_rad)
+    sigma_phi = min(max(model.inflation * (model.heading_gain * s / leverage + model.heading_floor_rad),
+                        abs(heading_gap_rad)), cov_params.max_sigma_rad)
     g = np.array([-float(lever_xy_m[1]), float(lever_xy_m[0]), 1.0])
     cov[2, 2] = 0.0
     return cov + (sigma_phi ** 2 * g[:, None]) * g

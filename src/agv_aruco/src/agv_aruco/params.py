@@ -50,6 +50,7 @@ class SigmaModel:
     heading_gain: float
     position_floor_m: float
     heading_floor_rad: float
+    inflation: float = 1.0      # every sigma of the model x this (measured on unseen conditions, README)
 
 
 @dataclass(frozen=True)
@@ -151,7 +152,8 @@ def _profile(d, key, samples_key, where):
 
 def _sigma_model(d, where):
     return SigmaModel(*(_nonneg(d, k, where) for k in ("depth_gain", "lateral_gain", "heading_gain")),
-                      _positive(d, "position_floor_m", where), _positive(d, "heading_floor_rad", where))
+                      _positive(d, "position_floor_m", where), _positive(d, "heading_floor_rad", where),
+                      _number(d, "inflation", where, 1.0, 100.0))
 
 
 def _declared_keys():

@@ -106,7 +106,8 @@ def test_landmark_covariance_couples_heading_and_lateral_position(params):
     oblique = landmark_covariance(model, cp, 2.0, math.pi / 2, 3600.0, 0.3, 0.6, 0.18, (0.0, -2.0))
     sigma_phi = math.sqrt(head_on[2, 2])
     s = 0.3 / 60.0
-    assert sigma_phi == pytest.approx(model.heading_gain * s / (0.18 / 2.0) + model.heading_floor_rad)
+    expected = model.inflation * (model.heading_gain * s / (0.18 / 2.0) + model.heading_floor_rad)
+    assert sigma_phi == pytest.approx(expected)
     assert head_on[0, 2] == pytest.approx(2.0 * sigma_phi ** 2)
     assert head_on[1, 2] == pytest.approx(0.0, abs=1e-12)
     assert head_on[0, 0] > 4.0 * sigma_phi ** 2 and np.all(np.linalg.eigvalsh(head_on) > 0.0)
@@ -124,3 +125,18 @@ def test_planar_candidates_are_chosen_by_rms_only(hardware):
     upright = make_T(np.eye(3), (0.0, 0.0, 2.0))
     good, mirror = (tilted, (1.0, 1.0, 0.0), 0.76), (upright, (4.9, 1.2, 1.8), 0.99)
     assert choose_candidate([mirror, good], 0.6, 0.0, hardware, planar=True) is good
+
+
+def test_inflation_scales_every_sigma(params):
+    """covariance.<model>.inflation k multiplies every sigma (the covariance by k^2), below the caps."""
+    import dataclasses
+    from agv_aruco.covariance import landmark_covariance, planar_covariance
+    cp = params.covariance
+    for model in (cp.device_paper, cp.device_rigid):
+        wide = dataclasses.replace(model, inflation=2.0)
+        base = planar_covariance(dataclasses.replace(model, inflation=1.0), cp, 2.0, 0.3, 400.0, 0.4)
+        assert np.allclose(planar_covariance(wide, cp, 2.0, 0.3, 400.0, 0.4), 4.0 * base)
+    lm = dataclasses.replace(cp.landmark, inflation=1.0)
+    args = (cp, 2.0, math.pi / 2, 3600.0, 0.3, 0.6, 0.18, (0.0, -2.0))
+    assert np.allclose(landmark_covariance(dataclasses.replace(lm, inflation=3.0), *args),
+                       9.0 * landmark_covariance(lm, *args))
