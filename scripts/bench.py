@@ -10,12 +10,14 @@ import json
 import os
 import pathlib
 import platform
+import re
 import subprocess
 import sys
 import tempfile
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 BEGIN, END = "<!-- bench:begin -->", "<!-- bench:end -->"
+RANGE_KEY = re.compile(r"^(.+?)\.(\d+(?:\.\d+)?)m$")    # a per-range-bin figure: '<name>.<upper edge>m'
 
 
 def run_package_bench(script, timeout_s):
@@ -45,6 +47,22 @@ def table(figures):
     return "\n".join(lines)
 
 
+def range_table(figures):
+    """Figures named '<name>.<bin>m' as one row per name and one column per range bin."""
+    rows, bins = {}, set()
+    for key, value in figures.items():
+        name, edge = RANGE_KEY.match(key).groups()
+        rows.setdefault(name, {})[edge] = value
+        bins.add(edge)
+    edges = sorted(bins, key=float)
+    lines = ["| figure, per range bin (upper edge) | %s |" % " | ".join(e + " m" for e in edges),
+             "|---|" + "---|" * len(edges)]
+    for name in sorted(rows):
+        cells = [("%.4g" % rows[name][e]) if e in rows[name] else "" for e in edges]
+        lines.append("| `%s` | %s |" % (name, " | ".join(cells)))
+    return "\n".join(lines)
+
+
 def write_markdown(figures, failures, command):
     path = ROOT / "docs" / "BENCHMARKS.md"
     text = path.read_text() if path.exists() else "# Benchmarks\n\n%s\n%s\n" % (BEGIN, END)
@@ -57,7 +75,11 @@ def write_markdown(figures, failures, command):
         command, stamp, platform.platform(), os.cpu_count() or 0), ""]
     groups = sorted({key.split(".")[0] for key in figures})
     for group in groups:
-        block += ["### %s" % group, "", table({k: v for k, v in figures.items() if k.split(".")[0] == group}), ""]
+        members = {k: v for k, v in figures.items() if k.split(".")[0] == group}
+        ranged = {k: v for k, v in members.items() if RANGE_KEY.match(k)}
+        block += ["### %s" % group, "", table({k: v for k, v in members.items() if k not in ranged}), ""]
+        if ranged:
+            block += [range_table(ranged), ""]
     for package, error in sorted(failures.items()):
         block.append("- `%s` benchmark failed in this run: %s" % (package, error))
     path.write_text(head + BEGIN + "\n".join(block) + "\n" + END + tail)
