@@ -65,9 +65,10 @@ class ArucoNode:
         self.robot_id = int(rospy.get_param("robot_id"))
         self.hardware = robot_from_dict(rospy.get_param("robot"))
         self.scenario = scenario_from_dict(rospy.get_param("/scenario"))
-        self.params = params_from_dict(rospy.get_param("~"))
-        self.bounds = plausibility.bounds_from(self.hardware, self.scenario,
-                                               plausibility.tolerances_from_dict(rospy.get_param("~plausibility", {})))
+        private = dict(rospy.get_param("~"))
+        tolerances = plausibility.tolerances_from_dict(private.pop("plausibility", {}))   # agv_common's keys
+        self.params = params_from_dict(private)
+        self.bounds = plausibility.bounds_from(self.hardware, self.scenario, tolerances)
         self.base_frame = robot_name(self.robot_id) + "/base_link"
         self.pipeline = VisionPipeline(self.params, self.robot_id, self.hardware, self.scenario)
         self.angles = AngleHistory(self.params.timing.angle_history_s)

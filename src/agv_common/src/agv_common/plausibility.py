@@ -13,6 +13,8 @@ Reasons: ``stamp_future``, ``stamp_old``, ``outside_arena``, ``bad_quaternion``,
 import math
 from dataclasses import dataclass, fields
 
+from agv_common.config import ConfigError
+
 STAMP_FUTURE = "stamp_future"
 STAMP_OLD = "stamp_old"
 OUTSIDE_ARENA = "outside_arena"
@@ -21,7 +23,7 @@ OUTSIDE_SERVO_RANGE = "outside_servo_range"
 TOO_LARGE = "too_large"
 
 
-class PlausibilityError(ValueError):
+class PlausibilityError(ConfigError):
     """A tolerance parameter is invalid; the message names the key."""
 
 

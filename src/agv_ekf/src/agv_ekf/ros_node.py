@@ -48,7 +48,9 @@ def pose3_covariance(cov36):
 
 class EkfNode:
     def __init__(self):
-        self.params = ekf_params_from_dict(rospy.get_param("~", {}))
+        private = dict(rospy.get_param("~", {}))
+        tolerances = plausibility.tolerances_from_dict(private.pop("plausibility", {}))   # agv_common's keys
+        self.params = ekf_params_from_dict(private)
         hardware = robot_from_dict(rospy.get_param("robot"))
         self.name = robot_name(int(rospy.get_param("robot_id")))
         initial_pose, landmark_ids, scenario = None, None, None
@@ -56,8 +58,7 @@ class EkfNode:
             scenario = scenario_from_dict(rospy.get_param("/scenario"))
             landmark_ids = [lm.id for lm in scenario.landmarks.items]
             initial_pose = scenario.robot(int(rospy.get_param("robot_id"))).initial_pose
-        bounds = plausibility.bounds_from(hardware, scenario,
-                                          plausibility.tolerances_from_dict(rospy.get_param("~plausibility", {})))
+        bounds = plausibility.bounds_from(hardware, scenario, tolerances)
         self.pipeline = EkfPipeline(self.params, drive_from_robot(hardware), initial_pose, landmark_ids, bounds)
         self.odom_frame = self.name + "/odom"
         self.base_frame = self.name + "/base_link"
