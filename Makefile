@@ -11,7 +11,8 @@ CATKIN := catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCATKIN_ENABLE_TESTI
 .PHONY: setup build test lint experiment bench firmware clean help
 
 help:
-	@echo "make experiment   set up, build, run the four-robot experiment in the simulator, write the report"
+	@echo "make experiment   set up, build, run the paper's experiment in the simulator, write the report"
+	@echo "                  (SCENARIO=NAME|PATH: any scenario; its file decides the team)"
 	@echo "make test         set up, build, run every test (what CI runs)"
 	@echo "make setup | build | lint | bench | firmware | clean"
 

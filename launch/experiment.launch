@@ -1,6 +1,7 @@
 <launch>
-  <!-- Workspace entry point: the simulated four-robot experiment (agv_bringup/launch/sim_experiment.launch).
-       roslaunch launch/experiment.launch rviz:=true -->
+  <!-- Workspace entry point: the simulated experiment of a scenario with a committed team launch
+       (agv_bringup/launch/sim_experiment.launch; the paper's by default). roslaunch launch/experiment.launch rviz:=true
+       Any other scenario: src/agv_bringup/scripts/run_experiment (or generate_launch) writes its launch. -->
   <arg name="scenario" default="paper_experiment" doc="agv_bringup/config/SCENARIO.yaml"/>
   <arg name="rviz" default="false" doc="watch in rviz"/>
   <arg name="record" default="false" doc="record the evaluation's topics"/>

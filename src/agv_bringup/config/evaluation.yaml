@@ -25,3 +25,12 @@ done_criteria:             # "Done when" of issues 8 (moving robots) and 7 (ever
                                      # share (measured 0.97-1.00 in two 75 s runs)
   tracking_target_fraction: 0.7      # issue 7: tracking-phase images showing the tracked robot at least this share,
                                      # checked for robots that tracked (measured 0.82-1.00 in two 75 s runs)
+# A scenario may override a done_criteria bound with its own top-level `done_criteria:` mapping, each
+# value with a comment giving the reason (the suite's files override none).
+scenario_check:            # run_experiment --check and the runner's check before a run (agv_bringup.scenario_check)
+  max_robots: 16           # largest team the simulator and the launch generator are run with
+  start_margin_m: 0.05     # two robots' start positions at least two body radii plus this apart, m
+                           # (the simulator's placement noise is a few cm)
+  wall_tolerance_m: 0.01   # a landmark's centre at most this far from an arena edge, m
+  normal_tolerance_deg: 5.0   # a landmark's face normal at most this far from the edge's inward normal, deg
+  path_step_s: 0.5         # leader paths are checked against the arena every this many s of their motion

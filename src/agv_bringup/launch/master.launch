@@ -14,6 +14,7 @@
   <arg name="markers" default="$(arg rviz)" doc="publish /viz/markers (needed by rviz's marker display)"/>
   <arg name="record" default="true" doc="record the evaluation's topics"/>
   <arg name="bag" default="$(env HOME)/agv_$(arg scenario).bag" doc="bag file (rosbag record -O)"/>
+  <arg name="topics_regex" default="" doc="recorded topics (regex; empty: record.launch's default, every robotN)"/>
   <arg name="start" default="false" doc="true: publish /experiment/start start_time_s after launch; false: the operator runs `rosrun agv_bringup start`"/>
   <arg name="mocap" default="none" doc="ground truth: vrpn (OptiTrack through vrpn_client_ros, drivers/mocap_vrpn.launch) | none"/>
   <arg name="mocap_server" default="192.168.1.100" doc="mocap:=vrpn: the Motive PC's address"/>
@@ -34,5 +35,7 @@
     <rosparam command="load" file="$(find agv_bringup)/config/markers.yaml"/>
   </node>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(arg rviz_config)" respawn="false"/>
-  <include if="$(arg record)" file="$(find agv_bringup)/launch/record.launch"><arg name="bag" value="$(arg bag)"/></include>
+  <include if="$(arg record)" file="$(find agv_bringup)/launch/record.launch">
+    <arg name="bag" value="$(arg bag)"/><arg name="topics_regex" value="$(arg topics_regex)"/>
+  </include>
 </launch>

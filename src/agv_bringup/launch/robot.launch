@@ -23,6 +23,8 @@
   <arg name="serial_port" default="/dev/ttyACM0" doc="rosserial port of the platform's Arduino (real robot)"/>
   <arg name="bridge" default="auto" doc="platform serial bridge (real robot and HIL): auto = rosserial_python serial_node.py when installed, else rotating_platform_arduino's; ours; rosserial_python"/>
   <arg name="respawn" default="true" doc="restart aruco, bt and the description nodes when they die"/>
+  <arg name="seed" default="" doc="sim: the simulator's noise seed (sensor and placement noise; empty: sim.yaml's hardware.seed)"/>
+  <arg name="required" default="false" doc="true: hardware (sim), ekf and control are required (their death ends the launch; run_experiment)"/>
   <arg name="drivers_launch" default="" doc="real robot: the lab's launch file of the base driver (and any other driver), included in robotN (args robot_id)"/>
   <arg name="camera" default="realsense" doc="real robot: camera driver, realsense | usb_cam | none (none: drivers_launch publishes camera/color/*)"/>
   <arg name="base" default="none" doc="real robot: none (drivers_launch publishes wheel_ticks) | joint_state | odometry (base_adapter)"/>
@@ -39,9 +41,10 @@
     <rosparam command="load" file="$(arg robot_config)" ns="robot"/>
 
     <!-- hardware: the simulator (with the HIL platform when hil:=true) or the real platform driver -->
-    <node if="$(arg sim)" pkg="agv_sim" type="hardware_node" name="hardware">
+    <node if="$(arg sim)" pkg="agv_sim" type="hardware_node" name="hardware" required="$(arg required)">
       <rosparam command="load" file="$(find agv_sim)/config/sim.yaml"/>
       <param if="$(arg hil)" name="hardware/servo" value="external"/>  <!-- sim.yaml hardware.servo -->
+      <param if="$(eval seed != '')" name="hardware/seed" value="$(arg seed)" type="int"/>  <!-- sim.yaml hardware.seed -->
     </node>
     <include if="$(arg hil)" file="$(find rotating_platform_arduino)/launch/hil.launch">
       <arg name="bridge" value="$(arg bridge)"/>
@@ -67,13 +70,13 @@
     <node pkg="agv_aruco" type="aruco_node" name="aruco" respawn="$(arg respawn)" respawn_delay="1">
       <rosparam command="load" file="$(find agv_aruco)/config/aruco.yaml"/>
     </node>
-    <node pkg="agv_ekf" type="ekf_node" name="ekf">
+    <node pkg="agv_ekf" type="ekf_node" name="ekf" required="$(arg required)">
       <rosparam command="load" file="$(find agv_ekf)/config/ekf.yaml"/>
     </node>
     <node pkg="agv_bt" type="bt_node" name="bt" respawn="$(arg respawn)" respawn_delay="1">
       <rosparam command="load" file="$(find agv_bt)/config/bt.yaml"/>
     </node>
-    <node if="$(arg moving)" pkg="agv_apf_control" type="control_node" name="control">
+    <node if="$(arg moving)" pkg="agv_apf_control" type="control_node" name="control" required="$(arg required)">
       <rosparam command="load" file="$(find agv_apf_control)/config/control.yaml"/>
     </node>
   </group>

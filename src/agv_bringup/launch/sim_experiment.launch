@@ -1,15 +1,23 @@
 <launch>
-  <!-- The paper's experiment in the simulator, on one machine with simulated time (/use_sim_time):
+  <!-- A scenario's experiment in the simulator, on one machine with simulated time (/use_sim_time):
        the world node /sim_world (renders the cameras, publishes /clock and the ground truth
-       /vrpn_client_node/robotN/pose), four robots from robot.launch, the start signal and, optionally,
-       rviz and the recorder. Headless by default. TF: per robot as in robot.launch.
-       The four includes mirror the scenario's robots (ids, moving); test/unit/test_launch_files.py
-       checks them against config/paper_experiment.yaml. -->
+       /vrpn_client_node/robotN/pose), the scenario's robots from the team launch `team` (one
+       robot.launch each, GENERATED from the scenario by agv_bringup.launch_gen: roslaunch XML cannot
+       loop), master.launch (the start signal and, optionally, rviz and the recorder). Headless by default.
+       Team files: launch/teams/NAME.launch for the committed scenarios the rostests use (a unit test keeps
+       them equal to the generator's output); run_experiment writes team.launch and experiment.launch of any
+       scenario into its results folder (scripts/generate_launch SCENARIO -o DIR does the same by hand).
+       TF: per robot as in robot.launch. -->
   <arg name="scenario" default="paper_experiment" doc="scenario name: agv_bringup/config/SCENARIO.yaml"/>
   <arg name="scenario_file" default="$(find agv_bringup)/config/$(arg scenario).yaml" doc="scenario YAML path"/>
+  <arg name="team" default="$(find agv_bringup)/launch/teams/$(arg scenario).launch" doc="the scenario's generated team launch"/>
+  <arg name="required" default="false" doc="true: every robot's hardware, ekf and control node is required (run_experiment)"/>
+  <arg name="seed" default="" doc="the simulator's noise seed (sensor and placement noise; empty: agv_sim/config/sim.yaml's)"/>
   <arg name="rviz" default="false" doc="start rviz (and the markers node) to watch"/>
+  <arg name="rviz_config" default="$(find agv_bringup)/rviz/agv.rviz" doc="rviz configuration (run_experiment: one with the team's robot models)"/>
   <arg name="markers" default="$(arg rviz)" doc="publish /viz/markers (for an rviz started elsewhere)"/>
   <arg name="record" default="false" doc="record the evaluation's topics to bag"/>
+  <arg name="topics_regex" default="" doc="recorded topics (empty: record.launch's default, every robotN)"/>
   <arg name="bag" default="$(env HOME)/agv_$(arg scenario).bag" doc="bag file"/>
   <arg name="duration" default="0" doc="simulated run length, s (0: the scenario's duration_s)"/>
   <arg name="timed" default="true" doc="end the launch when the duration is over"/>
@@ -23,28 +31,19 @@
     <arg name="scenario_file" value="$(arg scenario_file)"/>
     <arg name="scenario" value="$(arg scenario)"/>
     <arg name="rviz" value="$(arg rviz)"/>
+    <arg name="rviz_config" value="$(arg rviz_config)"/>
     <arg name="markers" value="$(arg markers)"/>
     <arg name="record" value="$(arg record)"/>
+    <arg name="topics_regex" value="$(arg topics_regex)"/>
     <arg name="bag" value="$(arg bag)"/>
     <arg name="duration" value="$(arg duration)"/>
     <arg name="timed" value="$(arg timed)"/>
     <arg name="start" value="true"/>   <!-- the simulated run starts by itself; real runs: rosrun agv_bringup start -->
   </include>
 
-  <include file="$(find agv_bringup)/launch/robot.launch">
-    <arg name="robot_id" value="1"/><arg name="moving" value="true"/>
-    <arg name="scenario_file" value="$(arg scenario_file)"/><arg name="load_scenario" value="false"/><arg name="sim" value="true"/>
-  </include>
-  <include file="$(find agv_bringup)/launch/robot.launch">
-    <arg name="robot_id" value="2"/><arg name="moving" value="true"/>
-    <arg name="scenario_file" value="$(arg scenario_file)"/><arg name="load_scenario" value="false"/><arg name="sim" value="true"/>
-  </include>
-  <include file="$(find agv_bringup)/launch/robot.launch">
-    <arg name="robot_id" value="3"/><arg name="moving" value="false"/>
-    <arg name="scenario_file" value="$(arg scenario_file)"/><arg name="load_scenario" value="false"/><arg name="sim" value="true"/>
-  </include>
-  <include file="$(find agv_bringup)/launch/robot.launch">
-    <arg name="robot_id" value="4"/><arg name="moving" value="false"/>
-    <arg name="scenario_file" value="$(arg scenario_file)"/><arg name="load_scenario" value="false"/><arg name="sim" value="true"/>
+  <include file="$(arg team)">
+    <arg name="scenario_file" value="$(arg scenario_file)"/>
+    <arg name="required" value="$(arg required)"/>
+    <arg name="seed" value="$(arg seed)"/>
   </include>
 </launch>

@@ -44,8 +44,12 @@ class EvaluationConfig:
                                 perception_params(config._get(d, "perception", where), base_dir))
 
 
+def default_evaluation_path():
+    return os.path.join(CONFIG_DIR, "evaluation.yaml")
+
+
 def load_evaluation_config(path=None):
-    path = path or os.path.join(CONFIG_DIR, "evaluation.yaml")
+    path = path or default_evaluation_path()
     return EvaluationConfig.from_dict(config.load_yaml(path), os.path.dirname(os.path.abspath(path)))
 
 

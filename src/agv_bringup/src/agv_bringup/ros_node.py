@@ -28,7 +28,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from agv_common import config
 from agv_common.transforms import quaternion_from_yaw, yaw_from_quaternion
 
-from agv_bringup import base_adapter, progress, readiness, viz
+from agv_bringup import base_adapter, launch_gen, progress, readiness, viz
 from agv_bringup.urdf_model import revolute_limits
 
 from agv_msgs.msg import DeviceDetectionArray, WheelTicks
@@ -56,6 +56,11 @@ class ExperimentNode:
     def __init__(self):
         p = _private("experiment_node")
         self.scenario = config.scenario_from_dict(_param("/scenario", "scenario YAML"))
+        if rospy.has_param("/team/robots"):       # set by a generated team launch (agv_bringup.launch_gen)
+            wrong = launch_gen.team_mismatch(self.scenario, rospy.get_param("/team/robots"),
+                                             rospy.get_param("/team/moving", []))
+            if wrong:
+                raise config.ConfigError(wrong)
         duration = config._get(p, "duration_s", "experiment", float)
         self.duration_s = duration if duration > 0.0 else self.scenario.duration_s
         self.shutdown_at_end = bool(config._get(p, "shutdown_at_end", "experiment"))

@@ -1,24 +1,35 @@
 """``scripts/run_experiment`` and ``scripts/evaluate``: run the simulated experiment, evaluate a bag.
 
-run_experiment: starts ``roslaunch agv_bringup sim_experiment.launch record:=true`` on a free
+run_experiment: checks the scenario (agv_bringup.scenario_check; ``--check`` stops there and prints
+the plan), generates the launch of exactly the scenario's team into ``results/<scenario>-<UTC time>/``
+(experiment.launch, team.launch, agv.rviz; agv_bringup.launch_gen), runs it with roslaunch on a free
 master port (so it never disturbs another ROS graph on the machine), shows the experiment node's
-progress line, stops at the end of the (simulated) duration, then evaluates the recorded bag into
-``results/<scenario>-<UTC time>/`` (bag, metrics.json, figures/, report.md) and prints the summary.
-No rospy here: the ROS work happens in the launched nodes.
+progress line, stops at the end of the (simulated) duration, then evaluates the recorded bag into the
+same folder (bag, metrics.json, figures/, report.md) and prints the summary. A required node that
+dies (the world, every robot's hardware, ekf and control, the experiment node) stops the run: the
+runner prints the node's name and the tail of its log (ROS logs in the folder's ros_log/) and exits 3;
+so does a run that records no bag or does not finish. No rospy here: the ROS work happens in the
+launched nodes.
 """
 import argparse
 import datetime
+import glob
 import os
+import re
 import signal
 import socket
 import subprocess
 import sys
 import threading
 import time
+from dataclasses import dataclass
+from typing import Optional
+
+import yaml
 
 from agv_common import config
 
-from agv_bringup import evaluation, progress, report
+from agv_bringup import evaluation, launch_gen, progress, report, scenario_check
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 PKG_DIR = os.path.normpath(os.path.join(HERE, "..", ".."))
@@ -31,17 +42,52 @@ def free_port():
         return s.getsockname()[1]
 
 
+SCENARIO_DIRS = (os.path.join(PKG_DIR, "config", "scenarios"), os.path.join(PKG_DIR, "config"))
+EXIT_INVALID = 2        # the scenario failed its check (nothing was started)
+EXIT_RUN_FAILED = 3     # a required node died, the run did not finish, or no bag was recorded
+
+
 def scenario_path(name):
-    path = name if name.endswith(".yaml") else os.path.join(PKG_DIR, "config", name + ".yaml")
-    if not os.path.isfile(path):
-        raise SystemExit("run_experiment: no scenario file %s" % path)
-    return path
+    """A YAML path, or a scenario name: config/scenarios/NAME.yaml (the suite), else config/NAME.yaml."""
+    if name.endswith(".yaml"):
+        if not os.path.isfile(name):
+            raise SystemExit("run_experiment: no scenario file %s" % name)
+        return os.path.abspath(name)
+    for directory in SCENARIO_DIRS:
+        path = os.path.join(directory, name + ".yaml")
+        if os.path.isfile(path):
+            return path
+    raise SystemExit("run_experiment: no scenario file %s.yaml in %s" % (name, " or ".join(SCENARIO_DIRS)))
 
 
-def launch_command(scenario_file, bag, duration_s, port, rviz):
-    return ["roslaunch", "-p", str(port), "agv_bringup", "sim_experiment.launch",
-            "scenario_file:=%s" % scenario_file, "record:=true", "bag:=%s" % bag,
-            "duration:=%.3f" % duration_s, "rviz:=%s" % ("true" if rviz else "false")]
+def suite_files():
+    """The suite: every scenario file of config/scenarios/, sorted by name."""
+    directory = SCENARIO_DIRS[0]
+    return sorted(os.path.join(directory, n) for n in os.listdir(directory) if n.endswith(".yaml"))
+
+
+def check_file(path):
+    """(Scenario or None, [scenario_check.Problem]) of one scenario file, with robot.yaml's body and ids
+    and config/evaluation.yaml's check limits."""
+    try:
+        d = config.load_yaml(path)
+    except (OSError, yaml.YAMLError) as err:
+        return None, [scenario_check.Problem("scenario", "cannot read the file: %s" % str(err).replace("\n", " "))]
+    hardware = config.load_robot(config.default_paths()["robot"])
+    limits = scenario_check.CheckLimits.from_dict(
+        config._get(config.load_yaml(report.default_evaluation_path()), "scenario_check", "evaluation"))
+    problems = scenario_check.check_scenario(d, hardware, limits)
+    return (None if problems else config.scenario_from_dict(d)), problems
+
+
+def print_problems(path, problems):
+    for problem in problems:
+        print("run_experiment: %s: %s" % (path, problem.line()))
+    print("run_experiment: %d problem(s) in %s; nothing was started" % (len(problems), path))
+
+
+def launch_command(launch_file, port):
+    return ["roslaunch", "-p", str(port), launch_file]
 
 
 def stop_process_group(proc, grace_s):
@@ -59,14 +105,81 @@ def stop_process_group(proc, grace_s):
             continue
 
 
+DIED_RE = re.compile(r"^\[(?P<node>[^\]]+)-\d+\] process has died \[pid \d+, exit code (?P<code>-?\d+)")
+CLEAN_RE = re.compile(r"^\[(?P<node>[^\]]+)-\d+\] process has finished cleanly")
+REQUIRED_RE = re.compile(r"^REQUIRED process \[(?P<node>[^\]]+)-\d+\] has died!")
+LOG_FILE_RE = re.compile(r"^log file: (?P<path>\S+)")
+
+
+@dataclass
+class NodeDeath:
+    """A node roslaunch reported dead: its name (robot1/ekf), exit code (None: finished cleanly),
+    the glob of its log files, whether it was required, whether the run had finished by then."""
+    node: str
+    exit_code: Optional[int]
+    log_glob: str = ""
+    required: bool = False
+    after_end: bool = False
+
+
+class LaunchWatch:
+    """Reads roslaunch's output line by line: the progress lines and the deaths of nodes."""
+
+    def __init__(self):
+        self.rtf = None
+        self.finished = False          # the experiment node printed its done line
+        self.deaths = []               # [NodeDeath]
+
+    def feed(self, line):
+        """One line of output; returns the text to show the user (or None)."""
+        line = line.strip()
+        done = progress.parse_done(line)
+        if done:
+            self.rtf, self.finished = done[2], True
+            return "finished: %.2f s simulated in %.2f s wall, real-time factor %.3f" % done
+        died, clean = DIED_RE.match(line), CLEAN_RE.match(line)
+        if died or clean:
+            match = died or clean
+            self.deaths.append(NodeDeath(match.group("node"), int(died.group("code")) if died else None,
+                                         after_end=self.finished))
+        log_file, required = LOG_FILE_RE.match(line), REQUIRED_RE.match(line)
+        if log_file and self.deaths and not self.deaths[-1].log_glob:
+            self.deaths[-1].log_glob = log_file.group("path")
+        if required:
+            for death in reversed(self.deaths):
+                if death.node == required.group("node"):
+                    death.required = True
+                    break
+            else:
+                self.deaths.append(NodeDeath(required.group("node"), None, required=True, after_end=self.finished))
+        return progress.shown(line)
+
+    def fatal_deaths(self):
+        """Required nodes that died before the experiment's end."""
+        return [d for d in self.deaths if d.required and not d.after_end]
+
+
+def log_tail(log_glob, lines=15):
+    """The last ``lines`` lines of each non-empty log file of a node (roslaunch's 'log file:' glob)."""
+    out = []
+    for path in sorted(glob.glob(log_glob)) if log_glob else []:
+        with open(path, errors="replace") as stream:
+            text = stream.read().splitlines()
+        if text:
+            out.append("---- %s (last %d lines)" % (path, min(lines, len(text))))
+            out += text[-lines:]
+    return out
+
+
 def run_launch(cmd, env, log_path, wall_timeout_s):
     """Run roslaunch (it starts its own master on the given port); stream its output to log_path and
-    the progress lines to the terminal; a watchdog stops it after wall_timeout_s.
+    the progress lines to the terminal; a watchdog stops it after wall_timeout_s. A required node that
+    dies before the end stops the launch at once (roslaunch then shuts the rest down).
 
-    Returns (exit code, rtf or None, wall s).
+    Returns (exit code, LaunchWatch, wall s).
     """
     t0 = time.monotonic()
-    rtf = None
+    watch = LaunchWatch()
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True,
                             universal_newlines=True, bufsize=1)
     watchdog = threading.Timer(wall_timeout_s, stop_process_group, (proc, 20.0))
@@ -75,22 +188,39 @@ def run_launch(cmd, env, log_path, wall_timeout_s):
         with open(log_path, "w") as log:
             for line in proc.stdout:
                 log.write(line)
-                text = progress.shown(line)
-                if text:       # one line updated in place on a terminal, one line each in a log
+                log.flush()
+                text = watch.feed(line)
+                if text and watch.finished and text.startswith("finished"):
+                    sys.stdout.write(("\r" if sys.stdout.isatty() else "") + "[run] %-70s\n" % text)
+                elif text:     # one line updated in place on a terminal, one line each in a log
                     sys.stdout.write(("\r[run] %-70s" if sys.stdout.isatty() else "[run] %s\n") % text)
-                    sys.stdout.flush()
-                done = progress.parse_done(line)
-                if done:
-                    rtf = done[2]
-                    sys.stdout.write(("\r" if sys.stdout.isatty() else "") + "[run] %-70s\n" % (
-                        "finished: %.2f s simulated in %.2f s wall, real-time factor %.3f" % done))
+                sys.stdout.flush()
+                if watch.fatal_deaths():
+                    break
+        if watch.fatal_deaths():
+            stop_process_group(proc, 10.0)
         proc.wait()
     finally:
         watchdog.cancel()
         stop_process_group(proc, 20.0)
     if time.monotonic() - t0 >= wall_timeout_s:
         sys.stdout.write("\n[run] stopped at the wall-clock limit of %.0f s\n" % wall_timeout_s)
-    return proc.returncode, rtf, time.monotonic() - t0
+    return proc.returncode, watch, time.monotonic() - t0
+
+
+def report_failure(watch, code, launch_log):
+    """Print why a run failed: each required node that died (name, exit code, its log's tail), else the
+    tail of roslaunch's own log."""
+    print("")
+    for death in watch.fatal_deaths():
+        how = "finished (exit code 0)" if death.exit_code is None else "died (exit code %d)" % death.exit_code
+        print("[run] FAILED: required node /%s %s before the end of the run" % (death.node, how))
+        for line in log_tail(death.log_glob):
+            print("[run]   " + line)
+    if not watch.fatal_deaths():
+        print("[run] FAILED: the run did not finish (roslaunch exit %s); last lines of %s:" % (code, launch_log))
+        for line in log_tail(launch_log, 25):
+            print("[run]   " + line)
 
 
 def _finish_bag(bag):
@@ -115,36 +245,77 @@ def print_summary(metrics, checks):
 
 
 def run_experiment(argv=None):
-    ap = argparse.ArgumentParser(description="Run the simulated experiment headless, record, evaluate, report.")
-    ap.add_argument("--scenario", default="paper_experiment", help="scenario name (config/NAME.yaml) or YAML path")
+    ap = argparse.ArgumentParser(
+        description="Run a scenario's experiment in the simulator headless, record, evaluate, report. Exit codes: "
+                    "0 run done (and, with --strict, every check passed), 1 a check failed (--strict), 2 the "
+                    "scenario is invalid (nothing started), 3 the run failed (a required node died, no bag, "
+                    "not finished).")
+    ap.add_argument("--scenario", default="paper_experiment",
+                    help="scenario name (config/scenarios/NAME.yaml or config/NAME.yaml) or YAML path")
+    ap.add_argument("--check", metavar="SCENARIO", default=None,
+                    help="only validate SCENARIO and print its plan (exit 0), or one line per problem (exit 2)")
     ap.add_argument("--duration", type=float, default=0.0, help="simulated seconds (default: the scenario's)")
+    ap.add_argument("--seed", type=int, default=None, help="the simulator's noise seed (default: agv_sim's sim.yaml)")
     ap.add_argument("--out", default=None, help="results directory (default results/<scenario>-<time>)")
     ap.add_argument("--rviz", action="store_true", help="also open rviz")
     ap.add_argument("--wall-timeout", type=float, default=570.0, help="stop the run after this many wall s")
     ap.add_argument("--strict", action="store_true", help="exit 1 when an acceptance check fails")
     args = ap.parse_args(argv)
-    path = scenario_path(args.scenario)
-    scenario = config.load_scenario(path)
-    duration = args.duration if args.duration > 0.0 else scenario.duration_s
+    path = scenario_path(args.check or args.scenario)
+    scenario, problems = check_file(path)
+    if problems:
+        print_problems(path, problems)
+        return EXIT_INVALID
+    if args.check:
+        print("\n".join(scenario_check.plan_lines(scenario, path)))
+        print("check: OK")
+        return 0
+    result = run_scenario(scenario, path, args.duration, args.out, seed=args.seed, rviz=args.rviz,
+                          wall_timeout_s=args.wall_timeout)
+    if result.code:
+        return result.code
+    print_summary(result.metrics, result.checks)
+    print("[run] report: %s" % os.path.join(result.out, "report.md"))
+    return 1 if args.strict and not all(ok for _, ok, _ in result.checks) else 0
+
+
+@dataclass
+class RunResult:
+    out: str                  # the results folder
+    code: int                 # 0, or EXIT_RUN_FAILED
+    metrics: Optional[dict] = None
+    checks: Optional[list] = None
+
+
+def run_scenario(scenario, path, duration_s=0.0, out=None, seed=None, rviz=False, wall_timeout_s=570.0):
+    """One run of a checked scenario: generate its launch into the results folder, run it, evaluate the bag."""
+    duration = duration_s if duration_s > 0.0 else scenario.duration_s
     stamp = datetime.datetime.utcnow().strftime("%Y%m%d-%H%M%S")
-    out = os.path.abspath(args.out or os.path.join(WS_DIR, "results", "%s-%s" % (scenario.name, stamp)))
-    os.makedirs(out, exist_ok=True)
+    out = os.path.abspath(out or os.path.join(WS_DIR, "results", "%s-%s" % (scenario.name, stamp)))
     bag = os.path.join(out, "%s.bag" % scenario.name)
+    launch_args = {"record": True, "bag": bag, "duration": float(duration), "rviz": bool(rviz), "required": True,
+                   "timed": True}
+    if seed is not None:
+        launch_args["seed"] = str(int(seed))
+    files = launch_gen.write_run_files(scenario, path, out, launch_args)
     port = free_port()
-    env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port)
-    print("[run] scenario %s, %.1f s simulated, results in %s" % (scenario.name, duration, out))
-    code, rtf, wall = run_launch(launch_command(path, bag, duration, port, args.rviz), env,
-                                 os.path.join(out, "launch.log"), args.wall_timeout)
-    if not _finish_bag(bag):
-        print("[run] no bag was recorded (launch exit %s); see %s" % (code, os.path.join(out, "launch.log")))
-        return 2
-    if rtf is None:
-        print("[run] the run did not finish normally (launch exit %s); evaluating what was recorded" % code)
-    metrics, checks = report.evaluate_bag(bag, out, path, config.default_paths()["robot"], real_time_factor=rtf,
-                                          extra={"wall_time_s": wall, "bag": os.path.basename(bag)})
-    print_summary(metrics, checks)
-    print("[run] report: %s" % os.path.join(out, "report.md"))
-    return 1 if args.strict and not all(ok for _, ok, _ in checks) else 0
+    env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, ROS_LOG_DIR=os.path.join(out, "ros_log"))
+    print("[run] scenario %s (%d robots), %.1f s simulated%s, results in %s" % (
+        scenario.name, len(scenario.robots), duration, "" if seed is None else ", seed %d" % seed, out))
+    print("[run] launch: roslaunch -p PORT %s" % files["experiment"])
+    launch_log = os.path.join(out, "launch.log")
+    code, watch, wall = run_launch(launch_command(files["experiment"], port), env, launch_log, wall_timeout_s)
+    has_bag = _finish_bag(bag)
+    if watch.fatal_deaths() or not watch.finished:
+        report_failure(watch, code, launch_log)
+        return RunResult(out, EXIT_RUN_FAILED)
+    if not has_bag:
+        print("[run] FAILED: no bag was recorded (launch exit %s); see %s" % (code, launch_log))
+        return RunResult(out, EXIT_RUN_FAILED)
+    metrics, checks = report.evaluate_bag(bag, out, path, config.default_paths()["robot"], real_time_factor=watch.rtf,
+                                          extra={"wall_time_s": wall, "bag": os.path.basename(bag),
+                                                 "seed": seed})
+    return RunResult(out, 0, metrics, checks)
 
 
 def evaluate_cli(argv=None):

@@ -1,4 +1,4 @@
-"""The launch files: the four robot includes of sim_experiment.launch match the scenario; robot.launch
+"""The launch files: sim_experiment.launch starts the scenario's generated team (no robot written by hand); robot.launch
 resolves to the fixed node names in the robot's namespace with the right parameters (roslaunch loader, no master)."""
 import os
 import subprocess
@@ -18,13 +18,22 @@ def _args(include):
     return {a.get("name"): a.get("value") for a in include.findall("arg")}
 
 
-def test_sim_experiment_includes_the_scenarios_robots():
+def test_sim_experiment_takes_its_robots_from_the_generated_team():
+    """No hand-written robot includes: the robots come from the scenario's generated team launch."""
     root = ET.parse(os.path.join(LAUNCH, "sim_experiment.launch")).getroot()
-    robots = [_args(i) for i in root.findall("include") if i.get("file").endswith("/robot.launch")]
-    included = sorted((int(a["robot_id"]), a["moving"] == "true") for a in robots)
+    assert not [i for i in root.findall("include") if i.get("file").endswith("/robot.launch")]
+    assert [i for i in root.findall("include") if i.get("file") == "$(arg team)"]
+    nodes = _roslaunch("--nodes", os.path.join(LAUNCH, "sim_experiment.launch")).split()
     scenario = config.load_scenario(config.default_paths()["scenario"])
-    assert included == sorted((r.id, r.moving) for r in scenario.robots)
-    assert all(a["load_scenario"] == "false" for a in robots)      # /scenario is loaded once (master.launch)
+    assert sorted(n for n in nodes if n.endswith("/control")) == sorted(
+        "/%s/control" % r.name for r in scenario.robots if r.moving)
+    assert sorted(n for n in nodes if n.endswith("/ekf")) == sorted("/%s/ekf" % r.name for r in scenario.robots)
+
+
+def test_rostests_of_the_experiment_use_the_generated_team():
+    for name in ("short_experiment.test", "rviz_screenshot.test"):
+        root = ET.parse(os.path.join(LAUNCH, "..", "test", "rostest", name)).getroot()
+        assert not [i for i in root.iter("include") if i.get("file").endswith("/robot.launch")], name
 
 
 def _run(*argv, package_path=None):

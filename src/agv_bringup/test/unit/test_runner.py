@@ -1,6 +1,8 @@
 """run_experiment's pieces without running ROS: the progress contract, the launch command, the bag fix-up."""
 import os
 import socket
+import sys
+import time
 
 import pytest
 
@@ -20,11 +22,56 @@ def test_progress_and_start_lines_are_shown_other_output_is_not():
     assert progress.shown("[INFO] [123.4]: aruco ready") is None
 
 
-def test_launch_command_records_on_its_own_port():
-    cmd = runner.launch_command("/x/s.yaml", "/r/s.bag", 20.0, 12345, False)
-    assert cmd[:3] == ["roslaunch", "-p", "12345"]
-    assert "sim_experiment.launch" in cmd and "record:=true" in cmd and "bag:=/r/s.bag" in cmd
-    assert "duration:=20.000" in cmd and "rviz:=false" in cmd and "scenario_file:=/x/s.yaml" in cmd
+def test_launch_command_runs_the_generated_launch_on_its_own_port():
+    assert runner.launch_command("/r/experiment.launch", 12345) == ["roslaunch", "-p", "12345", "/r/experiment.launch"]
+
+
+DEATH = ("[robot5/ekf-12] process has died [pid 4242, exit code 1, cmd /x/ekf_node __name:=ekf "
+         "__log:=/L/robot5-ekf-12.log].\n", "log file: {log}*.log\n",
+         "REQUIRED process [robot5/ekf-12] has died!\n")
+
+
+def test_launch_watch_names_a_required_node_that_died_before_the_end():
+    watch = runner.LaunchWatch()
+    for line in ("[robot1/bt-7] process has died [pid 1, exit code -9, cmd x].\n", "log file: /L/robot1-bt-7*.log\n",
+                 progress.start_line(5.0) + "\n") + DEATH:
+        watch.feed(line.format(log="/L/robot5-ekf-12"))
+    fatal = watch.fatal_deaths()
+    assert [(d.node, d.exit_code, d.log_glob) for d in fatal] == [("robot5/ekf", 1, "/L/robot5-ekf-12*.log")]
+    assert not watch.finished                     # the respawning bt's death is not fatal
+
+
+def test_the_end_of_a_timed_run_is_not_a_failure():
+    watch = runner.LaunchWatch()
+    for line in (progress.done_line(20.0, 40.0), "[experiment-3] process has finished cleanly\n",
+                 "log file: /L/experiment-3*.log\n", "REQUIRED process [experiment-3] has died!\n"):
+        watch.feed(line)
+    assert watch.finished and watch.rtf == 0.5 and watch.fatal_deaths() == []
+
+
+def test_run_launch_stops_at_a_required_death_and_shows_the_log_tail(tmp_path, capsys):
+    """A stand-in for roslaunch that reports a dead required node and would then run on for a minute."""
+    log = tmp_path / "robot5-ekf-12"
+    lines = "".join("line %d\n" % k for k in range(40))
+    (tmp_path / "robot5-ekf-12-stdout.log").write_text(lines + "Traceback: boom\n")
+    script = "import sys, time\n" + "".join("sys.stdout.write(%r); sys.stdout.flush()\n" % ln.format(log=log)
+                                            for ln in DEATH) + "time.sleep(60)\n"
+    t0 = time.monotonic()
+    code, watch, _ = runner.run_launch([sys.executable, "-c", script], dict(os.environ),
+                                       str(tmp_path / "launch.log"), 120.0)
+    assert time.monotonic() - t0 < 30.0                      # stopped, not waited for
+    runner.report_failure(watch, code, str(tmp_path / "launch.log"))
+    out = capsys.readouterr().out
+    assert "FAILED: required node /robot5/ekf died (exit code 1)" in out
+    assert "Traceback: boom" in out and "line 39" in out and "line 10\n" not in out
+
+
+def test_a_failed_launch_shows_roslaunchs_own_log(tmp_path, capsys):
+    code, watch, _ = runner.run_launch([sys.executable, "-c", "print('RLException: bad launch'); raise SystemExit(1)"],
+                                       dict(os.environ), str(tmp_path / "launch.log"), 60.0)
+    runner.report_failure(watch, code, str(tmp_path / "launch.log"))
+    out = capsys.readouterr().out
+    assert code == 1 and not watch.finished and "did not finish" in out and "RLException: bad launch" in out
 
 
 def test_free_port_is_bindable():
@@ -35,6 +82,7 @@ def test_free_port_is_bindable():
 
 def test_scenario_path_resolves_names_and_rejects_unknown(tmp_path):
     assert runner.scenario_path("paper_experiment").endswith(os.path.join("config", "paper_experiment.yaml"))
+    assert runner.scenario_path("head_on").endswith(os.path.join("config", "scenarios", "head_on.yaml"))
     with pytest.raises(SystemExit, match="no scenario file"):
         runner.scenario_path("no_such_scenario")
 

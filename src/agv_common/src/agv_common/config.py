@@ -147,6 +147,8 @@ def _segment(d, where):
         end = _pose2d(_get(d, "end", where), where + ".end")
         if v <= 0.0:
             raise ConfigError("parameter '%s.v_m_s' must be > 0 for a line" % where)
+        if math.hypot(end[0] - start[0], end[1] - start[1]) <= 0.0:
+            raise ConfigError("parameter '%s.end' must differ from its start (a line needs a length)" % where)
         return Segment("line", start, end, v)
     if kind == "arc":
         return Segment("arc", start, None, v, _get(d, "omega_rad_s", where, float),
@@ -165,8 +167,12 @@ def _landmarks(d):
         items.append(Landmark(int(_get(item, "id", w)), ids, _get(item, "x", w, float),
                               _get(item, "y", w, float), _get(item, "z", w, float),
                               _get(item, "normal_yaw", w, float)))
-    if len({lm.id for lm in items}) != len(items):
-        raise ConfigError("landmark ids must be distinct")
+    first_index = {}
+    for i, lm in enumerate(items):
+        if lm.id in first_index:
+            raise ConfigError("parameter 'landmarks.items[%d].id': landmark id %d is already items[%d]'s (ids must "
+                              "be distinct)" % (i, lm.id, first_index[lm.id]))
+        first_index[lm.id] = i
     return LandmarkSet(str(_get(d, "dictionary", where)), _positive(d, "square_length_m", where),
                        _positive(d, "marker_length_m", where), tuple(items))
 
@@ -182,11 +188,15 @@ def scenario_from_dict(d):
                            for j, s in enumerate(r.get("trajectory", []) or []))
         moving = bool(_get(r, "moving", w))
         if moving and not trajectory:
-            raise ConfigError("moving robot %s needs a trajectory" % w)
+            raise ConfigError("parameter '%s.trajectory': a moving robot needs a trajectory" % w)
         robots.append(RobotSpec(int(_get(r, "id", w)), moving,
                                 _pose2d(_get(r, "initial_pose", w), w + ".initial_pose"), trajectory))
-    if len({r.id for r in robots}) != len(robots):
-        raise ConfigError("robot ids must be distinct")
+    first_index = {}
+    for i, spec in enumerate(robots):
+        if spec.id in first_index:
+            raise ConfigError("parameter 'robots[%d].id': robot id %d is already robots[%d]'s (ids must be distinct)"
+                              % (i, spec.id, first_index[spec.id]))
+        first_index[spec.id] = i
     obstacles = tuple(
         StaticObstacle(*(_get(o, k, "static_obstacles[%d]" % i, float) for k in ("x", "y", "r", "R")))
         for i, o in enumerate(d.get("static_obstacles", []) or []))

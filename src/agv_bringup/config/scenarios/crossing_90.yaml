@@ -1,0 +1,40 @@
+# Suite: CROSSING AT 90 DEGREES. Robot 2 drives +x on y = 1.5 m, robot 5 drives +y on x = 2.0 m
+# (towards the landmark wall), both at 0.07 m/s; both leaders reach the crossing (2.0, 1.5) 15.7 s
+# after the start. Stresses a perpendicular conflict (the robot coming from the side must be seen
+# with the rotating camera), robot ids other than 1-4 (2 and 5, marker ids 11-20 and 41-50).
+# Frames: map (REP 105); lengths m, angles rad, speeds m/s (agv_common.config; run_experiment --check).
+scenario: crossing_90
+duration_s: 47.0          # start delay + 31.4 s of leader motion + about 10 s to settle
+start_time_s: 5.0
+
+arena:                    # 4 x 3 m, the paper lab
+  x_min: 0.0
+  x_max: 4.0
+  y_min: 0.0
+  y_max: 3.0
+  wall_y: 3.0
+
+landmarks:                # five diamonds on the +y wall, as in paper_experiment
+  dictionary: DICT_5X5_1000
+  square_length_m: 0.12
+  marker_length_m: 0.08
+  items:
+    - {id: 1, marker_ids: [500, 501, 502, 503], x: 0.6, y: 3.0, z: 0.33, normal_yaw: -1.5707963267948966}
+    - {id: 2, marker_ids: [504, 505, 506, 507], x: 1.3, y: 3.0, z: 0.33, normal_yaw: -1.5707963267948966}
+    - {id: 3, marker_ids: [508, 509, 510, 511], x: 2.0, y: 3.0, z: 0.33, normal_yaw: -1.5707963267948966}
+    - {id: 4, marker_ids: [512, 513, 514, 515], x: 2.7, y: 3.0, z: 0.33, normal_yaw: -1.5707963267948966}
+    - {id: 5, marker_ids: [516, 517, 518, 519], x: 3.4, y: 3.0, z: 0.33, normal_yaw: -1.5707963267948966}
+
+robots:
+  - id: 2
+    moving: true
+    initial_pose: {x: 0.9, y: 1.5, theta: 0.0}
+    trajectory:
+      - {type: line, start: {x: 0.9, y: 1.5, theta: 0.0}, end: {x: 3.1, y: 1.5, theta: 0.0}, v_m_s: 0.07}
+  - id: 5
+    moving: true
+    initial_pose: {x: 2.0, y: 0.4, theta: 1.5707963267948966}
+    trajectory:
+      - {type: line, start: {x: 2.0, y: 0.4, theta: 1.5707963267948966}, end: {x: 2.0, y: 2.6, theta: 1.5707963267948966}, v_m_s: 0.07}
+
+static_obstacles: []
