@@ -26,7 +26,8 @@ from agv_common.angles import wrap_angle
 from agv_common.device import marker_id_range
 
 TOP_KEYS = {"scenario", "duration_s", "start_time_s", "arena", "landmarks", "robots", "static_obstacles",
-            "done_criteria"}
+            "done_criteria",       # a scenario's own acceptance bounds (config/evaluation.yaml), each with its reason
+            "imperfections"}       # the simulated lab's errors (agv_sim.imperfections)
 ROBOT_KEYS = {"id", "moving", "initial_pose", "trajectory"}
 
 

@@ -13,6 +13,8 @@ import rospy
 import rostest
 
 
+from agv_common import config
+
 from agv_bringup.ros_node import PALETTE
 
 HUE_TOLERANCE = 8            # OpenCV hue units (0..180)
@@ -50,7 +52,7 @@ class RvizScreenshot(unittest.TestCase):
         self.assertGreater(float(image.std()), 10.0, "a uniform (blank) screen")
         hsv = cv2.cvtColor(image, cv2.COLOR_BGR2HSV).astype(int)
         vivid = (hsv[:, :, 1] > 100) & (hsv[:, :, 2] > 80)
-        for rid in (1, 2, 3, 4):
+        for rid in sorted(r.id for r in config.scenario_from_dict(rospy.get_param("/scenario")).robots):
             dh = np.abs(hsv[:, :, 0] - robot_hue(rid))
             count = int(np.count_nonzero(vivid & (np.minimum(dh, 180 - dh) <= HUE_TOLERANCE)))
             rospy.loginfo("robot%d: %d pixels of its colour", rid, count)
