@@ -33,6 +33,7 @@ device:
   marker_offsets: {}
 camera:                     # RealSense-like colour stream
   mount_xyz_m: [0.03, 0.0, 0.08]   # optical centre in platform_link
+  mount_rpy_rad: [0.0, 0.0, 0.0]   # measured camera rotation about platform_link x, y, z (mount calibration)
   width_px: 640
   height_px: 480
   fx_px: 615.0

@@ -156,3 +156,14 @@ def write_view_bag(path, robot_id, views, camera):
             info = camera_info_msg(camera, "robot%d/camera_color_optical_frame" % robot_id)
             info.header.stamp = stamp
             bag.write(ns + "camera/color/camera_info", info, stamp)
+
+
+def run_on_wall_bag(tmp_path, script, block, poses, angles, robot_id=1):
+    """Record ``wall_views`` of robot ``robot_id`` into a bag, run ``script`` on it with --out;
+    returns (the written file, the SimRobot with the truth)."""
+    views, robot = wall_views(robot_id, block, poses, angles)
+    bag = str(tmp_path / (script + ".bag"))
+    write_view_bag(bag, robot_id, views, HW.camera)
+    out = str(tmp_path / (script + "_out.yaml"))
+    assert script_main(script)([bag, "--robot", str(robot_id), "--out", out]) == 0
+    return out, robot

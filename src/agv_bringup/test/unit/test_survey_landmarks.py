@@ -3,7 +3,7 @@ import math
 
 import numpy as np
 
-from calibration_sim import HW, SCENARIO, imperfections, lab, script_main, wall_views, write_view_bag
+from calibration_sim import SCENARIO, imperfections, lab, run_on_wall_bag
 
 from agv_common import config
 
@@ -18,11 +18,7 @@ ANGLES = (-0.35, 0.0, 0.35)
 
 def test_recovers_injected_landmark_poses_from_a_bag(tmp_path):
     block = lab(seed=5, landmark_xyz_std_m=0.02, landmark_yaw_std_rad=0.04, **ZERO_CAMERA)
-    views, _ = wall_views(1, block, POSES, ANGLES)
-    bag = str(tmp_path / "survey.bag")
-    write_view_bag(bag, 1, views, HW.camera)
-    out = str(tmp_path / "surveyed.yaml")
-    assert script_main("survey_landmarks")([bag, "--robot", "1", "--out", out]) == 0
+    out, _ = run_on_wall_bag(tmp_path, "survey_landmarks", block, POSES, ANGLES)
     surveyed = config.load_scenario(out)
     truth = imperfections.true_scenario(block, SCENARIO)
     nominal_err = [math.dist((a.x, a.y, a.z), (b.x, b.y, b.z)) for a, b in zip(SCENARIO.landmarks.items,

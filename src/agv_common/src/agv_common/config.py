@@ -236,6 +236,9 @@ class Camera:
     cy_px: float
     distortion: Tuple[float, ...]
     rate_hz: float
+    # measured rotation of the camera on the platform (mount calibration): roll, pitch, yaw about
+    # platform_link x, y, z, applied after the nominal optical rotation; zeros = as designed
+    mount_rpy_rad: Tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -280,6 +283,18 @@ def _part(d, where):
     return DevicePart(*(_positive(d, k, where) for k in ("apothem_m", "marker_size_m", "face_height_m", "center_z_m")))
 
 
+def _mount_rpy(cam):
+    """``camera.mount_rpy_rad``: optional [roll, pitch, yaw] rad, zeros when absent."""
+    values = cam.get("mount_rpy_rad") or (0.0, 0.0, 0.0)
+    try:
+        rpy = tuple(float(v) for v in values)
+    except (TypeError, ValueError) as err:
+        raise ConfigError("parameter 'camera.mount_rpy_rad' must be 3 numbers") from err
+    if len(rpy) != 3 or not all(math.isfinite(v) for v in rpy):
+        raise ConfigError("parameter 'camera.mount_rpy_rad' must be 3 finite numbers")
+    return rpy
+
+
 def _marker_offsets(d):
     """``device.marker_offsets``: {marker_id: [dx, dy, dz, roll, pitch, yaw]} (m, rad), optional."""
     raw = d.get("marker_offsets") or {}
@@ -309,7 +324,7 @@ def robot_from_dict(d):
     camera = Camera(tuple(float(v) for v in _get(cam, "mount_xyz_m", "camera")),
                     int(_positive(cam, "width_px", "camera")), int(_positive(cam, "height_px", "camera")),
                     *(_positive(cam, k, "camera") for k in ("fx_px", "fy_px", "cx_px", "cy_px")),
-                    distortion, _positive(cam, "rate_hz", "camera"))
+                    distortion, _positive(cam, "rate_hz", "camera"), _mount_rpy(cam))
     servo = Servo(int(_positive(srv, "steps", "servo")), _positive(srv, "range_deg", "servo"),
                   int(_get(srv, "center_raw", "servo", float)), _get(srv, "min_angle_deg", "servo", float),
                   _get(srv, "max_angle_deg", "servo", float), _positive(srv, "max_speed_rad_s", "servo"))

@@ -113,8 +113,10 @@ def T_base_platform(theta_p_rad, hardware):
 
 
 def T_platform_camera(hardware):
-    """The camera's optical frame in ``platform_link`` (static, ``camera.mount_xyz_m``)."""
-    return make_T(R_PLATFORM_OPTICAL, hardware.camera.mount_xyz_m)
+    """The camera's optical frame in ``platform_link`` (static: ``camera.mount_xyz_m`` and the
+    calibrated ``camera.mount_rpy_rad`` about platform_link's axes, zeros as designed)."""
+    cam = hardware.camera
+    return make_T(rot_rpy(*cam.mount_rpy_rad) @ R_PLATFORM_OPTICAL, cam.mount_xyz_m)
 
 
 def T_base_camera(theta_p_rad, hardware):

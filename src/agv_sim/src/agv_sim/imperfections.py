@@ -24,7 +24,6 @@ from typing import Tuple
 import numpy as np
 
 from agv_common import device
-from agv_common.transforms import make_T, rot_rpy
 
 from agv_sim.params import SimParamError
 
@@ -61,23 +60,18 @@ class Imperfections:
 @dataclass(frozen=True)
 class RobotTruth:
     """One robot as it really is. ``hardware``: config.RobotHardware with the true camera K, D
-    and mount position and the true marker placements (``marker_offsets``); its drive section
+    and mount pose and the true marker placements (``marker_offsets``); its drive section
     stays nominal (the firmware's numbers), the true wheels are ``wheel_radius_error`` (left,
     right) and ``wheel_separation_error`` (fractions added to sim.yaml's drive errors)."""
     robot_id: int
     hardware: object
-    mount_rpy_rad: Tuple[float, float, float] = (0.0, 0.0, 0.0)
     wheel_radius_error: Tuple[float, float] = (0.0, 0.0)
     wheel_separation_error: float = 0.0
     servo_zero_rad: float = 0.0
 
-    def T_platform_camera(self):
-        """The true optical frame in platform_link: the mount rotation error applied in platform_link."""
-        cam = self.hardware.camera
-        return make_T(rot_rpy(*self.mount_rpy_rad) @ device.R_PLATFORM_OPTICAL, cam.mount_xyz_m)
-
     def T_base_camera(self, theta_p_true_rad):
-        return device.T_base_platform(theta_p_true_rad, self.hardware) @ self.T_platform_camera()
+        """The true optical frame in base_link at the true platform angle."""
+        return device.T_base_camera(theta_p_true_rad, self.hardware)
 
 
 def _floats(value, n, where):
@@ -163,9 +157,9 @@ def draw_robot(imp, robot_id, hardware):
     separation = float(rng.normal(0.0, s.wheel_separation_std_frac))
     servo_zero = float(_rng(imp, "servo", robot_id).normal(0.0, s.servo_zero_std_rad))
     camera = dataclasses.replace(cam, fx_px=float(fx), fy_px=float(fy), cx_px=float(cx), cy_px=float(cy),
-                                 distortion=dist, mount_xyz_m=mount)
+                                 distortion=dist, mount_xyz_m=mount, mount_rpy_rad=mount_rpy)
     true_hw = dataclasses.replace(hardware, camera=camera, marker_offsets=offsets)
-    return RobotTruth(robot_id, true_hw, mount_rpy, radius, separation, servo_zero)
+    return RobotTruth(robot_id, true_hw, radius, separation, servo_zero)
 
 
 def true_scenario(imp, scenario):
@@ -212,6 +206,6 @@ def describe_truth(truth):
     return ("fx %.2f fy %.2f cx %.2f cy %.2f D %s mount %s m rpy %s rad, wheel radius errors %s, "
             "separation error %.4f, servo zero %.4f rad" % (
                 cam.fx_px, cam.fy_px, cam.cx_px, cam.cy_px, [round(v, 4) for v in cam.distortion],
-                [round(v, 4) for v in cam.mount_xyz_m], [round(v, 4) for v in truth.mount_rpy_rad],
+                [round(v, 4) for v in cam.mount_xyz_m], [round(v, 4) for v in cam.mount_rpy_rad],
                 [round(v, 4) for v in truth.wheel_radius_error], truth.wheel_separation_error,
                 truth.servo_zero_rad))

@@ -56,7 +56,7 @@ def test_draws_are_seeded_per_robot_and_follow_the_stated_spreads():
     fx = np.array([t.hardware.camera.fx_px / HW.camera.fx_px - 1.0 for t in truths])
     k1 = np.array([t.hardware.camera.distortion[0] for t in truths])
     zero = np.array([t.servo_zero_rad for t in truths])
-    mount = np.array([t.mount_rpy_rad for t in truths])
+    mount = np.array([t.hardware.camera.mount_rpy_rad for t in truths])
     markers = np.array([o for t in truths for _, o in t.hardware.marker_offsets])
     for sample, std in ((fx, s.focal_std_frac), (k1 - s.distortion_mean[0], s.distortion_std[0]),
                         (zero, s.servo_zero_std_rad), (mount.ravel(), s.mount_rpy_std_rad),

@@ -14,6 +14,8 @@ import cv2
 import numpy as np
 
 from agv_aruco.landmarks import diamond_marker_corners_local
+
+from agv_bringup.calibration import lsq
 from agv_common import device, textures
 from agv_common.angles import wrap_angle
 from agv_common.transforms import T_from_pose2d, inv_T, make_T, upright_face_rotation
@@ -39,28 +41,34 @@ def detector(dictionary_name):
     return cv2.aruco.ArucoDetector(textures.dictionary(dictionary_name), params)
 
 
-def observations(views, landmark_set, K, D):
+def landmark_corners(image, landmark_set, det):
+    """{landmark id: (object points (N, 3) in the diamond frame, image points (N, 2))} of the
+    diamonds with at least MIN_MARKERS markers detected in ``image``."""
+    corners, ids, _ = det.detectMarkers(image)
+    if ids is None:
+        return {}
+    owner = {mid: (lm, k) for lm in landmark_set.items for k, mid in enumerate(lm.marker_ids)}
+    seen = {}
+    for c, mid in zip(corners, ids.ravel()):
+        if int(mid) in owner:
+            lm, k = owner[int(mid)]
+            seen.setdefault(lm.id, (lm, []))[1].append((k, np.asarray(c, dtype=float).reshape(4, 2)))
+    out = {}
+    for lm_id, (lm, marks) in seen.items():
+        if len(marks) >= MIN_MARKERS:
+            local = diamond_marker_corners_local(landmark_set, lm.marker_ids)
+            out[lm_id] = (np.vstack([local[k] for k, _ in marks]), np.vstack([c for _, c in marks]))
+    return out
+
+
+def observations(views, landmark_set):
     """{landmark id: [(T_cam_map, object points (N, 3) in the diamond frame, image points (N, 2))]}
     from ``views``: [(T_map_camera 4x4, gray image)]."""
     det = detector(landmark_set.dictionary)
-    owner = {mid: (lm, k) for lm in landmark_set.items for k, mid in enumerate(lm.marker_ids)}
     out = {lm.id: [] for lm in landmark_set.items}
     for T_map_camera, image in views:
-        corners, ids, _ = det.detectMarkers(image)
-        if ids is None:
-            continue
-        seen = {}
-        for c, mid in zip(corners, ids.ravel()):
-            if int(mid) in owner:
-                lm, k = owner[int(mid)]
-                seen.setdefault(lm.id, (lm, []))[1].append((k, np.asarray(c, dtype=float).reshape(4, 2)))
         T_cam_map = inv_T(np.asarray(T_map_camera, dtype=float))
-        for lm_id, (lm, marks) in seen.items():
-            if len(marks) < MIN_MARKERS:
-                continue
-            local = diamond_marker_corners_local(landmark_set, lm.marker_ids)
-            obj = np.vstack([local[k] for k, _ in marks])
-            img = np.vstack([c for _, c in marks])
+        for lm_id, (obj, img) in landmark_corners(image, landmark_set, det).items():
             out[lm_id].append((T_cam_map, obj, img))
     return out
 
@@ -71,13 +79,7 @@ def _T_map_lm(p):
 
 def _residuals(p, obs, K, D):
     T = _T_map_lm(p)
-    res = []
-    for T_cam_map, obj, img in obs:
-        T_cam_lm = T_cam_map @ T
-        rvec, _ = cv2.Rodrigues(T_cam_lm[:3, :3])
-        px, _ = cv2.projectPoints(obj, rvec, T_cam_lm[:3, 3], K, D)
-        res.append((px.reshape(-1, 2) - img).ravel())
-    return np.concatenate(res)
+    return np.concatenate([lsq.reprojection(T_cam_map @ T, obj, img, K, D) for T_cam_map, obj, img in obs])
 
 
 def _initial(obs, K, D):
@@ -98,29 +100,17 @@ def _initial(obs, K, D):
     return np.r_[np.median(poses[:, :3], axis=0), yaw]
 
 
-def survey_landmark(obs, K, D, iterations=20, step=(1e-5, 1e-5, 1e-5, 1e-5)):
+def survey_landmark(obs, K, D):
     """(pose p, views, rms px, std) of one landmark from its observations (Gauss-Newton)."""
-    p = _initial(obs, K, D)
-    for _ in range(iterations):
-        r = _residuals(p, obs, K, D)
-        J = np.column_stack([(_residuals(p + np.eye(4)[i] * step[i], obs, K, D) - r) / step[i] for i in range(4)])
-        dp = np.linalg.lstsq(J, -r, rcond=None)[0]
-        p = p + dp
-        if np.max(np.abs(dp)) < 1e-7:
-            break
-    r = _residuals(p, obs, K, D)
-    dof = max(len(r) - 4, 1)
-    sigma2 = float(r @ r) / dof
-    J = np.column_stack([(_residuals(p + np.eye(4)[i] * step[i], obs, K, D) - r) / step[i] for i in range(4)])
-    std = np.sqrt(np.diag(sigma2 * np.linalg.inv(J.T @ J)))
+    p, rms, std = lsq.gauss_newton(lambda q: _residuals(q, obs, K, D), _initial(obs, K, D))
     p[3] = wrap_angle(p[3])
-    return p, len(obs), math.sqrt(float(r @ r) / len(r)), tuple(float(v) for v in std)
+    return p, len(obs), rms, std
 
 
 def survey(views, landmark_set, K, D, min_views=3):
     """[SurveyedLandmark] of every landmark seen in at least ``min_views`` views; ValueError naming
     the landmarks seen too rarely."""
-    obs = observations(views, landmark_set, np.asarray(K, dtype=float), np.asarray(D, dtype=float))
+    obs = observations(views, landmark_set)
     missing = [lm_id for lm_id, o in obs.items() if len(o) < min_views]
     if missing:
         raise ValueError("landmark(s) %s seen in fewer than %d views: record views of each" % (missing, min_views))
