@@ -22,19 +22,27 @@ max_position_error_m: 0.5  # beyond the paper: |p| of Eq. 54 limited to this bef
 rate_hz: 20.0            # control loop, cmd_vel, virtual_robot/pose and control/state rate, Hz
 odom_timeout_s: 0.5      # ekf/odom older than this (or NaN) -> zero cmd_vel, s
 obstacle_memory_s: 6.0   # a robot stays an obstacle this long after its last report, s (camera looks away 5 s)
-obstacle_source: both    # where other robots' positions come from: vision (aruco/devices, the paper) |
-                         # network (their /robotM/ekf/odom, beyond the paper) | both (newest of the two).
-                         # both: in paper_experiment the camera tracks the closest robot (static robot 4
-                         # for robot 1) while robot 2 comes head-on outside its view; unseen, the two
-                         # meet at 0.29 m (< r) in the kinematic run. vision reproduces the paper's sensing.
+perception: paper         # where other robots' positions come from: paper = this robot's own camera only
+                         # (aruco/devices; no /robotM/ekf/odom is subscribed at all) | network (their
+                         # /robotM/ekf/odom, beyond the paper) | both (the two fused). Default paper (issue 22).
 log_throttle_s: 2.0      # period of repeated warnings (stale odom, rejected detections), s
-# Beyond the paper: a robot's remembered position (vision memory, or its last network report when
-# the WiFi drops out) is as old as the report, and the robot may have driven on since. r_m and R_m
-# of such a robot grow by stale_growth_m_s * max(0, age - stale_grace_s), capped at
-# stale_growth_max_m: a bound on where it can be (reachable set), so a stale obstacle is never
-# treated as current. Robots the scenario declares static never grow. README "Stale obstacles".
+# Beyond the paper, the kinematic simulation's obstacle model (simulation.py, bench): a robot's last
+# report (vision memory, or its last network report when the WiFi drops out) is as old as the
+# report, and the robot may have driven on since. r_m and R_m of such a robot grow by
+# stale_growth_m_s * max(0, age - stale_grace_s), capped at stale_growth_max_m: a bound on where it
+# can be (reachable set). Robots the scenario declares static never grow. README "Stale obstacles".
+# The control node tracks instead (robot_tracker, below); it uses stale_growth_max_m as its cap.
 stale_growth_m_s: 0.25   # m/s, >= 0 (0 = the paper's obstacle): the robots' drive.max_v_m_s (robot.yaml) -
                          # no robot can have moved farther than max_v x age since its report
 stale_grace_s: 0.5       # s, >= 0: reports younger than this are used as they are (network odometry
                          # ~45 Hz, vision ~15 Hz, plus latency: fresh reports are well below 0.5 s)
 stale_growth_max_m: 1.0  # m, >= 0: largest margin (reached 4.5 s after the last report)
+# Beyond the paper (robot_tracker): every other robot is a constant-velocity Kalman filter in map,
+# fed by its measurements (camera: detection composed with this robot's EKF pose, both covariances;
+# network: its own EKF estimate). The controller uses the predicted position, and r_m and R_m grow by
+# tracker_n_sigma x its position std (capped at stale_growth_max_m). Speed bound: max_v_m_s; a
+# robot unmeasured for obstacle_memory_s is forgotten; robots the scenario declares static never grow.
+tracker_accel_sigma_m_s2: 0.3  # m/s^2, > 0: white-noise acceleration of a moving robot (its start/stop
+                         # and turns; the drive accelerates at well under 1 m/s^2)
+tracker_n_sigma: 2.0     # > 0: margin in position stds (2: ~86 % of a 2-D Gaussian inside)
+tracker_min_sigma_m: 0.01  # m, > 0: floor of a measurement's position std (a zero covariance is no information)

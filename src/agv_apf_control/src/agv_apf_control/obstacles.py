@@ -1,5 +1,9 @@
 """Positions of the other robots for the APF (SPEC Sec. 9), from vision and/or the network.
 
+The control node tracks them with ``robot_tracker`` and makes obstacles of the predictions with
+``tracked_obstacles``; ``ObstacleTracker`` + ``StaleGrowth`` (last report, reachable-set growth)
+are what the kinematic simulation uses. Channels by perception mode: ``CHANNELS``.
+
 Vision (the paper): a robot seen by this robot's camera, placed in map through this robot's EKF
 pose (DeviceDetection.global), is remembered for ``memory_s`` after its last sighting, because
 the camera looks away (at the landmarks) for seconds at a time. Network (beyond the paper): the
@@ -14,16 +18,19 @@ import math
 from dataclasses import dataclass
 from typing import Dict, Iterable, Optional, Tuple
 
-from agv_apf_control.params import OBSTACLE_SOURCES
+from agv_apf_control.params import PERCEPTION_MODES
 from agv_apf_control.potential import Obstacle
+
+#: The report channels each perception mode uses: paper = this robot's camera only.
+CHANNELS = {"paper": ("vision",), "network": ("network",), "both": ("vision", "network")}
 
 
 class ObstacleTracker:
     """Last known map position of every other robot, by source, with an age limit."""
 
     def __init__(self, own_id: int, known_ids: Iterable[int], source: str, memory_s: float):
-        if source not in OBSTACLE_SOURCES:
-            raise ValueError("obstacle source must be one of %s, got %r" % (OBSTACLE_SOURCES, source))
+        if source not in PERCEPTION_MODES:
+            raise ValueError("perception must be one of %s, got %r" % (PERCEPTION_MODES, source))
         self.own_id = int(own_id)
         self.known_ids = frozenset(int(i) for i in known_ids)
         self.source = source
@@ -47,14 +54,11 @@ class ObstacleTracker:
             self._seen[channel][int(robot_id)] = (float(x_m), float(y_m), float(stamp_s))
         return reason
 
-    def _channels(self):
-        return ("vision", "network") if self.source == "both" else (self.source,)
-
     def reports(self, now_s) -> Dict[int, Tuple[float, float, float]]:
         """Robot id -> (x_m, y_m, age_s) of the newest report of every robot reported within
         ``memory_s`` before ``now_s``; age_s = now_s - the report's stamp (clamped at 0)."""
         newest: Dict[int, Tuple[float, float, float]] = {}
-        for channel in self._channels():
+        for channel in CHANNELS[self.source]:
             for robot_id, entry in self._seen[channel].items():
                 if now_s - entry[2] > self.memory_s:
                     continue
@@ -107,6 +111,13 @@ def robot_obstacles(positions: Dict[int, Tuple[float, ...]], r_m, R_m, growth: S
         margin = growth.margin_m(report[2]) if len(report) > 2 and robot_id not in static else 0.0
         obstacles.append(Obstacle(robot_id, report[0], report[1], r_m + margin, R_m + margin))
     return obstacles
+
+
+def tracked_obstacles(estimates, r_m, R_m):
+    """Tracked robots (robot_tracker.TargetEstimate by id) as APF obstacles at their predicted
+    position, r and R of Eq. 50 both grown by the estimate's ``margin_m`` (position uncertainty)."""
+    return [Obstacle(robot_id, e.x_m, e.y_m, r_m + e.margin_m, R_m + e.margin_m)
+            for robot_id, e in sorted(estimates.items())]
 
 
 def static_obstacles(scenario_obstacles):

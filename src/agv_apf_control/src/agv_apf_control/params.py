@@ -9,7 +9,9 @@ from dataclasses import dataclass
 
 from agv_common import schema
 
-OBSTACLE_SOURCES = ("vision", "network", "both")
+#: Where other robots' positions come from: paper = this robot's own camera (aruco/devices) only;
+#: network = the other robots' own /robotM/ekf/odom; both = both fused (beyond the paper).
+PERCEPTION_MODES = ("paper", "network", "both")
 
 
 class ParamError(schema.ParamError):
@@ -33,15 +35,19 @@ class ControlParams:
     rate_hz: float              # control loop and publishing rate, Hz
     odom_timeout_s: float       # ekf/odom older than this -> zero cmd_vel, s
     obstacle_memory_s: float    # how long a robot is remembered after its last sighting, s
-    obstacle_source: str        # vision | network | both
+    perception: str             # paper | network | both (PERCEPTION_MODES)
     log_throttle_s: float       # period of repeated warnings, s
     stale_growth_m_s: float     # r and R of a stale robot grow by this per s of age (>= 0; 0 = paper), m/s
     stale_grace_s: float        # ... beyond this age (about the report period; >= 0), s
     stale_growth_max_m: float   # ... up to this margin (>= 0), m
+    tracker_accel_sigma_m_s2: float  # robot_tracker: white-noise acceleration std of a moving robot, m/s^2
+    tracker_n_sigma: float      # robot_tracker: r and R grow by this x the position std, dimensionless
+    tracker_min_sigma_m: float  # robot_tracker: floor of a measurement's position std, m
 
 
 _REQUIRED_POSITIVE = ("k1", "k2", "k3", "r_m", "R_m", "apf_gain", "max_slope_per_m", "max_position_error_m",
-                      "rate_hz", "odom_timeout_s", "obstacle_memory_s", "log_throttle_s")
+                      "rate_hz", "odom_timeout_s", "obstacle_memory_s", "log_throttle_s",
+                      "tracker_accel_sigma_m_s2", "tracker_n_sigma", "tracker_min_sigma_m")
 
 _REQUIRED_NON_NEGATIVE = ("stale_growth_m_s", "stale_grace_s", "stale_growth_max_m")
 
@@ -79,12 +85,12 @@ def params_from_dict(d, hardware):
         raise ParamError("parameter '~max_position_error_m' (%g) must be below '~max_slope_per_m' (%g): else the "
                          "virtual robot could pull the robot into an obstacle"
                          % (values["max_position_error_m"], values["max_slope_per_m"]))
-    source = d.get("obstacle_source")
-    if source not in OBSTACLE_SOURCES:
-        raise ParamError("parameter '~obstacle_source' must be one of %s, got %r"
-                         % ("|".join(OBSTACLE_SOURCES), source))
+    perception = d.get("perception")
+    if perception not in PERCEPTION_MODES:
+        raise ParamError("parameter '~perception' must be one of %s, got %r"
+                         % ("|".join(PERCEPTION_MODES), perception))
     return ControlParams(max_v_m_s=_limit(d, "max_v_m_s", hardware.drive.max_v_m_s),
                          max_omega_rad_s=_limit(d, "max_omega_rad_s", hardware.drive.max_omega_rad_s),
                          max_wheel_speed_m_s=_limit(d, "max_wheel_speed_m_s", hardware.drive.max_wheel_speed_m_s),
                          wheel_separation_m=float(hardware.drive.wheel_separation_m),
-                         obstacle_source=source, **values)
+                         perception=perception, **values)

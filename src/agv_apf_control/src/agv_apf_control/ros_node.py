@@ -1,11 +1,14 @@
 """ROS side of agv_apf_control: ``control_node`` (the only module importing rospy and messages).
 
 One node per moving robot, in its namespace ``/robotN``:
-- subscribes ``ekf/odom`` (nav_msgs/Odometry, map), ``aruco/devices`` (agv_msgs/DeviceDetectionArray),
-  ``/experiment/start`` (std_msgs/Time, latched; the common start signal), ``/experiment/stop``
-  (std_msgs/Time, latched: zero cmd_vel from then on, held until the node restarts) and, with
-  ``~obstacle_source`` network|both, ``/robotM/ekf/odom`` of every other scenario robot M (the one
-  documented exception to relative names);
+- subscribes ``ekf/odom`` (nav_msgs/Odometry, map), ``/experiment/start`` (std_msgs/Time, latched;
+  the common start signal), ``/experiment/stop`` (std_msgs/Time, latched: zero cmd_vel from then on,
+  held until the node restarts), and by ``~perception``: paper -> ``aruco/devices``
+  (agv_msgs/DeviceDetectionArray) only, NO other robot's topic at all; network -> ``/robotM/ekf/odom``
+  of every other scenario robot M (the one documented exception to relative names); both -> both;
+- tracks every other robot with ``robot_tracker`` (camera detections composed with this robot's
+  EKF pose, covariances of both) and avoids their predicted positions, r and R grown by their
+  position uncertainty;
 - publishes ``cmd_vel`` (geometry_msgs/Twist), ``virtual_robot/pose`` (geometry_msgs/PoseStamped,
   map) and ``control/state`` (agv_msgs/ControlState) at ``~rate_hz``.
 Safety: no, stale (> ``~odom_timeout_s``) or non-finite ``ekf/odom`` -> zero cmd_vel and a
@@ -19,14 +22,16 @@ import sys
 import time
 from collections import Counter
 
+import numpy as np
 import rospy
 from geometry_msgs.msg import Pose2D, PoseStamped, Twist
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Time as TimeMsg
 
 from agv_apf_control.controller import Controller
-from agv_apf_control.obstacles import ObstacleTracker, robot_obstacles, stale_growth, static_obstacles
+from agv_apf_control.obstacles import CHANNELS, static_obstacles, tracked_obstacles
 from agv_apf_control.params import ParamError, params_from_dict
+from agv_apf_control.robot_tracker import RobotTracker, compose_covariance, tracker_params
 from agv_apf_control.virtual_robot import VirtualRobot
 from agv_common import config, plausibility
 from agv_common.transforms import quaternion_from_yaw, yaw_from_quaternion
@@ -60,6 +65,12 @@ def pose_from_odometry(msg):
     return (p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
 
 
+def pose_covariance(msg):
+    """(3, 3) covariance of (x, y, theta) of an Odometry message (its 6 x 6 rows/columns 0, 1, 5)."""
+    full = np.asarray(msg.pose.covariance, float).reshape(6, 6)
+    return full[np.ix_((0, 1, 5), (0, 1, 5))]
+
+
 class ControlNode:
     """Virtual-leader tracking with APF avoidance for robot ``robot_id`` (SPEC Secs. 9-10)."""
 
@@ -76,20 +87,19 @@ class ControlNode:
                                      % (spec.id, scenario.name))
         self.controller = Controller(self.params, VirtualRobot(spec.trajectory),
                                      static_obstacles(scenario.static_obstacles))
-        self.tracker = ObstacleTracker(self.robot_id, [r.id for r in scenario.robots], self.params.obstacle_source,
-                                       self.params.obstacle_memory_s)
-        self.growth = stale_growth(self.params)
-        self.static_ids = frozenset(r.id for r in scenario.robots if not r.moving)   # never grow (cannot move)
+        self.tracker = RobotTracker(self.robot_id, [r.id for r in scenario.robots],
+                                    [r.id for r in scenario.robots if not r.moving],   # never grow (cannot move)
+                                    tracker_params(self.params))
         self.rejected = Counter()
         self._last_warning = {}     # what -> monotonic time of its last warning
-        self.odom = None            # (pose, rospy.Time)
+        self.odom = None            # (pose, rospy.Time, pose covariance (3, 3) of x, y, theta)
         self.start = None           # rospy.Time of the start signal
         self.stopped = False        # /experiment/stop received: zero cmd_vel for good
         self._connect([r.id for r in scenario.robots if r.id != self.robot_id])
         self.timer = rospy.Timer(rospy.Duration.from_sec(1.0 / self.params.rate_hz), self.on_timer)
         rospy.on_shutdown(self.stop)
-        rospy.loginfo("control: robot %d, obstacles from %s, %d static obstacles, leader lasts %.1f s",
-                      self.robot_id, self.params.obstacle_source, len(scenario.static_obstacles),
+        rospy.loginfo("control: robot %d, perception %s, %d static obstacles, leader lasts %.1f s",
+                      self.robot_id, self.params.perception, len(scenario.static_obstacles),
                       self.controller.virtual_robot.duration_s)
 
     def _connect(self, other_ids):
@@ -97,10 +107,12 @@ class ControlNode:
         self.virtual_pub = rospy.Publisher("virtual_robot/pose", PoseStamped, queue_size=1)
         self.state_pub = rospy.Publisher("control/state", ControlState, queue_size=1)
         rospy.Subscriber("ekf/odom", Odometry, self.on_odom, queue_size=1)
-        rospy.Subscriber("aruco/devices", DeviceDetectionArray, self.on_devices, queue_size=5)
         rospy.Subscriber(START_TOPIC, TimeMsg, self.on_start, queue_size=1)
         rospy.Subscriber(STOP_TOPIC, TimeMsg, self.on_stop, queue_size=1)
-        if self.params.obstacle_source in ("network", "both"):
+        channels = CHANNELS[self.params.perception]
+        if "vision" in channels:
+            rospy.Subscriber("aruco/devices", DeviceDetectionArray, self.on_devices, queue_size=5)
+        if "network" in channels:       # never in paper mode: the rostest checks the node's subscriptions
             for other in other_ids:     # absolute names: the one documented exception (README)
                 topic = "/%s/ekf/odom" % config.robot_name(other)
                 rospy.Subscriber(topic, Odometry, self.on_network_odom, callback_args=other, queue_size=1)
@@ -129,7 +141,7 @@ class ControlNode:
             self.odom = None
             self.reject("ekf/odom", "stamped %.3f s ahead of the clock" % ahead_s)
             return
-        self.odom = (pose, msg.header.stamp)
+        self.odom = (pose, msg.header.stamp, pose_covariance(msg))
 
     def on_network_odom(self, msg, robot_id):
         pose = pose_from_odometry(msg)
@@ -139,7 +151,8 @@ class ControlNode:
         stamp_s = self.memory_stamp(msg.header.stamp.to_sec(), "/robot%d/ekf/odom" % robot_id)
         if stamp_s is None:
             return
-        reason = self.tracker.update("network", robot_id, pose[0], pose[1], stamp_s)
+        cov = pose_covariance(msg)[:2, :2]
+        reason = self.tracker.update(robot_id, pose[0], pose[1], cov, stamp_s)
         if reason is not None:
             self.reject("/robot%d/ekf/odom" % robot_id, reason)
 
@@ -163,9 +176,15 @@ class ControlNode:
                                     "aruco/devices")
         if stamp_s is None:
             return
+        if self.odom is None:
+            self.reject("aruco/devices detection", "no own EKF pose for its covariance")
+            return
+        own_pose, _, own_cov = self.odom
         for detection in msg.detections:
-            where = detection.global_
-            reason = self.tracker.update("vision", detection.robot_id, where.x, where.y, stamp_s)
+            where, rel = detection.global_, detection.relative
+            rel_cov = np.asarray(detection.covariance, float).reshape(3, 3)[:2, :2]
+            cov = compose_covariance(own_pose, own_cov, (rel.x, rel.y), rel_cov)
+            reason = self.tracker.update(detection.robot_id, where.x, where.y, cov, stamp_s)
             if reason is not None:
                 self.reject("aruco/devices detection", reason)
 
@@ -218,8 +237,7 @@ class ControlNode:
             self.warn("odom", "%s -> zero cmd_vel", problem)
             return
         pose = self.odom[0]
-        obstacles = robot_obstacles(self.tracker.reports(now.to_sec()), self.params.r_m, self.params.R_m,
-                                    self.growth, self.static_ids)
+        obstacles = tracked_obstacles(self.tracker.estimates(now.to_sec()), self.params.r_m, self.params.R_m)
         out = self.controller.step(pose, t_s, obstacles)
         self.publish_cmd(out.v_m_s, out.omega_rad_s)
         self.publish_virtual(now, out.reference)

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""rostest of control_node with obstacle_source network (robot 2 of the paper scenario)."""
+"""rostest of control_node with perception network (robot 2 of the paper scenario)."""
 import time
 import unittest
 
@@ -20,6 +20,8 @@ def odometry(x, y, yaw):
     msg.pose.pose.position.x, msg.pose.pose.position.y = x, y
     o = msg.pose.pose.orientation
     o.x, o.y, o.z, o.w = quaternion_from_yaw(yaw)
+    for k in (0, 7, 35):                     # x, y, yaw variances: 1 cm, 1 cm, 0.01 rad
+        msg.pose.covariance[k] = 1e-4
     return msg
 
 
@@ -53,7 +55,7 @@ class NetworkObstacleTest(unittest.TestCase):
         state = self.states[-1]
         self.assertLess(state.apf_x, 0.0)                        # robot 3 lies towards -x, +y
         self.assertGreater(state.apf_y, 0.0)
-        # a camera detection of robot 4 right next to robot 2 is ignored in network mode
+        # a camera detection of robot 4 right next to robot 2 is ignored in network mode (not subscribed)
         msg = DeviceDetectionArray()
         msg.header.stamp = rospy.Time.now()
         d = DeviceDetection(robot_id=4, method="paper")

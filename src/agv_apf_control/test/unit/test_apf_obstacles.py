@@ -8,7 +8,7 @@ from agv_apf_control.potential import gradient
 from agv_common.config import StaticObstacle
 
 
-def tracker(source="vision", memory_s=6.0):
+def tracker(source="paper", memory_s=6.0):
     return ObstacleTracker(own_id=1, known_ids=[1, 2, 3, 4], source=source, memory_s=memory_s)
 
 
@@ -31,7 +31,7 @@ def test_rejections_name_the_reason():
 
 
 def test_sources_are_selected():
-    for source, expected in (("vision", {2: (1.0, 1.0)}), ("network", {2: (1.1, 1.0), 3: (2.7, 2.1)}),
+    for source, expected in (("paper", {2: (1.0, 1.0)}), ("network", {2: (1.1, 1.0), 3: (2.7, 2.1)}),
                              ("both", {2: (1.1, 1.0), 3: (2.7, 2.1)})):
         t = tracker(source)
         t.update("vision", 2, 1.0, 1.0, 5.0)

@@ -8,7 +8,7 @@ def test_yaml_defaults(params, hardware):
     assert (params.k1, params.k2, params.k3) == (0.25, 50.0, 0.5)
     assert params.max_position_error_m < params.max_slope_per_m
     assert (params.r_m, params.R_m) == (0.45, 1.0)
-    assert params.obstacle_source == "both"
+    assert params.perception == "paper"
     assert params.max_v_m_s == hardware.drive.max_v_m_s == 0.25
     assert params.max_omega_rad_s == hardware.drive.max_omega_rad_s == 1.5
     assert params.max_wheel_speed_m_s == hardware.drive.max_wheel_speed_m_s == 0.40
@@ -31,7 +31,7 @@ def test_explicit_limits_override_robot(control_dict, hardware):
 @pytest.mark.parametrize("key, value, words", [
     ("k2", None, "~k2"), ("k1", -1.0, "~k1"), ("rate_hz", "fast", "~rate_hz"), ("apf_gain", float("nan"), "~apf_gain"),
     ("R_m", 0.4, "~R_m"), ("max_position_error_m", 1.0, "~max_position_error_m"),
-    ("obstacle_source", "radio", "vision|network|both"), ("max_v_m_s", 0.0, "~max_v_m_s"),
+    ("perception", "radio", "paper|network|both"), ("max_v_m_s", 0.0, "~max_v_m_s"),
     ("stale_growth_m_s", None, "~stale_growth_m_s"), ("stale_growth_m_s", -0.1, ">= 0"),
     ("stale_grace_s", float("inf"), "~stale_grace_s"), ("stale_growth_max_m", "far", "~stale_growth_max_m")])
 def test_bad_values_fail_clearly(control_dict, hardware, key, value, words):

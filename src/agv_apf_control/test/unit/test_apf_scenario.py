@@ -51,8 +51,8 @@ def test_paper_scenario_with_slow_drive_and_late_commands(paper_scenario, params
 
 def test_paper_scenario_needs_the_moving_robots_to_see_each_other(paper_scenario, params):
     """Without robots 1 and 2 as each other's obstacles both swerve around their static robot into
-    the middle and meet there at 0.29 m: the reason obstacle_source defaults to 'both' (the camera
-    tracks the closest robot, which for robot 1 is static robot 4 until ~29 s)."""
+    the middle and meet there at 0.29 m: the reason the camera must look at the robot that matters
+    (agv_bt's risk policy; the paper's closest rule tracks static robot 4 for robot 1 until ~29 s)."""
     result = simulate(paper_scenario, params, mutual=False)
     assert result.min_distance_m() < params.r_m - 0.1
 
