@@ -9,6 +9,7 @@
   <buildtool_depend>catkin</buildtool_depend>
   <build_depend>python3-setuptools</build_depend>
   <exec_depend>agv_common</exec_depend>
+  <exec_depend>agv_apf_control</exec_depend>
   <exec_depend>agv_msgs</exec_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>std_msgs</exec_depend>

@@ -16,6 +16,24 @@ detection_memory_s: 10.0      # "Robot Detected = 1" while another robot was see
 reacquire_timeout_s: 2.0      # a remembered robot out of view: the tracking first turns to where it was seen (its map
                               # position from the EKF pose) and fails if it is not seen again within this long; > 0
 
+# Where the camera looks when a robot matters (beyond the paper, issue 22; agv_bt.risk, README "Risk").
+target_policy: risk           # risk: "Look towards Closest Robot" tracks the remembered robot of the highest risk score
+                              # and the landmark phase's length follows need | closest: the paper's rule (nearest
+                              # remembered robot, landmark phase landmarks_duration_s). Default risk
+landmarks_min_duration_s: 2.0 # risk: the landmark phase holds at least this long (a fix or two per landmark), then ends
+                              # once the EKF is good enough or a robot's risk is high; <= landmarks_duration_s
+landmark_sigma_m: 0.01        # risk: the landmark phase ends when the EKF's largest position std is at most this, m; > 0
+risk_horizon_s: 8.0           # risk: closest approach looked for within this horizon, s (a head-on pair closes
+                              # 0.1 m/s: 0.8 m in 8 s, about R); > 0
+risk_step_s: 0.5              # risk: sampling of the horizon, s; > 0
+risk_n_sigma: 2.0             # risk: the target's position stds taken off its predicted distance; > 0
+risk_reach_m: 1.0             # risk: score = risk_reach_m - min predicted clearance + staleness; the control's R_m, m; > 0
+risk_staleness_m_per_s: 0.1   # risk: score added per s the target has gone unseen, m/s; >= 0
+risk_yield_m: 0.5             # risk: the landmark phase yields (after its minimum) when a remembered robot's score
+                              # reaches this, m (0.5: predicted to come 0.5 m inside R, or long unseen); > 0
+tracker_accel_sigma_m_s2: 0.3 # risk: the tree's own Kalman filter per seen robot (agv_apf_control.robot_tracker),
+                              # white-noise acceleration, m/s^2 (as control.yaml); speed bound: robot drive.max_v_m_s
+
 # Choosing the landmark to look at (SPEC Sec. 11: reachable inside the servo range, best visible).
 # A landmark is a candidate when all three hold; the candidate seen most squarely (least view
 # angle) is chosen at the start of the phase and kept while it stays a candidate.

@@ -128,9 +128,11 @@ class _Track:
 class RobotTracker:
     """The tracks of every other robot this robot measured; ``update`` and ``estimates``."""
 
-    def __init__(self, own_id: int, known_ids: Iterable[int], static_ids: Iterable[int], params: TrackerParams):
+    def __init__(self, own_id: int, known_ids: Optional[Iterable[int]], static_ids: Iterable[int],
+                 params: TrackerParams):
+        """``known_ids`` None: any id but ``own_id`` is accepted (a caller that checked them already)."""
         self.own_id = int(own_id)
-        self.known_ids = frozenset(int(i) for i in known_ids)
+        self.known_ids = None if known_ids is None else frozenset(int(i) for i in known_ids)
         self.static_ids = frozenset(int(i) for i in static_ids)
         self.params = params
         self._tracks: Dict[int, _Track] = {}
@@ -147,7 +149,7 @@ class RobotTracker:
         """Fuse a position measurement of ``robot_id``; returns the reason of a rejection, or None."""
         if robot_id == self.own_id:
             return "own id %d" % robot_id
-        if robot_id not in self.known_ids:
+        if self.known_ids is not None and robot_id not in self.known_ids:
             return "unknown robot id %r" % (robot_id,)
         if not (math.isfinite(x_m) and math.isfinite(y_m) and math.isfinite(stamp_s)):
             return "non-finite position of robot %d" % robot_id
@@ -164,16 +166,23 @@ class RobotTracker:
             track.update(stamp_s, (x_m, y_m), cov)
         return None
 
+    def forget(self):
+        """Drop every track (time went back: the old stamps belong to another timeline)."""
+        self._tracks.clear()
+
     def estimates(self, now_s) -> Dict[int, TargetEstimate]:
         """Robot id -> its prediction at ``now_s``, for every track not forgotten."""
-        out = {}
-        for robot_id, track in sorted(self._tracks.items()):
-            age = max(0.0, now_s - track.stamp_s)
-            if age > self.params.memory_s:
-                continue
-            mean, cov = track.predicted(now_s)
-            cov_xy = cov[:2, :2]
-            margin = min(self.params.max_margin_m, self.params.n_sigma * largest_sigma_m(cov_xy))
-            out[robot_id] = TargetEstimate(robot_id, float(mean[0]), float(mean[1]), float(mean[2]), float(mean[3]),
-                                           cov_xy, age, track.static, margin)
-        return out
+        return {robot_id: self._estimate(track, now_s) for robot_id, track in sorted(self._tracks.items())
+                if now_s - track.stamp_s <= self.params.memory_s}
+
+    def predict(self, robot_id, t_s) -> Optional[TargetEstimate]:
+        """The prediction of ``robot_id``'s track at ``t_s`` however old (a look-ahead), or None."""
+        track = self._tracks.get(robot_id)
+        return None if track is None else self._estimate(track, t_s)
+
+    def _estimate(self, track, t_s):
+        mean, cov = track.predicted(t_s)
+        cov_xy = cov[:2, :2]
+        margin = min(self.params.max_margin_m, self.params.n_sigma * largest_sigma_m(cov_xy))
+        return TargetEstimate(track.robot_id, float(mean[0]), float(mean[1]), float(mean[2]), float(mean[3]),
+                              cov_xy, max(0.0, t_s - track.stamp_s), track.static, margin)

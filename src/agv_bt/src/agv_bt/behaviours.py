@@ -12,6 +12,7 @@ from py_trees.common import Status
 from agv_bt import inputs
 from agv_bt.aiming import aim_angle, candidate_aims, landmark_aim, point_in_base
 from agv_bt.pid import PlatformPid, clamp
+from agv_bt.risk import risk_scores
 
 LOOK_LANDMARKS = "Look towards Landmarks"
 LOOK_CLOSEST_ROBOT = "Look towards Closest Robot"
@@ -50,6 +51,10 @@ class LookTowardsLandmarks(_Action):
 
     The landmark chosen at the first tick of the phase is kept while it stays a candidate, so
     the platform does not swing between two landmarks that are about equally well placed.
+    Length: ``target_policy: closest`` (the paper) ``landmarks_duration_s``. ``risk``: at least
+    ``landmarks_min_duration_s``, then it ends as soon as the EKF position std is at most
+    ``landmark_sigma_m`` (the need is met) or a remembered robot's risk score reaches
+    ``risk_yield_m`` (a robot matters more now), at the latest after ``landmarks_duration_s``.
     """
 
     def __init__(self, params, landmarks, hardware, limits_rad):
@@ -72,7 +77,22 @@ class LookTowardsLandmarks(_Action):
             self.feedback_message = "no pose or no landmark: holding the platform"
         else:
             self.publish(self._goal(pose))
-        return Status.SUCCESS if self.done() else Status.RUNNING
+        return Status.SUCCESS if self.done() or self._enough() else Status.RUNNING
+
+    def _enough(self):
+        """Risk policy: the minimum held and the EKF satisfied or a robot at risk (class doc)."""
+        p = self.params
+        if p.target_policy != "risk" or self.elapsed_s() < p.landmarks_min_duration_s - TIME_EPSILON_S:
+            return False
+        sigma = self.bb.get(inputs.POSE_SIGMA)
+        if sigma is not None and sigma <= p.landmark_sigma_m:
+            self.feedback_message = "EKF std %.3f m <= %.3f m: enough" % (sigma, p.landmark_sigma_m)
+            return True
+        scores = remembered_scores(self.bb, p)
+        if scores and max(scores.values()) >= p.risk_yield_m:
+            self.feedback_message = "robot %d at risk %.2f m: yielding" % max((v, k) for k, v in scores.items())[::-1]
+            return True
+        return False
 
     def _goal(self, pose):
         p = self.params
@@ -103,10 +123,13 @@ class LookStraight(_Action):
 
 
 class LookTowardsClosestRobot(_Action):
-    """PID (SPEC Sec. 8) on the bearing of the nearest robot remembered; FAILURE once it is lost.
+    """PID (SPEC Sec. 8) on the bearing of the robot that matters; FAILURE once it is lost.
 
-    The target is the closest remembered robot when the action starts (distance from this
-    robot's pose to where it was seen, else its distance when seen); it stays the target until
+    The target, chosen when the action starts among the remembered robots: ``target_policy:
+    risk`` the one of the highest risk score (agv_bt.risk: predicted closest approach within the
+    horizon, its uncertainty, its staleness; the closest one when none is tracked yet);
+    ``closest`` (the paper) the closest one (distance from this robot's pose to where it was seen,
+    else its distance when seen). It stays the target until
     SUCCESS (``track_duration_s``) or FAILURE. While its last sighting is fresh (at most
     ``robot_lost_timeout_s`` old) the PID follows its bearing. When the action starts with a
     stale sighting (the robot was seen before the camera turned away), the platform first aims
@@ -132,6 +155,11 @@ class LookTowardsClosestRobot(_Action):
         self.acquired = False
         candidates = remembered_robots(self.bb, self.params.detection_memory_s)
         pose = self.bb.get(inputs.POSE)
+        scores = remembered_scores(self.bb, self.params) if self.params.target_policy == "risk" else {}
+        if scores:
+            self.target_id = max(scores, key=lambda robot_id: (scores[robot_id], -robot_id))
+            self.feedback_message = "robot %d: highest risk %.2f m" % (self.target_id, scores[self.target_id])
+            return
         closest = min(candidates.values(), key=lambda s: robot_distance(pose, s)) if candidates else None
         self.target_id = None if closest is None else closest.robot_id
 
@@ -178,6 +206,13 @@ class LookTowardsClosestRobot(_Action):
 def remembered_robots(bb, memory_s):
     """Robots seen within ``memory_s`` and not lost since (robot_id -> DeviceSighting)."""
     return inputs.remembered(bb.get(inputs.SIGHTINGS), bb.get(inputs.LOST), bb.get(inputs.NOW), memory_s)
+
+
+def remembered_scores(bb, params):
+    """Risk score (agv_bt.risk) of every remembered robot the tracker knows (robot_id -> m)."""
+    remembered = remembered_robots(bb, params.detection_memory_s)
+    return risk_scores(bb.get(inputs.POSE), bb.get(inputs.OWN_MOTION), bb.get(inputs.TRACKER), bb.get(inputs.NOW),
+                       params.risk, ids=set(remembered))
 
 
 def robot_distance(pose, sighting):

@@ -8,6 +8,9 @@ tree's leaves only read them through their own blackboard clients. All keys live
 |---|---|---|---|
 | ``now_s`` | float | tick driver, before each tick | current time, s (ROS time or a fake clock) |
 | ``pose`` | (x, y, theta) or None | ``ekf/odom`` | EKF pose of this robot in map, m, m, rad |
+| ``pose_sigma_m`` | float or None | ``ekf/odom`` | largest std of the EKF position, m (the landmark phase's need) |
+| ``tracker`` | agv_apf_control RobotTracker | ``aruco/devices`` | every other robot seen, a Kalman filter each (risk) |
+| ``own_motion`` | risk.OwnMotion | ``/experiment/start``, ``ekf/odom`` | this robot's planned displacement (risk) |
 | ``platform_angle_rad`` | float or None | ``platform/angle`` | measured theta_p, rad |
 | ``sightings`` | dict robot_id -> DeviceSighting | ``aruco/devices`` | last sighting of each other robot |
 | ``goal_angle_rad`` | float or None | the running action | platform goal to publish, rad |
@@ -19,17 +22,23 @@ import math
 from dataclasses import dataclass
 from typing import Optional, Tuple
 
+import numpy as np
 import py_trees
+
+from agv_bt.risk import OwnMotion
 
 NAMESPACE = "/bt"
 NOW = "now_s"
 POSE = "pose"
+POSE_SIGMA = "pose_sigma_m"
+TRACKER = "tracker"
+OWN_MOTION = "own_motion"
 PLATFORM_ANGLE = "platform_angle_rad"
 SIGHTINGS = "sightings"
 GOAL = "goal_angle_rad"
 ACTIVE = "active"
 LOST = "lost"
-INPUT_KEYS = (NOW, POSE, PLATFORM_ANGLE, SIGHTINGS)
+INPUT_KEYS = (NOW, POSE, PLATFORM_ANGLE, SIGHTINGS, POSE_SIGMA, TRACKER, OWN_MOTION)
 OUTPUT_KEYS = (GOAL, ACTIVE, LOST)
 
 
@@ -42,6 +51,8 @@ class DeviceSighting:
     ``theta_p_rad``: this robot's platform angle when the image was taken, or None if unknown.
     ``position_map``: (x, y) of the seen robot in map (this robot's EKF pose + relative), m, or
     None without a pose: where to look again for a robot remembered but out of view.
+    ``covariance_map``: ((xx, xy), (xy, yy)) of ``position_map``, m^2 (the observer's EKF pose and the
+    detection's relative covariance composed), or None (the tracker's floor is used).
     """
     robot_id: int
     stamp_s: float
@@ -49,6 +60,7 @@ class DeviceSighting:
     distance_m: float
     theta_p_rad: Optional[float] = None
     position_map: Optional[Tuple[float, float]] = None
+    covariance_map: Optional[Tuple[Tuple[float, float], Tuple[float, float]]] = None
 
 
 def remembered(sightings, lost, now_s, memory_s):
@@ -72,12 +84,20 @@ def is_finite(*values):
 
 
 class InputWriter:
-    """Writes the tree's inputs; rejects non-finite values (returns False) instead of storing them."""
+    """Writes the tree's inputs; rejects non-finite values (returns False) instead of storing them.
 
-    def __init__(self, name="inputs"):
+    ``tracker``: the agv_apf_control.robot_tracker.RobotTracker every sighting with a map position
+    is fused into (the risk policy reads it).
+    """
+
+    def __init__(self, tracker, name="inputs"):
         self.client = blackboard_client(name, write=INPUT_KEYS + OUTPUT_KEYS)
+        self.tracker = tracker
         self.client.set(NOW, 0.0)
         self.client.set(POSE, None)
+        self.client.set(POSE_SIGMA, None)
+        self.client.set(TRACKER, tracker)
+        self.client.set(OWN_MOTION, OwnMotion())
         self.client.set(PLATFORM_ANGLE, None)
         self.client.set(SIGHTINGS, {})
         self.client.set(GOAL, None)
@@ -93,6 +113,18 @@ class InputWriter:
         self.client.set(POSE, (float(x_m), float(y_m), float(theta_rad)))
         return True
 
+    def set_pose_sigma(self, sigma_m):
+        if not is_finite(sigma_m) or sigma_m < 0.0:
+            return False
+        self.client.set(POSE_SIGMA, float(sigma_m))
+        return True
+
+    def set_own_motion(self, own_motion):
+        self.client.set(OWN_MOTION, own_motion)
+
+    def own_motion(self):
+        return self.client.get(OWN_MOTION)
+
     def set_platform_angle(self, theta_p_rad):
         if not is_finite(theta_p_rad):
             return False
@@ -107,6 +139,11 @@ class InputWriter:
             return False
         if sighting.position_map is not None and not is_finite(*sighting.position_map):
             return False
+        if sighting.position_map is not None:
+            cov = np.zeros((2, 2)) if sighting.covariance_map is None else np.asarray(sighting.covariance_map, float)
+            if self.tracker.update(sighting.robot_id, sighting.position_map[0], sighting.position_map[1], cov,
+                                   sighting.stamp_s) is not None:
+                return False
         sightings = dict(self.client.get(SIGHTINGS))  # copy on write: readers never see a half-updated dict
         old = sightings.get(sighting.robot_id)
         if old is None or sighting.stamp_s >= old.stamp_s:
@@ -115,6 +152,7 @@ class InputWriter:
         return True
 
     def forget_robots(self):
+        self.tracker.forget()
         self.client.set(SIGHTINGS, {})
         self.client.set(LOST, {})
 

@@ -8,8 +8,12 @@ import math
 import os
 from dataclasses import dataclass, field, fields
 
+from agv_apf_control.robot_tracker import TrackerParams
+from agv_bt.risk import RiskParams
 from agv_common.config import ConfigError, load_yaml
 from agv_common.schema import key_tree, reject_unknown
+
+TRACKER_MIN_SIGMA_M = 0.01   # floor of a sighting's position std in the tree's tracker, m (as the control's)
 
 
 def _number(d, key, default, where):
@@ -49,6 +53,11 @@ class PidGains:
         return cls(**values)
 
 
+#: Which remembered robot "Look towards Closest Robot" tracks: risk = the highest risk score
+#: (agv_bt.risk, issue 22); closest = the paper's rule (the nearest one).
+TARGET_POLICIES = ("risk", "closest")
+
+
 @dataclass(frozen=True)
 class BtParams:
     """Durations (s), rates (Hz) and landmark-choice limits of the perception tree (SPEC Sec. 11)."""
@@ -63,6 +72,16 @@ class BtParams:
     landmark_max_view_angle_rad: float = 1.05
     servo_margin_rad: float = 0.05
     platform_history_s: float = 2.0
+    landmarks_min_duration_s: float = 2.0
+    landmark_sigma_m: float = 0.01
+    risk_horizon_s: float = 8.0
+    risk_step_s: float = 0.5
+    risk_n_sigma: float = 2.0
+    risk_reach_m: float = 1.0
+    risk_staleness_m_per_s: float = 0.1
+    risk_yield_m: float = 0.5
+    tracker_accel_sigma_m_s2: float = 0.3
+    target_policy: str = "risk"
     pid: PidGains = field(default_factory=PidGains)
 
     @classmethod
@@ -70,9 +89,10 @@ class BtParams:
         """Validate a dict of the keys of ``bt.yaml``; missing keys keep their defaults."""
         d = d if isinstance(d, dict) else {}
         reject_unknown(d, key_tree(BtParams), "~")
-        values = {f.name: _number(d, f.name, f.default, "~") for f in fields(cls) if f.name != "pid"}
+        values = {f.name: _number(d, f.name, f.default, "~") for f in fields(cls)
+                  if f.name not in ("pid", "target_policy")}
         for key, value in values.items():
-            if key == "servo_margin_rad":
+            if key in ("servo_margin_rad", "risk_staleness_m_per_s"):
                 _check(value >= 0.0, "~", key, value, ">= 0")
             else:
                 _check(value > 0.0, "~", key, value, "> 0")
@@ -80,7 +100,22 @@ class BtParams:
                values["detection_memory_s"], ">= ~robot_lost_timeout_s")
         angle = values["landmark_max_view_angle_rad"]
         _check(angle < math.pi / 2.0, "~", "landmark_max_view_angle_rad", angle, "in (0, pi/2)")
-        return cls(pid=PidGains.from_dict(d.get("pid", {}) or {}, "~pid."), **values)
+        policy = d.get("target_policy", cls.target_policy)
+        _check(policy in TARGET_POLICIES, "~", "target_policy", policy, " | ".join(TARGET_POLICIES))
+        _check(policy != "risk" or values["landmarks_min_duration_s"] <= values["landmarks_duration_s"], "~",
+               "landmarks_min_duration_s", values["landmarks_min_duration_s"], "<= ~landmarks_duration_s (risk)")
+        return cls(pid=PidGains.from_dict(d.get("pid", {}) or {}, "~pid."), target_policy=policy, **values)
+
+    @property
+    def risk(self):
+        """The agv_bt.risk.RiskParams of these parameters."""
+        return RiskParams(self.risk_horizon_s, self.risk_step_s, self.risk_n_sigma, self.risk_reach_m,
+                          self.risk_staleness_m_per_s)
+
+    def tracker(self, hardware):
+        """agv_apf_control TrackerParams of the tree's own tracker (speed bound: the drive's max_v)."""
+        return TrackerParams(self.tracker_accel_sigma_m_s2, hardware.drive.max_v_m_s, self.detection_memory_s,
+                             self.risk_n_sigma, math.inf, TRACKER_MIN_SIGMA_M)
 
     @property
     def tick_period_s(self):

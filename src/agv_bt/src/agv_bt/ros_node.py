@@ -1,7 +1,9 @@
 """``bt_node``: the perception tree of one robot on ROS (the only module of agv_bt importing rospy).
 
-Subscribes ``ekf/odom``, ``aruco/devices``, ``platform/angle`` (relative names, in the robot's
-namespace) and writes them to the tree's blackboard; ticks the tree at ``~tick_rate_hz`` and
+Subscribes ``ekf/odom`` (pose, its covariance, its twist), ``aruco/devices``, ``platform/angle``
+(relative names, in the robot's namespace) and ``/experiment/start`` (std_msgs/Time, latched: when
+this robot's virtual leader leaves, for the risk policy's own plan) and writes them to the tree's
+blackboard; ticks the tree at ``~tick_rate_hz`` and
 publishes ``platform/goal_angle`` (std_msgs/Float32, every tick) and ``bt/active``
 (std_msgs/String, latched, on change). Reads ``/scenario`` (landmarks, robot ids, this robot's
 initial pose as the pose prior until the EKF speaks), ``robot`` (servo range, camera mount) and
@@ -14,13 +16,19 @@ import collections
 import math
 import threading
 
+import numpy as np
+
 import rospy
 from agv_msgs.msg import DeviceDetectionArray
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Float32, String
+from std_msgs.msg import Time as TimeMsg
 
 from agv_bt.inputs import AngleHistory, DeviceSighting
+from agv_apf_control.robot_tracker import compose_covariance, largest_sigma_m
+from agv_apf_control.virtual_robot import VirtualRobot
 from agv_bt.params import BtParams
+from agv_bt.risk import OwnMotion
 from agv_bt.tree import PerceptionTree
 from agv_common import plausibility
 from agv_common.config import ConfigError, robot_from_dict, scenario_from_dict
@@ -42,8 +50,12 @@ class BtNode:
         self.bounds = plausibility.bounds_from(hardware, scenario, tolerances)
         self.robot_id = int(rospy.get_param("robot_id"))
         self.other_ids = {r.id for r in scenario.robots} - {self.robot_id}
-        self.tree = PerceptionTree(self.params, scenario.landmarks.items, hardware)
-        self.tree.inputs.set_pose(*scenario.robot(self.robot_id).initial_pose)   # prior until ekf/odom
+        self.tree = PerceptionTree(self.params, scenario.landmarks.items, hardware, self.robot_id,
+                                   [r.id for r in scenario.robots if not r.moving])
+        spec = scenario.robot(self.robot_id)
+        self.plan = VirtualRobot(spec.trajectory) if spec.moving else None   # this robot's own leader
+        self.tree.inputs.set_pose(*spec.initial_pose)   # prior until ekf/odom
+        self.pose_cov = None        # (3, 3) of the last ekf/odom, for a sighting's map covariance
         self.history = AngleHistory(self.params.platform_history_s)
         self.lock = threading.Lock()
         self.rejected = collections.Counter()
@@ -54,9 +66,11 @@ class BtNode:
         rospy.Subscriber("ekf/odom", Odometry, self.on_odom, queue_size=1)
         rospy.Subscriber("aruco/devices", DeviceDetectionArray, self.on_devices, queue_size=5)
         rospy.Subscriber("platform/angle", Float32, self.on_platform_angle, queue_size=5)
+        rospy.Subscriber("/experiment/start", TimeMsg, self.on_start, queue_size=1)
         self.timer = rospy.Timer(rospy.Duration(self.params.tick_period_s), self.on_tick)
-        rospy.loginfo("bt: robot %d, ticking at %.1f Hz, %d landmarks, other robots %s", self.robot_id,
-                      self.params.tick_rate_hz, len(scenario.landmarks.items), sorted(self.other_ids))
+        rospy.loginfo("bt: robot %d, ticking at %.1f Hz, %d landmarks, other robots %s, target policy %s",
+                      self.robot_id, self.params.tick_rate_hz, len(scenario.landmarks.items),
+                      sorted(self.other_ids), self.params.target_policy)
 
     def reject(self, reason, detail=""):
         """Count a dropped input; warn at most every LOG_THROTTLE_S per reason (rospy's throttle is per line)."""
@@ -72,10 +86,25 @@ class BtNode:
             return
         q = msg.pose.pose.orientation
         p = msg.pose.pose.position
+        yaw = yaw_from_quaternion(q.x, q.y, q.z, q.w)
+        cov = np.asarray(msg.pose.covariance, float).reshape(6, 6)[np.ix_((0, 1, 5), (0, 1, 5))]
+        v = msg.twist.twist.linear.x
         with self.lock:
-            ok = self.tree.inputs.set_pose(p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
+            ok = self.tree.inputs.set_pose(p.x, p.y, yaw)
+            if ok and np.all(np.isfinite(cov)):
+                self.pose_cov = cov
+                self.tree.inputs.set_pose_sigma(largest_sigma_m(cov[:2, :2]))
+            motion = self.tree.inputs.own_motion()
+            if ok and math.isfinite(v) and motion.start_s is None:      # no plan yet: keep the EKF velocity
+                self.tree.inputs.set_own_motion(OwnMotion(velocity_xy=(v * math.cos(yaw), v * math.sin(yaw))))
         if not ok:
             self.reject("odom_nan", "non-finite pose")
+
+    def on_start(self, msg):
+        if msg.data.is_zero() or self.plan is None:
+            return
+        with self.lock:
+            self.tree.inputs.set_own_motion(OwnMotion(self.plan, msg.data.to_sec()))
 
     def on_platform_angle(self, msg):
         if not math.isfinite(msg.data):
@@ -108,8 +137,13 @@ class BtNode:
             self.reject("device_unknown_id", "robot_id %d is not another robot of the scenario" % d.robot_id)
             return
         distance = math.hypot(d.relative.x, d.relative.y)
+        pose = self.tree.inputs.pose()
+        cov = None
+        if pose is not None and self.pose_cov is not None:
+            rel_cov = np.asarray(d.covariance, float).reshape(3, 3)[:2, :2]
+            cov = compose_covariance(pose, self.pose_cov, (d.relative.x, d.relative.y), rel_cov).tolist()
         sighting = DeviceSighting(d.robot_id, stamp, d.bearing, distance, theta_p,
-                                  position_in_map(self.tree.inputs.pose(), d.relative))
+                                  position_in_map(pose, d.relative), cov)
         if not self.tree.inputs.add_sighting(sighting):
             self.reject("device_nan", "robot %d: non-finite bearing or relative pose" % d.robot_id)
 

@@ -8,10 +8,14 @@
             └── Sequence 3 (memory): Robot Detected = 0 -> Look straight
 
 Every composite keeps its memory, so a running action is not re-checked by the conditions in
-front of it: each hold (5 s) runs to its end unless the action itself fails.
+front of it: each hold (5 s) runs to its end unless the action itself fails. With
+``target_policy: risk`` (issue 22) "Look towards Closest Robot" tracks the remembered robot of the
+highest risk score (agv_bt.risk) and "Look towards Landmarks" ends early once the EKF no longer
+needs it or a robot's risk is high (behaviours.LookTowardsLandmarks).
 """
 import py_trees
 
+from agv_apf_control.robot_tracker import RobotTracker
 from agv_bt import behaviours, inputs
 from agv_bt.pid import servo_limits_rad
 
@@ -42,9 +46,10 @@ class PerceptionTree:
     The ROS node calls ``tick`` from its timer with ROS time, the tests with a fake clock.
     """
 
-    def __init__(self, params, landmarks, hardware):
+    def __init__(self, params, landmarks, hardware, robot_id=-1, static_ids=()):
+        """``robot_id``: this robot (never tracked); ``static_ids``: robots the scenario declares static."""
         self.params = params
-        self.inputs = inputs.InputWriter()
+        self.inputs = inputs.InputWriter(RobotTracker(robot_id, None, static_ids, params.tracker(hardware)))
         self.root = create_root(params, landmarks, hardware)
         self.cycle = self.root.decorated
         self.tree = py_trees.trees.BehaviourTree(self.root)

@@ -116,7 +116,7 @@ def tracking_errors(log):
 @pytest.mark.parametrize("phi, initial_min", [(-0.5, 1.9), (0.8, 0.6)])
 def test_closed_loop_step_converges_without_overshoot(phi, initial_min):
     """After 5 s on landmark 1 (theta_p ~ 1.5 rad) the tree tracks a robot standing at azimuth phi."""
-    tree = PerceptionTree(BtParams(), SCENARIO.landmarks.items, HW)
+    tree = PerceptionTree(BtParams(target_policy="closest"), SCENARIO.landmarks.items, HW)
     tree.inputs.set_pose(0.5, 1.2, 0.0)
     log = LoopSim(tree, phi=lambda t: phi).run(9.5)
     start, errors = tracking_errors(log)
@@ -136,7 +136,7 @@ def test_closed_loop_follows_a_turning_robot():
     The goal changes only at the 10 Hz tick while the robot moves 0.04 rad per tick, so single
     samples see up to that much; the mean lag is what the integral removes.
     """
-    params = BtParams(landmarks_duration_s=0.5, track_duration_s=5.0)
+    params = BtParams(landmarks_duration_s=0.5, track_duration_s=5.0, target_policy="closest")
     tree = PerceptionTree(params, SCENARIO.landmarks.items, HW)
     tree.inputs.set_pose(0.5, 1.2, 0.0)
     log = LoopSim(tree, phi=lambda t: -1.0 + 0.4 * t, distance_m=0.5).run(5.4)
@@ -151,7 +151,7 @@ def test_closed_loop_without_integral_lags_more():
     """The integral is what removes the lag: with ki = 0 the same turning robot is followed worse."""
     results = []
     for ki in (0.0, 1.0):
-        params = BtParams(landmarks_duration_s=0.5, pid=PidGains(ki=ki))
+        params = BtParams(landmarks_duration_s=0.5, pid=PidGains(ki=ki), target_policy="closest")
         tree = PerceptionTree(params, SCENARIO.landmarks.items, HW)
         tree.inputs.set_pose(0.5, 1.2, 0.0)
         _, errors = tracking_errors(LoopSim(tree, phi=lambda t: -1.0 + 0.4 * t, distance_m=0.5).run(5.4))

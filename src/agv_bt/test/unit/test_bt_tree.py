@@ -36,7 +36,8 @@ def clean_blackboard():
 
 
 def make_tree(**overrides):
-    tree = PerceptionTree(BtParams(**overrides), LANDMARKS, HW)
+    """The paper's tree: target_policy closest unless overridden (risk: test_bt_risk.py)."""
+    tree = PerceptionTree(BtParams(**dict({"target_policy": "closest"}, **overrides)), LANDMARKS, HW)
     tree.inputs.set_pose(*POSE)
     tree.inputs.set_platform_angle(0.0)
     return tree

@@ -1,0 +1,81 @@
+"""Which robot matters: a risk score per tracked robot (beyond the paper; issue 22). No ROS.
+
+The paper looks at the closest robot. What the controller needs to know is which robot it may
+come close to next: for each other robot tracked from this robot's own camera
+(agv_apf_control.robot_tracker, a constant-velocity Kalman filter per robot), over a horizon
+tau in [0, ``horizon_s``] sampled every ``step_s``:
+
+    clearance(tau) = |p_own(tau) - p_j(tau)| - n_sigma sigma_j(tau)
+
+p_own: this robot's pose moved by its virtual leader's planned displacement (``OwnMotion``:
+reference(t + tau) - reference(t), SPEC Sec. 10), or by its EKF velocity when no plan is known
+(before the start, a static robot); p_j, sigma_j: the target's predicted position and largest
+position std at now + tau (its uncertainty grows while unseen). Then
+
+    score_j = (reach_m - min_tau clearance(tau)) + staleness_m_per_s x age_j
+
+(m): the deeper a robot can come inside ``reach_m`` (the control's R) within the horizon, and the
+longer it has gone unseen, the more it matters. The camera looks at the highest score.
+"""
+import math
+from dataclasses import dataclass
+from typing import Dict, Optional
+
+from agv_apf_control.robot_tracker import largest_sigma_m
+
+
+@dataclass(frozen=True)
+class RiskParams:
+    horizon_s: float            # look-ahead of the closest approach, s
+    step_s: float               # sampling of the horizon, s
+    n_sigma: float              # target position stds subtracted from the distance
+    reach_m: float              # distance that starts to matter (the control's R), m
+    staleness_m_per_s: float    # score added per s since the target was last seen, m/s
+
+
+class OwnMotion:
+    """This robot's planned displacement over the next tau s (map, m).
+
+    ``plan``: agv_apf_control.virtual_robot.VirtualRobot (or None); ``start_s``: the start signal's
+    time (or None). Without both, the robot is assumed to keep its EKF velocity ``velocity_xy``.
+    """
+
+    def __init__(self, plan=None, start_s: Optional[float] = None, velocity_xy=(0.0, 0.0)):
+        self.plan = plan
+        self.start_s = start_s
+        self.velocity_xy = velocity_xy
+
+    def displacement(self, now_s, tau_s):
+        if self.plan is None or self.start_s is None:
+            return (self.velocity_xy[0] * tau_s, self.velocity_xy[1] * tau_s)
+        t = now_s - self.start_s
+        a, b = self.plan.reference(t), self.plan.reference(t + tau_s)
+        return (b.x_m - a.x_m, b.y_m - a.y_m)
+
+
+def min_clearance_m(pose, own_motion, tracker, robot_id, now_s, params):
+    """min over the horizon of clearance(tau) (module doc) for ``robot_id``, or None if not tracked."""
+    if tracker.predict(robot_id, now_s) is None:
+        return None
+    best = math.inf
+    steps = int(math.floor(params.horizon_s / params.step_s + 1e-9))
+    for k in range(steps + 1):
+        tau = k * params.step_s
+        e = tracker.predict(robot_id, now_s + tau)
+        dx, dy = own_motion.displacement(now_s, tau)
+        distance = math.hypot(pose[0] + dx - e.x_m, pose[1] + dy - e.y_m)
+        best = min(best, distance - params.n_sigma * largest_sigma_m(e.covariance_xy))
+    return best
+
+
+def risk_scores(pose, own_motion, tracker, now_s, params, ids=None) -> Dict[int, float]:
+    """Robot id -> score (module doc) of every tracked robot (of ``ids`` when given)."""
+    if pose is None:
+        return {}
+    scores = {}
+    for robot_id, e in tracker.estimates(now_s).items():
+        if ids is not None and robot_id not in ids:
+            continue
+        clearance = min_clearance_m(pose, own_motion, tracker, robot_id, now_s, params)
+        scores[robot_id] = (params.reach_m - clearance) + params.staleness_m_per_s * e.age_s
+    return scores

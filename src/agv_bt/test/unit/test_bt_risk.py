@@ -1,0 +1,132 @@
+"""Risk attention (agv_bt.risk, issue 22): scores, the target it picks, the landmark phase's length."""
+import math
+
+import numpy as np
+import py_trees
+import pytest
+
+from agv_apf_control.robot_tracker import RobotTracker
+from agv_apf_control.virtual_robot import VirtualRobot
+from agv_bt import behaviours as b
+from agv_bt.inputs import DeviceSighting
+from agv_bt.params import BtParams
+from agv_bt.risk import OwnMotion, min_clearance_m, risk_scores
+from agv_bt.tree import PerceptionTree
+from agv_common.config import Segment, default_paths, load_robot, load_scenario
+
+HW = load_robot(default_paths()["robot"])
+LANDMARKS = load_scenario(default_paths()["scenario"]).landmarks.items
+PARAMS = BtParams()
+SMALL = ((0.02 ** 2, 0.0), (0.0, 0.02 ** 2))
+OWN = (0.0, 0.0, 0.0)
+FORWARD = OwnMotion(velocity_xy=(0.1, 0.0))          # this robot drives +x at 0.1 m/s
+
+
+@pytest.fixture(autouse=True)
+def clean_blackboard():
+    py_trees.blackboard.Blackboard.clear()
+    yield
+    py_trees.blackboard.Blackboard.clear()
+
+
+def tracker():
+    return RobotTracker(1, None, [4], PARAMS.tracker(HW))
+
+
+def seen(tr, robot_id, xy_at, t0, t1, dt=0.1):
+    """Sightings of ``robot_id`` at xy_at(t) from t0 to t1 (s)."""
+    for k in range(int(round((t1 - t0) / dt)) + 1):
+        t = t0 + k * dt
+        tr.update(robot_id, *xy_at(t), np.asarray(SMALL), t)
+
+
+def test_an_oncoming_robot_outranks_a_closer_static_one():
+    tr = tracker()
+    seen(tr, 4, lambda t: (0.0, 0.8), 0.0, 2.0)                   # static, 0.8 m to the left, behind us soon
+    seen(tr, 2, lambda t: (2.2 - 0.1 * t, 0.3), 0.0, 2.0)         # head-on, 0.3 m off our line, 2 m ahead
+    scores = risk_scores(OWN, FORWARD, tr, 2.0, PARAMS.risk)
+    assert scores[2] > scores[4]
+    assert min_clearance_m(OWN, FORWARD, tr, 2, 2.0, PARAMS.risk) < 0.5     # they meet within the horizon
+    assert 0.8 - 2 * 0.02 < min_clearance_m(OWN, FORWARD, tr, 4, 2.0, PARAMS.risk) < 0.8   # 2 fused sigmas
+    assert min_clearance_m(OWN, FORWARD, tr, 3, 2.0, PARAMS.risk) is None    # never seen
+
+
+def test_staleness_and_uncertainty_raise_the_score():
+    tr = tracker()
+    seen(tr, 2, lambda t: (3.0, 2.0), 0.0, 1.0)
+    fresh = risk_scores(OWN, OwnMotion(), tr, 1.0, PARAMS.risk)[2]
+    later = risk_scores(OWN, OwnMotion(), tr, 4.0, PARAMS.risk)[2]
+    assert later > fresh + 0.1 * 3.0          # staleness term plus its grown sigma
+
+
+def test_own_motion_follows_the_virtual_leader_plan():
+    plan = VirtualRobot([Segment(type="line", start=(0.0, 0.0, 0.0), end=(1.0, 0.0, 0.0), v_m_s=0.1)])
+    motion = OwnMotion(plan, start_s=10.0, velocity_xy=(5.0, 5.0))
+    assert motion.displacement(12.0, 4.0) == pytest.approx((0.4, 0.0))
+    assert motion.displacement(18.0, 4.0) == pytest.approx((0.2, 0.0))      # the plan ends at x = 1
+    assert OwnMotion(velocity_xy=(0.1, -0.1)).displacement(0.0, 2.0) == pytest.approx((0.2, -0.2))
+
+
+def tree_with(policy, **overrides):
+    tree = PerceptionTree(BtParams(target_policy=policy, **overrides), LANDMARKS, HW, robot_id=1, static_ids=[4])
+    tree.inputs.set_pose(*OWN)
+    tree.inputs.set_platform_angle(0.0)
+    tree.inputs.set_own_motion(FORWARD)
+    return tree
+
+
+def sight(tree, robot_id, xy, t):
+    distance = math.hypot(xy[0], xy[1])
+    tree.inputs.add_sighting(DeviceSighting(robot_id, t, 0.0, distance, 0.0, xy, SMALL))
+
+
+def target_after_landmarks(tree, sightings, until_s=12.0):
+    """Tick at 10 Hz, feeding ``sightings(t)`` (id -> xy), until the tracking starts; its target id."""
+    for k in range(int(until_s * 10)):
+        t = k * 0.1
+        for robot_id, xy in sightings(t).items():
+            sight(tree, robot_id, xy, t)
+        _, active = tree.tick(t)
+        if active == b.LOOK_CLOSEST_ROBOT:
+            return tree.root.tip().target_id, t
+    return None, None
+
+
+def both_robots(t):
+    return {4: (0.0, 0.8), 2: (2.2 - 0.1 * t, 0.3)} if t < 2.0 else {}
+
+
+def test_the_risk_policy_looks_at_the_oncoming_robot_the_closest_policy_at_the_static_one():
+    target, _ = target_after_landmarks(tree_with("risk"), both_robots)
+    assert target == 2
+    py_trees.blackboard.Blackboard.clear()
+    target, t = target_after_landmarks(tree_with("closest"), both_robots)
+    assert target == 4 and t == pytest.approx(5.0)          # the paper: 5 s of landmarks, then the closest
+
+
+def test_landmark_phase_ends_when_the_ekf_is_good_and_holds_while_it_is_not():
+    tree = tree_with("risk")
+    tree.inputs.set_pose_sigma(0.005)                        # already well localized, nobody around
+    actives = [tree.tick(0.1 * k)[1] for k in range(40)]
+    assert actives.index(b.LOOK_STRAIGHT) == pytest.approx(20, abs=1)   # the 2 s minimum, then on
+    py_trees.blackboard.Blackboard.clear()
+    tree = tree_with("risk")
+    tree.inputs.set_pose_sigma(0.05)                         # needs the landmarks: the full 5 s
+    actives = [tree.tick(0.1 * k)[1] for k in range(60)]
+    assert actives.index(b.LOOK_STRAIGHT) == pytest.approx(50, abs=1)
+
+
+def test_landmark_phase_yields_to_a_robot_at_risk():
+    tree = tree_with("risk")
+    tree.inputs.set_pose_sigma(0.05)                         # the EKF would like the full 5 s
+    target, t = target_after_landmarks(tree, lambda t: {2: (1.0, 0.1)} if t < 0.5 else {})
+    assert target == 2 and t == pytest.approx(2.0, abs=0.11)
+
+
+def test_target_policy_is_validated():
+    assert BtParams.from_dict({"target_policy": "closest"}).target_policy == "closest"
+    from agv_common.config import ConfigError
+    with pytest.raises(ConfigError, match="target_policy"):
+        BtParams.from_dict({"target_policy": "nearest"})
+    with pytest.raises(ConfigError, match="landmarks_min_duration_s"):
+        BtParams.from_dict({"landmarks_min_duration_s": 6.0})
