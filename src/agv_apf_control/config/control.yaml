@@ -41,7 +41,8 @@ stale_growth_max_m: 1.0  # m, >= 0: largest margin (reached 4.5 s after the last
 # fed by its measurements (camera: detection composed with this robot's EKF pose, both covariances;
 # network: its own EKF estimate). The controller uses the predicted position, and r_m and R_m grow by
 # tracker_n_sigma x its position std (capped at stale_growth_max_m). Speed bound: max_v_m_s; a
-# robot unmeasured for obstacle_memory_s is forgotten; robots the scenario declares static never grow.
+# moving robot unmeasured for obstacle_memory_s is forgotten; robots the scenario declares static never
+# grow and are never forgotten (they cannot move).
 tracker_accel_sigma_m_s2: 0.3  # m/s^2, > 0: white-noise acceleration of a moving robot (its start/stop
                          # and turns; the drive accelerates at well under 1 m/s^2)
 tracker_n_sigma: 2.0     # > 0: margin in position stds (2: ~86 % of a 2-D Gaussian inside)

@@ -13,8 +13,9 @@ not there any more, so each target here is a filterpy ``KalmanFilter`` on (x, y,
   position is then about the reachable-set bound of the last sighting), and the estimated speed is
   clamped to ``max_speed_m_s`` (no robot drives faster);
 - a robot the scenario declares static has velocity 0 and no process noise: its covariance never
-  grows (it cannot move);
-- a target not measured for ``memory_s`` is dropped (as the paper's memory of a sighting).
+  grows and it is never forgotten (it cannot move: what the camera saw of it stays true, while the
+  camera looks elsewhere for as long as it likes);
+- a moving target not measured for ``memory_s`` is dropped (as the paper's memory of a sighting).
 
 ``TargetEstimate.margin_m`` = min(max_margin_m, n_sigma x the largest position std): the controller
 grows the target's r and R of Eq. 50 by it (a bound on where the target can be).
@@ -32,7 +33,7 @@ from filterpy.kalman import KalmanFilter
 class TrackerParams:
     accel_sigma_m_s2: float     # white-noise acceleration std of a moving target (CV model), m/s^2
     max_speed_m_s: float        # speed limit of any robot: initial velocity std and clamp, m/s
-    memory_s: float             # a target unmeasured this long is dropped, s
+    memory_s: float             # a moving target unmeasured this long is dropped, s
     n_sigma: float              # margin = n_sigma x largest position std, dimensionless
     max_margin_m: float         # cap of the margin, m
     min_sigma_m: float          # floor of a measurement's position std (a zero covariance is not information), m
@@ -157,7 +158,7 @@ class RobotTracker:
         if cov is None:
             return "invalid covariance of robot %d" % robot_id
         track = self._tracks.get(robot_id)
-        if track is not None and stamp_s - track.stamp_s > self.params.memory_s:
+        if track is not None and self._expired(track, stamp_s):
             track = None     # forgotten: start again from this sighting
         if track is None:
             self._tracks[robot_id] = _Track(robot_id, stamp_s, (x_m, y_m), cov, robot_id in self.static_ids,
@@ -173,7 +174,10 @@ class RobotTracker:
     def estimates(self, now_s) -> Dict[int, TargetEstimate]:
         """Robot id -> its prediction at ``now_s``, for every track not forgotten."""
         return {robot_id: self._estimate(track, now_s) for robot_id, track in sorted(self._tracks.items())
-                if now_s - track.stamp_s <= self.params.memory_s}
+                if not self._expired(track, now_s)}
+
+    def _expired(self, track, t_s):
+        return not track.static and t_s - track.stamp_s > self.params.memory_s
 
     def predict(self, robot_id, t_s) -> Optional[TargetEstimate]:
         """The prediction of ``robot_id``'s track at ``t_s`` however old (a look-ahead), or None."""

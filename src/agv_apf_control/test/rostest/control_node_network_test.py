@@ -29,17 +29,17 @@ class NetworkObstacleTest(unittest.TestCase):
     def setUp(self):
         rospy.init_node("control_node_network_test")
         self.states = []
-        self.robot3_on = True
+        self.robot1_on = True
         rospy.Subscriber("control/state", ControlState, self.states.append)
         self.own = rospy.Publisher("ekf/odom", Odometry, queue_size=1)
-        self.robot3 = rospy.Publisher("/robot3/ekf/odom", Odometry, queue_size=1)
+        self.robot1 = rospy.Publisher("/robot1/ekf/odom", Odometry, queue_size=1)
         self.devices = rospy.Publisher("aruco/devices", DeviceDetectionArray, queue_size=1)
         rospy.Timer(rospy.Duration(PERIOD_S), self.tick)
 
     def tick(self, _event):
         self.own.publish(odometry(3.5, 1.9, 3.14159))            # robot 2 at its start pose
-        if self.robot3_on:
-            self.robot3.publish(odometry(2.7, 2.1, 3.14159))    # static robot 3, 0.82 m away
+        if self.robot1_on:
+            self.robot1.publish(odometry(2.7, 2.1, 3.14159))    # moving robot 1, 0.82 m away
 
     def wait_for(self, condition, timeout_s):
         deadline = time.monotonic() + timeout_s
@@ -50,10 +50,10 @@ class NetworkObstacleTest(unittest.TestCase):
         return False
 
     def test_network_obstacles(self):
-        self.assertTrue(self.wait_for(lambda s: list(s.active_obstacles) == [3], 10.0),
-                        "robot 3 from /robot3/ekf/odom never became an obstacle")
+        self.assertTrue(self.wait_for(lambda s: list(s.active_obstacles) == [1], 10.0),
+                        "robot 1 from /robot1/ekf/odom never became an obstacle")
         state = self.states[-1]
-        self.assertLess(state.apf_x, 0.0)                        # robot 3 lies towards -x, +y
+        self.assertLess(state.apf_x, 0.0)                        # robot 1 lies towards -x, +y
         self.assertGreater(state.apf_y, 0.0)
         # a camera detection of robot 4 right next to robot 2 is ignored in network mode (not subscribed)
         msg = DeviceDetectionArray()
@@ -63,9 +63,9 @@ class NetworkObstacleTest(unittest.TestCase):
         msg.detections.append(d)
         self.devices.publish(msg)
         time.sleep(0.5)
-        self.assertEqual(list(self.states[-1].active_obstacles), [3])
-        # robot 3 falls silent: forgotten after obstacle_memory_s = 1 s
-        self.robot3_on = False
+        self.assertEqual(list(self.states[-1].active_obstacles), [1])
+        # robot 1 falls silent: forgotten after obstacle_memory_s = 1 s (a static robot would be kept)
+        self.robot1_on = False
         silent = time.monotonic()
         self.assertTrue(self.wait_for(lambda s: list(s.active_obstacles) == [], 3.0))
         self.assertGreater(time.monotonic() - silent, 0.8)

@@ -64,6 +64,7 @@ def test_static_targets_neither_move_nor_grow():
     assert (later.x_m, later.y_m) == pytest.approx((now.x_m, now.y_m))
     assert later.sigma_m == pytest.approx(now.sigma_m)
     assert (later.vx_m_s, later.vy_m_s) == (0.0, 0.0) and later.static
+    assert 3 in t.estimates(600.0)                                  # never forgotten: it cannot have moved
 
 
 def test_memory_forgets_and_a_new_sighting_restarts():
