@@ -6,6 +6,8 @@ figure_dpi: 110            # resolution of the Figure 8 PNGs, dots per inch
 apf_params_file: ../../agv_apf_control/config/control.yaml   # relative to this file
 apf_r_key: r_m             # key of r (Eq. 50) in that file, m
 apf_R_key: R_m             # key of R (Eq. 50) in that file, m
+apf_memory_key: obstacle_memory_s  # key of the controller's obstacle memory in that file, s: each of two moving
+                           # robots must have detected the other within it before they first come within R (issue 22)
 perception:                # issue 7: where the camera looks, judged per robot from bt/active, aruco/landmarks, aruco/devices
   actions:                 # the bt/active names of the tree's actions (agv_bt behaviours; a unit test checks them)
     landmarks: Look towards Landmarks
@@ -17,6 +19,8 @@ perception:                # issue 7: where the camera looks, judged per robot f
   bt_params_file: ../../agv_bt/config/bt.yaml   # relative to this file: the BT's own parameters
   memory_key: detection_memory_s   # key in that file: robots seen this long before a tracking phase are its
                                    # candidate targets (the closest of them is the tracked robot), s
+  policy_key: target_policy        # key in that file: closest (the tracked robot is the closest candidate) or risk
+                                   # (not recorded: the robot detected in most of the phase's images); absent: closest
 done_criteria:             # "Done when" of issues 8 (moving robots) and 7 (every robot), printed in report.md
   ekf_rmse_xy_m: 0.03      # EKF position RMSE against ground truth at most this, m
   track_final_m: 0.05      # final distance to the virtual robot at most this, m

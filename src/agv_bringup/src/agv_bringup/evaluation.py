@@ -130,12 +130,16 @@ class PerceptionParams:
     settle_s: frames in the first settle_s of a phase are not counted (the platform is still turning), s.
     memory_s: a robot seen within this long before a tracking phase starts is a candidate target
     (agv_bt's ``detection_memory_s``), s.
+    policy: agv_bt's ``target_policy``: closest (the tracked robot is the closest candidate) or risk
+    (agv_bt's risk score, not recorded: the tracked robot is the one detected in most of the phase's images;
+    none or a tie: the closest rule).
     """
     landmarks: str
     tracking: str
     straight: str
     settle_s: float
     memory_s: float
+    policy: str = "closest"
 
     def __post_init__(self):
         for name in ("landmarks", "tracking", "straight"):
@@ -145,6 +149,17 @@ class PerceptionParams:
             raise ValueError("perception parameter 'settle_s' must be >= 0, got %r" % self.settle_s)
         if not (math.isfinite(self.memory_s) and self.memory_s > 0.0):
             raise ValueError("perception parameter 'memory_s' must be > 0, got %r" % self.memory_s)
+        if self.policy not in ("closest", "risk"):
+            raise ValueError("perception parameter 'policy' must be closest or risk, got %r" % (self.policy,))
+
+
+@dataclass(frozen=True)
+class EncounterParams:
+    """Who saw whom before an encounter (issue 22): two moving robots meet when their true centre distance
+    first falls below ``R_m`` (the APF's R); each must have detected the other within ``memory_s`` (the
+    controller's obstacle memory) before that moment, or it met a robot it did not know of."""
+    R_m: float
+    memory_s: float
 
 
 @dataclass(frozen=True)
@@ -158,6 +173,7 @@ class EvalParams:
     body_radius_m: float
     sample_dt_s: float
     perception: Optional[PerceptionParams] = None
+    encounters: Optional[EncounterParams] = None
 
     def __post_init__(self):
         for name in ("body_radius_m", "sample_dt_s"):
@@ -249,7 +265,27 @@ def robot_metrics(run, robot, params):
     m["robot_detections"] = _count_in(robot.devices_seen.t, t0, t1)
     if params.perception is not None:
         m.update(perception_metrics(run, robot, params.perception))
+    if params.encounters is not None and robot.moving:
+        m["seen_before_R_s"] = encounter_metrics(run, robot, params.encounters, params.sample_dt_s)
     return m
+
+
+def encounter_metrics(run, robot, enc, dt):
+    """robotJ -> s between this robot's last detection of moving robot J and their first approach within R
+    (None: not detected in the ``memory_s`` before it), for every moving J that came within R."""
+    out = {}
+    for other_id, other in sorted(run.robots.items()):
+        if other_id == robot.robot_id or not other.moving:
+            continue
+        t, d = pairwise_distance(robot.truth, other.truth, run.start_time_s, run.end_time_s, dt)
+        inside = np.flatnonzero(d < enc.R_m)
+        if not len(inside):
+            continue
+        t_R = float(t[inside[0]])
+        seen = [ts for ts, ids in zip(robot.device_frames.t, robot.device_frames.ids)
+                if other_id in ids and t_R - enc.memory_s <= ts <= t_R]
+        out["robot%d" % other_id] = t_R - max(seen) if seen else None
+    return out
 
 
 def _count_in(t, t0, t1):
@@ -320,6 +356,18 @@ def tracked_robot(run, robot, phase, memory_s):
     return best
 
 
+def most_seen_robot(frames, idx):
+    """The robot id detected in most of the images ``idx``, or None (none detected, or a tie)."""
+    counts = {}
+    for i in idx:
+        for robot_id in frames.ids[i]:
+            counts[robot_id] = counts.get(robot_id, 0) + 1
+    ranked = sorted(counts.values(), reverse=True)
+    if not ranked or (len(ranked) > 1 and ranked[0] == ranked[1]):
+        return None
+    return max(counts, key=counts.get)
+
+
 def _phase_frames(frames, phase, t0, t1, settle_s):
     """Indices of the frames of a phase inside the window [t0, t1], after the phase's first settle_s."""
     lo, hi = max(phase.t0 + settle_s, t0), min(phase.t1, t1)
@@ -347,9 +395,11 @@ def perception_metrics(run, robot, perception):
         fixes += sum(1 for i in idx if robot.landmark_frames.ids[i])
     hits, n_tr, targets = 0, 0, []
     for p in (p for p in phases if p.name == perception.tracking):
-        target = tracked_robot(run, robot, p, perception.memory_s)
-        targets.append(target)
         idx = _phase_frames(robot.device_frames, p, t0, t1, perception.settle_s)
+        target = most_seen_robot(robot.device_frames, idx) if perception.policy == "risk" else None
+        if target is None:
+            target = tracked_robot(run, robot, p, perception.memory_s)
+        targets.append(target)
         n_tr += len(idx)
         hits += sum(1 for i in idx if target in robot.device_frames.ids[i])
     m.update({"landmark_phase_frames": n_lm, "landmark_phase_fix_fraction": fixes / n_lm if n_lm else float("nan"),
@@ -407,6 +457,10 @@ def check_done_criteria(metrics, bounds):
         checks.append((name + " contacts", m["contacts"] == 0, "%d == 0" % m["contacts"]))
         checks.append((name + " min distance", m["min_distance_m"] >= bounds["min_distance_m"],
                        "%.3f m >= %.3f m" % (m["min_distance_m"], bounds["min_distance_m"])))
+        for other, lead in sorted(m.get("seen_before_R_s", {}).items()):
+            checks.append(("%s saw %s before R" % (name, other), lead is not None,
+                           "not detected before they came within R" if lead is None
+                           else "last detected %.1f s before" % lead))
     return checks
 
 

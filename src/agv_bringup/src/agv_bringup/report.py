@@ -26,6 +26,7 @@ class EvaluationConfig:
     apf_params_file: str
     apf_r_key: str
     apf_R_key: str
+    apf_memory_key: str
     bounds: Dict[str, float]
     perception: evaluation.PerceptionParams
 
@@ -40,7 +41,8 @@ class EvaluationConfig:
         return EvaluationConfig(config._positive(d, "sample_dt_s", where),
                                 int(config._positive(d, "figure_dpi", where)),
                                 os.path.normpath(os.path.join(base_dir, path)), str(config._get(d, "apf_r_key", where)),
-                                str(config._get(d, "apf_R_key", where)), {k: float(v) for k, v in bounds.items()},
+                                str(config._get(d, "apf_R_key", where)), str(config._get(d, "apf_memory_key", where)),
+                                {k: float(v) for k, v in bounds.items()},
                                 perception_params(config._get(d, "perception", where), base_dir))
 
 
@@ -58,10 +60,12 @@ def perception_params(d, base_dir):
     where = "evaluation.perception"
     actions = config._get(d, "actions", where)
     bt_file = os.path.normpath(os.path.join(base_dir, str(config._get(d, "bt_params_file", where))))
-    memory = config._positive(config.load_yaml(bt_file), str(config._get(d, "memory_key", where)), bt_file)
+    bt = config.load_yaml(bt_file)
+    memory = config._positive(bt, str(config._get(d, "memory_key", where)), bt_file)
+    policy = str(bt.get(str(config._get(d, "policy_key", where)), "closest"))
     settle = float(config._get(d, "settle_s", where, float))
     return evaluation.PerceptionParams(*(str(config._get(actions, k, where + ".actions"))
-                                         for k in ("landmarks", "tracking", "straight")), settle, memory)
+                                         for k in ("landmarks", "tracking", "straight")), settle, memory, policy)
 
 
 def apf_radii(cfg):
@@ -69,6 +73,13 @@ def apf_radii(cfg):
     d = config.load_yaml(cfg.apf_params_file)
     return (config._positive(d, cfg.apf_r_key, cfg.apf_params_file),
             config._positive(d, cfg.apf_R_key, cfg.apf_params_file))
+
+
+def encounter_params(cfg):
+    """Who saw whom before an encounter: R and the obstacle memory from the controller's parameter file."""
+    d = config.load_yaml(cfg.apf_params_file)
+    return evaluation.EncounterParams(apf_radii(cfg)[1],
+                                      config._positive(d, cfg.apf_memory_key, cfg.apf_params_file))
 
 
 def figure_context(scenario, hardware, cfg):
@@ -109,7 +120,8 @@ def report_markdown(metrics, checks, figure_paths, out_dir, bag_name):
                                          markdown=True), "",
              "Where the camera looks (issue 7), per robot over the evaluated window: images of the first `settle_s` "
              "(config/evaluation.yaml) of each phase are not counted; the tracked robot of a phase is the closest at "
-             "its start of those seen within agv_bt's `detection_memory_s` before it.",
+             "its start of those seen within agv_bt's `detection_memory_s` before it (agv_bt `target_policy: "
+             "risk`: the robot detected in most of the phase's images).",
              "", "## Acceptance (issues 7, 8)", ""]
     lines += ["- %s: %s (%s)" % (name, "PASS" if ok else "FAIL", text) for name, ok, text in checks]
     lines += ["", "## Figure 8", ""]
@@ -126,7 +138,7 @@ def evaluate_bag(bag_path, out_dir, scenario_path, robot_path, cfg=None, real_ti
     cfg = cfg or load_evaluation_config()
     scenario, hardware = config.load_scenario(scenario_path), config.load_robot(robot_path)
     run = bag_io.read_bag(bag_path, scenario)
-    params = evaluation.EvalParams(hardware.body_radius_m, cfg.sample_dt_s, cfg.perception)
+    params = evaluation.EvalParams(hardware.body_radius_m, cfg.sample_dt_s, cfg.perception, encounter_params(cfg))
     metrics = evaluation.evaluate(run, params, real_time_factor, extra)
     checks = evaluation.check_done_criteria(metrics, cfg.bounds)
     os.makedirs(out_dir, exist_ok=True)

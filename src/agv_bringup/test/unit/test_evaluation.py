@@ -5,6 +5,7 @@ import os
 import numpy as np
 import pytest
 from synthetic_run import (EKF_HEADING_OFFSET_RAD, EKF_OFFSET_M, FINAL_LAG_M, SETTLE_S, START_S, expected_min_distance,
+                           moving_robot,
                            perception_run, static_robot, two_robot_run)
 
 from agv_bringup import evaluation
@@ -214,3 +215,35 @@ def test_configured_action_names_are_the_trees():
         behaviours.LOOK_LANDMARKS, behaviours.LOOK_CLOSEST_ROBOT, behaviours.LOOK_STRAIGHT)
     assert cfg.perception.memory_s == pytest.approx(10.0)      # agv_bt/config/bt.yaml detection_memory_s
     assert cfg.bounds["landmark_phase_fix_fraction"] == pytest.approx(0.8)
+
+
+def _head_on_run(seen_by_1, seen_by_2):
+    """Robots 1 (y = 1.2, +x from x = 0.47) and 2 (y = 1.6, -x from x = 3.5), 0.05 m/s each, meet; each
+    detects the other at the given times (s). Their distance first falls below R = 1 m at
+    t = 5 + (3.03 - sqrt(1 - 0.4^2)) / 0.1 = 26.1 s."""
+    r1, r2 = moving_robot(1, 1.2), moving_robot(2, 1.6)
+    t = r2.truth.t
+    x2 = 3.5 - 0.05 * np.clip(t - 5.0, 0.0, 60.0)
+    r2.truth = evaluation.PoseSeries(t, x2, r2.truth.y, np.full_like(t, math.pi))
+    r1.device_frames = Frames.from_rows([(ts, [2]) for ts in seen_by_1] + [(0.05, [])])
+    r2.device_frames = Frames.from_rows([(ts, [1]) for ts in seen_by_2] + [(0.05, [])])
+    return evaluation.RunData("head-on", 5.0, 65.0, {1: r1, 2: r2, 4: static_robot()})
+
+
+def test_who_saw_whom_before_R():
+    params = evaluation.EvalParams(0.2, 0.05, encounters=evaluation.EncounterParams(1.0, 6.0))
+    m = evaluation.evaluate(_head_on_run([24.0], [10.0]), params)     # robot 2 saw robot 1 too long before
+    t_R = 5.0 + (3.03 - math.sqrt(1.0 - 0.4 ** 2)) / 0.1
+    assert m["robots"]["robot1"]["seen_before_R_s"]["robot2"] == pytest.approx(t_R - 24.0, abs=0.06)
+    assert m["robots"]["robot2"]["seen_before_R_s"] == {"robot1": None}
+    assert "seen_before_R_s" not in m["robots"]["robot4"]                 # static robots are not judged
+    checks = {name: ok for name, ok, _ in evaluation.check_done_criteria(m, {
+        "ekf_rmse_xy_m": 0.03, "track_final_m": 0.05, "min_distance_m": 0.3})}
+    assert checks["robot1 saw robot2 before R"] and not checks["robot2 saw robot1 before R"]
+
+
+def test_most_seen_robot_of_a_phase():
+    frames = Frames.from_rows([(0.1, [3]), (0.2, [3, 4]), (0.3, [4]), (0.4, [4]), (0.5, [])])
+    assert evaluation.most_seen_robot(frames, range(5)) == 4
+    assert evaluation.most_seen_robot(frames, [0, 2]) is None                # a tie
+    assert evaluation.most_seen_robot(frames, [4]) is None                   # nobody
