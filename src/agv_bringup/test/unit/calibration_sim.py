@@ -1,4 +1,5 @@
 """Simulated calibration data with known injected errors (agv_sim with an imperfections block)."""
+import math
 import os
 import runpy
 
@@ -126,27 +127,37 @@ def wall_views(robot_id, block, poses, angles_rad):
     return views, robot
 
 
-def write_view_bag(path, robot_id, views, camera):
-    """A bag of camera frames + camera_info, platform/angle and the OptiTrack pose around each frame."""
-    import rosbag
+def _write_state(bag, robot_id, t, theta_p, pose):
+    """platform/angle and the OptiTrack pose of a robot standing still around t."""
     import rospy
     from geometry_msgs.msg import PoseStamped
-    from sensor_msgs.msg import Image
     from std_msgs.msg import Float32
     from agv_common.transforms import quaternion_from_yaw
+    x, y, th = pose
+    for dt in (-0.05, 0.0, 0.05):
+        stamp = rospy.Time.from_sec(t + dt)
+        bag.write("/robot%d/platform/angle" % robot_id, Float32(theta_p), stamp)
+        msg = PoseStamped()
+        msg.header.stamp, msg.header.frame_id = stamp, "map"
+        msg.pose.position.x, msg.pose.position.y = x, y
+        msg.pose.orientation.x, msg.pose.orientation.y, msg.pose.orientation.z, msg.pose.orientation.w = \
+            quaternion_from_yaw(th)
+        bag.write("/vrpn_client_node/robot%d/pose" % robot_id, msg, stamp)
+
+
+def write_view_bag(path, robot_id, views, camera, others=None):
+    """A bag of camera frames + camera_info, platform/angle and the OptiTrack pose around each
+    frame; ``others``: {t: [(robot id, theta_p, pose2d)]} of other robots standing in view."""
+    import rosbag
+    import rospy
+    from sensor_msgs.msg import Image
     from agv_sim.ros_node import camera_info_msg
     ns = "/robot%d/" % robot_id
     with rosbag.Bag(path, "w") as bag:
-        for t, image, theta_p, (x, y, th) in views:
-            for dt in (-0.05, 0.0, 0.05):
-                stamp = rospy.Time.from_sec(t + dt)
-                bag.write(ns + "platform/angle", Float32(theta_p), stamp)
-                msg = PoseStamped()
-                msg.header.stamp, msg.header.frame_id = stamp, "map"
-                msg.pose.position.x, msg.pose.position.y = x, y
-                q = quaternion_from_yaw(th)
-                msg.pose.orientation.x, msg.pose.orientation.y, msg.pose.orientation.z, msg.pose.orientation.w = q
-                bag.write("/vrpn_client_node/robot%d/pose" % robot_id, msg, stamp)
+        for t, image, theta_p, pose in views:
+            _write_state(bag, robot_id, t, theta_p, pose)
+            for other_id, other_theta_p, other_pose in (others or {}).get(t, ()):
+                _write_state(bag, other_id, t, other_theta_p, other_pose)
             stamp = rospy.Time.from_sec(t)
             img = Image()
             img.header.stamp = stamp
@@ -167,3 +178,24 @@ def run_on_wall_bag(tmp_path, script, block, poses, angles, robot_id=1):
     out = str(tmp_path / (script + "_out.yaml"))
     assert script_main(script)([bag, "--robot", str(robot_id), "--out", out]) == 0
     return out, robot
+
+
+def device_views(block, target_id, target_pose, distances_m, bearings_rad, target_angles_rad, observer_id=1):
+    """Views of robot ``target_id``'s device by robot ``observer_id`` standing at each distance and
+    bearing from it, looking at it, the target's platform at each angle: ([(t, image, 0.0,
+    observer pose)], {t: [(target id, theta_p, target pose)]}, the observer SimRobot)."""
+    observer = SimRobot(observer_id, HW, SCENARIO, SimParams(), imperfections=block)
+    views, others = [], {}
+    t = 1.0
+    tx, ty, _ = target_pose
+    for d in distances_m:
+        for b in bearings_rad:
+            pose = (tx + d * math.cos(b), ty + d * math.sin(b), b + math.pi)
+            observer.drive.pose = pose
+            for angle in target_angles_rad:
+                image = observer.renderer.render(observer.T_map_camera(), [(target_id, target_pose, angle)],
+                                                 observer.rng_camera)
+                views.append((t, image, 0.0, pose))
+                others[t] = [(target_id, angle, target_pose)]
+                t += 1.0
+    return views, others, observer

@@ -59,42 +59,54 @@ def write_yaml(path, d, tool, note):
         yaml.safe_dump(d, stream, default_flow_style=None, sort_keys=False)
 
 
-def read_camera_views(path, robot_id, every=1):
-    """[(t, gray image, theta_p rad, (x, y, theta) of base_link in map)] of robot ``robot_id``'s
-    camera frames, the platform angle and the reference pose interpolated to each image's stamp
-    (frames outside the angle and pose records are dropped), and the last camera_info (K, D) or None."""
+def gray_image(msg):
+    """A sensor_msgs/Image (mono8, bgr8 or rgb8) as a gray uint8 array."""
+    data = np.frombuffer(msg.data, dtype=np.uint8)
+    if msg.encoding == "mono8":
+        return data.reshape(msg.height, msg.width)
+    return data.reshape(msg.height, msg.width, 3).mean(axis=2).astype(np.uint8)
+
+
+def read_angle_and_pose(path, robot_id):
+    """(angles (N, 2) rows t, theta_p rad; poses (M, 4) rows t, x, y, theta) of robot ``robot_id``:
+    its ``platform/angle`` (bag time) and its reference pose (header stamps), sorted."""
     import rosbag
-    image_topic = "/robot%d/camera/color/image_raw" % robot_id
-    info_topic = "/robot%d/camera/color/camera_info" % robot_id
     angle_topic = "/robot%d/platform/angle" % robot_id
-    images, angles, poses, info = [], [], [], None
+    angles, poses = [], []
     with rosbag.Bag(path) as bag:
-        topics = [image_topic, info_topic, angle_topic, truth_topic(robot_id)]
-        for topic, msg, bag_time in bag.read_messages(topics=topics):
-            if topic == image_topic:
-                data = np.frombuffer(msg.data, dtype=np.uint8)
-                if msg.encoding == "mono8":
-                    gray = data.reshape(msg.height, msg.width)
-                else:
-                    gray = data.reshape(msg.height, msg.width, 3).mean(axis=2).astype(np.uint8)
-                images.append((msg.header.stamp.to_sec(), gray))
-            elif topic == info_topic:
-                info = (np.asarray(msg.K, dtype=float).reshape(3, 3), np.asarray(msg.D, dtype=float))
-            elif topic == angle_topic:
+        for topic, msg, bag_time in bag.read_messages(topics=[angle_topic, truth_topic(robot_id)]):
+            if topic == angle_topic:
                 angles.append((bag_time.to_sec(), float(msg.data)))
             else:
                 q = msg.pose.orientation
                 poses.append((msg.header.stamp.to_sec(), msg.pose.position.x, msg.pose.position.y,
                               yaw_from_quaternion(q.x, q.y, q.z, q.w)))
-    angles, poses = np.array(sorted(angles)).reshape(-1, 2), np.array(sorted(poses)).reshape(-1, 4)
+    return np.array(sorted(angles)).reshape(-1, 2), np.array(sorted(poses)).reshape(-1, 4)
+
+
+def angle_and_pose_at(angles, poses, t):
+    """(theta_p, (x, y, theta)) interpolated at t, or None outside either record."""
+    if not len(angles) or not len(poses):
+        return None
+    if not (angles[0, 0] <= t <= angles[-1, 0] and poses[0, 0] <= t <= poses[-1, 0]):
+        return None
+    theta = float(np.interp(t, poses[:, 0], np.unwrap(poses[:, 3])))
+    pose = (float(np.interp(t, poses[:, 0], poses[:, 1])), float(np.interp(t, poses[:, 0], poses[:, 2])), theta)
+    return float(np.interp(t, angles[:, 0], angles[:, 1])), pose
+
+
+def read_camera_views(path, robot_id, every=1):
+    """[(t, gray image, theta_p rad, (x, y, theta) of base_link in map)] of robot ``robot_id``'s
+    camera frames, the platform angle and the reference pose interpolated to each image's stamp
+    (frames outside the angle and pose records are dropped)."""
+    import rosbag
+    image_topic = "/robot%d/camera/color/image_raw" % robot_id
+    angles, poses = read_angle_and_pose(path, robot_id)
     views = []
-    for k, (t, gray) in enumerate(sorted(images, key=lambda v: v[0])):
-        if k % every or not len(angles) or not len(poses):
-            continue
-        if not (angles[0, 0] <= t <= angles[-1, 0] and poses[0, 0] <= t <= poses[-1, 0]):
-            continue
-        theta = np.interp(t, poses[:, 0], np.unwrap(poses[:, 3]))
-        pose = (float(np.interp(t, poses[:, 0], poses[:, 1])), float(np.interp(t, poses[:, 0], poses[:, 2])),
-                float(theta))
-        views.append((t, gray, float(np.interp(t, angles[:, 0], angles[:, 1])), pose))
-    return views, info
+    with rosbag.Bag(path) as bag:
+        for k, (_, msg, _) in enumerate(bag.read_messages(topics=[image_topic])):
+            t = msg.header.stamp.to_sec()
+            state = angle_and_pose_at(angles, poses, t)
+            if k % every == 0 and state is not None:
+                views.append((t, gray_image(msg)) + state)
+    return sorted(views, key=lambda v: v[0])

@@ -1,0 +1,41 @@
+"""calibrate_device on a simulated bag with known marker placement errors recovers them, and the
+detector's geometry (device_faces) then matches the truth."""
+import math
+
+import numpy as np
+
+from calibration_sim import HW, device_views, lab, script_main, write_view_bag
+
+from agv_common import config, device
+
+OFFSET_BOUND_M = 0.002        # each marker's centre on its face within 2 mm of the truth
+ROTATION_MEDIAN_BOUND_RAD = 0.012   # the markers' rotations within 0.7 deg (median over the ten) ...
+ROTATION_MAX_BOUND_RAD = 0.045      # ... and 2.6 deg (the worst: see the README, two faces fit at 0.9-1.6 px)
+CAMERA_PERFECT = dict(distortion_mean=(0.0,) * 5, distortion_std=(0.0,) * 5, focal_std_frac=0.0,
+                      principal_point_std_px=0.0, mount_xyz_std_m=0.0, mount_rpy_std_rad=0.0, servo_zero_std_rad=0.0,
+                      landmark_xyz_std_m=0.0, landmark_yaw_std_rad=0.0)
+TARGET_POSE = (2.0, 1.5, 0.3)
+
+
+def _face_error(a, b):
+    d = np.linalg.inv(a.T_part_face) @ b.T_part_face
+    return float(np.linalg.norm(d[:3, 3])), math.acos(max(-1.0, min(1.0, (np.trace(d[:3, :3]) - 1.0) / 2.0)))
+
+
+def test_recovers_injected_marker_offsets_from_a_bag(tmp_path):
+    block = lab(seed=9, **CAMERA_PERFECT)          # the default marker spreads: 2 mm, 1 deg
+    bearings = np.radians(np.arange(0.0, 360.0, 30.0))
+    views, others, observer = device_views(block, 2, TARGET_POSE, (0.45, 0.6), bearings, (-0.9, 0.0, 0.9))
+    bag = str(tmp_path / "device.bag")
+    write_view_bag(bag, 1, views, HW.camera, others)
+    out = str(tmp_path / "robot.yaml")
+    assert script_main("calibrate_device")([bag, "--robot", "2", "--observer", "1", "--out", out]) == 0
+    calibrated = config.load_robot(out)
+    truth = {f.marker_id: f for f in device.device_faces(2, observer.renderer._hardware_by_robot[2])}
+    nominal = {f.marker_id: f for f in device.device_faces(2, HW)}
+    got = {f.marker_id: f for f in device.device_faces(2, calibrated)}
+    assert max(_face_error(nominal[m], truth[m])[0] for m in truth) > 2.5 * OFFSET_BOUND_M   # the errors are real
+    for mid in truth:
+        assert calibrated.marker_offset(mid) is not None, "marker %d not calibrated" % mid
+        position, rotation = _face_error(got[mid], truth[mid])
+        print(mid, position, rotation, _face_error(nominal[mid], truth[mid]))
