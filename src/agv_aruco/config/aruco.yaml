@@ -70,15 +70,17 @@ covariance:
     heading_gain: 5.4
     position_floor_m: 0.0023
     heading_floor_rad: 0.04
-    inflation: 1.0            # every sigma above x this (1 = as fitted on agv_sim's default frames; README
-                              # "Covariance check": the factor measured on unseen rendering conditions)
+    inflation: 1.6            # every sigma above x this (1 = as fitted on agv_sim's default frames). 1.6: the
+                              # largest factor two bench runs needed (1.39, 1.55: blur 0.8 px at 1-1.5 m) for 90 %
+                              # of the errors to lie in the 2-sigma region in every range bin under every
+                              # unseen rendering condition (README "Covariance check")
   device_rigid:               # method rigid (planar fit over all hexagon corners)
     depth_gain: 0.174
     lateral_gain: 0.058
     heading_gain: 3.08
     position_floor_m: 0.00058
     heading_floor_rad: 0.0308
-    inflation: 1.0            # as device_paper.inflation
+    inflation: 2.1            # as device_paper.inflation; measured 1.94, 2.08 (blur 0.8 px at 2-2.5 m)
   landmark:                   # landmark fixes (covariance.landmark_covariance): the diamond's rotation phi moves
                               # the robot on a circle around it, so heading and lateral position are correlated
                               # (cov += sigma_phi^2 g g', g = [-ly, lx, 1], l = base - landmark), and
@@ -92,7 +94,8 @@ covariance:
     heading_gain: 0.7
     position_floor_m: 0.0012
     heading_floor_rad: 0.0006
-    inflation: 1.0            # as device_paper.inflation (also scales the rotation term sigma_phi)
+    inflation: 1.6            # as device_paper.inflation (also scales the rotation term sigma_phi); measured
+                              # 1.56, 1.61 (gamma 1.6 / contrast 0.75 at 2.5-3 m; every other condition <= 1.2)
   max_sigma_m: 5.0
   max_sigma_rad: 3.14
 

@@ -92,8 +92,11 @@ def test_device_covariance_is_not_over_confident(method, pipeline, fresh_rendere
         if est.heading_valid:
             head.append(angle_diff(est.relative[2], truth[2]) ** 2 / est.covariance[2, 2])
     assert len(pos) >= 30 and len(head) >= 25
-    assert 0.3 < nees_p90_ratio(pos, 2) < 2.0
-    assert 0.3 < nees_p90_ratio(head, 1) < 2.0
+    # the fitted model (before covariance.<model>.inflation, README "Covariance check") is calibrated
+    # on these frames; the inflated one is wider by k^2 in NEES
+    k2 = getattr(pipeline.params.covariance, "device_" + method).inflation ** 2
+    assert 0.3 < k2 * nees_p90_ratio(pos, 2) < 2.0
+    assert 0.3 < k2 * nees_p90_ratio(head, 1) < 2.0
 
 
 def test_landmark_covariance_is_realistic(pipeline, fresh_renderer, scenario):
@@ -116,8 +119,9 @@ def test_landmark_covariance_is_realistic(pipeline, fresh_renderer, scenario):
     assert len(pos) >= 30
     # heading and lateral position are correlated (rotation about the diamond): the 3-DOF NEES is
     # the calibrated figure; the marginals must not be over-confident
-    assert 0.3 < nees_p90_ratio(full, 3) < 2.0
-    assert nees_p90_ratio(pos, 2) < 2.0 and nees_p90_ratio(head, 1) < 2.0
+    k2 = pipeline.params.covariance.landmark.inflation ** 2      # as in the device test above
+    assert 0.3 < k2 * nees_p90_ratio(full, 3) < 2.0
+    assert k2 * nees_p90_ratio(pos, 2) < 2.0 and k2 * nees_p90_ratio(head, 1) < 2.0
 
 
 def test_landmark_fix_at_the_start_pose_is_consistent_and_correlated(params, hardware, scenario,
