@@ -21,6 +21,11 @@ perception:                # issue 7: where the camera looks, judged per robot f
                                    # candidate targets (the closest of them is the tracked robot), s
   policy_key: target_policy        # key in that file: closest (the tracked robot is the closest candidate) or risk
                                    # (not recorded: the robot detected in most of the phase's images); absent: closest
+stall:                     # issue 14: a moving robot is stalled while, over any window_s, its true position moved less
+                           # than min_motion_m (net) with its virtual robot more than leader_distance_m away
+  window_s: 10.0           # s
+  min_motion_m: 0.02       # m
+  leader_distance_m: 0.3   # m
 done_criteria:             # "Done when" of issues 8 (moving robots) and 7 (every robot), printed in report.md
   ekf_rmse_xy_m: 0.03      # EKF position RMSE against ground truth at most this, m
   track_final_m: 0.05      # final distance to the virtual robot at most this, m
@@ -29,6 +34,7 @@ done_criteria:             # "Done when" of issues 8 (moving robots) and 7 (ever
                                      # share (measured 0.97-1.00 in two 75 s runs)
   tracking_target_fraction: 0.7      # issue 7: tracking-phase images showing the tracked robot at least this share,
                                      # checked for robots that tracked (measured 0.82-1.00 in two 75 s runs)
+  stall_s: 0.0             # issue 14: time a moving robot spent stalled (see `stall`) at most this, s
 # A scenario may override a done_criteria bound with its own top-level `done_criteria:` mapping, each
 # value with a comment giving the reason (the suite's files override none).
 scenario_check:            # run_experiment --check and the runner's check before a run (agv_bringup.scenario_check)

@@ -163,17 +163,35 @@ class EncounterParams:
 
 
 @dataclass(frozen=True)
+class StallParams:
+    """When a moving robot is stalled (issue 14): over any window of ``window_s`` it moved less than
+    ``min_motion_m`` (net displacement of its true position) while its virtual robot was more than
+    ``leader_distance_m`` away at the window's end. config/evaluation.yaml's ``stall`` section."""
+    window_s: float
+    min_motion_m: float
+    leader_distance_m: float
+
+    def __post_init__(self):
+        for name in ("window_s", "min_motion_m", "leader_distance_m"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError("stall parameter '%s' must be > 0, got %r" % (name, value))
+
+
+@dataclass(frozen=True)
 class EvalParams:
     """Thresholds of the evaluation, from the robot and scenario files (no defaults in code).
 
     body_radius_m: footprint radius; two robots touch when their centres are closer than twice it.
     sample_dt_s: grid step for pairwise distances.
     perception: how the BT phases are judged; None leaves the phase metrics out.
+    stall: when a moving robot counts as stalled (StallParams).
     """
     body_radius_m: float
     sample_dt_s: float
     perception: Optional[PerceptionParams] = None
     encounters: Optional[EncounterParams] = None
+    stall: Optional[StallParams] = None           # None leaves stall_s out
 
     def __post_init__(self):
         for name in ("body_radius_m", "sample_dt_s"):
@@ -238,6 +256,30 @@ def _positions(series, t):
     return x, y
 
 
+def stall_intervals(truth, virtual, t0, t1, stall, dt):
+    """The time intervals [(a, b)] (s) in [t0, t1] during which a moving robot was stalled (StallParams):
+    the union of every window [t - window_s, t] on a grid of step dt in which its true position moved
+    less than min_motion_m net while its virtual robot was farther than leader_distance_m at t."""
+    t = np.arange(t0, t1 + 0.5 * dt, dt)
+    n = int(round(stall.window_s / dt))
+    if len(t) <= n:
+        return []
+    x, y = _positions(truth, t)
+    vx, vy, _ = virtual.at(t)
+    with np.errstate(invalid="ignore"):
+        moved = np.hypot(x[n:] - x[:-n], y[n:] - y[:-n])
+        lag = np.hypot(vx[n:] - x[n:], vy[n:] - y[n:])
+        stalled = (moved < stall.min_motion_m) & (lag > stall.leader_distance_m)    # NaN: not stalled
+    intervals = []
+    for k in np.nonzero(stalled)[0]:
+        a, b = float(t[k]), float(t[k + n])
+        if intervals and a <= intervals[-1][1]:
+            intervals[-1] = (intervals[-1][0], b)
+        else:
+            intervals.append((a, b))
+    return intervals
+
+
 def count_contacts(d, contact_distance_m):
     """Number of contact events: entries of the distance signal into d < contact_distance_m."""
     inside = np.asarray(d) < contact_distance_m
@@ -260,6 +302,10 @@ def robot_metrics(run, robot, params):
         m["track_rmse_m"] = _rms(e_tr)
         m["track_final_m"] = float(e_tr[-1]) if len(e_tr) else float("nan")
         m["track_max_m"] = _max(e_tr)
+        if params.stall is not None:
+            intervals = stall_intervals(robot.truth, robot.virtual, t0, t1, params.stall, params.sample_dt_s)
+            m["stall_s"] = float(sum(b - a for a, b in intervals))
+            m["stall_intervals_s"] = [[a - t0, b - t0] for a, b in intervals]    # from the start signal
     m.update(_proximity(run, robot, params))
     m["landmark_detections"] = _count_in(robot.landmarks_seen.t, t0, t1)
     m["robot_detections"] = _count_in(robot.devices_seen.t, t0, t1)
@@ -441,9 +487,10 @@ def evaluate(run, params, real_time_factor=None, extra=None):
 def check_done_criteria(metrics, bounds):
     """The issues' acceptance checks on metrics.json; returns a list of (name, ok, text).
 
-    bounds: {"ekf_rmse_xy_m": max, "track_final_m": max, "min_distance_m": min} (issue 8, moving robots) and
-    optionally "landmark_phase_fix_fraction", "tracking_target_fraction" (issue 7, minima, every robot with
-    such phases in its metrics; NaN never passes).
+    bounds: {"ekf_rmse_xy_m": max, "track_final_m": max, "min_distance_m": min} (issue 8, moving robots; the
+    distance only when there is another robot), optionally "stall_s": max (issue 14, moving robots: 0) and
+    "landmark_phase_fix_fraction", "tracking_target_fraction" (issue 7, minima, every robot with such phases in
+    its metrics; NaN never passes).
     """
     checks = []
     for name, m in sorted(metrics["robots"].items()):
@@ -455,8 +502,12 @@ def check_done_criteria(metrics, bounds):
         checks.append((name + " final tracking error", m["track_final_m"] <= bounds["track_final_m"],
                        "%.3f m <= %.3f m" % (m["track_final_m"], bounds["track_final_m"])))
         checks.append((name + " contacts", m["contacts"] == 0, "%d == 0" % m["contacts"]))
-        checks.append((name + " min distance", m["min_distance_m"] >= bounds["min_distance_m"],
-                       "%.3f m >= %.3f m" % (m["min_distance_m"], bounds["min_distance_m"])))
+        if len(metrics["robots"]) > 1:         # a lone robot has no distance to check
+            checks.append((name + " min distance", m["min_distance_m"] >= bounds["min_distance_m"],
+                           "%.3f m >= %.3f m" % (m["min_distance_m"], bounds["min_distance_m"])))
+        if "stall_s" in bounds and "stall_s" in m:
+            checks.append((name + " stall", m["stall_s"] <= bounds["stall_s"],
+                           "%.1f s == %g s" % (m["stall_s"], bounds["stall_s"])))
         for other, lead in sorted(m.get("seen_before_R_s", {}).items()):
             checks.append(("%s saw %s before R" % (name, other), lead is not None,
                            "not detected before they came within R" if lead is None
@@ -498,7 +549,7 @@ def perception_rows(metrics):
 
 def summary_rows(metrics):
     """Rows (robot, moving, ekf rmse cm, ekf max cm, theta deg, track rmse cm, final cm, dmin m, contacts,
-    landmark det., robot det.) for the printed table and report.md."""
+    landmark det., robot det., stall s) for the printed table and report.md."""
     rows = []
     for name, m in sorted(metrics["robots"].items()):
         def cm(key, mm=m):
@@ -508,12 +559,14 @@ def summary_rows(metrics):
                      "-" if not math.isfinite(m["ekf_rmse_theta_deg"]) else "%.2f" % m["ekf_rmse_theta_deg"],
                      cm("track_rmse_m"), cm("track_final_m"),
                      "-" if not math.isfinite(m["min_distance_m"]) else "%.3f" % m["min_distance_m"],
-                     str(m["contacts"]), str(m["landmark_detections"]), str(m["robot_detections"])])
+                     str(m["contacts"]), str(m["landmark_detections"]), str(m["robot_detections"]),
+                     "%.1f" % m["stall_s"] if m.get("stall_s") is not None else "-"])
     return rows
 
 
 SUMMARY_HEADER = ["robot", "moving", "EKF RMSE xy [cm]", "EKF max xy [cm]", "EKF RMSE theta [deg]",
-                  "track RMSE [cm]", "track final [cm]", "min dist [m]", "contacts", "landmark det.", "robot det."]
+                  "track RMSE [cm]", "track final [cm]", "min dist [m]", "contacts", "landmark det.", "robot det.",
+                  "stall [s]"]
 
 
 def format_table(rows, header=None, markdown=False):

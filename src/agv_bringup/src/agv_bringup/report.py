@@ -29,6 +29,7 @@ class EvaluationConfig:
     apf_memory_key: str
     bounds: Dict[str, float]
     perception: evaluation.PerceptionParams
+    stall: evaluation.StallParams
 
     @staticmethod
     def from_dict(d, base_dir):
@@ -43,7 +44,8 @@ class EvaluationConfig:
                                 os.path.normpath(os.path.join(base_dir, path)), str(config._get(d, "apf_r_key", where)),
                                 str(config._get(d, "apf_R_key", where)), str(config._get(d, "apf_memory_key", where)),
                                 {k: float(v) for k, v in bounds.items()},
-                                perception_params(config._get(d, "perception", where), base_dir))
+                                perception_params(config._get(d, "perception", where), base_dir),
+                                stall_params(config._get(d, "stall", where)))
 
 
 def default_evaluation_path():
@@ -66,6 +68,20 @@ def perception_params(d, base_dir):
     settle = float(config._get(d, "settle_s", where, float))
     return evaluation.PerceptionParams(*(str(config._get(actions, k, where + ".actions"))
                                          for k in ("landmarks", "tracking", "straight")), settle, memory, policy)
+
+
+def scenario_bounds(bounds, scenario_dict):
+    """The acceptance bounds with a scenario's own ``done_criteria`` overrides (each commented with its reason
+    in the scenario file; run_experiment --check rejects unknown keys)."""
+    out = dict(bounds)
+    out.update({k: float(v) for k, v in (scenario_dict.get("done_criteria") or {}).items()})
+    return out
+
+
+def stall_params(d):
+    where = "evaluation.stall"
+    return evaluation.StallParams(*(config._positive(d, k, where)
+                                    for k in ("window_s", "min_motion_m", "leader_distance_m")))
 
 
 def apf_radii(cfg):
@@ -138,9 +154,10 @@ def evaluate_bag(bag_path, out_dir, scenario_path, robot_path, cfg=None, real_ti
     cfg = cfg or load_evaluation_config()
     scenario, hardware = config.load_scenario(scenario_path), config.load_robot(robot_path)
     run = bag_io.read_bag(bag_path, scenario)
-    params = evaluation.EvalParams(hardware.body_radius_m, cfg.sample_dt_s, cfg.perception, encounter_params(cfg))
+    params = evaluation.EvalParams(hardware.body_radius_m, cfg.sample_dt_s, cfg.perception, encounter_params(cfg),
+                                   cfg.stall)
     metrics = evaluation.evaluate(run, params, real_time_factor, extra)
-    checks = evaluation.check_done_criteria(metrics, cfg.bounds)
+    checks = evaluation.check_done_criteria(metrics, scenario_bounds(cfg.bounds, config.load_yaml(scenario_path)))
     os.makedirs(out_dir, exist_ok=True)
     write_metrics(metrics, os.path.join(out_dir, "metrics.json"))
     paths = figures.write_figures(run, figure_context(scenario, hardware, cfg), os.path.join(out_dir, "figures"))

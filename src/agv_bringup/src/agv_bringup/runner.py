@@ -74,9 +74,9 @@ def check_file(path):
     except (OSError, yaml.YAMLError) as err:
         return None, [scenario_check.Problem("scenario", "cannot read the file: %s" % str(err).replace("\n", " "))]
     hardware = config.load_robot(config.default_paths()["robot"])
-    limits = scenario_check.CheckLimits.from_dict(
-        config._get(config.load_yaml(report.default_evaluation_path()), "scenario_check", "evaluation"))
-    problems = scenario_check.check_scenario(d, hardware, limits)
+    evaluation_d = config.load_yaml(report.default_evaluation_path())
+    limits = scenario_check.CheckLimits.from_dict(config._get(evaluation_d, "scenario_check", "evaluation"))
+    problems = scenario_check.check_scenario(d, hardware, limits, set(evaluation_d["done_criteria"]))
     return (None if problems else config.scenario_from_dict(d)), problems
 
 
@@ -105,16 +105,19 @@ def stop_process_group(proc, grace_s):
             continue
 
 
-DIED_RE = re.compile(r"^\[(?P<node>[^\]]+)-\d+\] process has died \[pid \d+, exit code (?P<code>-?\d+)")
-CLEAN_RE = re.compile(r"^\[(?P<node>[^\]]+)-\d+\] process has finished cleanly")
-REQUIRED_RE = re.compile(r"^REQUIRED process \[(?P<node>[^\]]+)-\d+\] has died!")
+# roslaunch's reports (ros_comm roslaunch/pmon.py): a node's own death line starts with [name-N]; a required
+# node's death is announced as "REQUIRED process [name-N] has died!" followed by an unprefixed death line.
+ANSI_RE = re.compile(r"\x1b\[[0-9;]*m")
+DIED_RE = re.compile(r"^(?:\[(?P<node>[^\]]+)-\d+\] )?process has died \[pid \d+, exit code (?P<code>-?\d+)")
+CLEAN_RE = re.compile(r"^(?:\[(?P<node>[^\]]+)-\d+\] )?process has finished cleanly")
+REQUIRED_RE = re.compile(r"REQUIRED process \[(?P<node>[^\]]+)-\d+\] has died!")
 LOG_FILE_RE = re.compile(r"^log file: (?P<path>\S+)")
 
 
 @dataclass
 class NodeDeath:
-    """A node roslaunch reported dead: its name (robot1/ekf), exit code (None: finished cleanly),
-    the glob of its log files, whether it was required, whether the run had finished by then."""
+    """A node roslaunch reported dead: its name (robot1/ekf), exit code (0: finished cleanly; None: not
+    reported), the glob of its log files, whether it was required, whether the run had finished by then."""
     node: str
     exit_code: Optional[int]
     log_glob: str = ""
@@ -132,26 +135,26 @@ class LaunchWatch:
 
     def feed(self, line):
         """One line of output; returns the text to show the user (or None)."""
-        line = line.strip()
+        line = ANSI_RE.sub("", line).strip().lstrip("=")
         done = progress.parse_done(line)
         if done:
             self.rtf, self.finished = done[2], True
             return "finished: %.2f s simulated in %.2f s wall, real-time factor %.3f" % done
-        died, clean = DIED_RE.match(line), CLEAN_RE.match(line)
-        if died or clean:
-            match = died or clean
-            self.deaths.append(NodeDeath(match.group("node"), int(died.group("code")) if died else None,
-                                         after_end=self.finished))
-        log_file, required = LOG_FILE_RE.match(line), REQUIRED_RE.match(line)
+        required = REQUIRED_RE.search(line)
+        if required:
+            self.deaths.append(NodeDeath(required.group("node"), None, required=True, after_end=self.finished))
+            return None
+        ended = DIED_RE.match(line) or CLEAN_RE.match(line)
+        if ended:
+            code = int(ended.group("code")) if "code" in ended.groupdict() else 0
+            if ended.group("node"):
+                self.deaths.append(NodeDeath(ended.group("node"), code, after_end=self.finished))
+            elif self.deaths and self.deaths[-1].exit_code is None:    # the required node announced just before
+                self.deaths[-1].exit_code = code
+            return None
+        log_file = LOG_FILE_RE.match(line)
         if log_file and self.deaths and not self.deaths[-1].log_glob:
             self.deaths[-1].log_glob = log_file.group("path")
-        if required:
-            for death in reversed(self.deaths):
-                if death.node == required.group("node"):
-                    death.required = True
-                    break
-            else:
-                self.deaths.append(NodeDeath(required.group("node"), None, required=True, after_end=self.finished))
         return progress.shown(line)
 
     def fatal_deaths(self):
@@ -195,7 +198,8 @@ def run_launch(cmd, env, log_path, wall_timeout_s):
                 elif text:     # one line updated in place on a terminal, one line each in a log
                     sys.stdout.write(("\r[run] %-70s" if sys.stdout.isatty() else "[run] %s\n") % text)
                 sys.stdout.flush()
-                if watch.fatal_deaths():
+                fatal = watch.fatal_deaths()
+                if fatal and all(d.log_glob for d in fatal):     # named, exit code and log known: stop now
                     break
         if watch.fatal_deaths():
             stop_process_group(proc, 10.0)
@@ -213,7 +217,7 @@ def report_failure(watch, code, launch_log):
     tail of roslaunch's own log."""
     print("")
     for death in watch.fatal_deaths():
-        how = "finished (exit code 0)" if death.exit_code is None else "died (exit code %d)" % death.exit_code
+        how = {None: "died", 0: "finished (exit code 0)"}.get(death.exit_code, "died (exit code %s)" % death.exit_code)
         print("[run] FAILED: required node /%s %s before the end of the run" % (death.node, how))
         for line in log_tail(death.log_glob):
             print("[run]   " + line)

@@ -57,11 +57,12 @@ class CheckLimits:
                            config._positive(d, "path_step_s", w))
 
 
-def check_scenario(d, hardware, limits):
-    """Every problem of scenario dict ``d`` (an empty list: the scenario can run)."""
+def check_scenario(d, hardware, limits, bound_keys=()):
+    """Every problem of scenario dict ``d`` (an empty list: the scenario can run). bound_keys: the
+    acceptance bounds a scenario's ``done_criteria`` may override (config/evaluation.yaml's)."""
     if not isinstance(d, dict):
         return [Problem("scenario", "the file is not a YAML mapping")]
-    problems = _unknown_keys(d)
+    problems = _unknown_keys(d) + _overrides(d.get("done_criteria"), bound_keys)
     try:
         scenario = config.scenario_from_dict(d)
     except config.ConfigError as err:
@@ -82,6 +83,21 @@ def _key_of(message):
     """The key a ConfigError names ('missing parameter 'robots[1].id'' -> robots[1].id)."""
     parts = message.split("'")
     return parts[1] if len(parts) >= 3 else "scenario"
+
+
+def _overrides(overrides, bound_keys):
+    if overrides is None:
+        return []
+    if not isinstance(overrides, dict):
+        return [Problem("done_criteria", "must map acceptance bounds to values")]
+    problems = []
+    for k, v in overrides.items():
+        if k not in bound_keys:
+            problems.append(Problem("done_criteria.%s" % k, "not an acceptance bound of config/evaluation.yaml "
+                                    "(%s)" % ", ".join(sorted(bound_keys))))
+        elif not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v):
+            problems.append(Problem("done_criteria.%s" % k, "must be a number, got %r" % (v,)))
+    return problems
 
 
 def _unknown_keys(d):

@@ -136,9 +136,11 @@ def test_evaluate_bag_writes_metrics_figures_report(bag_path, tmp_path):
     assert "| robot1 | yes | 1.0 |" in text and "figures/fig8.png" in text
     assert "| robot1 | 2 | 19 | 1.000 | 2 | 35 | 1.000 | 4 4 | 0 |" in text and "Acceptance (issues 7, 8)" in text
     failed = sorted(name for name, ok, _ in checks if not ok)
-    # issue 8: 8 checks, all pass; issue 7: robot 1 passes both, robots 2-4 have no BT phase in this bag
-    assert len(checks) == 8 + 2 + 3 and failed == ["robot%d landmark phase fixes" % r for r in (2, 3, 4)]
+    # issue 8: 8 checks, all pass; issue 14: one stall check per moving robot (2); issue 7: robot 1 passes both,
+    # robots 2-4 have no BT phase in this bag
+    assert len(checks) == 8 + 2 + 2 + 3 and failed == ["robot%d landmark phase fixes" % r for r in (2, 3, 4)]
     assert metrics["robots"]["robot3"]["moving"] is False
+    assert metrics["robots"]["robot1"]["stall_s"] == 0.0 and "stall_s" not in metrics["robots"]["robot3"]
 
 
 def test_the_window_ends_duration_after_the_start_signal():

@@ -247,3 +247,47 @@ def test_most_seen_robot_of_a_phase():
     assert evaluation.most_seen_robot(frames, range(5)) == 4
     assert evaluation.most_seen_robot(frames, [0, 2]) is None                # a tie
     assert evaluation.most_seen_robot(frames, [4]) is None                   # nobody
+
+
+STALL = evaluation.StallParams(window_s=10.0, min_motion_m=0.02, leader_distance_m=0.3)
+BOUNDS = {"ekf_rmse_xy_m": 0.03, "track_final_m": 0.05, "min_distance_m": 0.45, "stall_s": 0.0}
+
+
+def _stopped_for(run, t_stop, duration_s):
+    """Robot 1's true robot stands still for duration_s from t_stop (its virtual robot drives on), then
+    jumps back onto its path (the synthetic truth lags the leader by FINAL_LAG_M)."""
+    truth = run.robots[1].truth
+    held = (truth.t >= t_stop) & (truth.t < t_stop + duration_s)
+    truth.x[held] = np.interp(t_stop, truth.t, truth.x)
+    return run
+
+
+def test_a_robot_held_while_its_leader_drives_on_is_stalled_for_that_time():
+    run = _stopped_for(two_robot_run(), 20.0, 15.0)
+    m = evaluation.evaluate(run, EvalParams(0.2, 0.05, stall=STALL))["robots"]["robot1"]
+    # windows [t-10, t] ending in [30, 35] s, and those reaching 0.4 s before the stop (the robot drove less than
+    # 2 cm at the synthetic 0.05 m/s in them)
+    lead_s = STALL.min_motion_m / 0.05
+    assert m["stall_s"] == pytest.approx(15.0 + lead_s, abs=0.15)
+    (a, b), = m["stall_intervals_s"]
+    assert a == pytest.approx(20.0 - lead_s - START_S, abs=0.15) and b == pytest.approx(35.0 - START_S, abs=0.1)
+    failed = [name for name, ok, _ in evaluation.check_done_criteria(
+        evaluation.evaluate(run, EvalParams(0.2, 0.05, stall=STALL)), BOUNDS) if not ok]
+    assert "robot1 stall" in failed
+
+
+def test_a_short_stop_or_standing_at_the_leader_is_no_stall():
+    short = _stopped_for(two_robot_run(), 20.0, 8.0)          # less than the 10 s window
+    assert evaluation.evaluate(short, EvalParams(0.2, 0.05, stall=STALL))["robots"]["robot1"]["stall_s"] == 0.0
+    run = two_robot_run()                                      # the synthetic robot follows its leader closely
+    m = evaluation.evaluate(run, EvalParams(0.2, 0.05, stall=STALL))
+    assert m["robots"]["robot1"]["stall_s"] == 0.0 and "stall_s" not in m["robots"]["robot4"]   # static: none
+    assert [ok for name, ok, _ in evaluation.check_done_criteria(m, BOUNDS) if name == "robot1 stall"] == [True]
+
+
+def test_a_lone_robot_has_no_distance_check():
+    run = two_robot_run()
+    del run.robots[4]
+    m = evaluation.evaluate(run, PARAMS)
+    names = [name for name, _, _ in evaluation.check_done_criteria(m, BOUNDS)]
+    assert "robot1 min distance" not in names and "robot1 contacts" in names

@@ -26,9 +26,11 @@ def test_launch_command_runs_the_generated_launch_on_its_own_port():
     assert runner.launch_command("/r/experiment.launch", 12345) == ["roslaunch", "-p", "12345", "/r/experiment.launch"]
 
 
-DEATH = ("[robot5/ekf-12] process has died [pid 4242, exit code 1, cmd /x/ekf_node __name:=ekf "
-         "__log:=/L/robot5-ekf-12.log].\n", "log file: {log}*.log\n",
-         "REQUIRED process [robot5/ekf-12] has died!\n")
+# What roslaunch prints when a required node dies (ros_comm pmon.py, colour codes included).
+DEATH = ("\x1b[31m================================================================================"
+         "REQUIRED process [robot5/ekf-12] has died!\n",
+         "process has died [pid 4242, exit code 1, cmd /x/ekf_node __name:=ekf __log:=/L/robot5-ekf-12.log].\n",
+         "log file: {log}*.log\n", "Initiating shutdown!\n")
 
 
 def test_launch_watch_names_a_required_node_that_died_before_the_end():
@@ -43,8 +45,8 @@ def test_launch_watch_names_a_required_node_that_died_before_the_end():
 
 def test_the_end_of_a_timed_run_is_not_a_failure():
     watch = runner.LaunchWatch()
-    for line in (progress.done_line(20.0, 40.0), "[experiment-3] process has finished cleanly\n",
-                 "log file: /L/experiment-3*.log\n", "REQUIRED process [experiment-3] has died!\n"):
+    for line in (progress.done_line(20.0, 40.0), "REQUIRED process [experiment-3] has died!\n",
+                 "process has finished cleanly\n", "log file: /L/experiment-3*.log\n"):
         watch.feed(line)
     assert watch.finished and watch.rtf == 0.5 and watch.fatal_deaths() == []
 
@@ -99,3 +101,19 @@ def test_an_unclosed_bag_is_reindexed(tmp_path):
     with rosbag.Bag(bag) as b:
         assert [m.data for _, m, _ in b.read_messages()] == list(range(10))
     assert not runner._finish_bag(str(tmp_path / "missing.bag"))
+
+
+def test_a_real_required_node_death_is_named_with_its_log(tmp_path, capsys):
+    """roslaunch itself (own master port): the experiment node dies at start (no /scenario) while the recorder
+    would run on; the runner's watch names it, with the node's own fatal line from its log."""
+    launch = tmp_path / "dies.launch"
+    launch.write_text('<launch><node pkg="agv_bringup" type="experiment_node" name="experiment" required="true"/>'
+                      '<node pkg="rosbag" type="record" name="recorder" args="-O %s /nothing"/></launch>'
+                      % (tmp_path / "x.bag"))
+    env = dict(os.environ, ROS_LOG_DIR=str(tmp_path / "log"))
+    code, watch, _ = runner.run_launch(runner.launch_command(str(launch), runner.free_port()), env,
+                                       str(tmp_path / "launch.log"), 120.0)
+    assert [(d.node, d.exit_code) for d in watch.fatal_deaths()] == [("experiment", 2)]
+    runner.report_failure(watch, code, str(tmp_path / "launch.log"))
+    out = capsys.readouterr().out
+    assert "FAILED: required node /experiment died (exit code 2)" in out and "missing parameter '/scenario'" in out
