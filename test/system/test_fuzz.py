@@ -7,9 +7,21 @@ checks the node's answer to it. Then: the node is still the same process (no res
 without roslaunch here), its answer to good input came, and it counted rejections (its summary
 line at shutdown "rejected inputs: ...", or the EKF's /diagnostics rejected_total).
 Writes results/faults/fuzz.json (one summary per node).
+
+Issue 20, finite is not plausible: ``test_absurd_input_into_a_running_team`` runs a short simulated
+experiment (its own master) while fuzz_attack.py publishes finite-but-absurd input into robot 1's
+topics (set_pose 1000 km away / zero quaternions, platform angles 1e30, phantom detections stamped
+1e5 s ahead and in the past, wheel ticks stamped within and beyond the future tolerance and older
+than the age limit, 20 000 landmark observations, 2 000 detections, a 4000 x 3000 image, a second
+cmd_vel publisher at 3.9 m/s, 30 rad/s), and asserts that robot 1 keeps localizing and driving
+sanely during and after: EKF error within 2x its normal value (its RMSE in the 4 s before the
+attacks, floored at 5 mm / 0.5 deg: the normal 1-3 mm is the truth's own scale), every command of
+its control node within the drive limits, the true motion within them too, no contact.
+Writes results/faults/fuzz_team.json.
 """
 import ast
 import json
+import math
 import os
 import re
 import signal
@@ -66,14 +78,15 @@ def master(tmp_path_factory):
     core = subprocess.Popen(["roscore", "-p", str(port)], env=env, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL, start_new_session=True)
     proxy = xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"])
-    for _ in range(150):
+    deadline = time.monotonic() + 60.0     # roscore's start-up took over 15 s on a loaded machine
+    while True:
         try:
             proxy.getSystemState("/fuzz")
             break
         except OSError:
+            if time.monotonic() > deadline:
+                raise RuntimeError("roscore did not come up on port %d" % port) from None
             time.sleep(0.1)
-    else:
-        raise RuntimeError("roscore did not come up on port %d" % port)
     proxy.setParam("/fuzz", "/use_sim_time", False)
     proxy.setParam("/fuzz", "/scenario", _load("agv_bringup/config/paper_experiment.yaml"))
     robot = _load("agv_bringup/config/robot.yaml")
@@ -201,3 +214,136 @@ def _record(summary):
     with open(path, "w") as f:
         json.dump({"seed": SEED, "nodes": [RESULTS[k] for k in NODES if k in RESULTS]}, f, indent=1)
         f.write("\n")
+
+
+# ----------------------------------------------------------------------------- a running team (issue 20)
+
+TEAM = {"attack_start": 10.0, "attack_end": 23.5, "end": 28.5, "launch_s": 33.0, "wall_limit_s": 300.0}
+ERROR_FLOOR_M, ERROR_FLOOR_RAD = 0.005, math.radians(0.5)
+
+
+def _master_up(uri):
+    try:
+        return xmlrpc.client.ServerProxy(uri).getPid("/test_fuzz")[0] == 1
+    except OSError:
+        return False
+
+
+@pytest.fixture(scope="module")
+def team_run(tmp_path_factory):
+    from agv_bringup.runner import stop_process_group
+    tmp = str(tmp_path_factory.mktemp("fuzz_team"))
+    port = free_port()
+    env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, ROS_HOME=tmp, ROS_IP="127.0.0.1")
+    env.pop("ROS_HOSTNAME", None)
+    env.pop("ROS_NAMESPACE", None)
+    out = os.path.join(tmp, "attack.json")
+    logs = [open(os.path.join(tmp, n), "w") for n in ("master.log", "launch.log", "attack.log")]
+    master = subprocess.Popen(["rosmaster", "--core", "-p", str(port)], env=env, stdout=logs[0],
+                              stderr=subprocess.STDOUT, start_new_session=True)
+    launch = attack = None
+    try:
+        t0 = time.monotonic()
+        while not _master_up(env["ROS_MASTER_URI"]):
+            assert time.monotonic() - t0 < 30.0, "rosmaster did not come up"
+            time.sleep(0.2)
+        launch = subprocess.Popen(["roslaunch", "-p", str(port), "agv_bringup", "sim_experiment.launch",
+                                   "duration:=%.1f" % TEAM["launch_s"], "record:=false"], env=env,
+                                  stdout=logs[1], stderr=subprocess.STDOUT, start_new_session=True)
+        attack = subprocess.Popen([sys.executable, os.path.join(HERE, "fuzz_attack.py"), "--out", out,
+                                   "--attack-start", str(TEAM["attack_start"]), "--attack-end",
+                                   str(TEAM["attack_end"]), "--end", str(TEAM["end"])], env=env,
+                                  stdout=logs[2], stderr=subprocess.STDOUT, start_new_session=True)
+        attack.wait(TEAM["wall_limit_s"])
+        assert os.path.exists(out), "fuzz_attack wrote no record; logs in %s" % tmp
+        with open(out) as f:
+            rec = json.load(f)
+        logs[1].flush()
+        with open(os.path.join(tmp, "launch.log")) as f:
+            rec["launch_log"] = f.read()
+        rec["log_dir"] = tmp
+        yield rec
+    finally:
+        for proc in (attack, launch):
+            if proc is not None:
+                stop_process_group(proc, 15.0)
+        os.killpg(master.pid, signal.SIGKILL)
+        for log in logs:
+            log.close()
+
+
+def _errors(odom, truth, t0_s, t1_s):
+    """(xy errors m, heading errors rad) of the odom samples stamped in [t0_s, t1_s] against the truth."""
+    import numpy as np
+    tr = np.asarray(truth, dtype=float)
+    od = np.asarray([o for o in odom if t0_s <= o[0] <= t1_s and tr[0, 0] <= o[0] <= tr[-1, 0]], dtype=float)
+    assert od.size, "no ekf/odom in [%.1f, %.1f] s" % (t0_s, t1_s)
+    x, y = np.interp(od[:, 0], tr[:, 0], tr[:, 1]), np.interp(od[:, 0], tr[:, 0], tr[:, 2])
+    th = np.interp(od[:, 0], tr[:, 0], np.unwrap(tr[:, 3]))
+    dth = np.angle(np.exp(1j * (od[:, 3] - th)))
+    return np.hypot(od[:, 1] - x, od[:, 2] - y), np.abs(dth)
+
+
+def _rms(values):
+    return float(math.sqrt(sum(v * v for v in values) / len(values)))
+
+
+def _true_motion(truth, t0_s, t1_s, window_s=0.2):
+    """Largest |v| (m/s) and |omega| (rad/s) of the truth over windows of window_s in [t0_s, t1_s]."""
+    import numpy as np
+    tr = np.asarray([t for t in truth if t0_s <= t[0] <= t1_s], dtype=float)
+    v_max = w_max = 0.0
+    j = 0
+    for i in range(len(tr)):
+        while j < len(tr) and tr[j, 0] - tr[i, 0] < window_s:
+            j += 1
+        if j >= len(tr):
+            break
+        dt = tr[j, 0] - tr[i, 0]
+        v_max = max(v_max, math.hypot(tr[j, 1] - tr[i, 1], tr[j, 2] - tr[i, 2]) / dt)
+        w_max = max(w_max, abs(math.remainder(tr[j, 3] - tr[i, 3], 2 * math.pi)) / dt)
+    return v_max, w_max
+
+
+def test_absurd_input_into_a_running_team(team_run):
+    rec = team_run
+    drive = _load("agv_bringup/config/robot.yaml")["drive"]
+    t_a, t_b, t_end = TEAM["attack_start"], TEAM["attack_end"], TEAM["end"]
+    names = [name for name, _ in rec["attacks"]]
+    import fuzz_attack
+    assert names == list(fuzz_attack.ATTACKS), "attacks not all run: %s (logs in %s)" % (names, rec["log_dir"])
+    xy_base, th_base = _errors(rec["odom"], rec["truth"], t_a - 4.0, t_a)
+    xy_att, th_att = _errors(rec["odom"], rec["truth"], t_a, t_b)
+    xy_after, th_after = _errors(rec["odom"], rec["truth"], t_b, t_end)
+    bound_xy = 2.0 * max(_rms(xy_base), ERROR_FLOOR_M)
+    bound_th = 2.0 * max(_rms(th_base), ERROR_FLOOR_RAD)
+    control = [c for c in rec["cmd_control"] if c[0] >= t_a - 4.0]
+    v_true, w_true = _true_motion(rec["truth"], t_a, t_end)
+    figures = {"ekf_rmse_before_m": _rms(xy_base), "ekf_rmse_during_m": _rms(xy_att),
+               "ekf_rmse_after_m": _rms(xy_after), "ekf_max_during_m": float(max(xy_att)),
+               "heading_rmse_before_deg": math.degrees(_rms(th_base)),
+               "heading_rmse_during_deg": math.degrees(_rms(th_att)),
+               "heading_rmse_after_deg": math.degrees(_rms(th_after)),
+               "bound_xy_m": bound_xy, "bound_heading_deg": math.degrees(bound_th),
+               "control_cmds": len(control), "foreign_cmds": len(rec["cmd_other"]),
+               "control_max_v_m_s": max(abs(c[1]) for c in control), "control_max_omega_rad_s":
+               max(abs(c[2]) for c in control), "true_max_v_m_s": v_true, "true_max_omega_rad_s": w_true,
+               "contacts": max([c for _, c in rec["contacts"]] or [0]), "attacks": rec["attacks"]}
+    out_dir = os.path.join(ROOT, "results", "faults")
+    os.makedirs(out_dir, exist_ok=True)
+    with open(os.path.join(out_dir, "fuzz_team.json"), "w") as f:
+        json.dump(figures, f, indent=1)
+    detail = "%s (logs in %s)" % (json.dumps({k: v for k, v in figures.items() if k != "attacks"}), rec["log_dir"])
+    assert rec["cmd_other"], "the second cmd_vel publisher was not seen: " + detail
+    assert "Traceback" not in rec["launch_log"], "a node logged a traceback: " + detail
+    assert _rms(xy_att) <= bound_xy and _rms(xy_after) <= bound_xy, "EKF position error grew: " + detail
+    assert _rms(th_att) <= bound_th and _rms(th_after) <= bound_th, "EKF heading error grew: " + detail
+    assert figures["control_max_v_m_s"] <= drive["max_v_m_s"] + 1e-6, detail
+    assert figures["control_max_omega_rad_s"] <= drive["max_omega_rad_s"] + 1e-6, detail
+    assert v_true <= 1.1 * drive["max_v_m_s"] and w_true <= 1.1 * drive["max_omega_rad_s"], (
+        "robot 1 moved faster than its drive limits: " + detail)
+    # and it obeys its own control node only: the intruder's 3.9 m/s, 30 rad/s (clamped to 0.25 m/s,
+    # 1.5 rad/s if it were obeyed) would show as motion beyond what the control node commanded
+    assert v_true <= figures["control_max_v_m_s"] + 0.05 and w_true <= figures["control_max_omega_rad_s"] + 0.3, (
+        "robot 1 moved beyond its control node's commands: " + detail)
+    assert figures["contacts"] == 0, "contact: " + detail
