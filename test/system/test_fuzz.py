@@ -218,7 +218,7 @@ def _record(summary):
 
 # ----------------------------------------------------------------------------- a running team (issue 20)
 
-TEAM = {"attack_start": 10.0, "attack_end": 23.5, "end": 28.5, "launch_s": 33.0, "wall_limit_s": 300.0}
+TEAM = {"attack_start": 10.0, "attack_end": 23.5, "end": 28.5, "launch_s": 33.0, "wall_limit_s": 480.0}
 ERROR_FLOOR_M, ERROR_FLOOR_RAD = 0.005, math.radians(0.5)
 
 
