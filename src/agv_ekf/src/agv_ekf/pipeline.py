@@ -62,7 +62,8 @@ class EkfPipeline:
                                "set_pose_accepted": 0, "set_pose_rejected": 0, "time_jumps": 0}
         for what, reasons in (("ticks", (plausibility.STAMP_FUTURE, plausibility.STAMP_OLD)),
                               ("landmark", (plausibility.STAMP_FUTURE, plausibility.STAMP_OLD, plausibility.TOO_LARGE)),
-                              ("set_pose", (plausibility.OUTSIDE_ARENA, plausibility.BAD_QUATERNION))):
+                              ("set_pose", (plausibility.OUTSIDE_ARENA, plausibility.BAD_QUATERNION,
+                                            plausibility.STAMP_FUTURE, plausibility.STAMP_OLD))):
             self.extra_counters.update({"%s_rejected_%s" % (what, r): 0 for r in reasons})
         self._start()
 
@@ -157,9 +158,16 @@ class EkfPipeline:
         self.localizer.counters["landmark_" + ekf_filter.ACCEPTED] += 1
         return ekf_filter.ACCEPTED
 
-    def on_set_pose(self, t_s, position, quaternion, covariance3):
+    def on_set_pose(self, t_s, position, quaternion, covariance3, now_s=None):
         """Re-initialise the filter (set_pose) at ``position`` (x, y) m heading the yaw of ``quaternion``
-        (x, y, z, w); t_s None or <= 0 means 'at the newest data'. Returns None when accepted, else why not."""
+        (x, y, z, w); t_s None or <= 0 means 'at the newest data'; ``now_s``: the node's clock (a stamp
+        beyond the stamp window is refused: a reset stamped ahead would make every later tick too old).
+        Returns None when accepted, else why not."""
+        if t_s is not None and t_s > 0.0 and now_s is not None and np.isfinite(t_s):
+            detail = self._implausible("set_pose", plausibility.stamp_problem(t_s, now_s, self.tolerances))
+            if detail is not None:
+                self.extra_counters["set_pose_rejected"] += 1
+                return detail
         if t_s is None or t_s <= 0.0:
             t_s = self.localizer.time_s if self.localizer.initialised else self.odom_time_s
         why = self._set_pose_problem(t_s, position, quaternion, covariance3)

@@ -140,7 +140,7 @@ class EkfNode:
             q, p = msg.pose.pose.orientation, msg.pose.pose.position
             with self.lock:
                 why = self.pipeline.on_set_pose(msg.header.stamp.to_sec(), (p.x, p.y), (q.x, q.y, q.z, q.w),
-                                                pose3_covariance(msg.pose.covariance))
+                                                pose3_covariance(msg.pose.covariance), now_s=rospy.get_time())
             if why is None:
                 rospy.loginfo("ekf: set_pose to (%.3f, %.3f) m, quaternion (%.3f, %.3f, %.3f, %.3f)",
                               p.x, p.y, q.x, q.y, q.z, q.w)

@@ -165,6 +165,10 @@ def test_set_pose_far_outside_the_arena_or_with_a_zero_quaternion_is_refused():
     assert p.output().x == pytest.approx(before)       # the node keeps what it had
     assert p.counters["set_pose_rejected_outside_arena"] == 1
     assert p.counters["set_pose_rejected_bad_quaternion"] == 2
+    # a good pose stamped 1e5 s ahead would reset the filter there and make every later tick too old
+    assert "stamp_future" in p.on_set_pose(1e5, (1.0, 1.0), quaternion_from_yaw(0.0), cov, now_s=0.2)
+    assert p.output().x == pytest.approx(before)
+    assert p.on_set_pose(0.18, (1.0, 1.0), quaternion_from_yaw(0.0), cov, now_s=0.2) is None
 
 
 def test_ticks_stamped_ahead_of_the_clock_cannot_lock_out_the_real_ones():
