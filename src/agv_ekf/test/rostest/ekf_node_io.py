@@ -36,7 +36,7 @@ class EkfNodeIO(unittest.TestCase):
         self.start = scenario_from_dict(rospy.get_param("/scenario")).robot(1).initial_pose
         self.step = int(round(SPEED / RATE_HZ / (2 * math.pi * drive.wheel_radius_m) * drive.ticks_per_revolution))
         self.step_m = self.step * 2 * math.pi * drive.wheel_radius_m / drive.ticks_per_revolution
-        deadline = rospy.Time.now() + rospy.Duration(10.0)
+        deadline = rospy.Time.now() + rospy.Duration(30.0)   # 10 s was not enough at load average 60
         # both directions connected before the first reading: on a loaded machine the odom link can
         # come up after the first few readings, which would lose their odom messages
         while (self.ticks.get_num_connections() == 0 or self.landmarks.get_num_connections() == 0
