@@ -26,7 +26,8 @@ import rospy
 from agv_msgs.msg import DeviceDetectionArray, LandmarkObservationArray
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry
-from std_msgs.msg import Float32, String
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
 
 from agv_common.transforms import yaw_from_quaternion
 
@@ -168,7 +169,7 @@ class Probe:
             out["master_error"] = str(err)
         rid = self.sched["observer"]
         self.fresh = []
-        rospy.Subscriber("/robot%d/platform/angle" % rid, Float32, lambda m: self.fresh.append(self.now()))
+        rospy.Subscriber("/robot%d/platform/joint_states" % rid, JointState, lambda m: self.fresh.append(self.now()))
         out["fresh_subscription_t"] = self.now()
 
     def dump_params(self):

@@ -35,15 +35,14 @@ def robot_inputs(ns):
     return {
         "hardware": [(ns + "cmd_vel", Twist), (ns + "cmd_vel_override", Twist), (ns + "platform/goal_angle", Float32),
                      ("/sim/world_state", Float64MultiArray)],
-        "aruco": [(ns + "camera/color/camera_info", CameraInfo), (ns + "platform/angle", Float32),
+        "aruco": [(ns + "camera/color/camera_info", CameraInfo), (ns + "platform/joint_states", JointState),
                   (ns + "ekf/odom", Odometry), (ns + "camera/color/image_raw", Image)],
         "ekf": [(ns + "wheel_ticks", WheelTicks), (ns + "aruco/landmarks", LandmarkObservationArray),
                 (ns + "set_pose", PoseWithCovarianceStamped)],
         "bt": [(ns + "ekf/odom", Odometry), (ns + "aruco/devices", DeviceDetectionArray),
-               (ns + "platform/angle", Float32)],
+               (ns + "platform/joint_states", JointState)],
         "control": [(ns + "ekf/odom", Odometry), (ns + "aruco/devices", DeviceDetectionArray),
                     ("/experiment/start", TimeMsg)] + [("/robot%d/ekf/odom" % i, Odometry) for i in (2, 3, 4)],
-        "relay": [(ns + "platform/angle", Float32)],
         "serial": [(ns + "platform/goal_angle", Float32)],
         "world": [("/sim/robot_state", Float64MultiArray)],
         "markers": [t for i in (1, 2, 3, 4) for t in (
@@ -102,6 +101,13 @@ def _vec(x):
     return Vector3(x, 0.0, 0.0)
 
 
+def joint_state(angle_rad):
+    """The platform's joint state as the firmware sends it: stamped when read."""
+    msg = JointState(name=["platform_joint"], position=[angle_rad])
+    msg.header.stamp = rospy.Time.now()
+    return msg
+
+
 def good_aruco(pubs, ns):
     from agv_common.config import robot_from_dict
     cam = robot_from_dict(rospy.get_param(ns + "robot")).camera
@@ -112,7 +118,7 @@ def good_aruco(pubs, ns):
 
     def feed():
         pubs[ns + "camera/color/camera_info"].publish(info)
-        pubs[ns + "platform/angle"].publish(Float32(0.1))
+        pubs[ns + "platform/joint_states"].publish(joint_state(0.1))
         img = Image(height=cam.height_px, width=cam.width_px, encoding="mono8", step=cam.width_px,
                     data=bytes([200]) * (cam.width_px * cam.height_px))
         img.header.stamp = rospy.Time.now()
@@ -149,7 +155,7 @@ def good_bt(pubs, ns):
 
     def feed():
         pubs[ns + "ekf/odom"].publish(odom(GOOD_X_M))
-        pubs[ns + "platform/angle"].publish(Float32(0.0))
+        pubs[ns + "platform/joint_states"].publish(joint_state(0.0))
 
     got = ans.wait(feed)
     return got is not None, "good odom and angle gave platform/goal_angle %s" % (got.data if got else None)
@@ -171,12 +177,6 @@ def good_control(pubs, ns):
     stopped = stop.wait(lambda: None)
     return stopped is not None, "good odom gave control/state (v %.3f, omega %.3f); after a future-stamped odom: %s" % (
         got.v, got.omega, "stopped" if stopped else "still driving")
-
-
-def good_relay(pubs, ns):
-    ans = Answer(ns + "joint_states", JointState, lambda m: len(m.position) == 1 and _near(m.position[0], 0.3))
-    got = ans.wait(lambda: pubs[ns + "platform/angle"].publish(Float32(0.3)))
-    return got is not None, "platform/angle 0.3 gave joint_states %s" % (list(got.position) if got else None)
 
 
 def good_world(pubs, ns):
@@ -203,13 +203,14 @@ def good_markers(pubs, ns):
 
 
 def good_serial(pubs, ns):
-    ans = Answer(ns + "platform/angle", Float32, lambda m: _near(m.data, 0.3, SERVO_TOLERANCE_RAD))
+    ans = Answer(ns + "platform/joint_states", JointState,
+                 lambda m: len(m.position) == 1 and _near(m.position[0], 0.3, SERVO_TOLERANCE_RAD))
     got = ans.wait(lambda: pubs[ns + "platform/goal_angle"].publish(Float32(0.3)), timeout_s=15.0)
-    return got is not None, "goal 0.3 rad brought the platform to %s rad" % (got.data if got else None)
+    return got is not None, "goal 0.3 rad brought the platform to %s rad" % (list(got.position) if got else None)
 
 
 GOOD = {"hardware": good_hardware, "aruco": good_aruco, "ekf": good_ekf, "bt": good_bt, "control": good_control,
-        "relay": good_relay, "world": good_world, "markers": good_markers,
+        "world": good_world, "markers": good_markers,
         "serial": good_serial}
 
 

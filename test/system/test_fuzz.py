@@ -51,8 +51,6 @@ NODES = {
     "ekf": ("agv_ekf", "ekf_node", "ekf", "/robot1", "agv_ekf/config/ekf.yaml"),
     "bt": ("agv_bt", "bt_node", "bt", "/robot1", "agv_bt/config/bt.yaml"),
     "control": ("agv_apf_control", "control_node", "control", "/robot1", "agv_apf_control/config/control.yaml"),
-    "relay": ("agv_bringup", "platform_joint_relay", "platform_joint_relay", "/robot1",
-              "agv_bringup/config/relay.yaml"),
     "markers": ("agv_bringup", "markers_node", "markers", "/", "agv_bringup/config/markers.yaml"),
     "serial": ("rotating_platform_arduino", "serial_node", "serial_node", "/robot1",
                "rotating_platform_arduino/config/platform.yaml"),

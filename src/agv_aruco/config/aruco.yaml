@@ -100,13 +100,14 @@ covariance:
   max_sigma_rad: 3.14
 
 timing:
-  angle_history_s: 2.0        # how much platform/angle history is kept to interpolate to the image stamp
-  angle_max_gap_s: 0.25       # an image further than this from any platform/angle sample: frame skipped, counted
+  angle_history_s: 2.0        # how much platform/joint_states history is kept to interpolate to the image stamp
+  angle_max_gap_s: 0.25       # an image further than this from any platform/joint_states sample: frame skipped, counted
   odom_max_age_s: 0.5         # ekf/odom older than this (vs. the image stamp): the `global` fields are not filled
   log_throttle_s: 5.0         # minimum time between two log lines of one kind
   stats_period_s: 30.0        # period of the info line with the frame and rejection counters
-  angle_latency_s: 0.03       # how far (s) the platform angle taken for an image may be off in time: platform/angle
-                              # has no stamp, so its samples are stamped on arrival (transport, clock step, 20 ms
-                              # sample period). A landmark fix's theta_p sigma is |platform rate| x this (README
-                              # "Platform motion"; make experiment: |heading error| / rate p90 0.031 s); 0 = off
+  angle_latency_s: 0.03       # FALLBACK only, for a platform/joint_states without stamp (zero header.stamp; the
+                              # firmware and the simulator stamp theta_p when the servo is read, and then it is 0):
+                              # such samples are stamped on arrival, so the angle taken for an image may be off in
+                              # time by this much (s; transport, 20 ms sample period). A landmark fix's theta_p
+                              # sigma is then |platform rate| x this (README "Platform motion"); 0 = off
   angle_rate_window_s: 0.1    # the platform rate is the larger |mean rate| over this window before and after the stamp

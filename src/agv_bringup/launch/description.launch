@@ -1,8 +1,8 @@
 <launch>
   <!-- Robot description of robot N in namespace /robotN:
        robot_state_publisher (URDF urdf/agv.urdf, tf_prefix robotN) publishes
-         robotN/base_link -> body, wheels, hexagon, platform_link (from joint_states), cube, camera frames;
-       platform_joint_relay turns platform/angle (std_msgs/Float32) into joint_states.
+         robotN/base_link -> body, wheels, hexagon, platform_link, cube, camera frames; platform_link turns with
+       platform/joint_states (sensor_msgs/JointState of platform_joint, stamped by the firmware or the simulator).
        The map -> robotN/odom -> robotN/base_link transforms come from the EKF, not from here. -->
   <arg name="robot_id" doc="robot number N: namespace robotN, TF prefix robotN/"/>
   <arg name="urdf" default="$(find agv_bringup)/urdf/agv.urdf" doc="plain URDF of the AGV"/>
@@ -12,9 +12,7 @@
     <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher" respawn="true" respawn_delay="1">
       <param name="tf_prefix" value="robot$(arg robot_id)"/>
       <param name="publish_frequency" value="20.0"/>
-    </node>
-    <node pkg="agv_bringup" type="platform_joint_relay" name="platform_joint_relay" respawn="true" respawn_delay="1">
-      <rosparam command="load" file="$(find agv_bringup)/config/relay.yaml"/>
+      <remap from="joint_states" to="platform/joint_states"/>
     </node>
   </group>
 </launch>

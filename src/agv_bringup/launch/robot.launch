@@ -1,6 +1,6 @@
 <launch>
   <!-- Everything of one robot N, in namespace /robotN (one file for every robot; include it once per robot).
-       Nodes: robot_state_publisher + platform_joint_relay (description.launch), aruco, ekf, bt,
+       Nodes: robot_state_publisher (description.launch), aruco, ekf, bt,
        control (moving robots only), and the hardware: agv_sim hardware (sim:=true; with hil:=true its
        servo is the firmware in simavr, rotating_platform_arduino/hil.launch) or, on a real robot
        (sim:=false), the platform's rosserial bridge serial_node on serial_port (platform.launch); bridge:=auto

@@ -42,7 +42,7 @@ landmark_max_view_angle_rad: 1.05   # angle between the diamond's normal and the
                                     # (about 60 deg: flatter views are not detected reliably); in (0, pi/2)
 servo_margin_rad: 0.05              # the needed platform angle lies this far inside the servo limits; >= 0
 
-platform_history_s: 2.0       # how much platform/angle history the node keeps to look up theta_p at an image's
+platform_history_s: 2.0       # how much platform/joint_states history the node keeps to look up theta_p at an image's
                               # stamp (the PID adds its correction to the angle the image was taken at); > 0
 
 pid:                          # platform PID of SPEC Sec. 8 on e = 0 - bearing, run once per new detection.

@@ -41,13 +41,13 @@ servo:                        # AX-12A beyond robot.yaml's servo section (agv_si
   feedback_noise_steps: 0     # +- raw steps of random feedback jitter
 hardware:                     # the per-robot hardware node
   ticks_rate_hz: 50.0         # wheel_ticks
-  angle_rate_hz: 50.0         # platform/angle (servo: model)
+  angle_rate_hz: 50.0         # platform/joint_states (servo: model)
   state_rate_hz: 100.0        # wall-clock mode: integration/state rate (sim time: every /clock tick)
   placement_std_xy_m: 0.03    # true start = scenario initial_pose + N(0, std): the scenario pose is not ground truth
   placement_std_theta_rad: 0.03
   seed: 1                     # robot N's random streams are seeded with seed * 1000 + N
   others_max_extrapolation_s: 0.5   # other robots are extrapolated from their last state at most this long
-  servo: model                # model | external (a real firmware / simavr HIL publishes platform/angle)
+  servo: model                # model | external (a real firmware / simavr HIL publishes platform/joint_states)
   image_encoding: mono8       # mono8 | bgr8
   cmd_reject_factor: 10.0     # cmd_vel with |v| or |omega| beyond 10x what the wheels reach (0.4 m/s -> 4 m/s, 33 rad/s) is
                               # malformed: rejected and counted like NaN (the previous command holds); below, it is clamped

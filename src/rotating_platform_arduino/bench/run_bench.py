@@ -82,6 +82,7 @@ def goal_to_feedback_ms():
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, preexec_fn=os.setsid)
     try:
         import rospy
+        from sensor_msgs.msg import JointState
         from std_msgs.msg import Float32
         time.sleep(3.0)
         rospy.init_node("firmware_bench", anonymous=True, disable_signals=True)
@@ -89,18 +90,18 @@ def goal_to_feedback_ms():
 
         def on_angle(msg):
             now = time.time()
-            state["last"] = msg.data
-            if state["t_goal"] is not None and (msg.data - state["start"]) * state["dir"] > 1e-3:
+            state["last"] = angle = msg.position[0]
+            if state["t_goal"] is not None and (angle - state["start"]) * state["dir"] > 1e-3:
                 state["lat"].append(1000.0 * (now - state["t_goal"]))
                 state["t_goal"] = None
 
-        rospy.Subscriber("/robot1/platform/angle", Float32, on_angle, queue_size=100)
+        rospy.Subscriber("/robot1/platform/joint_states", JointState, on_angle, queue_size=100)
         pub = rospy.Publisher("/robot1/platform/goal_angle", Float32, queue_size=10)
         end = time.time() + 30.0
         while state["last"] is None and time.time() < end:
             time.sleep(0.05)
         if state["last"] is None:
-            raise RuntimeError("no platform/angle from the HIL chain")
+            raise RuntimeError("no platform/joint_states from the HIL chain")
         time.sleep(1.0)
         for i in range(LATENCY_STEPS):
             target = STEP_RAD if i % 2 == 0 else 0.0

@@ -1,5 +1,5 @@
 <!-- The rosserial host bridge for the platform firmware. Include inside <group ns="robotN">:
-     topics platform/goal_angle and platform/angle then live under /robotN.
+     topics platform/goal_angle and platform/joint_states then live under /robotN.
      bridge: auto = rosserial_python serial_node.py when installed, else ours; ours; rosserial_python. -->
 <launch>
   <arg name="port" default="/dev/ttyACM0"/>

@@ -53,8 +53,8 @@ class AngleHistory:
         return max(rates, default=0.0)
 
     def timing_sigma(self, t_s, latency_s, window_s, max_gap_s):
-        """Standard deviation (rad) of theta_p at ``t_s`` from its timing: platform/angle carries no
-        stamp, so a sample's time is known to ``latency_s``; while the platform turns that is
+        """Standard deviation (rad) of theta_p at ``t_s`` from its timing: a platform/joint_states sample
+        without stamp (stamped on arrival) has its time known to ``latency_s``; while the platform turns that is
         ``latency_s`` x |rate| (0 while it stands still)."""
         return latency_s * self.rate(t_s, window_s, max_gap_s)
 

@@ -1,6 +1,7 @@
 """aruco_node: the ROS adapter of agv_aruco (the only module importing rospy and messages).
 
-Subscribes camera/color/image_raw, camera/color/camera_info, platform/angle, ekf/odom; publishes
+Subscribes camera/color/image_raw, camera/color/camera_info, platform/joint_states (the stamped
+platform angle, agv_common.platform_joint), ekf/odom; publishes
 aruco/devices and aruco/landmarks for every processed frame (empty arrays when nothing is seen)
 and aruco/debug_image only while someone subscribes. Only the newest frame is processed
 (queue_size=1); skipped and rejected frames are counted and reported in throttled logs.
@@ -17,10 +18,9 @@ from agv_msgs.msg import DeviceDetection, DeviceDetectionArray, LandmarkObservat
 from agv_msgs.msg import MarkerObservation
 from geometry_msgs.msg import Point, Pose2D
 from nav_msgs.msg import Odometry
-from sensor_msgs.msg import CameraInfo, Image
-from std_msgs.msg import Float32
+from sensor_msgs.msg import CameraInfo, Image, JointState
 
-from agv_common import plausibility
+from agv_common import platform_joint, plausibility
 from agv_common.config import ConfigError, robot_from_dict, robot_name, scenario_from_dict
 from agv_common.transforms import yaw_from_quaternion
 
@@ -72,6 +72,7 @@ class ArucoNode:
         self.base_frame = robot_name(self.robot_id) + "/base_link"
         self.pipeline = VisionPipeline(self.params, self.robot_id, self.hardware, self.scenario)
         self.angles = AngleHistory(self.params.timing.angle_history_s)
+        self.angles_unstamped = False     # a platform/joint_states without stamp: stamped on arrival (fallback)
         self.camera_info = None
         self.camera = None        # (key of camera_info's model fields, (K, D, rectifier) or the ImageError)
         self.odom = None          # (stamp s, (x, y, theta))
@@ -81,7 +82,7 @@ class ArucoNode:
         self.pub_landmarks = rospy.Publisher("aruco/landmarks", LandmarkObservationArray, queue_size=5)
         self.pub_debug = rospy.Publisher("aruco/debug_image", Image, queue_size=1)
         rospy.Subscriber("camera/color/camera_info", CameraInfo, self.on_camera_info, queue_size=1)
-        rospy.Subscriber("platform/angle", Float32, self.on_angle, queue_size=50)
+        rospy.Subscriber(platform_joint.TOPIC, JointState, self.on_angle, queue_size=50)
         rospy.Subscriber("ekf/odom", Odometry, self.on_odom, queue_size=5)
         rospy.Subscriber("camera/color/image_raw", Image, self.on_image, queue_size=1, buff_size=2 ** 24,
                          tcp_nodelay=True)
@@ -99,18 +100,27 @@ class ArucoNode:
         self.camera_info = msg
 
     def on_angle(self, msg):
-        stamp = rospy.get_time()
-        problem = plausibility.platform_angle_problem(float(msg.data), self.bounds)
+        """A platform joint state at its own stamp (the time the servo was read); one without a stamp at
+        its arrival, and then the timing fallback ``timing.angle_latency_s`` applies (README)."""
+        angle = platform_joint.angle_from(msg.name, msg.position)
+        unstamped = msg.header.stamp.is_zero()
+        stamp = rospy.get_time() if unstamped else msg.header.stamp.to_sec()
+        problem = None if isinstance(angle, str) else plausibility.platform_angle_problem(angle, self.bounds)
         if problem is not None:   # a finite 1e30 would make every fix agree on a wrong heading (issue 20)
             reason = "platform_angle_" + problem[0]
             self.counts[reason] += 1
-            rospy.logwarn_throttle(self.params.timing.log_throttle_s, "aruco_node: platform/angle ignored: %s "
-                                   "[%d so far]" % (problem[1], self.counts[reason]))
+            rospy.logwarn_throttle(self.params.timing.log_throttle_s, "aruco_node: %s ignored: %s [%d so far]"
+                                   % (platform_joint.TOPIC, problem[1], self.counts[reason]))
             return
-        if not self.angles.add(stamp, float(msg.data)):
+        if isinstance(angle, str) or not self.angles.add(stamp, angle):
             self.counts["bad_platform_angle"] += 1
-            rospy.logwarn_throttle(self.params.timing.log_throttle_s,
-                                   "aruco_node: platform/angle %r ignored (not finite or out of order)" % msg.data)
+            rospy.logwarn_throttle(self.params.timing.log_throttle_s, "aruco_node: %s ignored (%s)" % (
+                platform_joint.TOPIC, angle if isinstance(angle, str) else "out of order"))
+            return
+        if unstamped and not self.angles_unstamped:
+            rospy.logwarn("aruco_node: %s without stamps: stamped on arrival, timing.angle_latency_s %.3f s applies"
+                          % (platform_joint.TOPIC, self.params.timing.angle_latency_s))
+        self.angles_unstamped = unstamped
 
     def on_odom(self, msg):
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
@@ -187,10 +197,10 @@ class ArucoNode:
         t_image = rospy.get_time() if stamp == 0.0 else stamp
         theta_p = self.angles.at(t_image, timing.angle_max_gap_s)
         if theta_p is None:
-            self.reject("no_platform_angle", "no platform/angle near the image stamp %.3f" % stamp)
+            self.reject("no_platform_angle", "no %s near the image stamp %.3f" % (platform_joint.TOPIC, stamp))
             return
-        theta_p_sigma = self.angles.timing_sigma(t_image, timing.angle_latency_s, timing.angle_rate_window_s,
-                                                 timing.angle_max_gap_s)
+        latency_s = timing.angle_latency_s if self.angles_unstamped else 0.0    # stamped samples: exact timing
+        theta_p_sigma = self.angles.timing_sigma(t_image, latency_s, timing.angle_rate_window_s, timing.angle_max_gap_s)
         result = self.pipeline.process(gray, K, D, theta_p, self.ekf_pose(stamp), theta_p_sigma_rad=theta_p_sigma)
         self.counts.update(result.rejections)
         self.counts["processed"] += 1

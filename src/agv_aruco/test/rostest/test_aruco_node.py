@@ -9,8 +9,7 @@ import rospy
 import rostest
 from agv_msgs.msg import DeviceDetectionArray, LandmarkObservationArray
 from nav_msgs.msg import Odometry
-from sensor_msgs.msg import CameraInfo, Image
-from std_msgs.msg import Float32
+from sensor_msgs.msg import CameraInfo, Image, JointState
 
 from agv_common.config import robot_from_dict, scenario_from_dict
 from agv_common.transforms import quaternion_from_yaw, relative2d
@@ -31,7 +30,7 @@ class ArucoNodeTest(unittest.TestCase):
         cls.devices, cls.landmarks, cls.debug = [], [], []
         cls.pub_image = rospy.Publisher("camera/color/image_raw", Image, queue_size=1)
         cls.pub_info = rospy.Publisher("camera/color/camera_info", CameraInfo, queue_size=1, latch=True)
-        cls.pub_angle = rospy.Publisher("platform/angle", Float32, queue_size=10)
+        cls.pub_angle = rospy.Publisher("platform/joint_states", JointState, queue_size=10)
         cls.pub_odom = rospy.Publisher("ekf/odom", Odometry, queue_size=1)
         rospy.Subscriber("aruco/devices", DeviceDetectionArray, cls.store(cls.devices))
         rospy.Subscriber("aruco/landmarks", LandmarkObservationArray, cls.store(cls.landmarks))
@@ -59,7 +58,9 @@ class ArucoNodeTest(unittest.TestCase):
 
     @classmethod
     def on_timer(cls, _event):
-        cls.pub_angle.publish(Float32(THETA_P))
+        angle = JointState(name=["platform_joint"], position=[THETA_P])
+        angle.header.stamp = rospy.Time.now()     # as the firmware: the time of the servo reading
+        cls.pub_angle.publish(angle)
         odom = Odometry()
         odom.header.stamp, odom.header.frame_id = rospy.Time.now(), "map"
         odom.pose.pose.position.x, odom.pose.pose.position.y = OBSERVER[0], OBSERVER[1]

@@ -9,7 +9,6 @@ Small nodes, one ``main(kind)``:
   every control node then commands zero and holds.
 - ``watchdog``: a real robot's driver topics; an error naming each one silent after ``~timeout_s``.
 - ``base_adapter``: a lab base driver's JointState or Odometry -> ``wheel_ticks`` (agv_bringup.base_adapter).
-- ``relay``: ``platform/angle`` (std_msgs/Float32, rad) -> ``joint_states`` (platform_joint).
 - ``markers``: ``/viz/markers`` (visualization_msgs/MarkerArray) for rviz: APF activation
   circles, EKF / ground-truth / virtual paths, virtual robots, detected devices.
 """
@@ -21,7 +20,7 @@ import rospy
 from geometry_msgs.msg import Point, PoseStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
-from std_msgs.msg import ColorRGBA, Float32
+from std_msgs.msg import ColorRGBA
 from std_msgs.msg import Time as TimeMsg
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -29,7 +28,6 @@ from agv_common import config
 from agv_common.transforms import quaternion_from_yaw, yaw_from_quaternion
 
 from agv_bringup import base_adapter, launch_gen, progress, readiness, viz
-from agv_bringup.urdf_model import revolute_limits
 
 from agv_msgs.msg import DeviceDetectionArray, WheelTicks
 
@@ -267,41 +265,6 @@ class BaseAdapterNode:
         self.pub.publish(msg)
 
 
-# ----------------------------------------------------------------------------- relay
-
-class RelayNode:
-    """platform/angle -> joint_states, so robot_state_publisher turns the platform in TF.
-
-    Angles that are not finite or lie outside the URDF joint's limits (widened by
-    ``~limit_margin_rad`` for the servo's quantized feedback) are rejected and counted."""
-
-    def __init__(self):
-        p = _private("platform_joint_relay")
-        self.joint_name = str(config._get(p, "joint_name", "relay"))
-        self.throttle_s = config._positive(p, "log_throttle_s", "relay")
-        margin = config._get(p, "limit_margin_rad", "relay", float)
-        try:
-            lower, upper = revolute_limits(_param("robot_description", "the URDF"), self.joint_name)
-        except Exception as err:  # noqa: BLE001 - a parse error of the URDF text is reported, not raised raw
-            raise config.ConfigError("platform_joint_relay: %s" % err) from err
-        self.limits_rad = (lower - margin, upper + margin)
-        self.rejected = 0
-        self.pub = rospy.Publisher("joint_states", JointState, queue_size=10)
-        self.sub = rospy.Subscriber("platform/angle", Float32, self.on_angle, queue_size=10)
-
-    def on_angle(self, msg):
-        angle = float(getattr(msg, "data", float("nan")))
-        lower, upper = self.limits_rad
-        if not math.isfinite(angle) or not lower <= angle <= upper:
-            self.rejected += 1
-            rospy.logwarn_throttle(self.throttle_s, "platform/angle %r rejected (not finite or outside the joint's "
-                                   "[%.3f, %.3f] rad); %d rejected so far", angle, lower, upper, self.rejected)
-            return
-        js = JointState(name=[self.joint_name], position=[angle])
-        js.header.stamp = rospy.Time.now()
-        self.pub.publish(js)
-
-
 # ----------------------------------------------------------------------------- markers
 
 class RobotViz:
@@ -447,7 +410,7 @@ PALETTE = ((0.12, 0.47, 0.71, 1.0), (1.0, 0.5, 0.05, 1.0), (0.17, 0.63, 0.17, 1.
 
 # ----------------------------------------------------------------------------- entry point
 
-NODES = {"experiment": ("experiment_node", ExperimentNode), "relay": ("platform_joint_relay", RelayNode),
+NODES = {"experiment": ("experiment_node", ExperimentNode),
          "markers": ("markers_node", MarkersNode), "start": ("start_tool", StartTool), "stop": ("stop_tool", StopTool),
          "watchdog": ("driver_watchdog", WatchdogNode), "base_adapter": ("base_adapter", BaseAdapterNode)}
 TOOLS = ("experiment", "start", "stop")     # run() to the end; the others spin

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The relay, experiment and markers nodes of agv_bringup, driven by fake messages and a fake /clock."""
+"""The experiment and markers nodes of agv_bringup, driven by fake messages and a fake /clock."""
 import math
 import sys
 import threading
@@ -10,8 +10,6 @@ import rosgraph_msgs.msg
 import rospy
 import rostest
 from nav_msgs.msg import Odometry
-from sensor_msgs.msg import JointState
-from std_msgs.msg import Float32
 from std_msgs.msg import Time as TimeMsg
 from visualization_msgs.msg import MarkerArray
 
@@ -44,22 +42,6 @@ class BringupNodes(unittest.TestCase):
         while time.monotonic() < deadline and not predicate():
             time.sleep(0.05)
         return predicate()
-
-    def test_relay_turns_angles_into_joint_states_and_rejects_nan_and_out_of_range(self):
-        got = []
-        sub = rospy.Subscriber("/robot1/joint_states", JointState, got.append)
-        pub = rospy.Publisher("/robot1/platform/angle", Float32, queue_size=10)
-        self.assertTrue(self.wait_for(lambda: pub.get_num_connections() > 0))
-        pub.publish(Float32(float("nan")))
-        pub.publish(Float32(3e38))
-        pub.publish(Float32(-2.7))          # beyond the URDF's -2.618 rad limit plus the 0.05 rad margin
-        pub.publish(Float32(0.625))
-        self.assertTrue(self.wait_for(lambda: len(got) > 0))
-        time.sleep(0.3)
-        self.assertEqual(len(got), 1)                    # the NaN and the out-of-range angles produced nothing
-        self.assertEqual(got[0].name, ["platform_joint"])
-        self.assertAlmostEqual(got[0].position[0], 0.625, places=6)
-        sub.unregister()
 
     def test_start_signal_at_the_scenarios_start_time(self):
         got = []

@@ -11,7 +11,7 @@ import rostest
 import tf2_ros
 import yaml
 from geometry_msgs.msg import TransformStamped
-from std_msgs.msg import Float32
+from sensor_msgs.msg import JointState
 
 from agv_common.transforms import T_from_pose2d, quaternion_from_yaw
 
@@ -54,7 +54,8 @@ class TwoTrees(unittest.TestCase):
             transforms.append(_tf("map", "robot%d/odom" % rid, (0.0, 0.0, 0.0)))
             transforms.append(_tf("robot%d/odom" % rid, "robot%d/base_link" % rid, base))
         cls.static.sendTransform(transforms)
-        cls.pubs = {rid: rospy.Publisher("/robot%d/platform/angle" % rid, Float32, queue_size=1) for rid in BASES}
+        cls.pubs = {rid: rospy.Publisher("/robot%d/platform/joint_states" % rid, JointState,
+                                    queue_size=1) for rid in BASES}
         cls.timer = rospy.Timer(rospy.Duration(0.05), cls.publish_angles)
         cls.buffer = tf2_ros.Buffer()
         cls.listener = tf2_ros.TransformListener(cls.buffer)
@@ -63,7 +64,9 @@ class TwoTrees(unittest.TestCase):
     @classmethod
     def publish_angles(cls, _event):
         for rid, pub in cls.pubs.items():
-            pub.publish(Float32(PLATFORM[rid]))
+            joint = JointState(name=["platform_joint"], position=[PLATFORM[rid]])
+            joint.header.stamp = rospy.Time.now()
+            pub.publish(joint)
 
     def lookup(self, target, source):
         return self.buffer.lookup_transform(target, source, rospy.Time(0), rospy.Duration(20.0))

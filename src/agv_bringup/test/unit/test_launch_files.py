@@ -53,7 +53,7 @@ def _roslaunch(*argv, package_path=None):
 def test_real_robot_launch_has_the_fixed_node_names():
     nodes = _roslaunch("--nodes", os.path.join(LAUNCH, "robot.launch"), "robot_id:=2", "sim:=false",
                        "camera:=none").split()
-    assert sorted(nodes) == sorted("/robot2/" + n for n in ("robot_state_publisher", "platform_joint_relay",
+    assert sorted(nodes) == sorted("/robot2/" + n for n in ("robot_state_publisher",
                                                             "serial_node", "aruco", "ekf", "bt", "control",
                                                             "driver_watchdog"))
     static = _roslaunch("--nodes", os.path.join(LAUNCH, "robot.launch"), "robot_id:=4", "sim:=false",
@@ -83,7 +83,6 @@ def test_robot_launch_parameters():
     assert params["/robot3/robot_state_publisher/tf_prefix"] == "robot3"
     assert params["/robot3/serial_node/port"] == "/dev/ttyUSB7"
     assert not any(key.startswith("/scenario") for key in params)      # robots never write /scenario
-    assert params["/robot3/platform_joint_relay/joint_name"] == "platform_joint"
     assert "<robot name=\"agv\">" in params["/robot3/robot_description"]
 
 
@@ -104,7 +103,7 @@ def test_hil_robot_uses_the_firmware_for_the_platform():
 def test_the_labs_driver_launch_is_included_in_the_robots_namespace(tmp_path):
     drivers = tmp_path / "lab_drivers.launch"
     drivers.write_text('<launch><arg name="robot_id"/>'
-                       '<node pkg="agv_bringup" type="platform_joint_relay" name="camera_$(arg robot_id)"/></launch>')
+                       '<node pkg="agv_bringup" type="base_adapter" name="camera_$(arg robot_id)"/></launch>')
     nodes = _roslaunch("--nodes", os.path.join(LAUNCH, "robot.launch"), "robot_id:=2", "sim:=false", "camera:=none",
                        "drivers_launch:=%s" % drivers).split()
     assert "/robot2/camera_2" in nodes

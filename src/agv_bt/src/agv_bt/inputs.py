@@ -11,7 +11,7 @@ tree's leaves only read them through their own blackboard clients. All keys live
 | ``pose_sigma_m`` | float or None | ``ekf/odom`` | largest std of the EKF position, m (the landmark phase's need) |
 | ``tracker`` | agv_apf_control RobotTracker | ``aruco/devices`` | every other robot seen, a Kalman filter each (risk) |
 | ``own_motion`` | risk.OwnMotion | ``/experiment/start``, ``ekf/odom`` | this robot's planned displacement (risk) |
-| ``platform_angle_rad`` | float or None | ``platform/angle`` | measured theta_p, rad |
+| ``platform_angle_rad`` | float or None | ``platform/joint_states`` | measured theta_p, rad |
 | ``sightings`` | dict robot_id -> DeviceSighting | ``aruco/devices`` | last sighting of each other robot |
 | ``goal_angle_rad`` | float or None | the running action | platform goal to publish, rad |
 | ``active`` | str | the running action | its name (published on ``bt/active``) |

@@ -1,8 +1,8 @@
 """``bt_node``: the perception tree of one robot on ROS (the only module of agv_bt importing rospy).
 
-Subscribes ``ekf/odom`` (pose, its covariance, its twist), ``aruco/devices``, ``platform/angle``
-(relative names, in the robot's namespace) and ``/experiment/start`` (std_msgs/Time, latched: when
-this robot's virtual leader leaves, for the risk policy's own plan) and writes them to the tree's
+Subscribes ``ekf/odom`` (pose, its covariance, its twist), ``aruco/devices``, ``platform/joint_states``
+(the stamped platform angle, agv_common.platform_joint; relative names, in the robot's namespace) and
+``/experiment/start`` (std_msgs/Time, latched: when this robot's virtual leader leaves, for the risk policy's own plan) and writes them to the tree's
 blackboard; ticks the tree at ``~tick_rate_hz`` and
 publishes ``platform/goal_angle`` (std_msgs/Float32, every tick) and ``bt/active``
 (std_msgs/String, latched, on change). Reads ``/scenario`` (landmarks, robot ids, this robot's
@@ -21,8 +21,11 @@ import numpy as np
 import rospy
 from agv_msgs.msg import DeviceDetectionArray
 from nav_msgs.msg import Odometry
+from sensor_msgs.msg import JointState
 from std_msgs.msg import Float32, String
 from std_msgs.msg import Time as TimeMsg
+
+from agv_common import platform_joint
 
 from agv_bt.inputs import AngleHistory, DeviceSighting
 from agv_apf_control.robot_tracker import compose_covariance, largest_sigma_m
@@ -65,7 +68,7 @@ class BtNode:
         self.active_pub = rospy.Publisher("bt/active", String, queue_size=1, latch=True)
         rospy.Subscriber("ekf/odom", Odometry, self.on_odom, queue_size=1)
         rospy.Subscriber("aruco/devices", DeviceDetectionArray, self.on_devices, queue_size=5)
-        rospy.Subscriber("platform/angle", Float32, self.on_platform_angle, queue_size=5)
+        rospy.Subscriber(platform_joint.TOPIC, JointState, self.on_platform_angle, queue_size=5)
         rospy.Subscriber("/experiment/start", TimeMsg, self.on_start, queue_size=1)
         self.timer = rospy.Timer(rospy.Duration(self.params.tick_period_s), self.on_tick)
         rospy.loginfo("bt: robot %d, ticking at %.1f Hz, %d landmarks, other robots %s, target policy %s",
@@ -107,16 +110,19 @@ class BtNode:
             self.tree.inputs.set_own_motion(OwnMotion(self.plan, msg.data.to_sec()))
 
     def on_platform_angle(self, msg):
-        if not math.isfinite(msg.data):
-            self.reject("platform_angle_nan")
+        """theta_p at its stamp (the time the servo was read; arrival time when unstamped)."""
+        angle = platform_joint.angle_from(msg.name, msg.position)
+        if isinstance(angle, str):
+            self.reject("platform_angle", angle)
             return
-        problem = plausibility.platform_angle_problem(msg.data, self.bounds)
+        problem = plausibility.platform_angle_problem(angle, self.bounds)
         if problem is not None:
             self.reject("platform_angle_" + problem[0], problem[1])
             return
+        stamp = rospy.get_time() if msg.header.stamp.is_zero() else msg.header.stamp.to_sec()
         with self.lock:
-            self.history.add(rospy.get_time(), msg.data)
-            self.tree.inputs.set_platform_angle(msg.data)
+            self.history.add(stamp, angle)
+            self.tree.inputs.set_platform_angle(angle)
 
     def on_devices(self, msg):
         now = rospy.get_time()

@@ -18,6 +18,7 @@ import rospy
 import rostest
 from agv_msgs.msg import DeviceDetection, DeviceDetectionArray
 from nav_msgs.msg import Odometry
+from sensor_msgs.msg import JointState
 from std_msgs.msg import Float32, String
 
 LANDMARK_1_RAD = math.atan2(1.8, 0.1)
@@ -37,7 +38,7 @@ class TestBtNode(unittest.TestCase):
         rospy.Subscriber("bt/active", String, self.on_active)
         rospy.Subscriber("platform/goal_angle", Float32, self.on_goal)
         self.odom_pub = rospy.Publisher("ekf/odom", Odometry, queue_size=5)
-        self.angle_pub = rospy.Publisher("platform/angle", Float32, queue_size=5)
+        self.angle_pub = rospy.Publisher("platform/joint_states", JointState, queue_size=5)
         self.devices_pub = rospy.Publisher("aruco/devices", DeviceDetectionArray, queue_size=5)
 
     def on_active(self, msg):
@@ -58,8 +59,10 @@ class TestBtNode(unittest.TestCase):
         odom.pose.pose.position.y = 1.2
         odom.pose.pose.orientation.w = 1.0
         self.odom_pub.publish(odom)
-        self.angle_pub.publish(Float32(THETA_P_RAD))
-        self.angle_pub.publish(Float32(1e30))
+        for value in (THETA_P_RAD, 1e30):        # 1e30: outside the servo range, refused
+            angle = JointState(name=["platform_joint"], position=[value])
+            angle.header.stamp = rospy.Time.now()
+            self.angle_pub.publish(angle)
         with self.lock:
             stop = self.stop_devices_at
         devices = DeviceDetectionArray()

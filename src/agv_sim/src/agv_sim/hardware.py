@@ -114,7 +114,7 @@ class SimRobot:
         self.servo.set_goal(goal_rad)
 
     def set_external_angle(self, theta_rad):
-        """servo: external - the firmware's platform/angle is the true platform angle."""
+        """servo: external - the firmware's platform/joint_states is the true platform angle."""
         self.servo.theta_rad = float(theta_rad)
 
     def set_occlusions(self, occlusions):

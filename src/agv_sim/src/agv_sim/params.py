@@ -67,13 +67,13 @@ class ServoParams:
 class HardwareParams:
     """The per-robot hardware node's rates and start-up (hardware node)."""
     ticks_rate_hz: float = 50.0         # wheel_ticks
-    angle_rate_hz: float = 50.0         # platform/angle (servo: model only)
+    angle_rate_hz: float = 50.0         # platform/joint_states (servo: model only)
     state_rate_hz: float = 100.0        # own true state to the world node (wall-clock mode)
     placement_std_xy_m: float = 0.03    # true start = scenario initial_pose + N(0, std)
     placement_std_theta_rad: float = 0.03
     seed: int = 1                       # all randomness of robot N uses seed * 1000 + N
     others_max_extrapolation_s: float = 0.5   # others' last known state is extrapolated at most this long
-    servo: str = "model"                # model | external (real firmware publishes platform/angle)
+    servo: str = "model"                # model | external (real firmware publishes platform/joint_states)
     image_encoding: str = "mono8"       # mono8 | bgr8
     cmd_reject_factor: float = 10.0     # cmd_vel beyond this many times the wheels' reach is malformed: rejected
     cmd_sources: Tuple[str, ...] = ("control",)   # nodes allowed on cmd_vel (relative: in the robot's namespace)

@@ -3,10 +3,10 @@
 hardware node (``agv_sim/hardware_node``, name ``hardware``, in ``/robotN``):
   subscribes ``cmd_vel`` (obeyed only from ``~hardware/cmd_sources``, the robot's control node, by the
   publisher's caller id), ``cmd_vel_override`` (the operator's mux input, priority; agv_sim.command),
-  ``platform/goal_angle`` (``~hardware/servo: model``) or ``platform/angle``
+  ``platform/goal_angle`` (``~hardware/servo: model``) or ``platform/joint_states``
   (``external``: a real firmware drives the platform), ``/sim/world_state``, ``/clock`` (sim time);
   and ``/sim/occlusions`` (JSON, agv_sim.occlusion: landmarks/robots hidden from the cameras, for fault tests);
-  publishes ``wheel_ticks``, ``platform/angle`` (model only), ``camera/color/image_raw``,
+  publishes ``wheel_ticks``, ``platform/joint_states`` (model only), ``camera/color/image_raw``,
   ``camera/color/camera_info``, ``/sim/robot_state`` (its true state, for the world node only).
 world node (``agv_sim/world_node``, name ``/sim_world``):
   publishes ``/clock`` (``/use_sim_time`` true), ``/vrpn_client_node/robotN/pose``, ``/sim/world_state``,
@@ -22,12 +22,12 @@ import numpy as np
 import rospy
 from geometry_msgs.msg import PoseStamped, Twist
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import CameraInfo, Image
+from sensor_msgs.msg import CameraInfo, Image, JointState
 from std_msgs.msg import Float32, Float64MultiArray, Int32, MultiArrayDimension, String
 
 from agv_msgs.msg import WheelTicks
 
-from agv_common import config, plausibility
+from agv_common import config, platform_joint, plausibility
 from agv_common.transforms import quaternion_from_yaw
 
 from agv_sim import command
@@ -157,14 +157,15 @@ class HardwareNode:
     def _make_io(self):
         hp = self.params.hardware
         self.pub_ticks = rospy.Publisher("wheel_ticks", WheelTicks, queue_size=10)
-        self.pub_angle = None if hp.servo == "external" else rospy.Publisher("platform/angle", Float32, queue_size=10)
+        self.pub_joint = (None if hp.servo == "external"
+                          else rospy.Publisher(platform_joint.TOPIC, JointState, queue_size=10))
         self.pub_image = rospy.Publisher("camera/color/image_raw", Image, queue_size=2)
         self.pub_info = rospy.Publisher("camera/color/camera_info", CameraInfo, queue_size=2)
         self.pub_state = step_publisher(ROBOT_STATE_TOPIC, Float64MultiArray, self.sim_time)
         rospy.Subscriber(command.CONTROL, Twist, self.on_cmd_vel, callback_args=command.CONTROL, queue_size=10)
         rospy.Subscriber(command.OVERRIDE, Twist, self.on_cmd_vel, callback_args=command.OVERRIDE, queue_size=10)
         if hp.servo == "external":
-            rospy.Subscriber("platform/angle", Float32, self.on_external_angle, queue_size=10)
+            rospy.Subscriber(platform_joint.TOPIC, JointState, self.on_external_angle, queue_size=10)
         else:
             rospy.Subscriber("platform/goal_angle", Float32, self.on_goal_angle, queue_size=10)
         rospy.Subscriber(WORLD_STATE_TOPIC, Float64MultiArray, self.on_world_state, queue_size=10, tcp_nodelay=True)
@@ -206,11 +207,13 @@ class HardwareNode:
     def on_external_angle(self, msg):
         s = self.hardware.servo
         lo, hi = np.radians(s.min_angle_deg) - s.rad_per_step, np.radians(s.max_angle_deg) + s.rad_per_step
-        if not _finite(msg.data) or not lo <= msg.data <= hi:
-            self.rejections.reject("platform/angle", "outside the servo range: %r" % msg.data)
+        angle = platform_joint.angle_from(msg.name, msg.position)
+        if isinstance(angle, str) or not lo <= angle <= hi:
+            self.rejections.reject(platform_joint.TOPIC, angle if isinstance(angle, str)
+                                   else "outside the servo range: %r" % angle)
             return
         with self.lock:
-            self.robot.set_external_angle(msg.data)
+            self.robot.set_external_angle(angle)
 
     def on_world_state(self, msg):
         try:
@@ -265,8 +268,10 @@ class HardwareNode:
             msg.header.stamp, msg.header.frame_id = stamp, self.name + "/base_link"
             msg.left, msg.right = ticks
             self.pub_ticks.publish(msg)
-        if ANGLE in due and self.pub_angle is not None:
-            self.pub_angle.publish(Float32(angle))
+        if ANGLE in due and self.pub_joint is not None:      # stamped like the firmware's: when it was read
+            joint = JointState(name=[platform_joint.JOINT_NAME], position=[angle])
+            joint.header.stamp = stamp
+            self.pub_joint.publish(joint)
         if image is not None:
             self._publish_image(image, stamp)
         self.pub_state.publish(states_msg([state]))

@@ -53,5 +53,5 @@ class AX12Servo:
         return raw
 
     def feedback_rad(self):
-        """theta_p as the firmware publishes it on platform/angle, rad."""
+        """theta_p as the firmware publishes it on platform/joint_states, rad."""
         return raw_to_angle(self.feedback_raw(), self.servo)

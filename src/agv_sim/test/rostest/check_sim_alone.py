@@ -7,7 +7,7 @@ import unittest
 import rospy
 import rostest
 from geometry_msgs.msg import Twist
-from sensor_msgs.msg import Image
+from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import Float32
 
 from agv_msgs.msg import WheelTicks
@@ -25,7 +25,7 @@ class TestSimAlone(unittest.TestCase):
             return callback
 
         rospy.Subscriber("/robot3/wheel_ticks", WheelTicks, keep("ticks"), queue_size=100)
-        rospy.Subscriber("/robot3/platform/angle", Float32, keep("angle"), queue_size=100)
+        rospy.Subscriber("/robot3/platform/joint_states", JointState, keep("angle"), queue_size=100)
         rospy.Subscriber("/robot3/camera/color/image_raw", Image, keep("image"), queue_size=5)
         cmd = rospy.Publisher("/robot3/cmd_vel_override", Twist, queue_size=1)
         goal = rospy.Publisher("/robot3/platform/goal_angle", Float32, queue_size=1)
@@ -42,7 +42,7 @@ class TestSimAlone(unittest.TestCase):
             time.sleep(0.05)
         with lock:
             rates = {k: sum(1 for t, _ in v if t0 + 0.5 <= t < t0 + 3.0) / 2.5 for k, v in got.items()}
-            ticks, angle = got["ticks"][-1][1], got["angle"][-1][1].data
+            ticks, angle = got["ticks"][-1][1], got["angle"][-1][1].position[0]
         rospy.loginfo("alone, wall-clock rates (Hz): %s", rates)
         self.assertGreater(rates["ticks"], 40.0)
         self.assertGreater(rates["angle"], 40.0)

@@ -10,7 +10,7 @@ import rospy
 import rostest
 from geometry_msgs.msg import PoseStamped, Twist
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import CameraInfo, Image
+from sensor_msgs.msg import CameraInfo, Image, JointState
 from std_msgs.msg import Float32, Int32
 
 from agv_msgs.msg import WheelTicks
@@ -39,7 +39,7 @@ class TestSimTopics(unittest.TestCase):
         topics = {}
         for n in (1, 2):
             ns = "/robot%d/" % n
-            for name, kind in (("wheel_ticks", WheelTicks), ("platform/angle", Float32),
+            for name, kind in (("wheel_ticks", WheelTicks), ("platform/joint_states", JointState),
                                ("camera/color/image_raw", Image), ("camera/color/camera_info", CameraInfo)):
                 topics[ns + name] = (kind, Counter())
             topics["/vrpn_client_node/robot%d/pose" % n] = (PoseStamped, Counter())
@@ -62,7 +62,7 @@ class TestSimTopics(unittest.TestCase):
             goal.publish(Float32(0.5))
             rospy.sleep(0.05)
         t1 = t0 + WINDOW_S
-        expected = {"wheel_ticks": 50.0, "platform/angle": 50.0, "camera/color/image_raw": 15.0,
+        expected = {"wheel_ticks": 50.0, "platform/joint_states": 50.0, "camera/color/image_raw": 15.0,
                     "camera/color/camera_info": 15.0}
         rospy.loginfo("sim rates (sim-time Hz): %s", {k: round(c.rate_hz(t0, t1), 1) for k, (_, c) in topics.items()})
         for n in (1, 2):
@@ -84,7 +84,10 @@ class TestSimTopics(unittest.TestCase):
         moved = math.hypot(truth.pose.position.x - start_pose.x, truth.pose.position.y - start_pose.y)
         self.assertGreater(moved, 0.2)           # ~0.1 m/s for > 4 s, minus the lag
         self.assertLess(moved, 0.7)
-        angle = topics["/robot2/platform/angle"][1].last.data
+        joint = topics["/robot2/platform/joint_states"][1].last
+        angle = joint.position[0]
+        self.assertEqual(list(joint.name), ["platform_joint"])
+        self.assertFalse(joint.header.stamp.is_zero())       # stamped with the sample's (simulated) time
         self.assertAlmostEqual(angle, 0.5, delta=0.006)   # servo reached its goal, quantized
         self.assertEqual(topics["/sim/contact_count"][1].last.data, 0)
 

@@ -36,6 +36,7 @@ def test_bad_input_is_counted_and_never_applied():
     import threading
 
     from geometry_msgs.msg import Twist
+    from sensor_msgs.msg import JointState
     from std_msgs.msg import Float32, Float64MultiArray
 
     from agv_common import plausibility
@@ -53,9 +54,10 @@ def test_bad_input_is_counted_and_never_applied():
     bad.linear.x = float("nan")
     node.on_cmd_vel(bad)
     node.on_goal_angle(Float32(float("inf")))
-    node.on_external_angle(Float32(3.0))                       # beyond +150 deg
+    node.on_external_angle(JointState(name=["platform_joint"], position=[3.0]))    # beyond +150 deg
+    node.on_external_angle(JointState(name=["other_joint"], position=[0.1]))       # not the platform
     node.on_world_state(Float64MultiArray(data=[1.0, 2.0, 3.0]))
-    assert node.rejections.counts == {"cmd_vel/malformed": 1, "platform/goal_angle": 1, "platform/angle": 1,
+    assert node.rejections.counts == {"cmd_vel/malformed": 1, "platform/goal_angle": 1, "platform/joint_states": 2,
                                       "/sim/world_state": 1}
     assert node.robot.drive.cmd == (0.0, 0.0) and node.robot.servo.goal_rad == 0.0
     good = Twist()

@@ -22,7 +22,7 @@
 #define IDLE_SLEEP 1                 // 1: idle-sleep at the end of loop() (woken by UART RX or the 1 ms timer)
 #endif
 #ifndef PUBLISH_PERIOD_MS
-#define PUBLISH_PERIOD_MS 20UL       // ms between servo polls and platform/angle messages (50 Hz)
+#define PUBLISH_PERIOD_MS 20UL       // ms between servo polls and platform/joint_states messages (50 Hz)
 #endif
 #ifndef SERVO_CENTER_RAW
 #define SERVO_CENTER_RAW 512         // raw position of theta_p = 0 (SPEC Sec. 2)

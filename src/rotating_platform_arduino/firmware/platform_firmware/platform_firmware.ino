@@ -2,10 +2,13 @@
 // Dynamixel AX-12A through a 74LS241 half-duplex buffer on Serial1 (paper Sec. 3, SPEC Sec. 2).
 //   subscribes platform/goal_angle (std_msgs/Float32, rad, base_link relative, clamped to the
 //              servo range 0..300 deg, i.e. theta_p in [-150, +150] deg)
-//   publishes  platform/angle (std_msgs/Float32, rad, from Present Position) at 50 Hz
+//   publishes  platform/joint_states (sensor_msgs/JointState, joint platform_joint, position rad from
+//              Present Position, stamped with nh.now() when the position was read: rosserial's time
+//              sync gives the host's clock) at 50 Hz
 // Written against the standard ros_lib API: builds unchanged against a generated ros_lib.
 #include <avr/sleep.h>
 #include <ros.h>
+#include <sensor_msgs/JointState.h>
 #include <std_msgs/Float32.h>
 
 #include "ax12.h"
@@ -14,8 +17,11 @@
 static const float DEG_PER_RAD = 57.29577951f;
 
 ros::NodeHandle nh;
-std_msgs::Float32 angle_msg;
-ros::Publisher angle_pub("platform/angle", &angle_msg);
+sensor_msgs::JointState joint_msg;
+char joint_name[] = "platform_joint";   // the URDF's revolute joint (INTERFACES.md)
+char* joint_names[1] = {joint_name};
+double joint_position[1] = {0.0};
+ros::Publisher joint_pub("platform/joint_states", &joint_msg);
 ax12::Driver servo(Serial1, AX12_DIR_PIN, AX12_TIMEOUT_US);
 
 uint16_t goal_raw = SERVO_CENTER_RAW;   // held when the host link is lost
@@ -116,9 +122,10 @@ void pollServo(unsigned long now) {
   uint16_t present = 0;
   r = servo.readPosition(AX12_ID, &present);
   if (r != ax12::OK) return servoFailed(r, now);
+  joint_msg.header.stamp = nh.now();     // the status packet has just arrived: the time of this position
   servoAnswered();
-  angle_msg.data = rawToAngle(present);
-  angle_pub.publish(&angle_msg);
+  joint_position[0] = rawToAngle(present);
+  joint_pub.publish(&joint_msg);
 }
 
 // Timers 1-5 are set up by the Arduino core for analogWrite(), which this sketch never uses:
@@ -137,7 +144,11 @@ void setup() {
   servo.begin(AX12_BAUD);
   nh.getHardware()->setBaud(ROSSERIAL_BAUD);
   nh.initNode();
-  nh.advertise(angle_pub);
+  joint_msg.name_length = 1;
+  joint_msg.name = joint_names;
+  joint_msg.position_length = 1;
+  joint_msg.position = joint_position;
+  nh.advertise(joint_pub);
   nh.subscribe(goal_sub);
 }
 

@@ -44,11 +44,11 @@ class HilBridgeRestartTest(unittest.TestCase):
     def test_restart(self):
         hc.wait_status(self.status_path)
         self.start_bridge()
-        self.assertTrue(self.angle.fresh(40.0), "first bridge never got platform/angle")
+        self.assertTrue(self.angle.fresh(40.0), "first bridge never got platform/joint_states")
         self.goal.publish(Float32(0.7))
         self.assertIsNotNone(self.angle.wait_for(lambda v: abs(v - 0.7) < 0.0087, 15.0))
         self.stop_bridge()
-        self.assertTrue(self.angle.stops(1.0, 10.0), "platform/angle still flowing without a bridge")
+        self.assertTrue(self.angle.stops(1.0, 10.0), "platform/joint_states still flowing without a bridge")
         self.start_bridge()
         self.assertTrue(self.angle.fresh(40.0), "restarted bridge did not resynchronise")
         # the firmware kept the last goal while the host was away

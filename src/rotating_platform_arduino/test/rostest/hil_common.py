@@ -3,7 +3,7 @@ import math
 import time
 
 import rospy
-from std_msgs.msg import Float32
+from sensor_msgs.msg import JointState
 
 RAW_PER_RAD = 1024.0 / 300.0 * 180.0 / math.pi   # SPEC Sec. 2: 1024 steps over 300 deg
 CENTER_RAW = 512
@@ -44,16 +44,21 @@ def command(ctl_path, line):
 
 
 class AngleWatcher:
-    """Keeps the latest platform/angle (rad) and its arrival wall time."""
+    """Keeps the latest platform angle (rad, platform/joint_states), its arrival wall time, and the
+    lag (s) of each message's header stamp behind its arrival (ROS time)."""
 
-    def __init__(self, topic="platform/angle"):
+    def __init__(self, topic="platform/joint_states"):
         self.value = None
         self.stamp = 0.0
         self.count = 0
-        self.sub = rospy.Subscriber(topic, Float32, self._cb, queue_size=50)
+        self.names = None
+        self.lags = []
+        self.sub = rospy.Subscriber(topic, JointState, self._cb, queue_size=50)
 
     def _cb(self, msg):
-        self.value, self.stamp = msg.data, time.time()
+        self.lags.append((rospy.Time.now() - msg.header.stamp).to_sec())
+        self.names = list(msg.name)
+        self.value, self.stamp = msg.position[0], time.time()
         self.count += 1
 
     def wait_for(self, predicate, timeout_s):

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """HIL rostest: roscore + simavr harness (firmware ELF + AX-12A emulator) + our bridge.
 
-Checks goal -> emulated servo -> platform/angle within 0.5 deg, clamping of out-of-range goals,
+Checks goal -> emulated servo -> platform/joint_states within 0.5 deg, its stamps (the firmware's
+nh.now(), the host's clock through rosserial's time sync) just before arrival, clamping of out-of-range goals,
 survival of garbage on the serial line, the report of a silent servo, and resync after a device reset.
 """
 import math
@@ -32,7 +33,7 @@ class HilPlatformTest(unittest.TestCase):
         rospy.Subscriber("/rosout", Log, lambda m: cls.logs.append(m), queue_size=200)
         cls.angle = hc.AngleWatcher()
         cls.goal = rospy.Publisher("platform/goal_angle", Float32, queue_size=10)
-        assert cls.angle.fresh(40.0), "no platform/angle from the firmware"
+        assert cls.angle.fresh(40.0), "no platform/joint_states from the firmware"
 
     def send_goal(self, rad):
         self.goal.publish(Float32(rad))
@@ -47,7 +48,7 @@ class HilPlatformTest(unittest.TestCase):
         for target in (0.5, -1.0, 0.0):
             self.send_goal(target)
             got = self.reach(target)
-            self.assertIsNotNone(got, "platform/angle never within 0.5 deg of %.3f (last %r)" % (
+            self.assertIsNotNone(got, "platform/joint_states never within 0.5 deg of %.3f (last %r)" % (
                 target, self.angle.value))
             time.sleep(0.3)  # the status file is rewritten every 0.1 s
             st = hc.read_status(self.status_path)
@@ -58,6 +59,11 @@ class HilPlatformTest(unittest.TestCase):
         self.assertEqual(st["reply_collisions"], 0)
         self.assertEqual(st["checksum_errors"], 0)
         self.assertGreater(st["moving_speed"], 0)  # speed control from robot/servo/max_speed_rad_s
+        # stamped on the device with the host clock (time sync): a few ms before arrival, never after
+        self.assertEqual(self.angle.names, ["platform_joint"])
+        lags = sorted(self.angle.lags[len(self.angle.lags) // 2:])
+        self.assertGreater(lags[0], -0.005, "a stamp after its arrival: %r" % lags[:3])
+        self.assertLess(lags[len(lags) // 2], 0.05, "median stamp lag %.3f s" % lags[len(lags) // 2])
 
     def test_2_out_of_range_goals_are_clamped(self):
         self.send_goal(4.0)   # beyond +150 deg -> raw 1023
@@ -95,9 +101,9 @@ class HilPlatformTest(unittest.TestCase):
         while time.time() < end and not self.log_lines("not responding", Log.ERROR):
             time.sleep(0.05)
         self.assertTrue(self.log_lines("not responding", Log.ERROR), "silent servo not reported on /rosout")
-        self.assertTrue(self.angle.stops(1.0, 10.0), "platform/angle published without servo answers")
+        self.assertTrue(self.angle.stops(1.0, 10.0), "platform/joint_states published without servo answers")
         hc.command(self.ctl, "silent 0")
-        self.assertTrue(self.angle.fresh(15.0), "no platform/angle after the servo came back")
+        self.assertTrue(self.angle.fresh(15.0), "no platform/joint_states after the servo came back")
         end = time.time() + 15.0
         while time.time() < end and not self.log_lines("responding again"):
             time.sleep(0.05)

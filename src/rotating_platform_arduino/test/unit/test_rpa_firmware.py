@@ -12,6 +12,7 @@ import time
 
 import pytest
 import serial
+from sensor_msgs.msg import JointState
 
 from rotating_platform_arduino import rosserial_protocol as rp
 
@@ -21,6 +22,7 @@ ELF = os.path.join(FW, "build", "platform_firmware.elf")
 HARNESS = os.path.join(FW, "build", "simavr_harness")
 MEGA_RAM_BYTES = 8192
 FLOAT32_MD5 = "73fcbf46b49191e672908e50842a83d4"   # std_msgs/Float32 (genpy)
+JOINT_STATE_MD5 = JointState._md5sum                # sensor_msgs/JointState
 
 
 @pytest.fixture(scope="module")
@@ -51,7 +53,8 @@ def test_flash_fits_and_contains_the_topic_names(built):
     assert 4000 < s[".text"] + s[".data"] < 253952
     with open(built, "rb") as f:
         blob = f.read()
-    for text in (b"platform/angle", b"platform/goal_angle", b"std_msgs/Float32", FLOAT32_MD5.encode()):
+    for text in (b"platform/joint_states", b"platform/goal_angle", b"std_msgs/Float32", FLOAT32_MD5.encode(),
+                 b"sensor_msgs/JointState", JOINT_STATE_MD5.encode(), b"platform_joint"):
         assert text in blob
 
 
@@ -61,7 +64,13 @@ class Host:
     def __init__(self, port):
         self.ser = serial.Serial(port, 115200, timeout=0.02)
         self.parser = rp.FrameParser()
-        self.topics, self.params_asked, self.angles, self.logs = {}, [], [], []
+        self.topics, self.params_asked, self.logs = {}, [], []
+        self.joints = []     # (host wall time of arrival, sensor_msgs/JointState)
+        self.clock_offset_s = 1000.0    # the host's clock, as sent in time replies: wall time + this
+
+    @property
+    def angles(self):
+        return [js.position[0] for _, js in self.joints]
 
     def pump(self, seconds, param_value=2.0):
         end = time.time() + seconds
@@ -71,14 +80,29 @@ class Host:
                     info = rp.TopicInfo.decode(payload)
                     self.topics[info.topic_name] = (tid, info)
                 elif tid == rp.ID_TIME:
-                    self.ser.write(rp.frame(rp.ID_TIME, rp.encode_time(int(time.time()), 0)))
+                    host_now = time.time() + self.clock_offset_s
+                    self.ser.write(rp.frame(rp.ID_TIME, rp.encode_time(int(host_now), int(host_now % 1.0 * 1e9))))
                 elif tid == rp.ID_PARAMETER_REQUEST:
                     self.params_asked.append(rp.decode_param_request(payload))
                     self.ser.write(rp.frame(rp.ID_PARAMETER_REQUEST, rp.encode_param_response(param_value)))
                 elif tid == rp.ID_LOG:
                     self.logs.append(rp.decode_log(payload))
                 elif tid >= 100:
-                    self.angles.append(struct.unpack("<f", payload)[0])
+                    js = JointState()
+                    js.deserialize(payload)
+                    self.joints.append((time.time(), js))
+
+
+def check_joint_stamps(host):
+    """Each JointState is stamped with nh.now(): the host's clock from rosserial's time sync (wall time +
+    clock_offset_s here), taken when the servo answered, so a little before the message arrives (the
+    harness runs in real time); consecutive stamps 20 ms apart (PUBLISH_PERIOD_MS)."""
+    assert all(list(js.name) == ["platform_joint"] and len(js.position) == 1 for _, js in host.joints)
+    synced = host.joints[len(host.joints) // 4:]          # well after the first time reply
+    lags = [arrival + host.clock_offset_s - js.header.stamp.to_sec() for arrival, js in synced]
+    assert -0.005 < min(lags) and sorted(lags)[len(lags) // 2] < 0.05, (min(lags), max(lags))
+    steps = [b.header.stamp.to_sec() - a.header.stamp.to_sec() for (_, a), (_, b) in zip(synced, synced[1:])]
+    assert sorted(steps)[len(steps) // 2] == pytest.approx(0.020, abs=0.003) and min(steps) > 0.0
 
 
 def read_status(path):
@@ -98,10 +122,11 @@ def test_firmware_in_simavr_handshake_and_goal(built, tmp_path):
         host = Host(line.split()[1])
         host.ser.write(rp.TOPIC_REQUEST)
         host.pump(1.0)
-        pub_id, pub = host.topics["platform/angle"]
+        pub_id, pub = host.topics["platform/joint_states"]
         sub_id, sub = host.topics["platform/goal_angle"]
         assert (pub_id, sub_id) == (rp.ID_PUBLISHER, rp.ID_SUBSCRIBER)
-        assert pub.md5sum == sub.md5sum == FLOAT32_MD5 and pub.message_type == "std_msgs/Float32"
+        assert pub.md5sum == JOINT_STATE_MD5 and pub.message_type == "sensor_msgs/JointState"
+        assert sub.md5sum == FLOAT32_MD5 and sub.message_type == "std_msgs/Float32"
         assert (pub.topic_id, sub.topic_id) == (125, 100)          # ros_lib numbering, 25 subscribers
         assert host.params_asked == ["robot/servo/max_speed_rad_s"]
         assert abs(host.angles[-1]) < 1e-6                           # emulator starts at raw 512
@@ -119,6 +144,7 @@ def test_firmware_in_simavr_handshake_and_goal(built, tmp_path):
         # 2.0 rad/s from the parameter: 2 * 60 / (2 pi) / 0.111 rpm per unit = 172 units
         assert st["moving_speed"] == "172" and st["goal_raw"] == "414"
         assert st["early_switches"] == "0" and st["checksum_errors"] == "0" and st["reply_collisions"] == "0"
+        check_joint_stamps(host)
     finally:
         proc.terminate()
         proc.wait(timeout=5)

@@ -35,6 +35,26 @@ class Msg {
     memcpy(&u, &f, 4);
     return put_u32(out, u);
   }
+  // float64 on the wire from a 4-byte AVR double/float, as ros_lib's serializeAvrFloat64: the float's
+  // sign, exponent (bias 127 -> 1023) and 23-bit mantissa (<< 29) as an IEEE 754 double; zero and
+  // subnormals become 0, infinities and NaN keep their class.
+  static int put_float64(unsigned char* out, float f) {
+    uint32_t u;
+    memcpy(&u, &f, 4);
+    uint32_t sign = u >> 31, exp = (u >> 23) & 0xFF, mant = u & 0x7FFFFF;
+    uint32_t hi, lo;
+    if (exp == 0) {
+      hi = sign << 31;
+      lo = 0;
+    } else {
+      uint32_t exp64 = (exp == 0xFF) ? 0x7FF : exp - 127 + 1023;
+      hi = (sign << 31) | (exp64 << 20) | (mant >> 3);
+      lo = mant << 29;
+    }
+    put_u32(out, lo);
+    put_u32(out + 4, hi);
+    return 8;
+  }
   static float get_float(const unsigned char* in) {
     uint32_t u = get_u32(in);
     float f;
