@@ -165,7 +165,9 @@ class ArucoNodeTest(unittest.TestCase):
         for i, stamp in enumerate(bad):
             self.assertEqual(self.wait_reply(stamp, timeout_s=0.3), (None, None), "implausible frame %d answered" % i)
         for _ in range(5):
-            self.pub_angle.publish(Float32(1e30))
+            bad = JointState(name=["platform_joint"], position=[1e30])
+            bad.header.stamp = rospy.Time.now()
+            self.pub_angle.publish(bad)
         rospy.sleep(0.1)
         dev, lms = self.wait_reply(self.send(self.good_image))
         self.assertIsNotNone(dev, "node stopped answering after implausible input")

@@ -180,7 +180,7 @@ def test_no_per_landmark_heading_bias_at_robot3s_static_pose(params, hardware, s
 
 def test_a_turning_platform_widens_the_landmark_fix(params, hardware, scenario, fresh_renderer):
     """make experiment: with the platform turning at ~3 rad/s, robot 3's landmark fixes were 1.6-7 deg
-    off (platform/angle is stamped on arrival: the angle taken for the image is some 10-40 ms old) with a
+    off (platform angles stamped on arrival: the angle taken for the image is some 10-40 ms old) with a
     claimed heading sigma of 0.12-0.16 deg, so the EKF took them and then gated out the right ones.
     Rendered at theta_p, processed with theta_p - 0.03 rad (10 ms at 3 rad/s): the error is that offset,
     the theta_p sigma (3 rad/s x timing.angle_latency_s) makes it consistent, d pose / d theta_p is the

@@ -128,15 +128,17 @@ def wall_views(robot_id, block, poses, angles_rad):
 
 
 def _write_state(bag, robot_id, t, theta_p, pose):
-    """platform/angle and the OptiTrack pose of a robot standing still around t."""
+    """platform/joint_states and the OptiTrack pose of a robot standing still around t."""
     import rospy
     from geometry_msgs.msg import PoseStamped
-    from std_msgs.msg import Float32
+    from sensor_msgs.msg import JointState
     from agv_common.transforms import quaternion_from_yaw
     x, y, th = pose
     for dt in (-0.05, 0.0, 0.05):
         stamp = rospy.Time.from_sec(t + dt)
-        bag.write("/robot%d/platform/angle" % robot_id, Float32(theta_p), stamp)
+        joint = JointState(name=["platform_joint"], position=[theta_p])
+        joint.header.stamp = stamp
+        bag.write("/robot%d/platform/joint_states" % robot_id, joint, stamp)
         msg = PoseStamped()
         msg.header.stamp, msg.header.frame_id = stamp, "map"
         msg.pose.position.x, msg.pose.position.y = x, y
@@ -146,7 +148,7 @@ def _write_state(bag, robot_id, t, theta_p, pose):
 
 
 def write_view_bag(path, robot_id, views, camera, others=None):
-    """A bag of camera frames + camera_info, platform/angle and the OptiTrack pose around each
+    """A bag of camera frames + camera_info, platform/joint_states and the OptiTrack pose around each
     frame; ``others``: {t: [(robot id, theta_p, pose2d)]} of other robots standing in view."""
     import rosbag
     import rospy

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""rostest of bt_node: fake ekf/odom, platform/angle and aruco/devices in, goal angles and bt/active out.
+"""rostest of bt_node: fake ekf/odom, platform/joint_states and aruco/devices in, goal angles and bt/active out.
 
 Robot 1 stands at (0.5, 1.2, 0) facing +x with its platform at 0.5 rad. Robot 4 is reported at
 bearing 0.2 rad (and an unknown robot 99, which must be rejected) until the node tracks it, plus

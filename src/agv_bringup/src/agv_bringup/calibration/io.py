@@ -2,7 +2,7 @@
 
 Topics (INTERFACES.md): ``/robotN/wheel_ticks`` (agv_msgs/WheelTicks), the reference pose
 ``/vrpn_client_node/robotN/pose`` (geometry_msgs/PoseStamped, OptiTrack or the simulator's truth),
-``/robotN/camera/color/image_raw`` + ``camera_info`` and ``/robotN/platform/angle``.
+``/robotN/camera/color/image_raw`` + ``camera_info`` and ``/robotN/platform/joint_states``.
 """
 import copy
 import datetime
@@ -69,14 +69,16 @@ def gray_image(msg):
 
 def read_angle_and_pose(path, robot_id):
     """(angles (N, 2) rows t, theta_p rad; poses (M, 4) rows t, x, y, theta) of robot ``robot_id``:
-    its ``platform/angle`` (bag time) and its reference pose (header stamps), sorted."""
+    its ``platform/joint_states`` (at their stamps) and its reference pose (header stamps), sorted."""
     import rosbag
-    angle_topic = "/robot%d/platform/angle" % robot_id
+    angle_topic = "/robot%d/platform/joint_states" % robot_id
     angles, poses = [], []
     with rosbag.Bag(path) as bag:
         for topic, msg, bag_time in bag.read_messages(topics=[angle_topic, truth_topic(robot_id)]):
             if topic == angle_topic:
-                angles.append((bag_time.to_sec(), float(msg.data)))
+                # at its stamp (the servo reading); a zero stamp: when recorded
+                stamp = msg.header.stamp.to_sec() if not msg.header.stamp.is_zero() else bag_time.to_sec()
+                angles.append((stamp, float(msg.position[list(msg.name).index("platform_joint")])))
             else:
                 q = msg.pose.orientation
                 poses.append((msg.header.stamp.to_sec(), msg.pose.position.x, msg.pose.position.y,
