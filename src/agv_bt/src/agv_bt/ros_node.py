@@ -2,8 +2,8 @@
 
 Subscribes ``ekf/odom`` (pose, its covariance, its twist), ``aruco/devices``, ``platform/joint_states``
 (the stamped platform angle, agv_common.platform_joint; relative names, in the robot's namespace) and
-``/experiment/start`` (std_msgs/Time, latched: when this robot's virtual leader leaves, for the risk policy's own plan) and writes them to the tree's
-blackboard; ticks the tree at ``~tick_rate_hz`` and
+``/experiment/start`` (std_msgs/Time, latched: when this robot's virtual leader leaves, for the risk
+policy's own plan) and writes them to the tree's blackboard; ticks the tree at ``~tick_rate_hz`` and
 publishes ``platform/goal_angle`` (std_msgs/Float32, every tick) and ``bt/active``
 (std_msgs/String, latched, on change). Reads ``/scenario`` (landmarks, robot ids, this robot's
 initial pose as the pose prior until the EKF speaks), ``robot`` (servo range, camera mount) and
