@@ -6,7 +6,7 @@ it publishes into robot ``--robot``'s topics, one attack after another (ATTACKS,
 long, at the rates of the real publishers):
 
 - set_pose 1000 km away with a zero quaternion, 10 cm off with a zero quaternion, outside the arena;
-- platform/angle 1e30 and 7 rad (beyond the servo's joint limits), interleaved with the real ones;
+- platform/joint_states 1e30 and 7 rad (beyond the servo's joint limits), interleaved with the real ones;
 - aruco/devices: a phantom robot 2 on top of the robot, stamped 1e5 s ahead, and one in the past;
 - wheel_ticks copies of the newest real reading stamped +0.01 s (within the tolerance), +0.5 s,
   +1 s (beyond) and -5 s (older than the age limit), at 2 Hz each;
@@ -30,8 +30,8 @@ from agv_msgs.msg import (DeviceDetection, DeviceDetectionArray, LandmarkObserva
                           WheelTicks)
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist
 from nav_msgs.msg import Odometry
-from sensor_msgs.msg import CameraInfo, Image
-from std_msgs.msg import Float32, Int32
+from sensor_msgs.msg import CameraInfo, Image, JointState
+from std_msgs.msg import Int32
 
 from agv_common.transforms import yaw_from_quaternion
 from fault_probe import _has_param
@@ -62,7 +62,7 @@ class Attacker:
         rospy.Subscriber("/sim/contact_count", Int32, self.on_contacts, queue_size=10)
         self.pub = {
             "set_pose": rospy.Publisher(ns + "set_pose", PoseWithCovarianceStamped, queue_size=10),
-            "angle": rospy.Publisher(ns + "platform/angle", Float32, queue_size=50),
+            "angle": rospy.Publisher(ns + "platform/joint_states", JointState, queue_size=50),
             "devices": rospy.Publisher(ns + "aruco/devices", DeviceDetectionArray, queue_size=10),
             "ticks": rospy.Publisher(ns + "wheel_ticks", WheelTicks, queue_size=10),
             "landmarks": rospy.Publisher(ns + "aruco/landmarks", LandmarkObservationArray, queue_size=2),
@@ -114,7 +114,9 @@ class Attacker:
             self.pub["set_pose"].publish(msg)
 
     def platform_angle(self, k):
-        self.pub["angle"].publish(Float32(1e30 if k % 2 else 7.0))
+        joint = JointState(name=["platform_joint"], position=[1e30 if k % 2 else 7.0])
+        joint.header.stamp = rospy.Time.now()
+        self.pub["angle"].publish(joint)
 
     def phantom_devices(self, k):
         if self.last_truth is None:
