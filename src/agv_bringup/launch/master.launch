@@ -1,6 +1,6 @@
 <launch>
   <!-- What runs on the lab PC (roslaunch starts the roscore): the scenario in /scenario, rviz with
-       agv_bringup/rviz/agv.rviz (installed with the package; the workspace's rviz/agv.rviz links to it) and the markers node (/viz/markers), the start signal (/experiment/start) and the
+       agv_bringup/rviz/agv_lab.rviz (installed with the package; images off, fits WiFi) and the markers node (/viz/markers), the start signal (/experiment/start) and the
        recorder (rosbag of every topic the evaluation reads). Publishes no TF.
        Real robots (docs/DEPLOYMENT.md): robot.launch sim:=false on each robot with ROS_MASTER_URI pointing here;
        ground truth from OptiTrack with mocap:=vrpn (drivers/mocap_vrpn.launch, /vrpn_client_node/robotN/pose).
@@ -10,7 +10,7 @@
   <arg name="scenario" default="paper_experiment" doc="scenario name: agv_bringup/config/SCENARIO.yaml"/>
   <arg name="scenario_file" default="$(find agv_bringup)/config/$(arg scenario).yaml" doc="scenario YAML path"/>
   <arg name="rviz" default="true" doc="start rviz"/>
-  <arg name="rviz_config" default="$(find agv_bringup)/rviz/agv.rviz" doc="rviz configuration"/>
+  <arg name="rviz_config" default="$(find agv_bringup)/rviz/agv_lab.rviz" doc="rviz configuration (agv_lab.rviz: WiFi-friendly, images off; sim_experiment passes agv.rviz)"/>
   <arg name="markers" default="$(arg rviz)" doc="publish /viz/markers (needed by rviz's marker display)"/>
   <arg name="record" default="true" doc="record the evaluation's topics"/>
   <arg name="bag" default="$(env HOME)/agv_$(arg scenario).bag" doc="bag file (rosbag record -O)"/>

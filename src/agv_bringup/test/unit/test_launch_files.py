@@ -131,10 +131,31 @@ def test_master_launch_finds_rviz_config_in_the_package():
     config_file = args[args.index("-d") + 1]
     pkg = subprocess.run(["rospack", "find", "agv_bringup"], stdout=subprocess.PIPE, universal_newlines=True,
                          check=True).stdout.strip()
-    assert config_file == os.path.join(pkg, "rviz", "agv.rviz") and os.path.isfile(config_file)
-    ws_entry = os.path.join(WS_LAUNCH, "..", "rviz", "agv.rviz")          # the workspace's entry: the same file
-    assert os.path.samefile(ws_entry, config_file)
+    assert config_file == os.path.join(pkg, "rviz", "agv_lab.rviz") and os.path.isfile(config_file)
+    ws_entry = os.path.join(WS_LAUNCH, "..", "rviz", "agv.rviz")          # the workspace's entry: the sim's file
+    assert os.path.samefile(ws_entry, os.path.join(pkg, "rviz", "agv.rviz"))
     assert "Fixed Frame: map" in open(config_file).read()
+
+
+def _displays(path):
+    return yaml.safe_load(open(path))["Visualization Manager"]["Displays"]
+
+
+def test_lab_rviz_fits_wifi_and_changes_nothing_on_the_robots():
+    """Issue 16: poses (TF), markers and paths on; camera images off by default and compressed when on;
+    never aruco/debug_image (its subscriber switches the detector's debug drawing on)."""
+    path = os.path.join(LAUNCH, "..", "rviz", "agv_lab.rviz")
+    displays = _displays(path)
+    by_class = {}
+    for d in displays:
+        by_class.setdefault(d["Class"], []).append(d)
+    assert by_class["rviz/TF"][0]["Enabled"] and by_class["rviz/MarkerArray"][0]["Marker Topic"] == "/viz/markers"
+    images = [d for d in displays if d["Class"] in ("rviz/Image", "rviz/Camera")]
+    assert images and not any(d["Enabled"] for d in images)
+    assert all(d["Transport Hint"] == "compressed" for d in images)
+    topics = [str(v) for d in displays for k, v in d.items() if "Topic" in k]
+    assert topics and not any("debug_image" in t for t in topics)
+    assert not any(d["Class"] in ("rviz/InteractiveMarkers",) for d in displays)   # nothing that publishes
 
 
 # ----------------------------------------------------------------------------- issue 16: real robots
