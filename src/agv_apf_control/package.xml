@@ -15,6 +15,7 @@
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-filterpy-pip</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
 </package>

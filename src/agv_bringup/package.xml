@@ -18,7 +18,7 @@
   <exec_depend>rotating_platform_arduino</exec_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>roslaunch</exec_depend>
-  <exec_depend>robot_state_publisher</exec_depend>
+  <exec_depend version_gte="1.15.2">robot_state_publisher</exec_depend>   <!-- its tf_prefix parameter -->
   <exec_depend>rosbag</exec_depend>
   <exec_depend>rviz</exec_depend>
   <exec_depend>tf2_ros</exec_depend>
@@ -32,7 +32,7 @@
   <exec_depend>python3-yaml</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
-  <test_depend>python3-opencv</test_depend>
+  <exec_depend version_gte="4.7">agv_ws_opencv_pip</exec_depend>   <!-- cv2.aruco ArucoDetector API; rosdep/agv_ws.yaml -->
   <test_depend>xvfb</test_depend>
   <test_depend>imagemagick</test_depend>
 </package>

@@ -16,7 +16,7 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-opencv</exec_depend>
+  <exec_depend version_gte="4.7">agv_ws_opencv_pip</exec_depend>   <!-- cv2.aruco ArucoDetector API; rosdep/agv_ws.yaml -->
   <exec_depend>python3-yaml</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
