@@ -41,8 +41,9 @@ def robot_inputs(ns):
                 (ns + "set_pose", PoseWithCovarianceStamped)],
         "bt": [(ns + "ekf/odom", Odometry), (ns + "aruco/devices", DeviceDetectionArray),
                (ns + "platform/joint_states", JointState)],
+        # control.yaml's default perception (paper) subscribes no other robot's ekf/odom
         "control": [(ns + "ekf/odom", Odometry), (ns + "aruco/devices", DeviceDetectionArray),
-                    ("/experiment/start", TimeMsg)] + [("/robot%d/ekf/odom" % i, Odometry) for i in (2, 3, 4)],
+                    ("/experiment/start", TimeMsg)],
         "serial": [(ns + "platform/goal_angle", Float32)],
         "world": [("/sim/robot_state", Float64MultiArray)],
         "markers": [t for i in (1, 2, 3, 4) for t in (

@@ -139,7 +139,7 @@ class ControlNode:
         ahead_s = (msg.header.stamp - rospy.Time.now()).to_sec()
         if ahead_s > self.tolerances.future_tolerance_s:   # it would not time out: the robot would drive on it
             self.odom = None
-            self.reject("ekf/odom", "stamped %.3f s ahead of the clock" % ahead_s)
+            self.reject("ekf/odom/" + plausibility.STAMP_FUTURE, "stamped %.3f s ahead of the clock" % ahead_s)
             return
         self.odom = (pose, msg.header.stamp, pose_covariance(msg))
 
@@ -163,14 +163,14 @@ class ControlNode:
         now_s = rospy.get_time()
         problem = plausibility.stamp_problem(stamp_s, now_s, self.tolerances)
         if problem is not None:
-            self.reject(what, "%s: %s" % problem)
+            self.reject("%s/%s" % (what, problem[0]), problem[1])   # counted by topic and reason
             return None
         return min(stamp_s, now_s)
 
     def on_devices(self, msg):
         problem = plausibility.size_problem(len(msg.detections), self.tolerances.max_array_length, "detections")
         if problem is not None:
-            self.reject("aruco/devices", "%s: %s" % problem)
+            self.reject("aruco/devices/" + problem[0], problem[1])
             return
         stamp_s = self.memory_stamp(msg.header.stamp.to_sec() if not msg.header.stamp.is_zero() else rospy.get_time(),
                                     "aruco/devices")
