@@ -63,6 +63,8 @@ covariance:
   # ellipse and 90 % of the heading errors inside 1.645 sigma. The errors are heavier-tailed than
   # Gaussian, so the core is conservative (median NEES ~0.2) and the rare big errors are left to the
   # EKF's Mahalanobis gate. See README "Covariance check". Sigmas are capped at max_sigma_*.
+  # Every sigma of a model is then multiplied by its `inflation`, measured on rendering conditions the gains
+  # were not fitted on (README "Inflation").
   pixel_noise_floor_px: 0.3
   device_paper:               # method paper (per-marker IPPE; heavy-tailed heading errors far away)
     depth_gain: 1.38
