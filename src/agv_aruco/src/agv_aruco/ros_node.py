@@ -106,6 +106,8 @@ class ArucoNode:
         unstamped = msg.header.stamp.is_zero()
         stamp = rospy.get_time() if unstamped else msg.header.stamp.to_sec()
         problem = None if isinstance(angle, str) else plausibility.platform_angle_problem(angle, self.bounds)
+        if problem is None and not unstamped:   # one far-future stamp would put every real angle out of order
+            problem = plausibility.stamp_problem(stamp, rospy.get_time(), self.bounds.tolerances)
         if problem is not None:   # a finite 1e30 would make every fix agree on a wrong heading (issue 20)
             reason = "platform_angle_" + problem[0]
             self.counts[reason] += 1

@@ -115,11 +115,13 @@ class BtNode:
         if isinstance(angle, str):
             self.reject("platform_angle", angle)
             return
-        problem = plausibility.platform_angle_problem(angle, self.bounds)
+        now = rospy.get_time()
+        stamp = now if msg.header.stamp.is_zero() else msg.header.stamp.to_sec()
+        problem = (plausibility.platform_angle_problem(angle, self.bounds)
+                   or plausibility.stamp_problem(stamp, now, self.bounds.tolerances))
         if problem is not None:
             self.reject("platform_angle_" + problem[0], problem[1])
             return
-        stamp = rospy.get_time() if msg.header.stamp.is_zero() else msg.header.stamp.to_sec()
         with self.lock:
             self.history.add(stamp, angle)
             self.tree.inputs.set_platform_angle(angle)
