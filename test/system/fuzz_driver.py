@@ -24,7 +24,7 @@ from visualization_msgs.msg import MarkerArray
 import fuzz_garbage
 
 RATE_HZ = 250.0          # hostile messages per second, all topics together
-CONNECT_TIMEOUT_S = 20.0
+CONNECT_TIMEOUT_S = 60.0     # a node still importing numpy after 20 s at load average 60
 ANSWER_TIMEOUT_S = 8.0
 MIN_PER_TOPIC = 30
 SERVO_TOLERANCE_RAD = 0.02   # AX-12A: 1024 steps over 300 deg, about 0.005 rad a step
