@@ -28,13 +28,14 @@
   <arg name="drivers_launch" default="" doc="real robot: the lab's launch file of the base driver (and any other driver), included in robotN (args robot_id)"/>
   <arg name="camera" default="realsense" doc="real robot: camera driver, realsense | usb_cam | none (none: drivers_launch publishes camera/color/*)"/>
   <arg name="base" default="none" doc="real robot: none (drivers_launch publishes wheel_ticks) | joint_state | odometry (base_adapter)"/>
+  <arg name="description" default="true" doc="robot_state_publisher + platform_joint_relay (the TF of the robot's parts); false in headless simulator runs, where nothing reads that TF"/>
 
   <rosparam if="$(eval sim and load_scenario)" command="load" file="$(arg scenario_file)" ns="/scenario"/>
   <!-- Set, so rospy never asks the master for it: unset, every rospy log call of a robot whose WiFi is
        down blocks on that request until the link is back (ros/ros_comm#2337; docs/DEPLOYMENT.md).
        false keeps rosout's topic lists, the ROS default. -->
   <param name="/rosout_disable_topics_generation" value="false"/>
-  <include file="$(find agv_bringup)/launch/description.launch"><arg name="robot_id" value="$(arg robot_id)"/></include>
+  <include if="$(arg description)" file="$(find agv_bringup)/launch/description.launch"><arg name="robot_id" value="$(arg robot_id)"/></include>
 
   <group ns="robot$(arg robot_id)">
     <param name="robot_id" value="$(arg robot_id)" type="int"/>

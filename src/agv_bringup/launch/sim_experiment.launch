@@ -7,7 +7,8 @@
        Team files: launch/teams/NAME.launch for the committed scenarios the rostests use (a unit test keeps
        them equal to the generator's output); run_experiment writes team.launch and experiment.launch of any
        scenario into its results folder (scripts/generate_launch SCENARIO -o DIR does the same by hand).
-       TF: per robot as in robot.launch. -->
+       TF: per robot as in robot.launch (the parts' TF only with description:=true, the default when rviz
+       or markers are on: headless runs skip robot_state_publisher and the joint relay). -->
   <arg name="scenario" default="paper_experiment" doc="scenario name: agv_bringup/config/SCENARIO.yaml"/>
   <arg name="scenario_file" default="$(find agv_bringup)/config/$(arg scenario).yaml" doc="scenario YAML path"/>
   <arg name="team" default="$(find agv_bringup)/launch/teams/$(arg scenario).launch" doc="the scenario's generated team launch"/>
@@ -16,6 +17,7 @@
   <arg name="rviz" default="false" doc="start rviz (and the markers node) to watch"/>
   <arg name="rviz_config" default="$(find agv_bringup)/rviz/agv.rviz" doc="rviz configuration (run_experiment: one with the team's robot models)"/>
   <arg name="markers" default="$(arg rviz)" doc="publish /viz/markers (for an rviz started elsewhere)"/>
+  <arg name="description" default="$(arg markers)" doc="robot_state_publisher + joint relay per robot (the parts' TF: for rviz; headless runs skip them)"/>
   <arg name="record" default="false" doc="record the evaluation's topics to bag"/>
   <arg name="topics_regex" default="" doc="recorded topics (empty: record.launch's default, every robotN)"/>
   <arg name="bag" default="$(env HOME)/agv_$(arg scenario).bag" doc="bag file"/>
@@ -45,5 +47,6 @@
     <arg name="scenario_file" value="$(arg scenario_file)"/>
     <arg name="required" value="$(arg required)"/>
     <arg name="seed" value="$(arg seed)"/>
+    <arg name="description" value="$(arg description)"/>
   </include>
 </launch>

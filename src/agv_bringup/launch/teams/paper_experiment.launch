@@ -4,27 +4,28 @@
   <arg name="scenario_file" doc="scenario YAML path (already loaded into /scenario by the caller)"/>
   <arg name="required" default="false" doc="true: ekf, control and hardware are required nodes"/>
   <arg name="seed" default="" doc="the simulator's noise seed (empty: agv_sim/config/sim.yaml's)"/>
+  <arg name="description" default="true" doc="robot_state_publisher + joint relay per robot (false: headless)"/>
   <param name="/team/scenario" type="str" value="paper_experiment"/>
   <rosparam param="/team/robots">[1, 2, 3, 4]</rosparam>
   <rosparam param="/team/moving">[1, 2]</rosparam>
   <include file="$(find agv_bringup)/launch/robot.launch">
     <arg name="robot_id" value="1"/><arg name="moving" value="true"/>
     <arg name="scenario_file" value="$(arg scenario_file)"/><arg name="load_scenario" value="false"/><arg name="sim" value="true"/>
-    <arg name="required" value="$(arg required)"/><arg name="seed" value="$(arg seed)"/>
+    <arg name="required" value="$(arg required)"/><arg name="seed" value="$(arg seed)"/><arg name="description" value="$(arg description)"/>
   </include>
   <include file="$(find agv_bringup)/launch/robot.launch">
     <arg name="robot_id" value="2"/><arg name="moving" value="true"/>
     <arg name="scenario_file" value="$(arg scenario_file)"/><arg name="load_scenario" value="false"/><arg name="sim" value="true"/>
-    <arg name="required" value="$(arg required)"/><arg name="seed" value="$(arg seed)"/>
+    <arg name="required" value="$(arg required)"/><arg name="seed" value="$(arg seed)"/><arg name="description" value="$(arg description)"/>
   </include>
   <include file="$(find agv_bringup)/launch/robot.launch">
     <arg name="robot_id" value="3"/><arg name="moving" value="false"/>
     <arg name="scenario_file" value="$(arg scenario_file)"/><arg name="load_scenario" value="false"/><arg name="sim" value="true"/>
-    <arg name="required" value="$(arg required)"/><arg name="seed" value="$(arg seed)"/>
+    <arg name="required" value="$(arg required)"/><arg name="seed" value="$(arg seed)"/><arg name="description" value="$(arg description)"/>
   </include>
   <include file="$(find agv_bringup)/launch/robot.launch">
     <arg name="robot_id" value="4"/><arg name="moving" value="false"/>
     <arg name="scenario_file" value="$(arg scenario_file)"/><arg name="load_scenario" value="false"/><arg name="sim" value="true"/>
-    <arg name="required" value="$(arg required)"/><arg name="seed" value="$(arg seed)"/>
+    <arg name="required" value="$(arg required)"/><arg name="seed" value="$(arg seed)"/><arg name="description" value="$(arg description)"/>
   </include>
 </launch>

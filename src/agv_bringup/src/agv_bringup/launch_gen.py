@@ -43,7 +43,8 @@ def team_launch_xml(scenario):
     """The robots of ``scenario``: one robot.launch include each (ids and roles from the file).
 
     Arguments of the generated file: ``scenario_file`` (passed on, robot.launch does not load it:
-    sim_experiment.launch's master.launch did), ``required`` (true: a dying ekf, control or
+    sim_experiment.launch's master.launch did), ``description`` (robot_state_publisher and joint relay),
+    ``required`` (true: a dying ekf, control or
     hardware node ends the launch; run_experiment sets it) and ``seed`` (the simulator's noise).
     It also sets ``/team/robots`` and ``/team/moving``, which the experiment node compares with
     ``/scenario`` (a team launched with another scenario's file fails loudly instead of running the
@@ -58,6 +59,7 @@ def team_launch_xml(scenario):
              '  <arg name="scenario_file" doc="scenario YAML path (already loaded into /scenario by the caller)"/>',
              '  <arg name="required" default="false" doc="true: ekf, control and hardware are required nodes"/>',
              '  <arg name="seed" default="" doc="the simulator\'s noise seed (empty: agv_sim/config/sim.yaml\'s)"/>',
+             '  <arg name="description" default="true" doc="robot_state_publisher + joint relay per robot (false: headless)"/>',
              '  <param name="/team/scenario" type="str" value=%s/>' % quoteattr(scenario.name),
              '  <rosparam param="/team/robots">%s</rosparam>' % ids,
              '  <rosparam param="/team/moving">%s</rosparam>' % moving]
@@ -67,7 +69,8 @@ def team_launch_xml(scenario):
                   % (spec.id, _bool(spec.moving)),
                   '    <arg name="scenario_file" value="$(arg scenario_file)"/>'
                   '<arg name="load_scenario" value="false"/><arg name="sim" value="true"/>',
-                  '    <arg name="required" value="$(arg required)"/><arg name="seed" value="$(arg seed)"/>',
+                  '    <arg name="required" value="$(arg required)"/><arg name="seed" value="$(arg seed)"/>'
+                  '<arg name="description" value="$(arg description)"/>',
                   '  </include>']
     lines.append('</launch>')
     return "\n".join(lines) + "\n"
