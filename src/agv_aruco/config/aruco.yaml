@@ -4,6 +4,9 @@
 # /scenario and robot (agv_common.config), so the simulator and the detector share it.
 
 dictionary: DICT_5X5_1000     # OpenCV ArUco dictionary of every marker (SPEC Sec. 2)
+opencv_threads: 1             # cv2.setNumThreads of aruco_node; 1: detection in the node's own thread (on a shared
+                              # or oversubscribed CPU OpenCV's pool threads spin-wait: 20 ms CPU per frame vs 14);
+                              # 0: OpenCV's default (one thread per core)
 method: paper                 # paper: per-marker centres averaged by area (Eqs. 8-18, the default)
                               # rigid: one solvePnP over all corners of a device's faces (beyond the paper)
 

@@ -55,6 +55,8 @@ hardware:                     # the per-robot hardware node
   cmd_sources: [control]      # the only publishers (caller ids) whose cmd_vel is obeyed; relative names are in the
                               # robot's namespace (/robotN/control); [] = any publisher (a test driving the simulator)
   override_hold_s: 0.5        # s: a command on cmd_vel_override (the operator's mux input) has priority this long
+  opencv_threads: 1           # cv2.setNumThreads of the hardware node (rendering); 1: one thread per robot's node, no
+                              # pool threads spin-waiting on oversubscribed cores; 0: OpenCV's default (one per core)
 world:                        # the world node
   real_time_factor: 1.0       # simulated s per wall s (sim time); <= 0 = as fast as possible
   clock_step_s: 0.01          # one /clock lock-step (<= 0.01: physics >= 100 Hz)

@@ -12,6 +12,7 @@ limits are refused and counted; camera_info's distortion_model is honoured (imag
 import collections
 import math
 
+import cv2
 import numpy as np
 import rospy
 from agv_msgs.msg import DeviceDetection, DeviceDetectionArray, LandmarkObservation, LandmarkObservationArray
@@ -229,6 +230,9 @@ class ArucoNode:
 
 def main():
     rospy.init_node("aruco")
+    threads = int(rospy.get_param("~opencv_threads", 1))
+    if threads > 0:
+        cv2.setNumThreads(threads)
     try:
         node = ArucoNode()
     except (ConfigError, ParamError, KeyError) as err:

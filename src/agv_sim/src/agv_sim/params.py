@@ -78,6 +78,7 @@ class HardwareParams:
     cmd_reject_factor: float = 10.0     # cmd_vel beyond this many times the wheels' reach is malformed: rejected
     cmd_sources: Tuple[str, ...] = ("control",)   # nodes allowed on cmd_vel (relative: in the robot's namespace)
     override_hold_s: float = 0.5        # cmd_vel_override has priority this long after its newest message
+    opencv_threads: int = 1             # cv2.setNumThreads of the node (rendering); 1: no spin-waiting pool threads
 
 
 @dataclass(frozen=True)
@@ -183,6 +184,7 @@ def validate(p):
     _check(h.placement_std_xy_m >= 0.0 and h.placement_std_theta_rad >= 0.0, "placement std must be >= 0")
     _check(h.servo in ("model", "external"), "parameter 'hardware.servo' must be 'model' or 'external'")
     _check(h.image_encoding in ("mono8", "bgr8"), "parameter 'hardware.image_encoding' must be mono8 or bgr8")
+    _check(h.opencv_threads >= 0, "parameter 'hardware.opencv_threads' must be >= 0 (0: OpenCV's default)")
     _check(h.cmd_reject_factor >= 1.0, "parameter 'hardware.cmd_reject_factor' must be >= 1")
     _check(all(isinstance(n, str) and n for n in h.cmd_sources),
            "parameter 'hardware.cmd_sources' must be a list of node names")

@@ -103,6 +103,13 @@ def step_publisher(name, kind, sync):
         return rospy.Publisher(name, kind, queue_size=None, tcp_nodelay=True)
 
 
+def set_opencv_threads(n):
+    """cv2.setNumThreads(n) for n >= 1; 0 leaves OpenCV's default (a pool of one thread per core)."""
+    if n > 0:
+        import cv2
+        cv2.setNumThreads(int(n))
+
+
 def _finite(*values):
     return all(np.isfinite(v) for v in values)
 
@@ -134,6 +141,7 @@ class HardwareNode:
         self.scenario = config.scenario_from_dict(scenario_dict)
         self.params = load_sim_params()
         self.imperfections = imperfections_from_scenario(scenario_dict)
+        set_opencv_threads(self.params.hardware.opencv_threads)
         self.sim_time = bool(rospy.get_param("/use_sim_time", False))
         self.robot = SimRobot(self.robot_id, self.hardware, self.scenario, self.params,
                               imperfections=self.imperfections)
