@@ -283,6 +283,9 @@ def main():
         subprocess.run(cmd, check=True)
         with open(part) as stream:
             parts[n] = json.load(stream)
+        print("system bench: %d robots: %.3f CPU-s per simulated s, detection %.2f ms, rtf %.2f" % (
+            n, parts[n]["system.cpu_per_sim_s_%d" % n], parts[n]["_detect_cpu_ms"], parts[n]["system.rtf_%d" % n]),
+            flush=True)
         os.unlink(part)
     out = combine(parts)
     with open(args.out, "w") as stream:

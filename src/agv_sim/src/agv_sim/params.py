@@ -85,8 +85,8 @@ class HardwareParams:
 class WorldParams:
     """The world node: clock, OptiTrack, contacts (world node)."""
     real_time_factor: float = 1.0       # simulated s per wall s; <= 0 = as fast as possible
-    clock_step_s: float = 0.01          # one /clock tick = one lock-step (100 Hz)
-    vrpn_rate_hz: float = 100.0         # /vrpn_client_node/robotN/pose
+    clock_step_s: float = 0.02          # one /clock tick = one lock-step (50 Hz); physics substeps at physics_rate_hz
+    vrpn_rate_hz: float = 50.0          # /vrpn_client_node/robotN/pose (at most once per lock-step)
     world_state_rate_hz: float = 25.0   # /sim/world_state to the hardware nodes (at once when a contact pushes)
     step_timeout_s: float = 2.0         # wall s to wait for a robot's state before marking it absent
     startup_timeout_s: float = 60.0     # wall s to wait for all robots before starting the clock
@@ -193,7 +193,11 @@ def validate(p):
                 "resend_period_s"):
         _check(getattr(w, key) > 0.0, "parameter 'world.%s' must be > 0" % key)
     _check(w.contact_release_m >= 0.0, "parameter 'world.contact_release_m' must be >= 0")
-    _check(w.clock_step_s <= 0.01 + 1e-12, "parameter 'world.clock_step_s' must be <= 0.01 (physics >= 100 Hz)")
+    _check(w.clock_step_s * d.physics_rate_hz >= 1.0 - 1e-9,
+           "parameter 'world.clock_step_s' must be >= one physics step (1 / drive.physics_rate_hz)")
+    for section, key in (("hardware", "ticks_rate_hz"), ("hardware", "angle_rate_hz"), ("world", "vrpn_rate_hz")):
+        _check(getattr(getattr(p, section), key) * w.clock_step_s <= 1.0 + 1e-9,   # at most one message per lock-step
+               "parameter '%s.%s' must be <= 1 / world.clock_step_s" % (section, key))
     _check(d.physics_rate_hz >= 100.0, "parameter 'drive.physics_rate_hz' must be >= 100")
     return p
 

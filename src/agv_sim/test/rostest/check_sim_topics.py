@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """rostest: two simulated robots publish the INTERFACES.md topics at their rates in sim time, the
-world publishes ground truth at 100 Hz, and cmd_vel_override (the operator mux input; the test node is
+world publishes ground truth at 50 Hz (sim.yaml vrpn_rate_hz), and cmd_vel_override (the operator mux input; the test node is
 not the robot's control node, so its cmd_vel would be refused) moves the ground truth."""
 import math
 import threading
@@ -70,7 +70,7 @@ class TestSimTopics(unittest.TestCase):
                 rate = topics["/robot%d/%s" % (n, name)][1].rate_hz(t0, t1)
                 self.assertAlmostEqual(rate, hz, delta=0.15 * hz, msg="/robot%d/%s at %.1f Hz" % (n, name, rate))
             rate = topics["/vrpn_client_node/robot%d/pose" % n][1].rate_hz(t0, t1)
-            self.assertAlmostEqual(rate, 100.0, delta=15.0, msg="vrpn robot%d at %.1f Hz" % (n, rate))
+            self.assertAlmostEqual(rate, 50.0, delta=7.5, msg="vrpn robot%d at %.1f Hz" % (n, rate))
         image = topics["/robot1/camera/color/image_raw"][1].last
         info = topics["/robot1/camera/color/camera_info"][1].last
         self.assertEqual((image.width, image.height, image.encoding), (640, 480, "mono8"))

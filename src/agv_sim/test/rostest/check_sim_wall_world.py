@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""rostest: wall-clock world node: ground truth at 100 Hz that follows the robot's motion."""
+"""rostest: wall-clock world node: ground truth at 50 Hz (one per clock_step_s) that follows the robot's motion."""
 import math
 import threading
 import time
@@ -37,7 +37,7 @@ class TestSimWallWorld(unittest.TestCase):
             rate = sum(1 for t, _ in poses if t0 <= t < t0 + 3.0) / 3.0
             end = poses[-1][1]
         rospy.loginfo("wall-clock vrpn rate %.1f Hz", rate)
-        self.assertGreater(rate, 80.0)
+        self.assertGreater(rate, 40.0)
         self.assertEqual(end.header.frame_id, "map")
         moved = math.hypot(end.pose.position.x - start.x, end.pose.position.y - start.y)
         self.assertGreater(moved, 0.2)

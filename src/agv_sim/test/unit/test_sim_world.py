@@ -91,8 +91,10 @@ def test_schedule_rates():
 
 def test_params_reject_bad_values():
     assert sim_params_from_dict({}) == SimParams()
-    with pytest.raises(SimParamError, match="world.clock_step_s"):
+    with pytest.raises(SimParamError, match="hardware.ticks_rate_hz"):      # 50 Hz ticks need a 50 Hz clock
         sim_params_from_dict({"world": {"clock_step_s": 0.05}})
+    with pytest.raises(SimParamError, match="world.clock_step_s"):          # shorter than a physics step
+        sim_params_from_dict({"world": {"clock_step_s": 0.001}})
     with pytest.raises(SimParamError, match="unknown"):
         sim_params_from_dict({"drive": {"tau": 1.0}})
     with pytest.raises(SimParamError, match=r"'~drive.cmd_timeout' \(did you mean '~drive.cmd_timeout_s'\?\)"):
