@@ -118,7 +118,7 @@ def launch_xml(robot_specs, scenario_file, bag, robot_args):
     robots = "\n".join(
         '  <include file="$(find agv_bringup)/launch/robot.launch"><arg name="robot_id" value="%d"/>'
         '<arg name="moving" value="%s"/><arg name="scenario_file" value="%s"/><arg name="load_scenario" value="false"/>'
-        '%s</include>' % (r["id"], "true" if r.get("moving", True) else "false", scenario_file, extra)
+        '<arg name="sim" value="true"/>%s</include>' % (r["id"], "true" if r.get("moving", True) else "false", scenario_file, extra)
         for r in robot_specs)
     return """<launch>
   <param name="/use_sim_time" value="true"/>
@@ -127,7 +127,7 @@ def launch_xml(robot_specs, scenario_file, bag, robot_args):
   </node>
   <include file="$(find agv_bringup)/launch/master.launch">
     <arg name="scenario_file" value="%s"/><arg name="rviz" value="false"/><arg name="record" value="true"/>
-    <arg name="bag" value="%s"/><arg name="timed" value="false"/>
+    <arg name="bag" value="%s"/><arg name="timed" value="false"/><arg name="start" value="true"/>
   </include>
 %s
 </launch>
