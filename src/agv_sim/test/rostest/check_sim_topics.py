@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """rostest: two simulated robots publish the INTERFACES.md topics at their rates in sim time, the
-world publishes ground truth at 50 Hz (sim.yaml vrpn_rate_hz), and cmd_vel_override (the operator mux input; the test node is
-not the robot's control node, so its cmd_vel would be refused) moves the ground truth."""
+world publishes ground truth at 50 Hz (sim.yaml vrpn_rate_hz), and cmd_vel_override (the operator mux input;
+the test node is not the robot's control node, so its cmd_vel would be refused) moves the ground truth."""
 import math
 import threading
 import unittest
