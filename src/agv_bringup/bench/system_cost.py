@@ -115,11 +115,11 @@ def launch_xml(robot_specs, scenario_file, bag, robot_args):
     """sim_experiment.launch for any team: world, master.launch (recording, timed off), one
     robot.launch per robot; robot_args: extra robot.launch arguments {name: value}."""
     extra = "".join('<arg name="%s" value="%s"/>' % kv for kv in sorted(robot_args.items()))
-    robots = "\n".join(
-        '  <include file="$(find agv_bringup)/launch/robot.launch"><arg name="robot_id" value="%d"/>'
-        '<arg name="moving" value="%s"/><arg name="scenario_file" value="%s"/>'
-        '<arg name="load_scenario" value="false"/><arg name="sim" value="true"/>%s</include>' % (r["id"], "true" if r.get("moving", True) else "false", scenario_file, extra)
-        for r in robot_specs)
+    include = ('  <include file="$(find agv_bringup)/launch/robot.launch"><arg name="robot_id" value="%d"/>'
+               '<arg name="moving" value="%s"/><arg name="scenario_file" value="%s"/>'
+               '<arg name="load_scenario" value="false"/><arg name="sim" value="true"/>%s</include>')
+    robots = "\n".join(include % (r["id"], "true" if r.get("moving", True) else "false", scenario_file, extra)
+                       for r in robot_specs)
     return """<launch>
   <param name="/use_sim_time" value="true"/>
   <node pkg="agv_sim" type="world_node" name="sim_world" required="true">

@@ -33,9 +33,9 @@ class Tolerances:
 
     future_tolerance_s: how far (s) a stamp may lie ahead of the receiving node's clock: the
       spread of the clock between nodes (in a loaded simulation a node's /clock lags the
-      publisher's by up to 0.03 s, measured: 3 lock-steps) and NTP/chrony offsets between
-      hosts; under one control period (0.05 s at 20 Hz), so a forged future stamp costs at most
-      two real encoder readings and cannot outlive the real data.
+      publisher's by 2-3 lock-steps, measured: 0.03 s at the 100 Hz clock, 0.04 s at agv_sim's 50 Hz)
+      and NTP/chrony offsets between hosts; at most one control period (0.05 s at 20 Hz), so a
+      forged future stamp costs at most two real encoder readings and cannot outlive the real data.
     max_age_s: how old (s) a stamped input may be on arrival (latency of landmark fixes is
       20-100 ms; the EKF keeps 1 s of history).
     arena_margin_m: a pose up to this far (m) outside the arena's walls is still plausible
@@ -45,7 +45,7 @@ class Tolerances:
     max_image_pixels_factor: an image may have at most this many times the camera's pixel count.
     max_array_length: observations/detections per message (a real frame has < 50 of each).
     """
-    future_tolerance_s: float = 0.04
+    future_tolerance_s: float = 0.05
     max_age_s: float = 1.0
     arena_margin_m: float = 0.5
     quaternion_norm_tolerance: float = 0.01
