@@ -1,15 +1,21 @@
 """System cost benchmark: the whole simulated experiment's CPU per simulated second, in units of
 this machine's bare ArUco detection, plus frame-to-command latency and what fusion buys.
+Latency: per moving robot, for each non-empty aruco message in the window, the first cmd_vel the
+recorder got after it (devices: read by the control node) or after the first ekf/odom that followed
+it (landmarks), minus the image stamp, in simulated time (bag receive times: within one 20 ms
+lock-step). RMSE: EKF poses and raw landmark fixes against the interpolated ground truth in the window.
 
     python3 src/agv_bringup/bench/run_bench.py --out FILE.json [--teams 4 8] [--window-s 12]
-        [--arg NAME:=VALUE ...]       (robot.launch arguments; default description:=false, headless)
+        [--arg NAME:=VALUE ...]     (sim_experiment.launch arguments, e.g. description:=true)
 
 Per team size N (the paper experiment for 4; for 8 its robots plus generated pairs,
-system_cost.team_scenario), in its own process: launch the world, master.launch (recording) and N
-robot.launch on a free master port; once the simulated clock passes --warmup-s, sum utime+stime
-of roslaunch and every descendant (/proc) over --window-s simulated seconds, per node type; then
-take --frames-per-robot camera frames of every robot, stop, and time the bare single-thread ArUco
-detection (cv2.setNumThreads(1), VisionPipeline.detect_bare, process CPU) on those frames. Keys:
+system_cost.team_scenario), in its own process: launch sim_experiment.launch with the team launch
+of agv_bringup.launch_gen (recording, headless) on a free master port; once the simulated clock
+passes --warmup-s, sum utime+stime of roslaunch and every descendant (/proc) over --window-s
+simulated seconds, per node type. The bench takes --frames-per-robot camera frames of every robot
+just before the window and, during the window, times the bare single-thread ArUco detection on
+them one at a time (cv2.setNumThreads(1), VisionPipeline.detect_bare, the thread's CPU): the unit
+sees the run's load. Keys:
   system.cpu_per_sim_s_N            CPU-s per simulated s of all the launch's processes
   system.cpu_per_sim_s_N.TYPE       the same per node type (summed over robots)
   system.detect_cpu_ms (_N)         bare detection CPU per frame, ms (median over the run's frames; N=4)
@@ -40,8 +46,10 @@ for _pkg in ("agv_aruco", "agv_common", "agv_bringup"):
 
 import system_cost  # noqa: E402
 
+from agv_bringup import launch_gen  # noqa: E402
+from agv_common.config import scenario_from_dict  # noqa: E402
+
 CONFIG = os.path.join(WS, "src", "agv_bringup", "config")
-HEADLESS = {"description": "false"}     # robot.launch arguments of a headless run (sim_experiment.launch's defaults)
 
 
 def free_port():
@@ -78,9 +86,12 @@ class Probe:
     def _on_clock(self, msg):
         self.now = msg.clock.to_sec()
 
-    def wait_clock(self, t_s, wall_limit_s):
+    def wait_clock(self, t_s, wall_limit_s, while_waiting=None):
+        """Wait until the simulated clock passes t_s, calling while_waiting() between polls."""
         t_end = time.monotonic() + wall_limit_s
         while (self.now is None or self.now < t_s) and time.monotonic() < t_end:
+            if while_waiting is not None:
+                while_waiting()
             time.sleep(0.05)
         if self.now is None or self.now < t_s:
             raise RuntimeError("simulated clock did not reach %.1f s (at %s)" % (t_s, self.now))
@@ -103,23 +114,31 @@ class Probe:
         return [f for rid in self.robot_ids for f in got[rid]]
 
 
-def detect_cpu_ms(frames, repeats):
-    """Median process CPU (ms) of one bare single-thread detection, over frames x repeats."""
-    import cv2
-    from agv_common.config import default_paths, load_robot, load_scenario
-    from agv_aruco.params import load_params
-    from agv_aruco.pipeline import VisionPipeline
-    cv2.setNumThreads(1)
-    paths = default_paths()
-    pipe = VisionPipeline(load_params(), 1, load_robot(paths["robot"]), load_scenario(paths["scenario"]))
-    per_frame = []
-    for frame in frames:
-        pipe.detect_bare(frame)           # warm caches
-        t0 = time.process_time()
-        for _ in range(repeats):
-            pipe.detect_bare(frame)
-        per_frame.append(1e3 * (time.process_time() - t0) / repeats)
-    return float(np.median(per_frame)), len(per_frame)
+class DetectionTimer:
+    """Bare single-thread detection CPU (ms, this thread's CPU) of the run's frames, timed one at a
+    time while the run goes on: the unit then sees the same load on the cores as the run."""
+
+    def __init__(self, frames):
+        import cv2
+        from agv_common.config import default_paths, load_robot, load_scenario
+        from agv_aruco.params import load_params
+        from agv_aruco.pipeline import VisionPipeline
+        cv2.setNumThreads(1)
+        paths = default_paths()
+        self.pipe = VisionPipeline(load_params(), 1, load_robot(paths["robot"]), load_scenario(paths["scenario"]))
+        self.frames, self.next, self.cpu_ms = frames, 0, []
+        for frame in frames:
+            self.pipe.detect_bare(frame)      # warm caches
+
+    def __call__(self):
+        frame = self.frames[self.next % len(self.frames)]
+        self.next += 1
+        t0 = time.thread_time()
+        self.pipe.detect_bare(frame)
+        self.cpu_ms.append(1e3 * (time.thread_time() - t0))
+
+    def median_ms(self):
+        return float(np.median(self.cpu_ms)) if self.cpu_ms else float("nan")
 
 
 def bag_figures(bag_path, t0, t1):
@@ -173,10 +192,14 @@ def run_team(n_robots, args, out_path):
     with open(scenario_file, "w") as stream:
         yaml.safe_dump(scenario, stream)
     bag = os.path.join(tmp, "run.bag")
-    launch_file = os.path.join(tmp, "team.launch")
-    robot_args = dict(HEADLESS, **dict(a.split(":=", 1) for a in args.arg))
+    team, team_file, launch_file = scenario_from_dict(scenario), os.path.join(tmp, "team.launch"), os.path.join(
+        tmp, "experiment.launch")
+    launch_args = {"record": True, "bag": bag, "timed": False}
+    launch_args.update(a.split(":=", 1) for a in args.arg)
+    with open(team_file, "w") as stream:
+        stream.write(launch_gen.team_launch_xml(team))
     with open(launch_file, "w") as stream:
-        stream.write(system_cost.launch_xml(scenario["robots"], scenario_file, bag, robot_args))
+        stream.write(launch_gen.experiment_launch_xml(team, scenario_file, team_file, launch_args))
     port = free_port()
     os.environ["ROS_MASTER_URI"] = "http://127.0.0.1:%d" % port
     log = open(os.path.join(tmp, "launch.log"), "w")
@@ -186,7 +209,7 @@ def run_team(n_robots, args, out_path):
     try:
         import rosgraph
         master = rosgraph.Master("/system_bench")
-        t_end = time.monotonic() + 120.0
+        t_end = time.monotonic() + args.wall_limit_s
         while True:             # rospy reads /use_sim_time once, at init_node
             try:
                 if master.hasParam("/use_sim_time"):
@@ -197,11 +220,12 @@ def run_team(n_robots, args, out_path):
                 raise RuntimeError("no master on port %d" % port)
             time.sleep(0.2)
         probe = Probe([r["id"] for r in scenario["robots"]])
+        probe.wait_clock(args.warmup_s - 2.0, args.wall_limit_s)
+        timer = DetectionTimer(probe.frames(args.frames_per_robot, 120.0))
         sim0 = probe.wait_clock(args.warmup_s, args.wall_limit_s)
         cpu0, wall0 = system_cost.tree_cpu(proc.pid), time.monotonic()
-        sim1 = probe.wait_clock(sim0 + args.window_s, args.wall_limit_s)
+        sim1 = probe.wait_clock(sim0 + args.window_s, args.wall_limit_s, timer)
         cpu1, wall1 = system_cost.tree_cpu(proc.pid), time.monotonic()
-        frames = probe.frames(args.frames_per_robot, 120.0)
         sim_s = sim1 - sim0
         per_type = system_cost.cpu_by_type(cpu0, cpu1)
         key = "system.cpu_per_sim_s_%d" % n_robots
@@ -214,8 +238,7 @@ def run_team(n_robots, args, out_path):
         stop(proc)
         log.close()
     figures["_frames_per_sim_s"] = camera_rate_hz() * n_robots
-    detect_ms, n_frames = detect_cpu_ms(frames, args.repeats)
-    figures["_detect_cpu_ms"], figures["_detect_frames"] = detect_ms, n_frames
+    figures["_detect_cpu_ms"], figures["_detections"] = timer.median_ms(), len(timer.cpu_ms)
     if os.path.exists(bag + ".active") and not os.path.exists(bag):
         subprocess.call(["rosbag", "reindex", bag + ".active"], stdout=subprocess.DEVNULL)
         os.rename(bag + ".active", bag)
@@ -263,9 +286,8 @@ def main():
     parser.add_argument("--warmup-s", type=float, default=8.0, help="simulated s before the window (start at 5 s)")
     parser.add_argument("--window-s", type=float, default=12.0, help="simulated s measured")
     parser.add_argument("--frames-per-robot", type=int, default=5)
-    parser.add_argument("--repeats", type=int, default=5, help="detections timed per frame")
     parser.add_argument("--wall-limit-s", type=float, default=400.0, help="wall s to wait for a clock target")
-    parser.add_argument("--arg", action="append", default=[], help="robot.launch argument NAME:=VALUE")
+    parser.add_argument("--arg", action="append", default=[], help="sim_experiment.launch argument NAME:=VALUE")
     parser.add_argument("--keep", action="store_true", help="keep the run directory (bag, launch log)")
     parser.add_argument("--team", type=int, default=0, help=argparse.SUPPRESS)    # internal: one team
     args = parser.parse_args()
@@ -277,7 +299,7 @@ def main():
         part = args.out + ".team%d" % n
         cmd = [sys.executable, __file__, "--team", str(n), "--out", part, "--warmup-s", str(args.warmup_s),
                "--window-s", str(args.window_s), "--frames-per-robot", str(args.frames_per_robot),
-               "--repeats", str(args.repeats), "--wall-limit-s", str(args.wall_limit_s)]
+               "--wall-limit-s", str(args.wall_limit_s)]
         cmd += sum((["--arg", a] for a in args.arg), []) + (["--keep"] if args.keep else [])
         print("system bench: %d robots" % n, flush=True)
         subprocess.run(cmd, check=True)

@@ -1,5 +1,5 @@
 """The system cost benchmark's ROS-free parts: CPU of a process tree from /proc, node types, the
-8-robot team, the launch file of a team, the latency and fusion figures of a recorded run.
+8-robot team, the latency and fusion figures of a recorded run.
 
 CPU: utime + stime (/proc/PID/stat fields 14, 15) of roslaunch and every descendant, summed per
 node type (the node's ``__name:=`` argument, else the program name).
@@ -109,29 +109,6 @@ def team_scenario(base, n_robots):
     scenario["robots"] = robots
     scenario["scenario"] = "%s_team%d" % (base.get("scenario", "team"), n_robots)
     return scenario
-
-
-def launch_xml(robot_specs, scenario_file, bag, robot_args):
-    """sim_experiment.launch for any team: world, master.launch (recording, timed off), one
-    robot.launch per robot; robot_args: extra robot.launch arguments {name: value}."""
-    extra = "".join('<arg name="%s" value="%s"/>' % kv for kv in sorted(robot_args.items()))
-    include = ('  <include file="$(find agv_bringup)/launch/robot.launch"><arg name="robot_id" value="%d"/>'
-               '<arg name="moving" value="%s"/><arg name="scenario_file" value="%s"/>'
-               '<arg name="load_scenario" value="false"/><arg name="sim" value="true"/>%s</include>')
-    robots = "\n".join(include % (r["id"], "true" if r.get("moving", True) else "false", scenario_file, extra)
-                       for r in robot_specs)
-    return """<launch>
-  <param name="/use_sim_time" value="true"/>
-  <node pkg="agv_sim" type="world_node" name="sim_world" required="true">
-    <rosparam command="load" file="$(find agv_sim)/config/sim.yaml"/>
-  </node>
-  <include file="$(find agv_bringup)/launch/master.launch">
-    <arg name="scenario_file" value="%s"/><arg name="rviz" value="false"/><arg name="record" value="true"/>
-    <arg name="bag" value="%s"/><arg name="timed" value="false"/><arg name="start" value="true"/>
-  </include>
-%s
-</launch>
-""" % (scenario_file, bag, robots)
 
 
 def percentile(values, q):

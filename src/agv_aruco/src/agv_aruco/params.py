@@ -90,6 +90,7 @@ class ArucoParams:
     landmark: LandmarkParams
     covariance: CovarianceParams
     timing: TimingParams
+    opencv_threads: int = 1     # cv2.setNumThreads of aruco_node (0: OpenCV's default)
 
 
 def _get(d, key, where):
@@ -207,7 +208,8 @@ def params_from_dict(d):
                        _nonneg(d, "sqpnp_above_rms_px", ""),
                        _flag(d, "ambiguous_heading", ""), _flag(d, "rigid_planar_fit", ""),
                        int(_number(d, "planar_fit_iterations", "", 1, 100)), _positive(d, "planar_fit_tolerance", ""),
-                       landmark, covariance, timing)
+                       landmark, covariance, timing,
+                       int(_number(d, "opencv_threads", "", 0, 64)) if "opencv_threads" in d else 1)
 
 
 def default_params_path():

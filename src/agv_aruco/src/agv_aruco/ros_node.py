@@ -69,6 +69,8 @@ class ArucoNode:
         private = dict(rospy.get_param("~"))
         tolerances = plausibility.tolerances_from_dict(private.pop("plausibility", {}))   # agv_common's keys
         self.params = params_from_dict(private)
+        if self.params.opencv_threads > 0:     # one thread: no pool threads spin-waiting on shared cores
+            cv2.setNumThreads(self.params.opencv_threads)
         self.bounds = plausibility.bounds_from(self.hardware, self.scenario, tolerances)
         self.base_frame = robot_name(self.robot_id) + "/base_link"
         self.pipeline = VisionPipeline(self.params, self.robot_id, self.hardware, self.scenario)
@@ -230,9 +232,6 @@ class ArucoNode:
 
 def main():
     rospy.init_node("aruco")
-    threads = int(rospy.get_param("~opencv_threads", 1))
-    if threads > 0:
-        cv2.setNumThreads(threads)
     try:
         node = ArucoNode()
     except (ConfigError, ParamError, KeyError) as err:

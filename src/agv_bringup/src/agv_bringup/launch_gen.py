@@ -59,7 +59,7 @@ def team_launch_xml(scenario):
              '  <arg name="scenario_file" doc="scenario YAML path (already loaded into /scenario by the caller)"/>',
              '  <arg name="required" default="false" doc="true: ekf, control and hardware are required nodes"/>',
              '  <arg name="seed" default="" doc="the simulator\'s noise seed (empty: agv_sim/config/sim.yaml\'s)"/>',
-             '  <arg name="description" default="true" doc="robot_state_publisher + joint relay per robot (false: headless)"/>',
+             '  <arg name="description" default="true" doc="robot_state_publisher + joint relay (false: headless)"/>',
              '  <param name="/team/scenario" type="str" value=%s/>' % quoteattr(scenario.name),
              '  <rosparam param="/team/robots">%s</rosparam>' % ids,
              '  <rosparam param="/team/moving">%s</rosparam>' % moving]

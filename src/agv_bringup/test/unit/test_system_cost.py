@@ -61,13 +61,6 @@ def test_team_scenario_of_eight_is_valid_and_keeps_the_first_four():
     assert sum(r["moving"] for r in team["robots"]) == 4
 
 
-def test_launch_xml_has_one_robot_include_each_and_passes_arguments():
-    xml = system_cost.launch_xml([{"id": 1, "moving": True}, {"id": 7, "moving": False}], "/s.yaml", "/b.bag",
-                                 {"description": "false"})
-    assert xml.count("robot.launch") == 2 and xml.count('<arg name="description" value="false"/>') == 2
-    assert '<arg name="robot_id" value="7"/><arg name="moving" value="false"/>' in xml
-
-
 def test_frame_to_cmd_latency_goes_through_the_ekf_or_directly():
     odom = [0.10, 0.12, 0.14]
     cmd = [0.05, 0.15, 0.20]
