@@ -59,9 +59,10 @@ hardware:                     # the per-robot hardware node
                               # pool threads spin-waiting on oversubscribed cores; 0: OpenCV's default (one per core)
 world:                        # the world node
   real_time_factor: 1.0       # simulated s per wall s (sim time); <= 0 = as fast as possible
-  clock_step_s: 0.02          # one /clock lock-step (50 Hz; physics substeps at drive.physics_rate_hz); every sim-time
-                              # node receives each /clock: 100 Hz cost ~0.19 ms CPU x 100 per node and simulated s.
-                              # At most 1 / hardware.ticks_rate_hz; camera frames land on the 20 ms grid
+  clock_step_s: 0.01          # one /clock lock-step (100 Hz; physics substeps at drive.physics_rate_hz); every sim-time
+                              # node receives each /clock (~0.19 ms CPU each). 0.02 (50 Hz, the wheel_ticks rate, at most
+                              # 1 / hardware.ticks_rate_hz) halves that and the world node's cost (docs/BENCHMARKS.md
+                              # "system"); not the default until the short_experiment passes with it on the current code
   vrpn_rate_hz: 50.0          # /vrpn_client_node/robotN/pose (at most 1 / clock_step_s; the lab's OptiTrack: 100 Hz)
   world_state_rate_hz: 25.0   # /sim/world_state (others' states for rendering; sent at once when a contact pushes)
   step_timeout_s: 2.0         # wall s without a robot's state before it is marked absent (not waited for)

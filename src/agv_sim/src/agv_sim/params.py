@@ -85,7 +85,7 @@ class HardwareParams:
 class WorldParams:
     """The world node: clock, OptiTrack, contacts (world node)."""
     real_time_factor: float = 1.0       # simulated s per wall s; <= 0 = as fast as possible
-    clock_step_s: float = 0.02          # one /clock tick = one lock-step (50 Hz); physics substeps at physics_rate_hz
+    clock_step_s: float = 0.01          # one /clock tick = one lock-step (100 Hz); physics substeps at physics_rate_hz
     vrpn_rate_hz: float = 50.0          # /vrpn_client_node/robotN/pose (at most once per lock-step)
     world_state_rate_hz: float = 25.0   # /sim/world_state to the hardware nodes (at once when a contact pushes)
     step_timeout_s: float = 2.0         # wall s to wait for a robot's state before marking it absent
