@@ -1,7 +1,8 @@
 """make bench: run every package's benchmark, merge the figures into results/bench/bench.json and
 rewrite the generated tables of docs/BENCHMARKS.md (text outside the markers is kept).
 
-Each ``src/<pkg>/bench/run_bench.py --out FILE`` writes one flat JSON object of named figures.
+Each ``src/<pkg>/bench/run_bench.py --out FILE`` writes one flat JSON object of named figures, and so
+does the whole system's ``src/agv_bringup/bench/run_system_bench.py`` (name ``system``; issue 18).
 Benchmarks run one after another so they do not compete for the two cores.
 """
 import argparse
@@ -85,9 +86,16 @@ def write_markdown(figures, failures, command):
     path.write_text(head + BEGIN + "\n".join(block) + "\n" + END + tail)
 
 
+def benches():
+    """(name, script) of every benchmark: each package's bench/run_bench.py, then the whole system's
+    (agv_bringup/bench/run_system_bench.py, named ``system``: it runs the simulated team)."""
+    found = [(s.parent.parent.name, s) for s in sorted(ROOT.glob("src/*/bench/run_bench.py"))]
+    return found + [("system", ROOT / "src" / "agv_bringup" / "bench" / "run_system_bench.py")]
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--only", nargs="*", help="package names to run (default: all)")
+    parser.add_argument("--only", nargs="*", help="package names (or 'system') to run (default: all)")
     parser.add_argument("--timeout", type=float, default=900.0, help="per-package limit, s")
     args = parser.parse_args()
     out_dir = ROOT / "results" / "bench"
@@ -95,8 +103,7 @@ def main():
     merged_path = out_dir / "bench.json"
     merged = json.loads(merged_path.read_text()) if merged_path.exists() else {}
     failures = {}
-    for script in sorted(ROOT.glob("src/*/bench/run_bench.py")):
-        package = script.parent.parent.name
+    for package, script in benches():
         if args.only and package not in args.only:
             continue
         figures, error = run_package_bench(script, args.timeout)

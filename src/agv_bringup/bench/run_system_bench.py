@@ -5,7 +5,7 @@ recorder got after it (devices: read by the control node) or after the first ekf
 it (landmarks), minus the image stamp, in simulated time (bag receive times: within one 20 ms
 lock-step). RMSE: EKF poses and raw landmark fixes against the interpolated ground truth in the window.
 
-    python3 src/agv_bringup/bench/run_bench.py --out FILE.json [--teams 4 8] [--window-s 12]
+    python3 src/agv_bringup/bench/run_system_bench.py --out FILE.json [--teams 4 8] [--window-s 12]
         [--arg NAME:=VALUE ...]     (sim_experiment.launch arguments, e.g. description:=true)
 
 Per team size N (the paper experiment for 4; for 8 its robots plus generated pairs,
