@@ -15,6 +15,13 @@ and 2 getting no report of each other for 5 / 5.85 / 6.7 s from 19 / 20 / 21 / 2
 the start (issue 10's WiFi cut mid-encounter), 15 cuts, smallest pair 1-2 distance and worst final
 error; "linkcut_nogrowth" the same with stale_growth_m_s 0 (every report used as if current).
 Speed: median wall time of one Controller.step with 3 obstacles.
+
+"random" (issue 15): ``--cases`` seeded random cases (agv_apf_control.random_cases, seed
+``--seed``: 2-6 moving robots, 0-4 static robots in their paths) with the default avoidance and
+with the pure paper field (avoidance paper, approach limit off); the other candidates
+(``CANDIDATES``) on the first ``--compare-cases`` of them, for the README's comparison table.
+A case succeeds when every robot reaches its goal (5 cm) within 2 x its longest straight-path time
++ 30 s with no pair closer than r; the time ratio is a robot's arrival time over its straight time.
 """
 import argparse
 import json
@@ -32,6 +39,7 @@ sys.path.insert(0, os.path.join(HERE, "..", "..", "agv_common", "src"))
 
 from agv_common import config  # noqa: E402
 
+from agv_apf_control import random_cases  # noqa: E402
 from agv_apf_control.controller import Controller  # noqa: E402
 from agv_apf_control.obstacles import robot_obstacles  # noqa: E402
 from agv_apf_control.params import params_from_dict  # noqa: E402
@@ -77,6 +85,52 @@ def link_cut(scenario, params):
     return worst_d, worst_e
 
 
+#: Candidates of the comparison: name -> parameter overrides of control.yaml.
+CANDIDATES = {
+    "paper": dict(avoidance="paper", approach_rate_per_s=0.0),      # Eqs. 50-52 alone
+    "paper_limit": dict(avoidance="paper"),                          # + the approach limit
+    "vortex": dict(avoidance="vortex"),
+    "stall": dict(avoidance="stall"),
+    "yield": dict(avoidance="yield"),
+    "vortex_yield": dict(avoidance="vortex_yield"),
+}
+
+
+def random_figures(params, seed, cases):
+    """(success rate, worst min pair distance m, time ratios of the robots of successful cases)."""
+    successes, worst, ratios = 0, math.inf, []
+    for index in range(cases):
+        outcome = random_cases.run(random_cases.generate(seed, index), params)
+        successes += outcome.success
+        worst = min(worst, outcome.min_distance_m)
+        if outcome.success:
+            ratios += list(outcome.time_ratios.values())
+    return successes / cases, worst, ratios
+
+
+def random_benchmark(control, hardware, seed, cases, compare_cases):
+    default = control["avoidance"]
+    figures = {}
+    for name, overrides in CANDIDATES.items():
+        n = cases if name in (default, "paper") else compare_cases
+        if n <= 0:
+            continue
+        rate, worst, ratios = random_figures(params_from_dict(dict(control, **overrides), hardware), seed, n)
+        prefix = "control.random.%s." % name
+        figures.update({prefix + "success_rate": rate, prefix + "min_pair_distance_m": worst,
+                        prefix + "cases": n,
+                        prefix + "median_time_ratio": float(np.median(ratios)) if ratios else math.nan,
+                        prefix + "p90_time_ratio": float(np.percentile(ratios, 90)) if ratios else math.nan})
+    mine = "control.random.%s." % default
+    figures.update({"control.random.success_rate": figures[mine + "success_rate"],
+                    "control.random.min_pair_distance_m": figures[mine + "min_pair_distance_m"],
+                    "control.random.median_time_ratio": figures[mine + "median_time_ratio"],
+                    "control.random.p90_time_ratio": figures[mine + "p90_time_ratio"],
+                    "control.random.paper_success_rate": figures["control.random.paper.success_rate"],
+                    "control.random.cases": cases})
+    return figures
+
+
 def step_time_us(scenario, params, repeats=2000):
     spec = scenario.robot(1)
     controller = Controller(params, VirtualRobot(spec.trajectory))
@@ -93,6 +147,9 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", required=True)
     parser.add_argument("--seeds", type=int, default=10)
+    parser.add_argument("--seed", type=int, default=1, help="random benchmark seed")
+    parser.add_argument("--cases", type=int, default=300, help="random cases of the default and the paper field")
+    parser.add_argument("--compare-cases", type=int, default=60, help="random cases of the other candidates")
     args = parser.parse_args()
     paths = config.default_paths()
     scenario, hardware = config.load_scenario(paths["scenario"]), config.load_robot(paths["robot"])
@@ -115,6 +172,7 @@ def main():
         "control.linkcut_nogrowth_pair_min_distance_min_m": cd0, "control.linkcut_nogrowth_final_pos_err_max_m": ce0,
         "control.step_us_median": step_time_us(scenario, params),
     }
+    figures.update(random_benchmark(control, hardware, args.seed, args.cases, args.compare_cases))
     with open(args.out, "w") as stream:
         json.dump(figures, stream, indent=1, sort_keys=True)
     print(json.dumps(figures, indent=1, sort_keys=True))

@@ -47,3 +47,25 @@ tracker_accel_sigma_m_s2: 0.3  # m/s^2, > 0: white-noise acceleration of a movin
                          # and turns; the drive accelerates at well under 1 m/s^2)
 tracker_n_sigma: 2.0     # > 0: margin in position stds (2: ~86 % of a 2-D Gaussian inside)
 tracker_min_sigma_m: 0.01  # m, > 0: floor of a measurement's position std (a zero covariance is no information)
+# Beyond the paper (issue 15): the way out of the APF's local minima (two robots face to face, a
+# robot behind a static robot on its path). README "Avoidance" (method, comparison, safety).
+avoidance: vortex_yield  # paper (Eqs. 50-52 alone) | vortex (rotational term of every obstacle inside R,
+                         # always) | stall (the same term, only after stall_time_s held back) | yield (the
+                         # virtual robot slows while its robot lags) | vortex_yield | stall_yield (both)
+vortex_ratio: 1.0        # rotational term / radial term of each obstacle (the gradient turned by 90 deg), > 0
+vortex_fade_m: 0.1       # the rotational terms fade linearly to 0 as the robot comes this close to r of any
+                         # obstacle (there the field is the paper's, which keeps it outside r), m
+prefer_right_deg: 20.0   # passing side, chosen when an obstacle enters R: the right (counter-clockwise about
+                         # it) unless the obstacle is more than this far right of the heading, deg, [0, 90)
+approach_rate_per_s: 1.0 # every avoidance: the speed towards any obstacle inside R is limited to this x its
+                         # clearance l - r (the clearance can at most decay exponentially: never below r), 1/s;
+                         # 0 = off (the paper's controller)
+yield_start_m: 0.1       # *_yield only: the virtual robot's clock slows once its robot is this far from it, m
+yield_full_m: 0.4        # ... linearly down to yield_min_rate at this distance and beyond (> yield_start_m), m
+yield_min_rate: 0.2      # ... its slowest rate, (0, 1]; never 0: v_d = 0 cannot correct a lateral error (Eq. 61)
+rewind_s: 10.0           # *_yield only: a virtual robot at its end whose robot stands still (stall_speed_m_s,
+                         # stall_time_s) more than 5 cm off it steps back to this long before the path point
+                         # closest to the robot (Eq. 61 corrects a lateral error only while v_d != 0), s
+stall_speed_m_s: 0.01    # stall, *_yield: |commanded v| below this, obstacles inside R, leader > 5 cm away
+                         # = held back, m/s
+stall_time_s: 2.0        # stall, *_yield: held back this long turns the rotational terms on until R is clear, s

@@ -12,6 +12,9 @@ from agv_common import schema
 #: Where other robots' positions come from: paper = this robot's own camera (aruco/devices) only;
 #: network = the other robots' own /robotM/ekf/odom; both = both fused (beyond the paper).
 PERCEPTION_MODES = ("paper", "network", "both")
+# ways out of the APF's local minima (controller.py): rotational terms always / after a stall, and
+# leader-aware yielding (the virtual robot slows while its robot is held back)
+AVOIDANCE_MODES = ("paper", "vortex", "stall", "yield", "vortex_yield", "stall_yield")
 
 
 class ParamError(schema.ParamError):
@@ -43,6 +46,18 @@ class ControlParams:
     tracker_accel_sigma_m_s2: float  # robot_tracker: white-noise acceleration std of a moving robot, m/s^2
     tracker_n_sigma: float      # robot_tracker: r and R grow by this x the position std, dimensionless
     tracker_min_sigma_m: float  # robot_tracker: floor of a measurement's position std, m
+    avoidance: str = "vortex_yield"  # AVOIDANCE_MODES (controller.py)
+    vortex_ratio: float = 1.0   # rotational term / radial term of each obstacle, dimensionless (> 0)
+    vortex_fade_m: float = 0.1  # rotational terms fade to 0 over this last distance before r of any obstacle, m
+    prefer_right_deg: float = 20.0  # pass on the left only if the obstacle is further right than this, deg
+    approach_rate_per_s: float = 0.0  # approach speed <= this x clearance l - r (0 = off, the paper), 1/s
+    yield_start_m: float = 0.1      # yield: the leader slows once its robot is this far from it, m
+    yield_full_m: float = 0.4       # ... down to yield_min_rate at this distance and beyond (> yield_start_m), m
+    yield_min_rate: float = 0.2     # ... slowest clock rate of the leader, (0, 1]
+    rewind_s: float = 10.0          # yield: an ended leader whose robot stands still off it steps back this
+                                    # far before the path point closest to the robot, s
+    stall_speed_m_s: float = 0.01  # stall: |v| below this counts as held back, m/s
+    stall_time_s: float = 2.0      # stall: held back this long -> rotational terms on, s
 
 
 _REQUIRED_POSITIVE = ("k1", "k2", "k3", "r_m", "R_m", "apf_gain", "max_slope_per_m", "max_position_error_m",
@@ -50,6 +65,9 @@ _REQUIRED_POSITIVE = ("k1", "k2", "k3", "r_m", "R_m", "apf_gain", "max_slope_per
                       "tracker_accel_sigma_m_s2", "tracker_n_sigma", "tracker_min_sigma_m")
 
 _REQUIRED_NON_NEGATIVE = ("stale_growth_m_s", "stale_grace_s", "stale_growth_max_m")
+
+_AVOIDANCE_POSITIVE = ("vortex_ratio", "vortex_fade_m", "yield_start_m", "yield_full_m", "yield_min_rate", "rewind_s",
+                       "stall_speed_m_s", "stall_time_s")
 
 
 def _number(d, key, minimum_ok=False):
@@ -89,7 +107,20 @@ def params_from_dict(d, hardware):
     if perception not in PERCEPTION_MODES:
         raise ParamError("parameter '~perception' must be one of %s, got %r"
                          % ("|".join(PERCEPTION_MODES), perception))
-    return ControlParams(max_v_m_s=_limit(d, "max_v_m_s", hardware.drive.max_v_m_s),
+    avoidance = d.get("avoidance")
+    if avoidance not in AVOIDANCE_MODES:
+        raise ParamError("parameter '~avoidance' must be one of %s, got %r" % ("|".join(AVOIDANCE_MODES), avoidance))
+    values.update({key: _number(d, key) for key in _AVOIDANCE_POSITIVE})
+    if values["yield_full_m"] <= values["yield_start_m"] or values["yield_min_rate"] > 1.0:
+        raise ParamError("parameters '~yield_full_m' (%g) must exceed '~yield_start_m' (%g) and '~yield_min_rate' "
+                         "(%g) be at most 1"
+                         % (values["yield_full_m"], values["yield_start_m"], values["yield_min_rate"]))
+    values["approach_rate_per_s"] = _number(d, "approach_rate_per_s", minimum_ok=True)
+    values["prefer_right_deg"] = _number(d, "prefer_right_deg", minimum_ok=True)
+    if values["prefer_right_deg"] >= 90.0:
+        raise ParamError("parameter '~prefer_right_deg' must be below 90, got %r" % (d["prefer_right_deg"],))
+    return ControlParams(avoidance=avoidance,
+                         max_v_m_s=_limit(d, "max_v_m_s", hardware.drive.max_v_m_s),
                          max_omega_rad_s=_limit(d, "max_omega_rad_s", hardware.drive.max_omega_rad_s),
                          max_wheel_speed_m_s=_limit(d, "max_wheel_speed_m_s", hardware.drive.max_wheel_speed_m_s),
                          wheel_separation_m=float(hardware.drive.wheel_separation_m),

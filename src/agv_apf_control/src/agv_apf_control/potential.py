@@ -2,10 +2,15 @@
 
 Distances in m. ``r_m`` is the radius at which the potential becomes infinite (collision
 boundary of the centres), ``R_m`` the radius of the activation region (potential zero beyond).
+
+Beyond the paper (issue 15, README "Avoidance"): a rotational (vortex) term per obstacle, its
+gradient turned by 90 deg towards a passing side, gets robots out of the field's local minima.
+It is perpendicular to the line from the robot to that obstacle, so it leaves the radial part of
+Eqs. 50-52 (the part that keeps the robot outside r) exactly as it is.
 """
 import math
 from dataclasses import dataclass
-from typing import Iterable, List, Tuple
+from typing import Iterable, List, Mapping, Tuple
 
 #: Below this centre distance (m) the repulsion direction is undefined; +x of map is used.
 _COINCIDENT_M = 1e-9
@@ -88,19 +93,48 @@ def gradient(robot_xy_m, obstacle, max_slope_per_m, gain=1.0):
     return slope * dx / l_m, slope * dy / l_m
 
 
+def rotational(gx, gy, side, ratio):
+    """Vortex term of one obstacle whose gradient is (gx, gy): that gradient turned by +90 deg,
+    times ``side`` * ``ratio`` (dimensionless, >= 0).
+
+    Eq. 56 subtracts it, so side +1 drives the robot counter-clockwise about the obstacle: it passes
+    the obstacle on its own right (keeps it on its left); side -1 clockwise (passes on its left).
+    Its magnitude is ``ratio`` times the (saturated) radial one, and it is perpendicular to it.
+    """
+    return -side * ratio * gy, side * ratio * gx
+
+
+def passing_side(robot_pose, obstacle, prefer_right_rad):
+    """+1 (pass on the right, counter-clockwise) unless the obstacle lies more than
+    ``prefer_right_rad`` to the right of the robot's heading, then -1 (pass on the left).
+
+    The bias makes both robots of a near head-on encounter (each sees the other almost dead
+    ahead) choose the same sense, so their vortex terms turn the pair about its midpoint.
+    """
+    bearing = math.atan2(obstacle.y_m - robot_pose[1], obstacle.x_m - robot_pose[0]) - robot_pose[2]
+    bearing = math.atan2(math.sin(bearing), math.cos(bearing))    # wrapped, + = left of the heading
+    return 1 if bearing >= -prefer_right_rad else -1
+
+
 def total_gradient(robot_xy_m, obstacles: Iterable[Obstacle], max_slope_per_m,
-                   gain=1.0) -> Tuple[float, float, List[int]]:
-    """Eq. 56: sum of the APF gradients (of gain * V) over all robots and static obstacles.
+                   gain=1.0, sides: Mapping[int, int] = None, vortex_ratio=0.0) -> Tuple[float, float, List[int]]:
+    """Eq. 56: sum of the APF gradients (of gain * V) over all robots and static obstacles, plus
+    the ``rotational`` term (``vortex_ratio``) of every obstacle whose key is in ``sides``
+    (key -> +1 / -1); no ``sides``: the paper's field.
 
     Returns (sum dV/dx, sum dV/dy, keys of the obstacles whose activation region R holds the
     robot).
     """
+    sides = sides or {}
     gx_sum, gy_sum, active = 0.0, 0.0, []
     for obstacle in obstacles:
         l_m = math.hypot(robot_xy_m[0] - obstacle.x_m, robot_xy_m[1] - obstacle.y_m)
         if l_m >= obstacle.R_m:
             continue
         gx, gy = gradient(robot_xy_m, obstacle, max_slope_per_m, gain)
+        if obstacle.key in sides:
+            tx, ty = rotational(gx, gy, sides[obstacle.key], vortex_ratio)
+            gx, gy = gx + tx, gy + ty
         gx_sum += gx
         gy_sum += gy
         active.append(obstacle.key)

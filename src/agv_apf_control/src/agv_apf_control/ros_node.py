@@ -86,7 +86,8 @@ class ControlNode:
             raise config.ConfigError("robot %d is static in scenario '%s': it needs no control node"
                                      % (spec.id, scenario.name))
         self.controller = Controller(self.params, VirtualRobot(spec.trajectory),
-                                     static_obstacles(scenario.static_obstacles))
+                                     static_obstacles(scenario.static_obstacles),
+                                     [r.id for r in scenario.robots if not r.moving])
         self.tracker = RobotTracker(self.robot_id, [r.id for r in scenario.robots],
                                     [r.id for r in scenario.robots if not r.moving],   # never grow (cannot move)
                                     tracker_params(self.params))

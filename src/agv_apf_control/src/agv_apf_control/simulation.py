@@ -11,7 +11,7 @@ in its own ``ObstacleTracker`` (memory ``obstacle_memory_s``, reports aged and g
 """
 import math
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional, Tuple
+from typing import Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 
@@ -86,18 +86,19 @@ class Disturbances:
 class _SimRobot:
     """One moving robot: its controller, true pose, drive state, command queue and log."""
 
-    def __init__(self, spec, params, fixed_obstacles, disturbances, ids):
+    def __init__(self, spec, params, fixed_obstacles, disturbances, ids, static_ids):
         self.id = spec.id
-        self.controller = Controller(params, VirtualRobot(spec.trajectory), fixed_obstacles)
+        self.controller = Controller(params, VirtualRobot(spec.trajectory), fixed_obstacles, static_ids)
         self.tracker = ObstacleTracker(spec.id, ids, "network", params.obstacle_memory_s)
-        self.pose = np.add(spec.initial_pose, disturbances.initial_offsets.get(spec.id, (0.0, 0.0, 0.0)))
+        self.pose = tuple(float(a + b) for a, b in zip(spec.initial_pose,
+                                                       disturbances.initial_offsets.get(spec.id, (0.0, 0.0, 0.0))))
         self.bias = disturbances.bias.get(spec.id, (0.0, 0.0, 0.0))
         self.pending = [(0.0, 0.0)] * disturbances.delay_steps
-        self.speed = np.zeros(2)
+        self.speed = [0.0, 0.0]
         self.log: Dict[str, List] = {"pose": [], "virtual": [], "cmd": []}
 
     def observed_pose(self, rng, d):
-        x, y, theta = np.add(self.pose, self.bias)
+        x, y, theta = (self.pose[0] + self.bias[0], self.pose[1] + self.bias[1], self.pose[2] + self.bias[2])
         if rng is None:
             return (x, y, theta)
         return (x + rng.normal(0.0, d.noise_xy_m), y + rng.normal(0.0, d.noise_xy_m),
@@ -107,21 +108,23 @@ class _SimRobot:
         out = self.controller.step(seen_pose, since_start_s, obstacles)
         self.pending.append((out.v_m_s, out.omega_rad_s))
         command = self.pending.pop(0)
-        self.log["pose"].append(tuple(self.pose))
+        self.log["pose"].append(self.pose)
         self.log["virtual"].append(out.reference.pose)
         self.log["cmd"].append(command)
         return command
 
     def move(self, command, follow, dt_s):
-        self.speed += follow * (np.asarray(command) - self.speed)
-        self.pose = np.array(unicycle_motion(self.pose, self.speed[0], self.speed[1], dt_s))
+        self.speed = [s + follow * (c - s) for s, c in zip(self.speed, command)]
+        self.pose = unicycle_motion(self.pose, self.speed[0], self.speed[1], dt_s)
 
 
 def simulate(scenario, params, duration_s: Optional[float] = None, seed: Optional[int] = None,
+             stop_when: Optional[Callable[[float, Dict[int, np.ndarray]], bool]] = None,
              **disturbances) -> SimulationResult:
     """Run every moving robot of ``scenario`` with ``params`` from t = 0 to ``duration_s``
     (default: the scenario's); keyword arguments are the fields of ``Disturbances``; ``seed``
-    switches the pose noise on."""
+    switches the pose noise on. ``stop_when(t_s, {id: true pose})``, called after every step,
+    ends the run early when it returns True (the result then ends at that step)."""
     d = Disturbances(**disturbances)
     duration_s = scenario.duration_s if duration_s is None else duration_s
     dt_s = 1.0 / params.rate_hz
@@ -129,7 +132,7 @@ def simulate(scenario, params, duration_s: Optional[float] = None, seed: Optiona
     statics = {spec.id: np.array(spec.initial_pose[:2]) for spec in scenario.robots if not spec.moving}
     fixed = static_obstacles(scenario.static_obstacles)
     ids = [spec.id for spec in scenario.robots]
-    robots = [_SimRobot(spec, params, fixed, d, ids) for spec in scenario.robots if spec.moving]
+    robots = [_SimRobot(spec, params, fixed, d, ids, statics) for spec in scenario.robots if spec.moving]
     follow = 1.0 - math.exp(-dt_s / d.lag_s) if d.lag_s > 0.0 else 1.0
     steps = int(round(duration_s / dt_s)) + 1
     growth = stale_growth(params)
@@ -148,5 +151,8 @@ def simulate(scenario, params, duration_s: Optional[float] = None, seed: Optiona
             commands.append(robot.control(robot.observed_pose(rng, d), since_start, obstacles))
         for robot, command in zip(robots, commands):
             robot.move(command, follow, dt_s)
+        if stop_when is not None and stop_when(t, {r.id: r.pose for r in robots}):
+            steps = k + 1
+            break
     logs = {key: {r.id: np.array(r.log[key]) for r in robots} for key in ("pose", "virtual", "cmd")}
     return SimulationResult(np.arange(steps) * dt_s, logs["pose"], logs["virtual"], logs["cmd"], statics)

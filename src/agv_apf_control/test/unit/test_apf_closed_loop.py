@@ -1,5 +1,6 @@
 """Closed-loop kinematic runs (unicycle + controller + APF) on small scenarios built in code."""
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -54,17 +55,33 @@ def test_static_obstacle_next_to_path_is_avoided_and_path_rejoined(params):
     assert result.final_error(1)[0] < 0.001
 
 
-def test_obstacle_exactly_on_path_is_never_entered(params):
+def obstacle_on_path_run(params, avoidance, duration_s):
+    """Robot 1 on LINE with a static obstacle exactly on it at x = 1.5 m: (obstacle, result, distances)."""
+    params = replace(params, avoidance=avoidance)
+    obstacle = (1.5, 0.0, params.r_m, params.R_m)
+    result = simulate(one_robot_scenario((0.0, 0.0, 0.0), [LINE], duration_s, static_obstacles=[obstacle]), params)
+    q = result.poses[1]
+    return obstacle, result, np.hypot(q[:, 0] - obstacle[0], q[:, 1] - obstacle[1])
+
+
+def test_obstacle_exactly_on_path_stalls_the_paper_field_but_is_never_entered(params):
     # the symmetric case is the APF's local minimum: the robot stops behind the obstacle and, with the
     # virtual robot 2.5 m ahead at the end, is still not pulled into r (max_position_error_m < max_slope_per_m)
-    obstacle = (1.5, 0.0, params.r_m, params.R_m)
-    scenario = one_robot_scenario((0.0, 0.0, 0.0), [LINE], 80.0, static_obstacles=[obstacle])
-    result = simulate(scenario, params)
+    obstacle, result, distance = obstacle_on_path_run(params, "paper", 80.0)
     q = result.poses[1]
-    distance = np.hypot(q[:, 0] - obstacle[0], q[:, 1] - obstacle[1])
     assert distance.min() > params.r_m + 0.05
     assert q[-1, 0] < obstacle[0] - params.r_m                  # stalled in front of it
     assert result.virtual[1][-1][0] - q[-1, 0] > 2.0
+
+
+@pytest.mark.parametrize("avoidance", ["vortex", "stall", "vortex_yield"])
+def test_obstacle_exactly_on_path_is_passed_on_the_right(params, avoidance):
+    # the same local minimum with a way out: the robot passes (on its right, -y) and reaches the end
+    obstacle, result, distance = obstacle_on_path_run(params, avoidance, 120.0)
+    q = result.poses[1]
+    assert distance.min() > params.r_m + 0.05
+    assert q[np.argmin(np.abs(q[:, 0] - obstacle[0])), 1] < -params.r_m
+    assert result.final_error(1)[0] < 0.01
 
 
 def test_static_robot_is_an_obstacle_with_robot_radii(params):

@@ -52,8 +52,10 @@ def test_paper_scenario_with_slow_drive_and_late_commands(paper_scenario, params
 def test_paper_scenario_needs_the_moving_robots_to_see_each_other(paper_scenario, params):
     """Without robots 1 and 2 as each other's obstacles both swerve around their static robot into
     the middle and meet there at 0.29 m: the reason the camera must look at the robot that matters
-    (agv_bt's risk policy; the paper's closest rule tracks static robot 4 for robot 1 until ~29 s)."""
-    result = simulate(paper_scenario, params, mutual=False)
+    (agv_bt's risk policy; the paper's closest rule tracks static robot 4 for robot 1 until ~29 s).
+    Paper field (the rotational terms happen to pass the static robots on the outer side here: not a
+    guarantee)."""
+    result = simulate(paper_scenario, dataclasses.replace(params, avoidance="paper"), mutual=False)
     assert result.min_distance_m() < params.r_m - 0.1
 
 
@@ -83,7 +85,8 @@ def test_link_cut_mid_encounter_keeps_r_with_grown_stale_obstacles(paper_scenari
 
 def test_link_cut_without_growth_brings_the_robots_into_r(paper_scenario, params):
     """The cause (issue 10): with every report used as if current (stale_growth_m_s 0) robot 2 avoids
-    where robot 1 was at the cut, then forgets it after obstacle_memory_s."""
-    plain = dataclasses.replace(params, stale_growth_m_s=0.0)
+    where robot 1 was at the cut, then forgets it after obstacle_memory_s. Paper field (with the
+    rotational terms this cut happens to keep 0.82 m: not a guarantee)."""
+    plain = dataclasses.replace(params, stale_growth_m_s=0.0, avoidance="paper")
     result = simulate(paper_scenario, plain, seed=3, withheld=link_cut(paper_scenario, 21.0, 6.7), **LATENCY)
     assert pair_distance_m(result) < params.r_m - 0.15                # measured 0.254 m
