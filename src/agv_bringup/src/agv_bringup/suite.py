@@ -22,11 +22,12 @@ from agv_bringup import report, runner
 
 # The acceptance checks by kind: the text after "robotN " in a check's name (evaluation.check_done_criteria).
 CHECK_KINDS = ("EKF RMSE", "final tracking error", "contacts", "min distance", "stall", "landmark phase fixes",
-               "tracked robot kept")
+               "tracked robot kept", "seen before R")
 
 
 def check_kind(name):
-    return name.split(" ", 1)[1] if " " in name else name
+    kind = name.split(" ", 1)[1] if " " in name else name
+    return "seen before R" if kind.startswith("saw ") and kind.endswith(" before R") else kind   # one per pair
 
 
 def _finite(values):

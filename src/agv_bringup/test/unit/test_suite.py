@@ -42,4 +42,5 @@ def test_summary_table_has_a_row_per_run_and_a_cell_per_check_kind():
     assert head_on[2 + kinds.index("min distance")] == "FAIL: robot2 0.380 m"
     assert head_on[2 + kinds.index("EKF RMSE")] == "-"
     assert "PASS" in rows[0] and "did not run (exit 3)" in rows[2]
+    assert suite.check_kind("robot2 saw robot5 before R") == "seen before R"
     assert "make suite SEEDS=1" in text
