@@ -10,6 +10,9 @@ if(NODE_SCRIPTS)
   catkin_install_python(PROGRAMS ${NODE_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endif()
 install(DIRECTORY config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION} OPTIONAL)
+# the tools (evaluate, run_experiment, calibration, ...): rosrun agv_bringup TOOL also from an install space
+file(GLOB TOOL_SCRIPTS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*)
+catkin_install_python(PROGRAMS ${TOOL_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)

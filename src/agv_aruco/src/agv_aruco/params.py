@@ -213,9 +213,11 @@ def params_from_dict(d):
 
 
 def default_params_path():
-    """``config/aruco.yaml`` of this package in the source tree."""
+    """``config/aruco.yaml`` of this package: the source tree's, or the installed package's."""
+    from agv_common.config import package_dir
     here = os.path.dirname(os.path.abspath(__file__))
-    return os.path.normpath(os.path.join(here, "..", "..", "config", "aruco.yaml"))
+    return os.path.join(package_dir("agv_aruco", os.path.normpath(os.path.join(here, "..", ".."))), "config",
+                        "aruco.yaml")
 
 
 def load_params(path=None):

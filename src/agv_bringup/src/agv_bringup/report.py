@@ -14,9 +14,6 @@ from agv_common import config
 
 from agv_bringup import evaluation, figures
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-CONFIG_DIR = os.path.normpath(os.path.join(HERE, "..", "..", "config"))
-
 
 @dataclass(frozen=True)
 class EvaluationConfig:
@@ -49,7 +46,7 @@ class EvaluationConfig:
 
 
 def default_evaluation_path():
-    return os.path.join(CONFIG_DIR, "evaluation.yaml")
+    return os.path.join(config.default_config_dir(), "evaluation.yaml")   # source tree or install space
 
 
 def load_evaluation_config(path=None):

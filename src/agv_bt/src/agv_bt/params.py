@@ -123,9 +123,10 @@ class BtParams:
 
 
 def default_params_path():
-    """``config/bt.yaml`` of this package in the source tree (tests and tools outside ROS)."""
+    """``config/bt.yaml`` of this package: the source tree's, or the installed package's (install space)."""
+    from agv_common.config import package_dir
     here = os.path.dirname(os.path.abspath(__file__))
-    return os.path.normpath(os.path.join(here, "..", "..", "config", "bt.yaml"))
+    return os.path.join(package_dir("agv_bt", os.path.normpath(os.path.join(here, "..", ".."))), "config", "bt.yaml")
 
 
 def load_params(path=None):

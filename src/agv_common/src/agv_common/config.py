@@ -351,11 +351,25 @@ def load_robot(path):
     return robot_from_dict(load_yaml(path))
 
 
+def package_dir(package, source_dir):
+    """A package's folder: ``source_dir`` (its source tree, beside this file's) when it holds the package, else the
+    package as ROS finds it (rospkg: an install space's share/<package>, after its setup.bash)."""
+    import os
+    if os.path.isfile(os.path.join(source_dir, "package.xml")):
+        return source_dir
+    import rospkg
+    try:
+        return rospkg.RosPack().get_path(package)
+    except rospkg.ResourceNotFound as err:
+        raise ConfigError("package %s not found (source the workspace's setup.bash)" % package) from err
+
+
 def default_config_dir():
-    """``agv_bringup/config`` in the source tree (for tests and tools run outside ROS)."""
+    """``agv_bringup/config``: the source tree's, or the installed package's (install space)."""
     import os
     here = os.path.dirname(os.path.abspath(__file__))
-    return os.path.normpath(os.path.join(here, "..", "..", "..", "agv_bringup", "config"))
+    source = os.path.normpath(os.path.join(here, "..", "..", "..", "agv_bringup"))
+    return os.path.join(package_dir("agv_bringup", source), "config")
 
 
 def default_paths() -> Dict[str, str]:

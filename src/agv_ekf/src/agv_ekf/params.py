@@ -137,10 +137,11 @@ def drive_from_robot(robot):
 
 
 def default_params_path():
-    """config/ekf.yaml of this package in the source tree (tests, bench)."""
+    """config/ekf.yaml of this package: the source tree's, or the installed package's (tests, bench)."""
     import os
+    from agv_common.config import package_dir
     here = os.path.dirname(os.path.abspath(__file__))
-    return os.path.normpath(os.path.join(here, "..", "..", "config", "ekf.yaml"))
+    return os.path.join(package_dir("agv_ekf", os.path.normpath(os.path.join(here, "..", ".."))), "config", "ekf.yaml")
 
 
 def load_default_params():
