@@ -67,10 +67,11 @@ def test_launch_files_resolve_from_the_install_space(install):
 def test_a_node_runs_from_the_install_space(install):
     """The start tool with a roscore: it reads /scenario and reports who is not ready."""
     port = 11300 + os.getpid() % 500
-    cmd = ("export ROS_MASTER_URI=http://localhost:%d; roscore -p %d >/dev/null 2>&1 & CORE=$!; sleep 4; "
+    cmd = ("export ROS_MASTER_URI=http://localhost:%d; roscore -p %d >/dev/null 2>&1 & CORE=$!; "
+           "for i in $(seq 120); do rosparam list >/dev/null 2>&1 && break; sleep 0.5; done; "
            "rosparam load $(rospack find agv_bringup)/config/paper_experiment.yaml /scenario; "
            "timeout 15 rosrun agv_bringup start _max_age_s:=1.0 _max_position_std_m:=0.05 _max_yaw_std_rad:=0.05 "
            "_lead_s:=1.0 _timeout_s:=3.0 _status_period_s:=1.0; RC=$?; kill $CORE; wait $CORE; exit $RC" % (port, port))
-    out = _fresh(install, cmd, timeout=90)
+    out = _fresh(install, cmd, timeout=150)
     assert "not ready: robot1 no ekf/odom yet" in out.stdout, out.stdout[-2000:]
     assert out.returncode == 1 and "team not ready within 3 s" in out.stdout, out.stdout[-2000:]
