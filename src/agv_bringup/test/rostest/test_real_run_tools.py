@@ -87,9 +87,12 @@ class RealRunTools(unittest.TestCase):
 
     def test_base_adapter_integrates_a_base_odometry_into_wheel_ticks(self):
         ticks = []
-        rospy.Subscriber("/robot2/wheel_ticks", WheelTicks, ticks.append)
+        sub = rospy.Subscriber("/robot2/wheel_ticks", WheelTicks, ticks.append)
         pub = rospy.Publisher("/robot2/base/odom", Odometry, queue_size=100)
-        time.sleep(1.0)
+        deadline = time.monotonic() + 30.0       # both links up before the first odometry (a loaded
+        while (pub.get_num_connections() == 0 or sub.get_num_connections() == 0) and \
+                time.monotonic() < deadline:     # machine takes seconds to connect)
+            time.sleep(0.1)
         t0 = rospy.Time.now()
         for k in range(51):                       # 0.1 m/s straight for 1 s, stamped 50 Hz
             msg = Odometry()
@@ -97,7 +100,10 @@ class RealRunTools(unittest.TestCase):
             msg.twist.twist.linear.x = 0.1
             pub.publish(msg)
             time.sleep(0.02)
-        time.sleep(0.5)
+        deadline = time.monotonic() + 10.0
+        while len(ticks) <= 40 and time.monotonic() < deadline:
+            time.sleep(0.1)
+        time.sleep(0.5)                          # the last ticks of the burst
         self.assertGreater(len(ticks), 40)
         hw = config.robot_from_dict(rospy.get_param("/robot2/robot"))
         expected = 0.1 / hw.drive.wheel_radius_m / (2 * 3.141592653589793) * hw.drive.ticks_per_revolution
