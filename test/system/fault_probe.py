@@ -199,16 +199,25 @@ class Probe:
         self.done.add(key)
         return True
 
-    def record_pids(self):
+    def registered_nodes(self):
         pubs, subs, srvs = self.master.getSystemState()
-        names = sorted({n for _, ns in pubs + subs + srvs for n in ns} - {CALLER})
-        self.rec["pids_start"] = {n: node_pid(self.master, n) for n in names}
+        return {n for _, ns in pubs + subs + srvs for n in ns} - {CALLER}
+
+    def record_pids(self, wanted, timeout_s=60.0):
+        """Pids of every registered node, once the ``wanted`` ones are registered (a slow node, e.g. a bt
+        importing filterpy at load, may register after 1 s of sim time; its pid is needed later)."""
+        deadline = time.time() + timeout_s
+        while not wanted <= self.registered_nodes() and time.time() < deadline:
+            time.sleep(0.2)
+        self.rec["pids_start"] = {n: node_pid(self.master, n) for n in sorted(self.registered_nodes())}
 
     def run(self):
         killed = "/robot%d" % self.sched["killed_robot"]
         while not rospy.is_shutdown() and self.now() < 1.0:
             time.sleep(0.05)
-        self.record_pids()
+        wanted = {killed + "/aruco", killed + "/ekf"} | ({self.sched["respawn_node"]} if "respawn_node" in self.sched
+                                                         else set())
+        self.record_pids(wanted)
         if "params_restore" in self.sched:
             self.dump_params()
         while not rospy.is_shutdown():

@@ -49,7 +49,7 @@ tracker_n_sigma: 2.0     # > 0: margin in position stds (2: ~86 % of a 2-D Gauss
 tracker_min_sigma_m: 0.01  # m, > 0: floor of a measurement's position std (a zero covariance is no information)
 # Beyond the paper (issue 15): the way out of the APF's local minima (two robots face to face, a
 # robot behind a static robot on its path). README "Avoidance" (method, comparison, safety).
-avoidance: vortex_yield  # paper (Eqs. 50-52 alone) | vortex (rotational term of every obstacle inside R,
+avoidance: paper         # paper (Eqs. 50-52 alone) | vortex (rotational term of every obstacle inside R,
                          # always) | stall (the same term, only after stall_time_s held back) | yield (the
                          # virtual robot slows while its robot lags) | vortex_yield | stall_yield (both)
 vortex_ratio: 1.0        # rotational term / radial term of each obstacle (the gradient turned by 90 deg), > 0
@@ -57,7 +57,7 @@ vortex_fade_m: 0.1       # the rotational terms fade linearly to 0 as the robot 
                          # obstacle (there the field is the paper's, which keeps it outside r), m
 prefer_right_deg: 20.0   # passing side, chosen when an obstacle enters R: the right (counter-clockwise about
                          # it) unless the obstacle is more than this far right of the heading, deg, [0, 90)
-approach_rate_per_s: 1.0 # every avoidance: the speed towards any obstacle inside R is limited to this x its
+approach_rate_per_s: 0.0 # every avoidance: the speed towards any obstacle inside R is limited to this x its
                          # clearance l - r (the clearance can at most decay exponentially: never below r), 1/s;
                          # 0 = off (the paper's controller)
 yield_start_m: 0.1       # *_yield only: the virtual robot's clock slows once its robot is this far from it, m

@@ -28,7 +28,8 @@
   <arg name="drivers_launch" default="" doc="real robot: the lab's launch file of the base driver (and any other driver), included in robotN (args robot_id)"/>
   <arg name="camera" default="realsense" doc="real robot: camera driver, realsense | usb_cam | none (none: drivers_launch publishes camera/color/*)"/>
   <arg name="base" default="none" doc="real robot: none (drivers_launch publishes wheel_ticks) | joint_state | odometry (base_adapter)"/>
-  <arg name="description" default="true" doc="robot_state_publisher + platform_joint_relay (the TF of the robot's parts); false in headless simulator runs, where nothing reads that TF"/>
+  <arg name="perception" default="" doc="control's perception: paper | network | both (empty: control.yaml's, paper)"/>
+  <arg name="description" default="true" doc="robot_state_publisher (the TF of the robot's parts); false in headless simulator runs, where nothing reads that TF"/>
 
   <rosparam if="$(eval sim and load_scenario)" command="load" file="$(arg scenario_file)" ns="/scenario"/>
   <!-- Set, so rospy never asks the master for it: unset, every rospy log call of a robot whose WiFi is
@@ -79,6 +80,7 @@
     </node>
     <node if="$(arg moving)" pkg="agv_apf_control" type="control_node" name="control" required="$(arg required)">
       <rosparam command="load" file="$(find agv_apf_control)/config/control.yaml"/>
+      <param if="$(eval perception != '')" name="perception" value="$(arg perception)"/>
     </node>
   </group>
 </launch>
