@@ -265,7 +265,8 @@ def test_master_restart_local_loops_keep_running(run):
     dead = sorted(n for n, alive in run["alive_end"].items() if not alive and n not in killed)
     figures = {"restart_t_s": t_r, "cmd_vel_hz_after": len(cmd_after) / span, "odom_hz_after": len(odom_after) / span,
                "landmark_fixes_after": len(lm_after), "moving_after": max([abs(v) for _, v, _ in cmd_after] or [0.0]),
-               "err_max_after_m": fa.max_error(run["odom"][rid], run["truth"][rid], t_r, t_end),
+               "err_max_after_m": fa.max_error(run["odom"][rid], run["truth"][rid], t_r, t_bt),
+               "err_max_after_bt_kill_m": fa.max_error(run["odom"][rid], run["truth"][rid], t_bt, t_end),
                "new_master_has_scenario": after.get("scenario_param_present"),
                "new_master_has_use_sim_time": after.get("use_sim_time_present"),
                "new_master_nodes": after.get("nodes_registered"),
@@ -283,6 +284,9 @@ def test_master_restart_local_loops_keep_running(run):
     assert figures["odom_hz_after"] > 10.0
     assert figures["moving_after"] > 0.02
     assert figures["landmark_fixes_after"] >= 5                      # camera -> aruco -> EKF still connected
+    # while robot 2's bt still aims its camera (up to t_bt): the respawned bt registers with the new
+    # master only, gets no ekf/odom or joint states and leaves the camera where it was, so the EKF's
+    # error after t_bt depends on what that frozen view holds (recorded, not bounded)
     assert figures["err_max_after_m"] < 0.05
     assert dead == []                                                # no node died of it
     # what ROS 1 does NOT recover: the parameters and the registrations are gone, so a subscription
