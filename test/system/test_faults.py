@@ -296,8 +296,9 @@ def test_master_restart_local_loops_keep_running(run):
     assert not any(n.startswith("/robot") for n in figures["new_master_nodes"] or [])
     assert figures["launch_alive_at_end"]
     # a node respawned after the restart finds no parameters and exits; after ``rosparam load`` of the
-    # dump it starts and registers with the new master, but nobody subscribed before hears it
-    assert figures["respawn_failed_no_params"] >= 1
+    # dump it starts and registers with the new master, but nobody subscribed before hears it. Whether a
+    # respawn lands before the restore (3 s later) depends on the node's import time (bt imports
+    # filterpy and py_trees: 0 or 2 failed starts seen), so the failed starts are recorded, not bounded
     assert figures["params_restored"] is True
     assert figures["respawned_node_pid_end"] is not None
     assert figures["bt_active_from_respawned"] == 0
