@@ -15,6 +15,7 @@ APT_PACKAGES=(
   python3-cv-bridge ros-message-generation ros-message-runtime
   ros-std-msgs ros-geometry-msgs ros-nav-msgs ros-sensor-msgs ros-visualization-msgs
   ros-diagnostic-msgs ros-rosgraph-msgs ros-tf2-msgs
+  python3-diagnostic-updater   # rosdep key diagnostic_updater: every node's /diagnostics
   python3-std-msgs python3-geometry-msgs python3-nav-msgs python3-sensor-msgs
   python3-visualization-msgs python3-diagnostic-msgs python3-rosgraph-msgs python3-tf2-msgs
   # Python side
