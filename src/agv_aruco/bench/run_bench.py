@@ -25,6 +25,10 @@ true projection, signed along the direction from the marker's centre (negative =
 outline); ``small``: marker side (sqrt area) <= 20 px. False detections: frames of the arena with
 landmarks but no other robot; any device estimate counts. Speed: one frame with 2 devices and 2
 diamonds in view, bare marker detection vs. the whole pipeline, medians.
+
+Turning platform (``turning.py``; ``--only turning`` runs this part alone): landmark fix and device
+errors while the platform turns, with the firmware's stamped joint states against stamping on arrival
+(the fallback with ``timing.angle_latency_s``), ``vision.fix_err_turning_deg.{stamped,arrival}.{median,p90}``.
 """
 import argparse
 import dataclasses
@@ -51,6 +55,9 @@ from agv_sim.render import CameraRenderer, camera_pose_in_map  # noqa: E402
 
 from agv_aruco.params import load_params  # noqa: E402
 from agv_aruco.pipeline import VisionPipeline, estimate_for  # noqa: E402
+
+sys.path.insert(0, HERE)
+import turning  # noqa: E402
 
 OBSERVER, OTHER = 1, 2
 METHODS = ("paper", "rigid")
@@ -288,6 +295,14 @@ def main():
     parser.add_argument("--empty-frames", type=int, default=200)
     parser.add_argument("--repeats", type=int, default=100)
     parser.add_argument("--conditions", default=",".join(CONDITIONS))
+    parser.add_argument("--only", choices=("all", "turning"), default="all", help="turning: that part alone")
+    parser.add_argument("--turning-frames", type=int, default=150, help="landmark and device frames, turning")
+    parser.add_argument("--turn-rate", type=float, default=3.0, help="largest |platform rate|, rad/s")
+    parser.add_argument("--baud", type=int, default=115200, help="rosserial link (platform.launch)")
+    parser.add_argument("--host-ms", default="1,5", help="USB serial + bridge read latency range, ms")
+    parser.add_argument("--delivery-ms", default="3,31", help="bridge -> aruco callback, lognormal median,p90 ms")
+    parser.add_argument("--clock-ppm", type=float, default=2000.0, help="Mega clock error between time syncs")
+    parser.add_argument("--image-latency-ms", type=float, default=30.0, help="image stamp to processing")
     args = parser.parse_args()
     paths = default_paths()
     scenario, hw = load_scenario(paths["scenario"]), load_robot(paths["robot"])
@@ -295,6 +310,18 @@ def main():
     pipe = VisionPipeline(params, OBSERVER, hw, scenario)
     renderer = CameraRenderer(hw, scenario)
     rng = np.random.default_rng(args.seed)
+    host_ms = tuple(float(v) for v in args.host_ms.split(","))
+    link = turning.LinkModel(args.baud, host_ms, args.clock_ppm, args.image_latency_ms,
+                             tuple(float(v) for v in args.delivery_ms.split(",")))
+    res = turning.bench_turning(pipe, renderer, np.random.default_rng(args.seed + 1000), link, params.timing,
+                                args.turning_frames, args.turn_rate, landmark_case, device_case, OTHER)
+    turned = {}
+    turning.turning_keys(turned, res, CHI2_2SIGMA[3], median, p90)
+    if args.only == "turning":
+        with open(args.out, "w") as stream:
+            json.dump(turned, stream, indent=2, sort_keys=True)
+        print(json.dumps(turned, indent=2, sort_keys=True))
+        return
     detect_ms, pipeline_ms, ratio, seen = bench_speed(pipe, renderer, args.repeats)
     out = {"vision.detect_ms_median": detect_ms, "vision.pipeline_ms_median": pipeline_ms,
            "vision.pipeline_over_detect": ratio}
@@ -337,6 +364,7 @@ def main():
         out["vision.nees_in_2sigma.%s" % name] = value
         out["vision.nees_sigma_factor_needed.%s" % name] = needed.get(name, float("nan"))
     info["rejections"] = dict(pipe.counters)
+    out.update(turned)
     with open(args.out, "w") as stream:
         json.dump(out, stream, indent=2, sort_keys=True)
     print(json.dumps(out, indent=2, sort_keys=True))
