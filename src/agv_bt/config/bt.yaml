@@ -34,6 +34,24 @@ risk_yield_m: 0.5             # risk: the landmark phase yields (after its minim
 tracker_accel_sigma_m_s2: 0.3 # risk: the tree's own Kalman filter per seen robot (agv_apf_control.robot_tracker),
                               # white-noise acceleration, m/s^2 (as control.yaml); speed bound: robot drive.max_v_m_s
 
+search:                       # risk: looking for robots not seen yet (agv_bt.search, README "Search"). Per map-bearing
+                              # sector around the robot, when the camera last swept it; a sector where an unseen robot
+                              # could be near is scored like a tracked robot (agv_bt.risk) and competes with them
+  enabled: true               # true: the Fallback's first branch "Unseen Sector at Risk -> Look towards Unseen Sector"
+                              # (risk policy only; closest is always the paper's tree); default true
+  sectors: 12                 # sectors around the robot (30 deg each); each must fit in the camera's usable view
+                              # (2 x (27.5 deg - fov_margin)); integer >= 4; default 12
+  detection_range_m: 2.5      # a device nearer than this in a swept sector is detected (agv_aruco README "At range":
+                              # device detection rate 1.00 up to 2.5 m, 0.80 at 2.5-3 m), m; > 0; default 2.5
+  unknown_speed_m_s: 0.1      # an unseen robot may approach this fast since its sector's sweep (the scenarios' leaders
+                              # drive 0.05-0.07 m/s; one approaching faster is found later), m/s; > 0; default 0.1
+  dwell_s: 0.2                # a sector counts as swept after this long wholly in view (3 images at 15 Hz; a 3 rad/s
+                              # slew keeps a sector in view < 0.1 s, so slews do not count), s; > 0; default 0.2
+  fov_margin_rad: 0.05        # the camera's half view (atan(cx / fx), 27.5 deg) less this on each side counts as in
+                              # view (the measured platform angle lags the image by its latency), rad; >= 0
+  max_duration_s: 3.0         # the search ends after this long even if sectors are still at risk (then the cycle
+                              # returns to the landmarks), s; > 0; default 3
+
 # Choosing the landmark to look at (SPEC Sec. 11: reachable inside the servo range, best visible).
 # A landmark is a candidate when all three hold; the candidate seen most squarely (least view
 # angle) is chosen at the start of the phase and kept while it stays a candidate.

@@ -427,7 +427,9 @@ def perception_metrics(run, robot, perception):
     Keys: ``landmark_phases``, ``tracking_phases``, ``straight_phases`` (phases overlapping the window),
     ``landmark_phase_frames`` and ``landmark_phase_fix_fraction`` (fraction of those images with >= 1 diamond
     observation), ``tracking_phase_frames`` and ``tracking_target_fraction`` (fraction of those images in which
-    the tracked robot is detected), ``tracked_robots`` (the target of each tracking phase). NaN: no frame.
+    the tracked robot is detected), ``tracked_robots`` (the target of each tracking phase),
+    ``phase_time_share`` (bt/active name -> share of the window spent in it; issue 22: time on robots vs
+    landmarks vs the search). NaN: no frame.
     """
     t0, t1 = run.start_time_s, run.end_time_s
     phases = [p for p in bt_phases(robot.bt_active, t1) if p.t1 > t0 and p.t0 < t1]
@@ -451,6 +453,10 @@ def perception_metrics(run, robot, perception):
     m.update({"landmark_phase_frames": n_lm, "landmark_phase_fix_fraction": fixes / n_lm if n_lm else float("nan"),
               "tracking_phase_frames": n_tr, "tracking_target_fraction": hits / n_tr if n_tr else float("nan"),
               "tracked_robots": targets})
+    share = {}
+    for p in phases:
+        share[p.name] = share.get(p.name, 0.0) + max(0.0, min(p.t1, t1) - max(p.t0, t0))
+    m["phase_time_share"] = {name: v / (t1 - t0) for name, v in share.items()} if t1 > t0 else {}
     return m
 
 

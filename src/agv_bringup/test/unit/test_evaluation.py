@@ -143,6 +143,8 @@ def test_perception_metrics_of_a_scripted_run():
     assert m["tracking_phase_frames"] == 90
     assert m["tracking_target_fraction"] == pytest.approx(70 / 90)
     assert m["tracked_robots"] == [4, 4]        # robot 3 is closer at 5 s but was not seen before
+    # window [5, 65]: landmarks 5 + 5 + 35 s, tracking 5 + 5 s, straight 5 s
+    assert m["phase_time_share"] == pytest.approx({"L": 45 / 60, "T": 10 / 60, "S": 5 / 60})
 
 
 def test_the_tracked_robot_without_earlier_sightings():

@@ -9,16 +9,21 @@ import math
 import py_trees
 from py_trees.common import Status
 
+from agv_common.angles import angle_diff
+
 from agv_bt import inputs
 from agv_bt.aiming import aim_angle, candidate_aims, landmark_aim, point_in_base
 from agv_bt.pid import PlatformPid, clamp
-from agv_bt.risk import risk_scores
+from agv_bt.risk import risk_scores, unseen_sector_scores
 
 LOOK_LANDMARKS = "Look towards Landmarks"
 LOOK_CLOSEST_ROBOT = "Look towards Closest Robot"
 LOOK_STRAIGHT = "Look straight"
 ROBOT_DETECTED = "Robot Detected = 1"
 NO_ROBOT_DETECTED = "Robot Detected = 0"
+UNSEEN_AT_RISK = "Unseen Sector at Risk"
+LOOK_UNSEEN = "Look towards Unseen Sector"
+SCORE_TIE_M = 0.05        # search: sectors scoring within this of the best count as equal (nearest to the camera wins)
 STRAIGHT_ANGLE_RAD = 0.0  # "look straight" is theta_p = 0 by definition (SPEC Secs. 2, 11)
 TIME_EPSILON_S = 1e-6     # float tolerance of "held for duration_s" (stamps like 10.1 are not exact)
 
@@ -54,7 +59,8 @@ class LookTowardsLandmarks(_Action):
     Length: ``target_policy: closest`` (the paper) ``landmarks_duration_s``. ``risk``: at least
     ``landmarks_min_duration_s``, then it ends as soon as the EKF position std is at most
     ``landmark_sigma_m`` (the need is met) or a remembered robot's risk score reaches
-    ``risk_yield_m`` (a robot matters more now), at the latest after ``landmarks_duration_s``.
+    ``risk_yield_m`` (a robot matters more now), with the search (``search.enabled``) also an
+    unseen sector's score (agv_bt.risk.unseen_sector_scores), at the latest after ``landmarks_duration_s``.
     """
 
     def __init__(self, params, landmarks, hardware, limits_rad):
@@ -91,6 +97,10 @@ class LookTowardsLandmarks(_Action):
         scores = remembered_scores(self.bb, p)
         if scores and max(scores.values()) >= p.risk_yield_m:
             self.feedback_message = "robot %d at risk %.2f m: yielding" % max((v, k) for k, v in scores.items())[::-1]
+            return True
+        sectors = sector_scores(self.bb, p, self.limits_rad) if p.searching else {}
+        if sectors and max(sectors.values()) >= p.risk_yield_m:
+            self.feedback_message = "unseen sector at risk %.2f m: yielding" % max(sectors.values())
             return True
         return False
 
@@ -213,6 +223,92 @@ def remembered_scores(bb, params):
     remembered = remembered_robots(bb, params.detection_memory_s)
     return risk_scores(bb.get(inputs.POSE), bb.get(inputs.OWN_MOTION), bb.get(inputs.TRACKER), bb.get(inputs.NOW),
                        params.risk, ids=set(remembered))
+
+
+def sector_scores(bb, params, limits_rad):
+    """Risk score of every sector the search may look at (agv_bt.risk.unseen_sector_scores; sector -> m)."""
+    return unseen_sector_scores(bb.get(inputs.POSE), bb.get(inputs.OWN_MOTION), bb.get(inputs.COVERAGE),
+                                bb.get(inputs.NOW), params.risk, limits_rad)
+
+
+def sectors_due(bb, params, limits_rad):
+    """The sectors that matter more than any remembered robot: score >= ``risk_yield_m`` and above the highest
+    remembered robot's score (sector -> m)."""
+    robots = remembered_scores(bb, params)
+    robot_best = max(robots.values()) if robots else -math.inf
+    return {k: v for k, v in sector_scores(bb, params, limits_rad).items()
+            if v >= params.risk_yield_m and v > robot_best}
+
+
+class UnseenSectorAtRisk(py_trees.behaviour.Behaviour):
+    """Condition "Unseen Sector at Risk" (search, beyond the paper): some sector where a robot not seen yet
+    could be matters more than every remembered robot (``sectors_due``)."""
+
+    def __init__(self, params, limits_rad):
+        super().__init__(name=UNSEEN_AT_RISK)
+        self.params = params
+        self.limits_rad = limits_rad
+        self.bb = inputs.blackboard_client(self.name, read=inputs.INPUT_KEYS + (inputs.LOST,))
+
+    def update(self):
+        due = sectors_due(self.bb, self.params, self.limits_rad)
+        self.feedback_message = "sectors due: %s" % sorted(due)
+        return Status.SUCCESS if due else Status.FAILURE
+
+
+class LookTowardsUnseenSector(_Action):
+    """Sweep the sectors due (``sectors_due``): aim the camera at the centre of the highest-scoring one
+    (of those within ``SCORE_TIE_M`` of it, the one nearest the camera's bearing) until the coverage memory
+    counts it swept, then the next one. SUCCESS when no sector is due any more, or after
+    ``search.max_duration_s``. A robot found meanwhile enters the tracker and competes from then on.
+    """
+
+    def __init__(self, params, limits_rad, hardware):
+        super().__init__(LOOK_UNSEEN, params.search.max_duration_s)
+        self.params = params
+        self.limits_rad = limits_rad
+        self.hardware = hardware
+        self.sector = None
+        self.swept_before = None
+
+    def initialise(self):
+        super().initialise()
+        self.sector = None
+
+    def update(self):
+        coverage = self.bb.get(inputs.COVERAGE)
+        pose = self.bb.get(inputs.POSE)
+        if self.sector is not None and coverage.swept_s[self.sector] != self.swept_before:
+            self.sector = None                                   # swept: on to the next one
+        due = sectors_due(self.bb, self.params, self.limits_rad)
+        if self.sector is not None and self.sector not in due:
+            self.sector = None
+        if self.sector is None and due:
+            self.sector = self._choose(due, coverage, pose)
+            self.swept_before = coverage.swept_s[self.sector]
+        if self.sector is None or self.done():
+            theta_now = self.bb.get(inputs.PLATFORM_ANGLE)
+            self.publish(STRAIGHT_ANGLE_RAD if theta_now is None else theta_now)
+            self.feedback_message = "no sector due" if self.sector is None else "search time over"
+            return Status.SUCCESS
+        self.publish(self._aim(coverage, pose))
+        self.feedback_message = "sector %d (bearing %.2f rad), score %.2f m" % (
+            self.sector, coverage.centre_rad(self.sector), due[self.sector])
+        return Status.RUNNING
+
+    def _choose(self, due, coverage, pose):
+        best = max(due.values())
+        theta_p = self.bb.get(inputs.PLATFORM_ANGLE)
+        camera = pose[2] + (STRAIGHT_ANGLE_RAD if theta_p is None else theta_p)
+        near_best = [k for k, v in due.items() if v >= best - SCORE_TIE_M]
+        return min(near_best, key=lambda k: (abs(angle_diff(coverage.centre_rad(k), camera)), k))
+
+    def _aim(self, coverage, pose):
+        bearing = coverage.centre_rad(self.sector)
+        reach = coverage.params.detection_range_m
+        point = (pose[0] + reach * math.cos(bearing), pose[1] + reach * math.sin(bearing),
+                 self.hardware.hexagon.center_z_m)
+        return clamp(aim_angle(point_in_base(pose, point), self.hardware), *self.limits_rad)
 
 
 def robot_distance(pose, sighting):

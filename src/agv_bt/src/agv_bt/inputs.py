@@ -10,6 +10,7 @@ tree's leaves only read them through their own blackboard clients. All keys live
 | ``pose`` | (x, y, theta) or None | ``ekf/odom`` | EKF pose of this robot in map, m, m, rad |
 | ``pose_sigma_m`` | float or None | ``ekf/odom`` | largest std of the EKF position, m (the landmark phase's need) |
 | ``tracker`` | agv_apf_control RobotTracker | ``aruco/devices`` | every other robot seen, a Kalman filter each (risk) |
+| ``coverage`` | search.Coverage or None | tick driver, each tick | when the camera swept each sector (search) |
 | ``own_motion`` | risk.OwnMotion | ``/experiment/start``, ``ekf/odom`` | this robot's planned displacement (risk) |
 | ``platform_angle_rad`` | float or None | ``platform/joint_states`` | measured theta_p, rad |
 | ``sightings`` | dict robot_id -> DeviceSighting | ``aruco/devices`` | last sighting of each other robot |
@@ -33,12 +34,13 @@ POSE = "pose"
 POSE_SIGMA = "pose_sigma_m"
 TRACKER = "tracker"
 OWN_MOTION = "own_motion"
+COVERAGE = "coverage"
 PLATFORM_ANGLE = "platform_angle_rad"
 SIGHTINGS = "sightings"
 GOAL = "goal_angle_rad"
 ACTIVE = "active"
 LOST = "lost"
-INPUT_KEYS = (NOW, POSE, PLATFORM_ANGLE, SIGHTINGS, POSE_SIGMA, TRACKER, OWN_MOTION)
+INPUT_KEYS = (NOW, POSE, PLATFORM_ANGLE, SIGHTINGS, POSE_SIGMA, TRACKER, OWN_MOTION, COVERAGE)
 OUTPUT_KEYS = (GOAL, ACTIVE, LOST)
 
 
@@ -90,9 +92,11 @@ class InputWriter:
     is fused into (the risk policy reads it).
     """
 
-    def __init__(self, tracker, name="inputs"):
+    def __init__(self, tracker, name="inputs", coverage=None):
         self.client = blackboard_client(name, write=INPUT_KEYS + OUTPUT_KEYS)
         self.tracker = tracker
+        self.coverage = coverage
+        self.client.set(COVERAGE, coverage)
         self.client.set(NOW, 0.0)
         self.client.set(POSE, None)
         self.client.set(POSE_SIGMA, None)
@@ -151,8 +155,15 @@ class InputWriter:
         self.client.set(SIGHTINGS, sightings)
         return True
 
+    def observe_view(self):
+        """Tell the coverage memory where the camera looks now (EKF pose + measured platform angle)."""
+        if self.coverage is not None:
+            self.coverage.observe(self.client.get(NOW), self.client.get(POSE), self.client.get(PLATFORM_ANGLE))
+
     def forget_robots(self):
         self.tracker.forget()
+        if self.coverage is not None:
+            self.coverage.forget()
         self.client.set(SIGHTINGS, {})
         self.client.set(LOST, {})
 

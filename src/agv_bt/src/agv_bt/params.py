@@ -53,6 +53,38 @@ class PidGains:
         return cls(**values)
 
 
+@dataclass(frozen=True)
+class SearchParams:
+    """The search for robots not seen yet (agv_bt.search, risk policy only; beyond the paper, issue 22)."""
+    enabled: bool = True
+    sectors: int = 12
+    detection_range_m: float = 2.5
+    unknown_speed_m_s: float = 0.1
+    dwell_s: float = 0.2
+    fov_margin_rad: float = 0.05
+    max_duration_s: float = 3.0
+
+    @classmethod
+    def from_dict(cls, d, where="search."):
+        d = d if isinstance(d, dict) else {}
+        enabled = d.get("enabled", cls.enabled)
+        _check(isinstance(enabled, bool), where, "enabled", enabled, "true or false")
+        values = {f.name: _number(d, f.name, f.default, where) for f in fields(cls) if f.name != "enabled"}
+        _check(values["sectors"] == int(values["sectors"]) and values["sectors"] >= 4, where, "sectors",
+               values["sectors"], "an integer >= 4")
+        for key in ("detection_range_m", "unknown_speed_m_s", "dwell_s", "max_duration_s"):
+            _check(values[key] > 0.0, where, key, values[key], "> 0")
+        _check(values["fov_margin_rad"] >= 0.0, where, "fov_margin_rad", values["fov_margin_rad"], ">= 0")
+        values["sectors"] = int(values["sectors"])
+        return cls(enabled=enabled, **values)
+
+    def coverage(self, hardware):
+        """agv_bt.search.CoverageParams for ``RobotHardware`` (camera view, body radius)."""
+        from agv_bt.search import CoverageParams, half_fov_rad
+        return CoverageParams(self.sectors, self.detection_range_m, self.unknown_speed_m_s, self.dwell_s,
+                              self.fov_margin_rad, half_fov_rad(hardware.camera), 2.0 * hardware.body_radius_m)
+
+
 #: Which remembered robot "Look towards Closest Robot" tracks: risk = the highest risk score
 #: (agv_bt.risk, issue 22); closest = the paper's rule (the nearest one).
 TARGET_POLICIES = ("risk", "closest")
@@ -83,6 +115,7 @@ class BtParams:
     tracker_accel_sigma_m_s2: float = 0.3
     target_policy: str = "risk"
     pid: PidGains = field(default_factory=PidGains)
+    search: SearchParams = field(default_factory=SearchParams)
 
     @classmethod
     def from_dict(cls, d):
@@ -90,7 +123,7 @@ class BtParams:
         d = d if isinstance(d, dict) else {}
         reject_unknown(d, key_tree(BtParams), "~")
         values = {f.name: _number(d, f.name, f.default, "~") for f in fields(cls)
-                  if f.name not in ("pid", "target_policy")}
+                  if f.name not in ("pid", "target_policy", "search")}
         for key, value in values.items():
             if key in ("servo_margin_rad", "risk_staleness_m_per_s"):
                 _check(value >= 0.0, "~", key, value, ">= 0")
@@ -104,7 +137,13 @@ class BtParams:
         _check(policy in TARGET_POLICIES, "~", "target_policy", policy, " | ".join(TARGET_POLICIES))
         _check(policy != "risk" or values["landmarks_min_duration_s"] <= values["landmarks_duration_s"], "~",
                "landmarks_min_duration_s", values["landmarks_min_duration_s"], "<= ~landmarks_duration_s (risk)")
-        return cls(pid=PidGains.from_dict(d.get("pid", {}) or {}, "~pid."), target_policy=policy, **values)
+        return cls(pid=PidGains.from_dict(d.get("pid", {}) or {}, "~pid."), target_policy=policy,
+                   search=SearchParams.from_dict(d.get("search", {}) or {}, "~search."), **values)
+
+    @property
+    def searching(self):
+        """The tree has the search branch: risk policy with ``search.enabled``."""
+        return self.target_policy == "risk" and self.search.enabled
 
     @property
     def risk(self):

@@ -16,6 +16,17 @@ position std at now + tau (its uncertainty grows while unseen). Then
 
 (m): the deeper a robot can come inside ``reach_m`` (the control's R) within the horizon, and the
 longer it has gone unseen, the more it matters. The camera looks at the highest score.
+
+A robot never seen is not tracked; where one could be is bounded by the camera's coverage memory
+(agv_bt.search: in sector k, at least c_k away, approaching at up to v_u). Scored the same way,
+with the nearest such robot as the prediction (u_k the sector's centre direction):
+
+    clearance_k(tau) = max(contact, c_k - v_u tau) - d_own(tau) . u_k
+    score_k = reach_m - min_tau clearance_k(tau)
+
+d_own(tau): this robot's planned displacement (OwnMotion), so the sectors the robot is driving
+into score higher; no staleness term (c_k already shrinks with the sector's age). Only the
+sectors the search can look at (aimable, not empty) are scored.
 """
 import math
 from dataclasses import dataclass
@@ -78,4 +89,21 @@ def risk_scores(pose, own_motion, tracker, now_s, params, ids=None) -> Dict[int,
             continue
         clearance = min_clearance_m(pose, own_motion, tracker, robot_id, now_s, params)
         scores[robot_id] = (params.reach_m - clearance) + params.staleness_m_per_s * e.age_s
+    return scores
+
+
+def unseen_sector_scores(pose, own_motion, coverage, now_s, params, limits_rad) -> Dict[int, float]:
+    """Sector index -> score_k (module doc) of every candidate sector of ``coverage`` (agv_bt.search)."""
+    if pose is None or coverage is None:
+        return {}
+    cp = coverage.params
+    steps = int(math.floor(params.horizon_s / params.step_s + 1e-9))
+    moves = [(k * params.step_s, own_motion.displacement(now_s, k * params.step_s)) for k in range(steps + 1)]
+    scores = {}
+    for k in coverage.candidates(pose, now_s, limits_rad):
+        c = coverage.clear_m(k, now_s)
+        ux, uy = math.cos(coverage.centre_rad(k)), math.sin(coverage.centre_rad(k))
+        clearance = min(max(cp.contact_m, c - cp.unknown_speed_m_s * tau) - (dx * ux + dy * uy)
+                        for tau, (dx, dy) in moves)
+        scores[k] = params.reach_m - clearance
     return scores

@@ -54,7 +54,7 @@ class BtNode:
         self.robot_id = int(rospy.get_param("robot_id"))
         self.other_ids = {r.id for r in scenario.robots} - {self.robot_id}
         self.tree = PerceptionTree(self.params, scenario.landmarks.items, hardware, self.robot_id,
-                                   [r.id for r in scenario.robots if not r.moving])
+                                   [r.id for r in scenario.robots if not r.moving], scenario.arena)
         spec = scenario.robot(self.robot_id)
         self.plan = VirtualRobot(spec.trajectory) if spec.moving else None   # this robot's own leader
         self.tree.inputs.set_pose(*spec.initial_pose)   # prior until ekf/odom

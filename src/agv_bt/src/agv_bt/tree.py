@@ -4,6 +4,7 @@
     └── Sequence 1 (memory)
         ├── Look towards Landmarks
         └── Fallback (memory)
+            ├── [Search (memory): Unseen Sector at Risk -> Look towards Unseen Sector]   risk + search.enabled
             ├── Sequence 2 (memory): Robot Detected = 1 -> Look towards Closest Robot
             └── Sequence 3 (memory): Robot Detected = 0 -> Look straight
 
@@ -11,13 +12,17 @@ Every composite keeps its memory, so a running action is not re-checked by the c
 front of it: each hold (5 s) runs to its end unless the action itself fails. With
 ``target_policy: risk`` (issue 22) "Look towards Closest Robot" tracks the remembered robot of the
 highest risk score (agv_bt.risk) and "Look towards Landmarks" ends early once the EKF no longer
-needs it or a robot's risk is high (behaviours.LookTowardsLandmarks).
+needs it or a robot's risk is high (behaviours.LookTowardsLandmarks). With ``search.enabled`` (risk
+only) the Fallback first tries the search branch: when a sector where a robot not seen yet could be
+scores higher than every remembered robot (agv_bt.search, agv_bt.risk.unseen_sector_scores), the
+camera sweeps it; otherwise the paper's two branches.
 """
 import py_trees
 
 from agv_apf_control.robot_tracker import RobotTracker
 from agv_bt import behaviours, inputs
 from agv_bt.pid import servo_limits_rad
+from agv_bt.search import Coverage
 
 REPEAT_FOREVER = -1  # py_trees.decorators.Repeat: never stop after any number of successes
 
@@ -34,7 +39,12 @@ def create_root(params, landmarks, hardware):
     sequence_3 = py_trees.composites.Sequence("Sequence 3", memory=True, children=[
         behaviours.RobotDetected(params, expected=False),
         behaviours.LookStraight(params)])
-    fallback = py_trees.composites.Selector("Fallback", memory=True, children=[sequence_2, sequence_3])
+    branches = [sequence_2, sequence_3]
+    if params.searching:
+        branches.insert(0, py_trees.composites.Sequence("Search", memory=True, children=[
+            behaviours.UnseenSectorAtRisk(params, limits),
+            behaviours.LookTowardsUnseenSector(params, limits, hardware)]))
+    fallback = py_trees.composites.Selector("Fallback", memory=True, children=branches)
     sequence_1 = py_trees.composites.Sequence("Sequence 1", memory=True, children=[
         behaviours.LookTowardsLandmarks(params, landmarks, hardware, limits), fallback])
     return py_trees.decorators.Repeat("Root", child=sequence_1, num_success=REPEAT_FOREVER)
@@ -46,10 +56,17 @@ class PerceptionTree:
     The ROS node calls ``tick`` from its timer with ROS time, the tests with a fake clock.
     """
 
-    def __init__(self, params, landmarks, hardware, robot_id=-1, static_ids=()):
-        """``robot_id``: this robot (never tracked); ``static_ids``: robots the scenario declares static."""
+    def __init__(self, params, landmarks, hardware, robot_id=-1, static_ids=(), arena=None):
+        """``robot_id``: this robot (never tracked); ``static_ids``: robots the scenario declares static;
+        ``arena``: agv_common.config.Arena (the search's bound on where an unseen robot can be) or None."""
         self.params = params
-        self.inputs = inputs.InputWriter(RobotTracker(robot_id, None, static_ids, params.tracker(hardware)))
+        coverage = None
+        if params.searching:
+            rb = hardware.body_radius_m        # robot centres stay one body radius inside the arena
+            free = None if arena is None else (arena.x_min + rb, arena.x_max - rb, arena.y_min + rb, arena.y_max - rb)
+            coverage = Coverage(params.search.coverage(hardware), free)
+        self.inputs = inputs.InputWriter(RobotTracker(robot_id, None, static_ids, params.tracker(hardware)),
+                                         coverage=coverage)
         self.root = create_root(params, landmarks, hardware)
         self.cycle = self.root.decorated
         self.tree = py_trees.trees.BehaviourTree(self.root)
@@ -70,6 +87,7 @@ class PerceptionTree:
             self.restart()
         self.last_now_s = now_s
         self.inputs.set_now(now_s)
+        self.inputs.observe_view()
         self.tree.tick()
         if self.cycle.status != py_trees.common.Status.RUNNING:
             self.tree.tick()

@@ -9,7 +9,7 @@ from agv_apf_control.robot_tracker import RobotTracker
 from agv_apf_control.virtual_robot import VirtualRobot
 from agv_bt import behaviours as b
 from agv_bt.inputs import DeviceSighting
-from agv_bt.params import BtParams
+from agv_bt.params import BtParams, SearchParams
 from agv_bt.risk import OwnMotion, min_clearance_m, risk_scores
 from agv_bt.tree import PerceptionTree
 from agv_common.config import Segment, default_paths, load_robot, load_scenario
@@ -67,8 +67,9 @@ def test_own_motion_follows_the_virtual_leader_plan():
     assert OwnMotion(velocity_xy=(0.1, -0.1)).displacement(0.0, 2.0) == pytest.approx((0.2, -0.2))
 
 
-def tree_with(policy, **overrides):
-    tree = PerceptionTree(BtParams(target_policy=policy, **overrides), LANDMARKS, HW, robot_id=1, static_ids=[4])
+def tree_with(policy, search=True, **overrides):
+    params = BtParams(target_policy=policy, search=SearchParams(enabled=search), **overrides)
+    tree = PerceptionTree(params, LANDMARKS, HW, robot_id=1, static_ids=[4])
     tree.inputs.set_pose(*OWN)
     tree.inputs.set_platform_angle(0.0)
     tree.inputs.set_own_motion(FORWARD)
@@ -105,15 +106,20 @@ def test_the_risk_policy_looks_at_the_oncoming_robot_the_closest_policy_at_the_s
 
 
 def test_landmark_phase_ends_when_the_ekf_is_good_and_holds_while_it_is_not():
-    tree = tree_with("risk")
+    tree = tree_with("risk", search=False)
     tree.inputs.set_pose_sigma(0.005)                        # already well localized, nobody around
     actives = [tree.tick(0.1 * k)[1] for k in range(40)]
     assert actives.index(b.LOOK_STRAIGHT) == pytest.approx(20, abs=1)   # the 2 s minimum, then on
     py_trees.blackboard.Blackboard.clear()
-    tree = tree_with("risk")
+    tree = tree_with("risk", search=False)
     tree.inputs.set_pose_sigma(0.05)                         # needs the landmarks: the full 5 s
     actives = [tree.tick(0.1 * k)[1] for k in range(60)]
     assert actives.index(b.LOOK_STRAIGHT) == pytest.approx(50, abs=1)
+    py_trees.blackboard.Blackboard.clear()
+    tree = tree_with("risk")                                 # with the search: nothing swept yet, so the
+    tree.inputs.set_pose_sigma(0.05)                         # sectors ahead matter more after the minimum
+    actives = [tree.tick(0.1 * k)[1] for k in range(60)]
+    assert actives.index(b.LOOK_UNSEEN) == pytest.approx(20, abs=1)
 
 
 def test_landmark_phase_yields_to_a_robot_at_risk():

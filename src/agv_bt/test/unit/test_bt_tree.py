@@ -80,7 +80,7 @@ def test_py_trees_is_the_pinned_2_2_line_with_the_api_in_use():
 
 
 def test_tree_is_the_one_of_fig_2():
-    root = create_root(BtParams(), LANDMARKS, HW)
+    root = create_root(BtParams(target_policy="closest"), LANDMARKS, HW)
     assert root.name == "Root" and isinstance(root, py_trees.decorators.Repeat)
     seq1 = root.children[0]
     assert isinstance(seq1, py_trees.composites.Sequence) and seq1.memory
@@ -91,6 +91,15 @@ def test_tree_is_the_one_of_fig_2():
         [b.ROBOT_DETECTED, b.LOOK_CLOSEST_ROBOT], [b.NO_ROBOT_DETECTED, b.LOOK_STRAIGHT]]
     text = py_trees.display.ascii_tree(root)
     assert text.index("Look towards Landmarks") < text.index("Fallback") < text.index("Look straight")
+
+
+def test_risk_tree_adds_the_search_branch_first_in_the_fallback():
+    for params, search in ((BtParams(), True), (BtParams.from_dict({"search": {"enabled": False}}), False)):
+        fallback = create_root(params, LANDMARKS, HW).children[0].children[1]
+        names = [[g.name for g in c.children] for c in fallback.children]
+        paper = [[b.ROBOT_DETECTED, b.LOOK_CLOSEST_ROBOT], [b.NO_ROBOT_DETECTED, b.LOOK_STRAIGHT]]
+        assert names == ([[b.UNSEEN_AT_RISK, b.LOOK_UNSEEN]] if search else []) + paper
+        assert all(c.memory for c in fallback.children)
 
 
 def test_cycle_without_robots_landmarks_then_straight_then_landmarks():
