@@ -1,8 +1,11 @@
-<!-- make bench: the HIL chain (harness in real time + our bridge) for one robot. -->
+<!-- make bench: the HIL chain (harness in real time + a bridge: ours, or rosserial_python) for one robot. -->
 <launch>
+  <arg name="bridge" default="ours"/>
   <group ns="robot1">
     <!-- what the firmware asks for from robot.yaml (agv_bringup, which depends on this package) -->
     <param name="robot/servo/max_speed_rad_s" value="3.0"/>
-    <include file="$(find rotating_platform_arduino)/launch/hil.launch"/>
+    <include file="$(find rotating_platform_arduino)/launch/hil.launch">
+      <arg name="bridge" value="$(arg bridge)"/>
+    </include>
   </group>
 </launch>

@@ -4,8 +4,10 @@ simulated-to-wall speed of the free-running harness, static RAM use of the firmw
 
     python3 src/rotating_platform_arduino/bench/run_bench.py --out FILE.json
 
-Keys: firmware.goal_to_feedback_ms (median over the steps, ms), firmware.harness_speed
-(simulated s per wall s, --free), firmware.ram_percent (.data + .bss of 8192 B).
+Keys: firmware.goal_to_feedback_ms (median over the steps, ms, our bridge),
+firmware.goal_to_feedback_ms.rosserial_python (the same with upstream rosserial_python's serial_node.py,
+only when it is on ROS_PACKAGE_PATH: package README "Interop with upstream rosserial_python"),
+firmware.harness_speed (simulated s per wall s, --free), firmware.ram_percent (.data + .bss of 8192 B).
 """
 import argparse
 import json
@@ -73,12 +75,20 @@ def free_port():
     return port
 
 
-def goal_to_feedback_ms():
+def upstream_found():
+    import roslib.packages
+    try:
+        return bool(roslib.packages.find_node("rosserial_python", "serial_node.py"))
+    except Exception:   # rospkg.ResourceNotFound
+        return False
+
+
+def goal_to_feedback_ms(bridge="ours"):
     """roscore + harness (real time) + bridge; time from a goal step to the first feedback that moved."""
     env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % free_port())
     os.environ.update(env)
     launch = subprocess.Popen(["roslaunch", "-p", env["ROS_MASTER_URI"].rsplit(":", 1)[1],
-                               os.path.join(HERE, "bench_hil.launch")], env=env,
+                               os.path.join(HERE, "bench_hil.launch"), "bridge:=" + bridge], env=env,
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, preexec_fn=os.setsid)
     try:
         import rospy
@@ -121,17 +131,35 @@ def goal_to_feedback_ms():
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", required=True)
+    ap.add_argument("--latency-only", choices=("ours", "rosserial_python"),
+                    help="only goal_to_feedback_ms with this bridge (one rospy node per process)")
     args = ap.parse_args()
     subprocess.run(["make", "-s", "-C", FW], check=True, stdout=subprocess.PIPE)
+    if args.latency_only:
+        lat, n = goal_to_feedback_ms(args.latency_only)
+        with open(args.out, "w") as f:
+            json.dump({"median_ms": lat, "steps": n}, f)
+        return
     tmp = os.path.dirname(os.path.abspath(args.out))
     speed, frames = harness_speed(tmp)
     lat, n = goal_to_feedback_ms()
     ram = ram_percent()
     sys.stderr.write("firmware bench: free-running %.2fx real time (%d frames), goal->feedback median %.1f ms "
                      "over %d steps, RAM %.1f %%\n" % (speed, frames, lat, n, ram))
+    out = {"firmware.goal_to_feedback_ms": lat, "firmware.harness_speed": speed, "firmware.ram_percent": ram}
+    if upstream_found():
+        up_path = args.out + ".rosserial_python"
+        subprocess.run([sys.executable, os.path.abspath(__file__), "--out", up_path, "--latency-only",
+                        "rosserial_python"], check=True)
+        with open(up_path) as f:
+            up = json.load(f)
+        os.unlink(up_path)
+        lat_up, n_up = up["median_ms"], up["steps"]
+        sys.stderr.write("firmware bench: rosserial_python goal->feedback median %.1f ms over %d steps\n"
+                         % (lat_up, n_up))
+        out["firmware.goal_to_feedback_ms.rosserial_python"] = lat_up
     with open(args.out, "w") as f:
-        json.dump({"firmware.goal_to_feedback_ms": lat, "firmware.harness_speed": speed,
-                   "firmware.ram_percent": ram}, f)
+        json.dump(out, f)
 
 
 if __name__ == "__main__":
