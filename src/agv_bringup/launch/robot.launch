@@ -16,7 +16,8 @@
   <arg name="scenario" default="paper_experiment" doc="scenario name: agv_bringup/config/SCENARIO.yaml"/>
   <arg name="scenario_file" default="$(find agv_bringup)/config/$(arg scenario).yaml" doc="scenario YAML path"/>
   <arg name="load_scenario" default="false" doc="with sim:=true only: load the scenario into /scenario (a robot simulated alone; master.launch loads it otherwise)"/>
-  <arg name="robot_config" default="$(find agv_bringup)/config/robot.yaml" doc="hardware YAML loaded into robotN/robot"/>
+  <arg name="robot_config" default="$(find agv_bringup)/config/robot.yaml" doc="hardware YAML loaded into robotN/robot (the robot's own files: nominal or calibrated)"/>
+  <arg name="sim_robot_config" default="$(arg robot_config)" doc="sim: the robot.yaml the simulator draws this robot's truth from (nominal numbers + the scenario's imperfections; run_experiment --calibration keeps it nominal while robot_config is calibrated)"/>
   <arg name="sim" doc="required: true = agv_sim hardware node; false = the real robot's drivers"/>
   <arg name="hil" default="false" doc="with sim:=true: the platform firmware in simavr (HIL) instead of the simulated servo"/>
   <arg name="moving" default="true" doc="true: run the tracking controller (control); false: a static obstacle robot"/>
@@ -45,6 +46,7 @@
     <!-- hardware: the simulator (with the HIL platform when hil:=true) or the real platform driver -->
     <node if="$(arg sim)" pkg="agv_sim" type="hardware_node" name="hardware" required="$(arg required)">
       <rosparam command="load" file="$(find agv_sim)/config/sim.yaml"/>
+      <rosparam command="load" file="$(arg sim_robot_config)" ns="sim_robot"/>  <!-- ~sim_robot: the truth's basis -->
       <param if="$(arg hil)" name="hardware/servo" value="external"/>  <!-- sim.yaml hardware.servo -->
       <param if="$(eval seed != '')" name="hardware/seed" value="$(arg seed)" type="int"/>  <!-- sim.yaml hardware.seed -->
     </node>

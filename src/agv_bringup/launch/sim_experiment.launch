@@ -11,6 +11,7 @@
        or markers are on: headless runs skip robot_state_publisher and the joint relay). -->
   <arg name="scenario" default="paper_experiment" doc="scenario name: agv_bringup/config/SCENARIO.yaml"/>
   <arg name="scenario_file" default="$(find agv_bringup)/config/$(arg scenario).yaml" doc="scenario YAML path"/>
+  <arg name="sim_scenario_file" default="$(arg scenario_file)" doc="the scenario the simulator builds its world from (/sim/scenario: landmark poses before the imperfections, the imperfections block); run_experiment --calibration passes the lab's file here and the calibrated one as scenario_file"/>
   <arg name="team" default="$(find agv_bringup)/launch/teams/$(arg scenario).launch" doc="the scenario's generated team launch"/>
   <arg name="required" default="false" doc="true: every robot's hardware, ekf and control node is required (run_experiment)"/>
   <arg name="seed" default="" doc="the simulator's noise seed (sensor and placement noise; empty: agv_sim/config/sim.yaml's)"/>
@@ -25,6 +26,7 @@
   <arg name="timed" default="true" doc="end the launch when the duration is over"/>
 
   <param name="/use_sim_time" value="true"/>
+  <rosparam command="load" file="$(arg sim_scenario_file)" ns="/sim/scenario"/>
   <node pkg="agv_sim" type="world_node" name="sim_world" required="true">
     <rosparam command="load" file="$(find agv_sim)/config/sim.yaml"/>
   </node>

@@ -39,8 +39,12 @@ def team_file(scenario_name):
     return os.path.join(TEAMS_DIR, "%s.launch" % scenario_name)
 
 
-def team_launch_xml(scenario):
+def team_launch_xml(scenario, robot_configs=None, sim_robot_config=None):
     """The robots of ``scenario``: one robot.launch include each (ids and roles from the file).
+
+    ``robot_configs`` {robot id: robot.yaml path}: each robot's own (calibrated) files, loaded into
+    robotN/robot for its estimators; ``sim_robot_config``: the robot.yaml the simulator draws every
+    robot's truth from (nominal; run_experiment --calibration). None: robot.launch's defaults.
 
     Arguments of the generated file: ``scenario_file`` (passed on, robot.launch does not load it:
     sim_experiment.launch's master.launch did), ``description`` (robot_state_publisher and joint relay),
@@ -70,8 +74,11 @@ def team_launch_xml(scenario):
                   '    <arg name="scenario_file" value="$(arg scenario_file)"/>'
                   '<arg name="load_scenario" value="false"/><arg name="sim" value="true"/>',
                   '    <arg name="required" value="$(arg required)"/><arg name="seed" value="$(arg seed)"/>'
-                  '<arg name="description" value="$(arg description)"/>',
-                  '  </include>']
+                  '<arg name="description" value="$(arg description)"/>']
+        if robot_configs:
+            lines.append('    <arg name="robot_config" value=%s/><arg name="sim_robot_config" value=%s/>' % (
+                quoteattr(os.path.abspath(robot_configs[spec.id])), quoteattr(os.path.abspath(sim_robot_config))))
+        lines.append('  </include>')
     lines.append('</launch>')
     return "\n".join(lines) + "\n"
 
@@ -158,15 +165,17 @@ def rviz_config(scenario, template_text):
     return text.replace("Plane Cell Count: 8", "Plane Cell Count: %d" % cells)
 
 
-def write_run_files(scenario, scenario_file, out_dir, args):
-    """Write team.launch, experiment.launch and agv.rviz of a run into out_dir; returns their paths."""
+def write_run_files(scenario, scenario_file, out_dir, args, robot_configs=None, sim_robot_config=None):
+    """Write team.launch, experiment.launch and agv.rviz of a run into out_dir; returns their paths.
+    ``robot_configs``, ``sim_robot_config``: as for team_launch_xml (a calibrated run)."""
     os.makedirs(out_dir, exist_ok=True)
     paths = {k: os.path.join(out_dir, n) for k, n in (("team", "team.launch"), ("experiment", "experiment.launch"),
                                                         ("rviz", "agv.rviz"))}
     with open(RVIZ_TEMPLATE) as stream:
         rviz_text = rviz_config(scenario, stream.read())
     args = dict(args, rviz_config=paths["rviz"])
-    for key, text in (("team", team_launch_xml(scenario)), ("rviz", rviz_text),
+    for key, text in (("team", team_launch_xml(scenario, robot_configs, sim_robot_config)),
+                      ("rviz", rviz_text),
                       ("experiment", experiment_launch_xml(scenario, scenario_file, paths["team"], args))):
         with open(paths[key], "w") as stream:
             stream.write(text)

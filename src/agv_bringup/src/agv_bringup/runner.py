@@ -30,6 +30,7 @@ import yaml
 from agv_common import config
 
 from agv_bringup import evaluation, launch_gen, progress, report, scenario_check
+from agv_bringup.calibration import apply
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 PKG_DIR = os.path.normpath(os.path.join(HERE, "..", ".."))
@@ -264,6 +265,10 @@ def run_experiment(argv=None):
     ap.add_argument("--rviz", action="store_true", help="also open rviz")
     ap.add_argument("--wall-timeout", type=float, default=570.0, help="stop the run after this many wall s")
     ap.add_argument("--strict", action="store_true", help="exit 1 when an acceptance check fails")
+    ap.add_argument("--calibration", metavar="DIR", default=None,
+                    help="the robots' side loads the calibrated files of DIR (robot<N>.yaml or robot.yaml, optional "
+                         "scenario.yaml with the surveyed landmarks; agv_bringup.calibration.apply) while the "
+                         "simulator keeps the scenario's lab (nominal robot.yaml + its imperfections block)")
     args = ap.parse_args(argv)
     path = scenario_path(args.check or args.scenario)
     scenario, problems = check_file(path)
@@ -274,8 +279,12 @@ def run_experiment(argv=None):
         print("\n".join(scenario_check.plan_lines(scenario, path)))
         print("check: OK")
         return 0
-    result = run_scenario(scenario, path, args.duration, args.out, seed=args.seed, rviz=args.rviz,
-                          wall_timeout_s=args.wall_timeout)
+    try:
+        result = run_scenario(scenario, path, args.duration, args.out, seed=args.seed, rviz=args.rviz,
+                              wall_timeout_s=args.wall_timeout, calibration=args.calibration)
+    except apply.CalibrationDirError as err:
+        print("run_experiment: %s; nothing was started" % err)
+        return EXIT_INVALID
     if result.code:
         return result.code
     print_summary(result.metrics, result.checks)
@@ -291,17 +300,40 @@ class RunResult:
     checks: Optional[list] = None
 
 
-def run_scenario(scenario, path, duration_s=0.0, out=None, seed=None, rviz=False, wall_timeout_s=570.0):
-    """One run of a checked scenario: generate its launch into the results folder, run it, evaluate the bag."""
+def calibrated_run_files(scenario, path, directory, out):
+    """A run whose robots load the calibration folder ``directory``: (the scenario file the robots
+    load, written into ``out``; {robot id: robot.yaml}). Raises apply.CalibrationDirError."""
+    robot_configs = apply.robot_files(directory, [r.id for r in scenario.robots])
+    scenario_dict, source = apply.estimator_scenario(config.load_yaml(path), directory)
+    os.makedirs(out, exist_ok=True)
+    estimator_path = os.path.join(out, "scenario_calibrated.yaml")
+    with open(estimator_path, "w") as stream:
+        stream.write("# The robots' /scenario of this run (run_experiment --calibration %s): %s without its\n"
+                     "# imperfections block, landmarks from %s. The simulator built %s.\n" % (
+                         directory, path, source, path))
+        yaml.safe_dump(scenario_dict, stream, default_flow_style=None, sort_keys=False)
+    print("[run] calibrated robots' side: %s; landmarks from %s" % (
+        ", ".join("robot%d %s" % (rid, p) for rid, p in sorted(robot_configs.items())), source))
+    return estimator_path, robot_configs
+
+
+def run_scenario(scenario, path, duration_s=0.0, out=None, seed=None, rviz=False, wall_timeout_s=570.0,
+                 calibration=None):
+    """One run of a checked scenario: generate its launch into the results folder, run it, evaluate the bag.
+    ``calibration``: a calibration folder for the robots' side (calibrated_run_files), or None."""
     duration = duration_s if duration_s > 0.0 else scenario.duration_s
     stamp = datetime.datetime.utcnow().strftime("%Y%m%d-%H%M%S")
     out = os.path.abspath(out or os.path.join(WS_DIR, "results", "%s-%s" % (scenario.name, stamp)))
     bag = os.path.join(out, "%s.bag" % scenario.name)
     launch_args = {"record": True, "bag": bag, "duration": float(duration), "rviz": bool(rviz), "required": True,
-                   "timed": True}
+                   "timed": True, "sim_scenario_file": os.path.abspath(path)}
     if seed is not None:
         launch_args["seed"] = str(int(seed))
-    files = launch_gen.write_run_files(scenario, path, out, launch_args)
+    robots_scenario, robot_configs = path, None
+    if calibration:
+        robots_scenario, robot_configs = calibrated_run_files(scenario, path, calibration, out)
+    files = launch_gen.write_run_files(scenario, robots_scenario, out, launch_args, robot_configs,
+                                       config.default_paths()["robot"])
     port = free_port()
     env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, ROS_LOG_DIR=os.path.join(out, "ros_log"))
     print("[run] scenario %s (%d robots), %.1f s simulated%s, results in %s" % (

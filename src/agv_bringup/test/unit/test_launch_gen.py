@@ -97,3 +97,67 @@ def test_generated_experiment_resolves_to_exactly_the_teams_nodes(tmp_path):
     args = subprocess.run(["roslaunch", "--args", "/recorder", files["experiment"]], stdout=subprocess.PIPE,
                           universal_newlines=True, timeout=60, check=True).stdout
     assert "/robot(2|5|9|16)/" in args
+
+
+def _calibration_folder(tmp_path, lab):
+    """A calibration folder for the lab's robots: robot<N>.yaml with a focal length and a wheel
+    radius of its own, scenario.yaml with landmark 1 moved 7 mm."""
+    folder = tmp_path / "calibration"
+    folder.mkdir()
+    nominal = config.load_yaml(config.default_paths()["robot"])
+    for k, robot in enumerate(lab["robots"]):
+        d = dict(nominal, camera=dict(nominal["camera"], fx_px=600.0 + k), drive=dict(nominal["drive"]))
+        d["drive"]["wheel_radius_m"] = nominal["drive"]["wheel_radius_m"] * 1.01
+        (folder / ("robot%d.yaml" % robot["id"])).write_text(yaml.safe_dump(d))
+    surveyed = yaml.safe_load(yaml.safe_dump(lab))
+    surveyed["landmarks"]["items"][0]["x"] += 0.007
+    (folder / "scenario.yaml").write_text(yaml.safe_dump(surveyed))
+    return folder
+
+
+def test_calibrated_run_gives_the_robots_the_calibrated_files_and_the_simulator_the_lab(tmp_path):
+    """run_experiment --calibration: robotN/robot and /scenario (the estimators' inputs) are the
+    calibration folder's; ~sim_robot and /sim/scenario (the simulator's truth) stay the lab's."""
+    from agv_bringup import runner
+    lab_path = runner.scenario_path("imperfect_lab")
+    lab = config.load_yaml(lab_path)
+    folder = _calibration_folder(tmp_path, lab)
+    scenario = config.load_scenario(lab_path)
+    out = tmp_path / "run"
+    robots_scenario, robot_configs = runner.calibrated_run_files(scenario, lab_path, str(folder), str(out))
+    files = launch_gen.write_run_files(scenario, robots_scenario, str(out),
+                                       {"record": False, "sim_scenario_file": lab_path}, robot_configs,
+                                       config.default_paths()["robot"])
+    params = yaml.safe_load(subprocess.run(["roslaunch", "--dump-params", files["experiment"]],
+                                           stdout=subprocess.PIPE, universal_newlines=True, timeout=60,
+                                           check=True).stdout)
+    nominal = config.load_yaml(config.default_paths()["robot"])
+    for k, rid in enumerate(r["id"] for r in lab["robots"]):
+        assert params["/robot%d/robot/camera/fx_px" % rid] == 600.0 + k
+        assert params["/robot%d/robot/drive/wheel_radius_m" % rid] == nominal["drive"]["wheel_radius_m"] * 1.01
+        assert params["/robot%d/hardware/sim_robot/camera/fx_px" % rid] == nominal["camera"]["fx_px"]
+        assert params["/robot%d/hardware/sim_robot/drive/wheel_radius_m" % rid] == nominal["drive"]["wheel_radius_m"]
+    assert params["/scenario/landmarks/items"][0]["x"] == lab["landmarks"]["items"][0]["x"] + 0.007
+    assert params["/sim/scenario/landmarks/items"][0]["x"] == lab["landmarks"]["items"][0]["x"]
+    assert params["/sim/scenario/imperfections/enabled"] is True
+    assert not any(key.startswith("/scenario/imperfections") for key in params)
+
+
+def test_a_calibration_folder_that_misses_a_robot_or_a_landmark_is_refused(tmp_path):
+    import pytest
+    from agv_bringup import runner
+    from agv_bringup.calibration import apply
+    lab_path = runner.scenario_path("imperfect_lab")
+    lab = config.load_yaml(lab_path)
+    folder = _calibration_folder(tmp_path, lab)
+    scenario = config.load_scenario(lab_path)
+    (folder / ("robot%d.yaml" % lab["robots"][-1]["id"])).unlink()
+    with pytest.raises(apply.CalibrationDirError, match="robot%d.yaml" % lab["robots"][-1]["id"]):
+        runner.calibrated_run_files(scenario, lab_path, str(folder), str(tmp_path / "run"))
+    surveyed = yaml.safe_load((folder / "scenario.yaml").read_text())
+    surveyed["landmarks"]["items"].pop()
+    (folder / "scenario.yaml").write_text(yaml.safe_dump(surveyed))
+    with pytest.raises(apply.CalibrationDirError, match="surveys landmarks"):
+        apply.estimator_scenario(lab, str(folder))
+    with pytest.raises(apply.CalibrationDirError, match="no calibration folder"):
+        apply.robot_files(str(tmp_path / "nowhere"), [1])

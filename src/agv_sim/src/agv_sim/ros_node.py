@@ -43,6 +43,17 @@ WORLD_STATE_TOPIC = "/sim/world_state"
 OCCLUSIONS_TOPIC = "/sim/occlusions"
 
 
+SIM_SCENARIO = "/sim/scenario"     # the world the simulator builds (absent: /scenario)
+SIM_ROBOT = "~sim_robot"           # the robot.yaml the hardware node builds its truth from (absent: robot)
+
+
+def sim_scenario_dict():
+    """The scenario the simulator builds its world from: ``/sim/scenario`` when set (the lab before
+    the imperfections, with its ``imperfections`` block: a run whose estimators load calibrated
+    files, run_experiment --calibration), else ``/scenario`` (the one every node reads)."""
+    return rospy.get_param(SIM_SCENARIO if rospy.has_param(SIM_SCENARIO) else "/scenario")
+
+
 def load_sim_params():
     """The private parameters loaded from config/sim.yaml (sections render, drive, ...)."""
     return sim_params_from_dict({k: rospy.get_param("~" + k) for k in SECTIONS if rospy.has_param("~" + k)})
@@ -136,8 +147,12 @@ class HardwareNode:
         if rospy.get_namespace().strip("/") != self.name:
             raise config.ConfigError("the hardware node of robot %d must run in namespace /%s, not %s"
                                      % (self.robot_id, self.name, rospy.get_namespace()))
-        self.hardware = config.robot_from_dict(rospy.get_param("robot"))
-        scenario_dict = rospy.get_param("/scenario")
+        # the robot's own configuration (robot.yaml, nominal or calibrated): camera_info carries its camera,
+        # as a camera driver's camera_info_url would; the truth is drawn from ~sim_robot (nominal numbers)
+        self.robot_config = config.robot_from_dict(rospy.get_param("robot"))
+        self.hardware = (config.robot_from_dict(rospy.get_param(SIM_ROBOT)) if rospy.has_param(SIM_ROBOT)
+                         else self.robot_config)
+        scenario_dict = sim_scenario_dict()
         self.scenario = config.scenario_from_dict(scenario_dict)
         self.params = load_sim_params()
         self.imperfections = imperfections_from_scenario(scenario_dict)
@@ -182,10 +197,10 @@ class HardwareNode:
             rospy.Subscriber("/clock", Clock, self.on_clock, queue_size=10, tcp_nodelay=True)
 
     def _camera_info(self):
-        """camera_info from robot.yaml (nominal or calibrated), or the true camera when the
-        imperfections block says ``camera_info: true``."""
+        """camera_info from the robot's robot.yaml (``robot``: nominal or calibrated), or the true camera
+        when the imperfections block says ``camera_info: true``."""
         true_info = self.imperfections.enabled and self.imperfections.camera_info == "true"
-        cam = (self.robot.truth.hardware if true_info else self.hardware).camera
+        cam = (self.robot.truth.hardware if true_info else self.robot_config).camera
         return camera_info_msg(cam, self.name + "/camera_color_optical_frame")
 
     # ------------------------------------------------------------------ inputs
@@ -303,7 +318,7 @@ class HardwareNode:
 
 class WorldNode:
     def __init__(self):
-        self.scenario = config.scenario_from_dict(rospy.get_param("/scenario"))
+        self.scenario = config.scenario_from_dict(sim_scenario_dict())
         self.params = load_sim_params()
         wp = self.params.world
         self.sim_time = bool(rospy.get_param("/use_sim_time", False))
