@@ -18,6 +18,10 @@ APT_PACKAGES=(
   python3-diagnostic-updater   # rosdep key diagnostic_updater: every node's /diagnostics
   python3-std-msgs python3-geometry-msgs python3-nav-msgs python3-sensor-msgs
   python3-visualization-msgs python3-diagnostic-msgs python3-rosgraph-msgs python3-tf2-msgs
+  # camera intrinsics (docs/CALIBRATION.md step 2): ROS's camera_calibration (cameracalibrator.py,
+  # the camera_calibration Python module); its calibrator imports image_geometry, which the Debian
+  # package does not depend on
+  ros-camera-calibration python3-camera-calibration python3-image-geometry
   # Python side
   python3-venv python3-pip python3-yaml python3-numpy python3-matplotlib python3-scipy python3-serial
   # headless rviz and screenshots

@@ -35,4 +35,5 @@
   <exec_depend version_gte="4.7">agv_ws_opencv_pip</exec_depend>   <!-- cv2.aruco ArucoDetector API; rosdep/agv_ws.yaml -->
   <test_depend>xvfb</test_depend>
   <test_depend>imagemagick</test_depend>
+  <test_depend>camera_calibration</test_depend>   <!-- its calibrator on the renderer's checkerboard (docs/CALIBRATION.md step 2) -->
 </package>
