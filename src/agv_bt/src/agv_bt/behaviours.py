@@ -31,11 +31,11 @@ TIME_EPSILON_S = 1e-6     # float tolerance of "held for duration_s" (stamps lik
 class _Action(py_trees.behaviour.Behaviour):
     """An action that holds for ``duration_s`` (measured on the blackboard clock) and publishes a goal."""
 
-    def __init__(self, name, duration_s):
+    def __init__(self, name, duration_s, namespace=inputs.NAMESPACE):
         super().__init__(name=name)
         self.duration_s = duration_s
         self.start_s = None
-        self.bb = inputs.blackboard_client(name, read=inputs.INPUT_KEYS, write=inputs.OUTPUT_KEYS)
+        self.bb = inputs.blackboard_client(name, read=inputs.INPUT_KEYS, write=inputs.OUTPUT_KEYS, namespace=namespace)
 
     def initialise(self):
         self.start_s = self.bb.get(inputs.NOW)
@@ -63,8 +63,8 @@ class LookTowardsLandmarks(_Action):
     unseen sector's score (agv_bt.risk.unseen_sector_scores), at the latest after ``landmarks_duration_s``.
     """
 
-    def __init__(self, params, landmarks, hardware, limits_rad):
-        super().__init__(LOOK_LANDMARKS, params.landmarks_duration_s)
+    def __init__(self, params, landmarks, hardware, limits_rad, namespace=inputs.NAMESPACE):
+        super().__init__(LOOK_LANDMARKS, params.landmarks_duration_s, namespace)
         self.params = params
         self.landmarks = tuple(landmarks)
         self.hardware = hardware
@@ -123,8 +123,8 @@ class LookTowardsLandmarks(_Action):
 class LookStraight(_Action):
     """theta_p = 0 for ``straight_duration_s``."""
 
-    def __init__(self, params):
-        super().__init__(LOOK_STRAIGHT, params.straight_duration_s)
+    def __init__(self, params, namespace=inputs.NAMESPACE):
+        super().__init__(LOOK_STRAIGHT, params.straight_duration_s, namespace)
 
     def update(self):
         self.publish(STRAIGHT_ANGLE_RAD)
@@ -149,8 +149,8 @@ class LookTowardsClosestRobot(_Action):
     (blackboard ``lost``), so "Robot Detected" reads 0 unless another robot is remembered.
     """
 
-    def __init__(self, params, limits_rad, hardware):
-        super().__init__(LOOK_CLOSEST_ROBOT, params.track_duration_s)
+    def __init__(self, params, limits_rad, hardware, namespace=inputs.NAMESPACE):
+        super().__init__(LOOK_CLOSEST_ROBOT, params.track_duration_s, namespace)
         self.params = params
         self.limits_rad = limits_rad
         self.hardware = hardware
@@ -244,11 +244,11 @@ class UnseenSectorAtRisk(py_trees.behaviour.Behaviour):
     """Condition "Unseen Sector at Risk" (search, beyond the paper): some sector where a robot not seen yet
     could be matters more than every remembered robot (``sectors_due``)."""
 
-    def __init__(self, params, limits_rad):
+    def __init__(self, params, limits_rad, namespace=inputs.NAMESPACE):
         super().__init__(name=UNSEEN_AT_RISK)
         self.params = params
         self.limits_rad = limits_rad
-        self.bb = inputs.blackboard_client(self.name, read=inputs.INPUT_KEYS + (inputs.LOST,))
+        self.bb = inputs.blackboard_client(self.name, read=inputs.INPUT_KEYS + (inputs.LOST,), namespace=namespace)
 
     def update(self):
         due = sectors_due(self.bb, self.params, self.limits_rad)
@@ -263,8 +263,8 @@ class LookTowardsUnseenSector(_Action):
     ``search.max_duration_s``. A robot found meanwhile enters the tracker and competes from then on.
     """
 
-    def __init__(self, params, limits_rad, hardware):
-        super().__init__(LOOK_UNSEEN, params.search.max_duration_s)
+    def __init__(self, params, limits_rad, hardware, namespace=inputs.NAMESPACE):
+        super().__init__(LOOK_UNSEEN, params.search.max_duration_s, namespace)
         self.params = params
         self.limits_rad = limits_rad
         self.hardware = hardware
@@ -324,11 +324,11 @@ class RobotDetected(py_trees.behaviour.Behaviour):
     Remembered: seen within ``detection_memory_s`` and not declared lost since.
     """
 
-    def __init__(self, params, expected):
+    def __init__(self, params, expected, namespace=inputs.NAMESPACE):
         super().__init__(name=ROBOT_DETECTED if expected else NO_ROBOT_DETECTED)
         self.expected = expected
         self.memory_s = params.detection_memory_s
-        self.bb = inputs.blackboard_client(self.name, read=inputs.INPUT_KEYS + (inputs.LOST,))
+        self.bb = inputs.blackboard_client(self.name, read=inputs.INPUT_KEYS + (inputs.LOST,), namespace=namespace)
 
     def update(self):
         robots = remembered_robots(self.bb, self.memory_s)

@@ -71,9 +71,9 @@ def remembered(sightings, lost, now_s, memory_s):
             if now_s - s.stamp_s <= memory_s and s.stamp_s > lost.get(rid, -math.inf)}
 
 
-def blackboard_client(name, read=(), write=()):
-    """A py_trees blackboard client on the ``/bt`` namespace with the given key access."""
-    client = py_trees.blackboard.Client(name=name, namespace=NAMESPACE)
+def blackboard_client(name, read=(), write=(), namespace=NAMESPACE):
+    """A py_trees blackboard client on ``namespace`` (default ``/bt``) with the given key access."""
+    client = py_trees.blackboard.Client(name=name, namespace=namespace)
     for key in read:
         client.register_key(key=key, access=py_trees.common.Access.READ)
     for key in write:
@@ -92,8 +92,8 @@ class InputWriter:
     is fused into (the risk policy reads it).
     """
 
-    def __init__(self, tracker, name="inputs", coverage=None):
-        self.client = blackboard_client(name, write=INPUT_KEYS + OUTPUT_KEYS)
+    def __init__(self, tracker, name="inputs", coverage=None, namespace=NAMESPACE):
+        self.client = blackboard_client(name, write=INPUT_KEYS + OUTPUT_KEYS, namespace=namespace)
         self.tracker = tracker
         self.coverage = coverage
         self.client.set(COVERAGE, coverage)

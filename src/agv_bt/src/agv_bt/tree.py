@@ -27,26 +27,27 @@ from agv_bt.search import Coverage
 REPEAT_FOREVER = -1  # py_trees.decorators.Repeat: never stop after any number of successes
 
 
-def create_root(params, landmarks, hardware):
+def create_root(params, landmarks, hardware, namespace=inputs.NAMESPACE):
     """Root behaviour of the tree for ``BtParams``, the scenario's landmarks and ``RobotHardware``.
 
     Needs no robot and no ROS: ``py_trees.display.ascii_tree(create_root(...))`` renders it.
     """
     limits = servo_limits_rad(hardware.servo, params.servo_margin_rad)
+    ns = namespace
     sequence_2 = py_trees.composites.Sequence("Sequence 2", memory=True, children=[
-        behaviours.RobotDetected(params, expected=True),
-        behaviours.LookTowardsClosestRobot(params, limits, hardware)])
+        behaviours.RobotDetected(params, expected=True, namespace=ns),
+        behaviours.LookTowardsClosestRobot(params, limits, hardware, ns)])
     sequence_3 = py_trees.composites.Sequence("Sequence 3", memory=True, children=[
-        behaviours.RobotDetected(params, expected=False),
-        behaviours.LookStraight(params)])
+        behaviours.RobotDetected(params, expected=False, namespace=ns),
+        behaviours.LookStraight(params, ns)])
     branches = [sequence_2, sequence_3]
     if params.searching:
         branches.insert(0, py_trees.composites.Sequence("Search", memory=True, children=[
-            behaviours.UnseenSectorAtRisk(params, limits),
-            behaviours.LookTowardsUnseenSector(params, limits, hardware)]))
+            behaviours.UnseenSectorAtRisk(params, limits, ns),
+            behaviours.LookTowardsUnseenSector(params, limits, hardware, ns)]))
     fallback = py_trees.composites.Selector("Fallback", memory=True, children=branches)
     sequence_1 = py_trees.composites.Sequence("Sequence 1", memory=True, children=[
-        behaviours.LookTowardsLandmarks(params, landmarks, hardware, limits), fallback])
+        behaviours.LookTowardsLandmarks(params, landmarks, hardware, limits, ns), fallback])
     return py_trees.decorators.Repeat("Root", child=sequence_1, num_success=REPEAT_FOREVER)
 
 
@@ -56,9 +57,12 @@ class PerceptionTree:
     The ROS node calls ``tick`` from its timer with ROS time, the tests with a fake clock.
     """
 
-    def __init__(self, params, landmarks, hardware, robot_id=-1, static_ids=(), arena=None):
+    def __init__(self, params, landmarks, hardware, robot_id=-1, static_ids=(), arena=None,
+                 namespace=inputs.NAMESPACE):
         """``robot_id``: this robot (never tracked); ``static_ids``: robots the scenario declares static;
-        ``arena``: agv_common.config.Arena (the search's bound on where an unseen robot can be) or None."""
+        ``arena``: agv_common.config.Arena (the search's bound on where an unseen robot can be) or None;
+        ``namespace``: the blackboard namespace of this tree's keys (one per tree when several share a
+        process, e.g. agv_bt.closed_loop; py_trees' blackboard is global)."""
         self.params = params
         coverage = None
         if params.searching:
@@ -66,8 +70,8 @@ class PerceptionTree:
             free = None if arena is None else (arena.x_min + rb, arena.x_max - rb, arena.y_min + rb, arena.y_max - rb)
             coverage = Coverage(params.search.coverage(hardware), free)
         self.inputs = inputs.InputWriter(RobotTracker(robot_id, None, static_ids, params.tracker(hardware)),
-                                         coverage=coverage)
-        self.root = create_root(params, landmarks, hardware)
+                                         coverage=coverage, namespace=namespace)
+        self.root = create_root(params, landmarks, hardware, namespace)
         self.cycle = self.root.decorated
         self.tree = py_trees.trees.BehaviourTree(self.root)
         self.tree.setup(timeout=params.tick_period_s)
