@@ -35,7 +35,26 @@ def test_recovers_injected_marker_offsets_from_a_bag(tmp_path):
     nominal = {f.marker_id: f for f in device.device_faces(2, HW)}
     got = {f.marker_id: f for f in device.device_faces(2, calibrated)}
     assert max(_face_error(nominal[m], truth[m])[0] for m in truth) > 2.5 * OFFSET_BOUND_M   # the errors are real
+    rotations = []
     for mid in truth:
         assert calibrated.marker_offset(mid) is not None, "marker %d not calibrated" % mid
         position, rotation = _face_error(got[mid], truth[mid])
         print(mid, position, rotation, _face_error(nominal[mid], truth[mid]))
+        assert position < OFFSET_BOUND_M, "marker %d: %.2f mm off" % (mid, 1000 * position)
+        rotations.append(rotation)
+    assert np.median(rotations) < ROTATION_MEDIAN_BOUND_RAD and max(rotations) < ROTATION_MAX_BOUND_RAD, rotations
+    _loads_as_ros_parameters(tmp_path, out)
+
+
+def _loads_as_ros_parameters(tmp_path, robot_yaml):
+    """roslaunch's parameter loader takes the written file (robot.launch loads it into robotN/robot):
+    marker ids are string keys, which agv_common.config reads back as ids."""
+    import subprocess
+    import yaml
+    launch = tmp_path / "load.launch"
+    launch.write_text('<launch><rosparam command="load" file="%s" ns="robot2/robot"/></launch>' % robot_yaml)
+    dump = yaml.safe_load(subprocess.run(["roslaunch", "--dump-params", str(launch)], stdout=subprocess.PIPE,
+                                         universal_newlines=True, timeout=60, check=True).stdout)
+    keys = [k for k in dump if k.startswith("/robot2/robot/device/marker_offsets/")]
+    assert sorted(int(k.rsplit("/", 1)[1]) for k in keys) == sorted(m for m, _ in config.load_robot(robot_yaml)
+                                                                    .marker_offsets)

@@ -50,6 +50,16 @@ def updated_yaml(d, updates):
     return out
 
 
+def marker_offsets_table(existing, offsets):
+    """robot.yaml's ``device.marker_offsets`` with ``offsets`` {marker id: 6 numbers} merged into
+    ``existing`` (the file's table): keyed by the id as a STRING ("11"), the form ROS's parameter
+    loader takes (an integer key makes roslaunch fail: rosgraph names are strings) and
+    agv_common.config reads."""
+    table = {str(int(k)): list(v) for k, v in (existing or {}).items()}
+    table.update({str(int(k)): [round(float(x), 6) for x in v] for k, v in offsets.items()})
+    return dict(sorted(table.items(), key=lambda kv: int(kv[0])))
+
+
 def write_yaml(path, d, tool, note):
     """Write ``d`` with a header naming the tool, the date and what it measured."""
     header = "# Written by %s on %s UTC.\n# %s\n" % (tool, datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M"),
