@@ -100,13 +100,15 @@ def test_generated_experiment_resolves_to_exactly_the_teams_nodes(tmp_path):
 
 
 def _calibration_folder(tmp_path, lab):
-    """A calibration folder for the lab's robots: robot<N>.yaml with a focal length and a wheel
-    radius of its own, scenario.yaml with landmark 1 moved 7 mm."""
+    """A calibration folder for the lab's robots: robot<N>.yaml with a focal length, a wheel
+    radius and a marker offset of its own, scenario.yaml with landmark 1 moved 7 mm."""
+    from agv_bringup.calibration import io
     folder = tmp_path / "calibration"
     folder.mkdir()
     nominal = config.load_yaml(config.default_paths()["robot"])
     for k, robot in enumerate(lab["robots"]):
-        d = dict(nominal, camera=dict(nominal["camera"], fx_px=600.0 + k), drive=dict(nominal["drive"]))
+        d = dict(nominal, camera=dict(nominal["camera"], fx_px=600.0 + k), drive=dict(nominal["drive"]),
+                 device=dict(nominal["device"], marker_offsets=io.marker_offsets_table({}, {11: [0.001] + [0.0] * 5})))
         d["drive"]["wheel_radius_m"] = nominal["drive"]["wheel_radius_m"] * 1.01
         (folder / ("robot%d.yaml" % robot["id"])).write_text(yaml.safe_dump(d))
     surveyed = yaml.safe_load(yaml.safe_dump(lab))
@@ -137,6 +139,7 @@ def test_calibrated_run_gives_the_robots_the_calibrated_files_and_the_simulator_
         assert params["/robot%d/robot/drive/wheel_radius_m" % rid] == nominal["drive"]["wheel_radius_m"] * 1.01
         assert params["/robot%d/hardware/sim_robot/camera/fx_px" % rid] == nominal["camera"]["fx_px"]
         assert params["/robot%d/hardware/sim_robot/drive/wheel_radius_m" % rid] == nominal["drive"]["wheel_radius_m"]
+        assert params["/robot%d/robot/device/marker_offsets/11" % rid] == [0.001] + [0.0] * 5
     assert params["/scenario/landmarks/items"][0]["x"] == lab["landmarks"]["items"][0]["x"] + 0.007
     assert params["/sim/scenario/landmarks/items"][0]["x"] == lab["landmarks"]["items"][0]["x"]
     assert params["/sim/scenario/imperfections/enabled"] is True
