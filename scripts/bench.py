@@ -88,9 +88,12 @@ def write_markdown(figures, failures, command):
 
 def benches():
     """(name, script) of every benchmark: each package's bench/run_bench.py, then the whole system's
-    (agv_bringup/bench/run_system_bench.py, named ``system``: it runs the simulated team)."""
+    (agv_bringup/bench/run_system_bench.py, named ``system``: it runs the simulated team) and the
+    calibration end to end (agv_bringup/bench/run_calibration_e2e.py, named ``calibration_e2e``:
+    three simulated runs and a calibration session, issue 17)."""
     found = [(s.parent.parent.name, s) for s in sorted(ROOT.glob("src/*/bench/run_bench.py"))]
-    return found + [("system", ROOT / "src" / "agv_bringup" / "bench" / "run_system_bench.py")]
+    return found + [("system", ROOT / "src" / "agv_bringup" / "bench" / "run_system_bench.py"),
+                    ("calibration_e2e", ROOT / "src" / "agv_bringup" / "bench" / "run_calibration_e2e.py")]
 
 
 def main():

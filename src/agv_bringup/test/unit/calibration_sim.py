@@ -32,10 +32,11 @@ CALIBRATION_PATH = ((0.15, 0.0, 3.0), (0.1, 0.5, 3.0), (0.12, -0.4, 3.0), (0.0, 
                     (0.05, -0.7, 3.0), (-0.1, 0.0, 2.0), (0.0, -0.9, 2.0))
 
 
-def drive_path(robot_id, block, repeats=3, truth_noise_m=0.0005, seed=0):
+def drive_path(robot_id, block, repeats=3, truth_noise_m=0.0005, seed=0, scenario=None, params=None):
     """Drive CALIBRATION_PATH; returns (ticks rows (t, l, r) at 50 Hz, reference rows (t, x, y, theta)
-    at 100 Hz with OptiTrack-like noise, the SimRobot)."""
-    robot = SimRobot(robot_id, HW, SCENARIO, SimParams(), render=False, imperfections=block)
+    at 100 Hz with OptiTrack-like noise, the SimRobot). ``scenario``, ``params``: the lab's scenario
+    (default SCENARIO) and agv_sim SimParams (default SimParams())."""
+    robot = SimRobot(robot_id, HW, scenario or SCENARIO, params or SimParams(), render=False, imperfections=block)
     rng = np.random.default_rng(seed)
     ticks, truth = [], []
     t = 0.0
@@ -111,11 +112,11 @@ def checkerboard_views(hardware, pattern, square_m, n_views=20, seed=0):
     return views
 
 
-def wall_views(robot_id, block, poses, angles_rad):
+def wall_views(robot_id, block, poses, angles_rad, scenario=None, params=None):
     """[(t, image, theta_p reported, pose2d)] of a robot standing at each of ``poses`` with its
     platform at each of ``angles_rad`` (the servo's own reading), and the robot (its truth)."""
     from agv_sim.servo import angle_to_raw, raw_to_angle
-    robot = SimRobot(robot_id, HW, SCENARIO, SimParams(), imperfections=block)
+    robot = SimRobot(robot_id, HW, scenario or SCENARIO, params or SimParams(), imperfections=block)
     views = []
     t = 1.0
     for pose in poses:
@@ -182,11 +183,15 @@ def run_on_wall_bag(tmp_path, script, block, poses, angles, robot_id=1):
     return out, robot
 
 
-def device_views(block, target_id, target_pose, distances_m, bearings_rad, target_angles_rad, observer_id=1):
+def device_views(block, target_id, target_pose, distances_m, bearings_rad, target_angles_rad, observer_id=1,
+                 scenario=None, params=None, servo_zero=False):
     """Views of robot ``target_id``'s device by robot ``observer_id`` standing at each distance and
     bearing from it, looking at it, the target's platform at each angle: ([(t, image, 0.0,
-    observer pose)], {t: [(target id, theta_p, target pose)]}, the observer SimRobot)."""
-    observer = SimRobot(observer_id, HW, SCENARIO, SimParams(), imperfections=block)
+    observer pose)], {t: [(target id, theta_p, target pose)]}, the observer SimRobot).
+    ``servo_zero``: the target's cube is drawn at the reading + its true servo zero (as the
+    simulator does), else at the reading."""
+    observer = SimRobot(observer_id, HW, scenario or SCENARIO, params or SimParams(), imperfections=block)
+    zero = imperfections.draw_robot(block, target_id, HW).servo_zero_rad if servo_zero else 0.0
     views, others = [], {}
     t = 1.0
     tx, ty, _ = target_pose
@@ -195,7 +200,7 @@ def device_views(block, target_id, target_pose, distances_m, bearings_rad, targe
             pose = (tx + d * math.cos(b), ty + d * math.sin(b), b + math.pi)
             observer.drive.pose = pose
             for angle in target_angles_rad:
-                image = observer.renderer.render(observer.T_map_camera(), [(target_id, target_pose, angle)],
+                image = observer.renderer.render(observer.T_map_camera(), [(target_id, target_pose, angle + zero)],
                                                  observer.rng_camera)
                 views.append((t, image, 0.0, pose))
                 others[t] = [(target_id, angle, target_pose)]
