@@ -12,6 +12,7 @@ drive:
   max_wheel_speed_m_s: 0.40 # the motor driver's limit
   max_v_m_s: 0.25           # linear speed limit used by the controller's scaling (Sec. 10)
   max_omega_rad_s: 1.5      # angular speed limit used by the controller's scaling
+  max_wheel_accel_m_s2: 0.8 # the motors' rim acceleration limit: cmd_vel is ramped to it, ticks implying more are refused
 device:
   # The rotation axis of the platform stands at this point of base_link.
   axis_xy_m: [0.0, 0.0]

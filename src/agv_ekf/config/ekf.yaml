@@ -60,6 +60,27 @@ recovery_min_span_s: 0.5     # s, >= 0 and < recovery_window_s
 # too small (pose NEES ~14 instead of 3, README benchmark), hence 3 x 16.266. A 15 deg / 30 cm
 # disagreement with the filter is a distance of ~1e4, far beyond either value.
 recovery_consensus_chi2: 48.8
+# The one exception to recovery_min_landmarks: fixes of a single landmark may re-initialise the
+# pose when the platform angle of every one of them is confirmed by the servo feedback
+# (platform/joint_states from joint_states_publishers only, no other publisher on the topic within
+# history_s, and the platform still: every reading within servo_confirm_window_s (s) of the image
+# stamp, on both sides, within servo_confirm_tolerance_rad (rad) of the others). A robot that
+# sees one landmark then still recovers; a forged or moving angle cannot turn its heading.
+recovery_servo_confirmed: true     # true | false (false: always recovery_min_landmarks)
+servo_confirm_window_s: 0.1        # s, > 0 (the servo feedback comes at 50 Hz: 5 readings each side)
+servo_confirm_tolerance_rad: 0.006 # rad, > 0 (two raw steps of the AX-12A, 0.0051 rad each)
+# Heading cap of a recovery: the re-initialised heading never lies outside the interval of the
+# agreeing fixes' headings, and fixes whose headings span more than this (rad) do not agree on a
+# heading: no recovery. 0.1 rad is ~25 sigma of a fix's heading noise (0.004 rad).
+recovery_max_heading_spread_rad: 0.1   # rad, > 0
+
+# Who may publish the robot's sensor data (caller ids, the ROS node names; relative names are in
+# the robot's namespace; [] = any publisher). ROS 1 lets any node publish on any topic; readings
+# of another publisher are refused and counted (ticks_rejected_wrong_source,
+# joint_states_rejected_wrong_source). robot.launch sets them for the simulator ([hardware]) and
+# the platform bridge ([serial_node]); a real robot's base driver is the lab's (drivers_launch).
+wheel_ticks_publishers: []
+joint_states_publishers: []
 
 # Out-of-sequence measurements: how much history is kept (s). A landmark stamped up to this long
 # before the newest measurement is inserted at its stamp and every later update is re-applied;
@@ -69,8 +90,18 @@ history_s: 1.0
 # A tick step larger than tick_jump_margin * max_wheel_speed_m_s * dt (in ticks) plus
 # tick_jump_slack_ticks is impossible for the wheel: rejected and counted, and the counter
 # reference restarts at the new reading (a glitch costs two rejected intervals, a counter reset one).
+# The same margin and slack bound the acceleration a step implies: a wheel's step may differ from
+# what its previous interval's speed predicts by at most tick_jump_margin * max_wheel_accel_m_s2
+# (robot.yaml) * (time between the two intervals' centres) * dt (in ticks) + tick_jump_slack_ticks
+# + 2 * tick_stamp_jitter_s * previous speed (ticks/s); beyond, the reading is refused and counted
+# (ticks_rejected_accel; agv_ekf/encoders.py: a single glitch costs one reading, not its motion).
 tick_jump_margin: 1.5
 tick_jump_slack_ticks: 4
+# How far (s) a wheel_ticks stamp may be off the instant its counts were read (>= 0): 0 for the
+# simulator (exact stamps); a base driver stamping in a Python read loop on a loaded computer is
+# off by up to half a period (10 ms at 50 Hz, seen in this package's rostest). At the robot's
+# 0.25 m/s this admits ~90 ticks (5 mm) of deviation per reading; at rest 13 ticks.
+tick_stamp_jitter_s: 0.01
 
 # Smallest variance (units^2) the covariance may have on its diagonal after an update; below it
 # the covariance is repaired (eigenvalues floored) and the repair counted.

@@ -215,6 +215,7 @@ class Drive:
     max_wheel_speed_m_s: float
     max_v_m_s: float
     max_omega_rad_s: float
+    max_wheel_accel_m_s2: float   # the motors' rim acceleration limit (plausibility of commands and ticks)
 
 
 @dataclass(frozen=True)
@@ -317,7 +318,8 @@ def robot_from_dict(d):
     body, drive_d, dev, cam, srv = (_get(d, k, "robot") for k in ("body", "drive", "device", "camera", "servo"))
     drive = Drive(_positive(drive_d, "wheel_radius_m", "drive"), _positive(drive_d, "wheel_separation_m", "drive"),
                   int(_positive(drive_d, "ticks_per_revolution", "drive")),
-                  *(_positive(drive_d, k, "drive") for k in ("max_wheel_speed_m_s", "max_v_m_s", "max_omega_rad_s")))
+                  *(_positive(drive_d, k, "drive") for k in ("max_wheel_speed_m_s", "max_v_m_s", "max_omega_rad_s",
+                                                             "max_wheel_accel_m_s2")))
     distortion = tuple(float(v) for v in _get(cam, "distortion", "camera"))
     if len(distortion) not in (4, 5, 8):
         raise ConfigError("parameter 'camera.distortion' must have 4, 5 or 8 coefficients")

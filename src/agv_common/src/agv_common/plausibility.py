@@ -8,7 +8,14 @@ otherwise a short reason key (the counter name) and a detail for the log; ``Reje
 the reasons and throttles the log lines. A rejected input is dropped: the node keeps what it had.
 
 Reasons: ``stamp_future``, ``stamp_old``, ``outside_arena``, ``bad_quaternion``,
-``outside_servo_range``, ``too_large``.
+``outside_servo_range``, ``too_large``, ``wrong_source``, ``accel_limited``.
+
+Readings from the node's near future (``FutureHold``): a loaded node's /clock lags the publisher's
+(the clock is itself a message; in simulation it was measured up to 0.06 s behind the stamps of
+the simulator's joint states and ticks). A reading stamped beyond ``future_tolerance_s`` but
+within ``future_hold_s`` is therefore not refused but held, and processed when the node's clock
+reaches it (minus the tolerance): the node never acts on data from its future (so a forged stamp
+cannot put the real readings out of order), and a late clock costs latency, not data.
 """
 import math
 from dataclasses import dataclass, fields
@@ -21,6 +28,8 @@ OUTSIDE_ARENA = "outside_arena"
 BAD_QUATERNION = "bad_quaternion"
 OUTSIDE_SERVO_RANGE = "outside_servo_range"
 TOO_LARGE = "too_large"
+WRONG_SOURCE = "wrong_source"
+ACCEL_LIMITED = "accel_limited"
 
 
 class PlausibilityError(ConfigError):
@@ -44,6 +53,10 @@ class Tolerances:
     max_tilt_rad: a planar robot's orientation may tilt this much from upright (roll/pitch).
     max_image_pixels_factor: an image may have at most this many times the camera's pixel count.
     max_array_length: observations/detections per message (a real frame has < 50 of each).
+    future_hold_s: a reading stamped up to this far (s) ahead of the node's clock is held until the
+      clock reaches it (``FutureHold``; used where readings form an ordered stream: the EKF's ticks
+      and servo feedback); beyond it refused as stamp_future. About 4x a loaded node's /clock lag
+      (0.06 s measured in simulation); it bounds how long (and how many) readings are kept.
     """
     future_tolerance_s: float = 0.05
     max_age_s: float = 1.0
@@ -52,6 +65,7 @@ class Tolerances:
     max_tilt_rad: float = 0.2
     max_image_pixels_factor: float = 1.0
     max_array_length: int = 200
+    future_hold_s: float = 0.25
 
 
 def tolerances_from_dict(d):
@@ -85,6 +99,8 @@ class Bounds:
     max_omega_rad_s: float
     max_image_pixels: int
     tolerances: Tolerances
+    max_wheel_accel_m_s2: float = math.inf
+    wheel_separation_m: float = 1.0
 
 
 def bounds_from(robot, scenario, tolerances=None):
@@ -105,7 +121,8 @@ def bounds_from(robot, scenario, tolerances=None):
         x_range, y_range = (a.x_min - m, a.x_max + m), (a.y_min - m, max(a.y_max, a.wall_y) + m)
     pixels = int(tol.max_image_pixels_factor * robot.camera.width_px * robot.camera.height_px)
     return Bounds(x_range, y_range, platform, min(drive.max_v_m_s, drive.max_wheel_speed_m_s),
-                  min(drive.max_omega_rad_s, wheels_omega), pixels, tol)
+                  min(drive.max_omega_rad_s, wheels_omega), pixels, tol, drive.max_wheel_accel_m_s2,
+                  drive.wheel_separation_m)
 
 
 # ----------------------------------------------------------------------------- checks
@@ -168,6 +185,78 @@ def clamp_command(v_m_s, omega_rad_s, bounds):
     v = min(max(v_m_s, -bounds.max_v_m_s), bounds.max_v_m_s)
     w = min(max(omega_rad_s, -bounds.max_omega_rad_s), bounds.max_omega_rad_s)
     return v, w, (v != v_m_s or w != omega_rad_s)
+
+
+def limit_acceleration(v_m_s, omega_rad_s, previous, dt_s, bounds):
+    """(v, omega, limited): the command (v, omega) moved from ``previous`` (v, omega) by at most what
+    the wheels reach in ``dt_s`` at the drive's acceleration limit (each wheel's rim speed changes by
+    at most max_wheel_accel_m_s2 * dt_s; both wheels scaled by one factor, so the command's curvature
+    is kept). ``previous`` None or ``dt_s`` <= 0: no limit."""
+    if previous is None or not dt_s > 0.0 or not math.isfinite(bounds.max_wheel_accel_m_s2):
+        return v_m_s, omega_rad_s, False
+    half = 0.5 * bounds.wheel_separation_m
+    dv, dw = v_m_s - previous[0], omega_rad_s - previous[1]
+    largest = max(abs(dv - dw * half), abs(dv + dw * half))   # rim speed change of the busier wheel, m/s
+    allowed = bounds.max_wheel_accel_m_s2 * dt_s
+    if largest <= allowed:
+        return v_m_s, omega_rad_s, False
+    k = allowed / largest
+    return previous[0] + k * dv, previous[1] + k * dw, True
+
+
+def source_problem(caller, sources):
+    """(reason, detail) when ``caller`` (a publisher's node name) is not one of ``sources`` (empty: any)."""
+    if not sources or caller in sources:
+        return None
+    return WRONG_SOURCE, "publisher %r is not %s" % (caller, sorted(sources))
+
+
+def resolve_names(names, namespace):
+    """Absolute node names of ``names``: relative ones are in the robot's ``namespace`` (e.g. '/robot1/')."""
+    ns = "/" + namespace.strip("/") + "/" if namespace.strip("/") else "/"
+    return tuple(n if n.startswith("/") else ns + n for n in names)
+
+
+class FutureHold:
+    """Readings stamped ahead of the node's clock, held until the clock has passed them (module doc).
+
+    ``offer(stamp_s, now_s, item)`` returns (now, problem): ``now`` True when the item is to be
+    processed at once (at most ``future_tolerance_s`` ahead and nothing held before it, so the
+    stream stays in stamp order), False when it is held; ``problem`` when it is refused (beyond
+    ``future_hold_s``, or ``max_items`` already held). ``due(now_s)`` returns the held items whose
+    stamp the clock has passed, in stamp order (call it before each new reading and on a timer).
+    A forged reading within the hold is processed at its stamp among the real ones: it costs what
+    one glitched reading costs, and never makes the real readings before it out of order.
+    """
+
+    def __init__(self, tolerances, max_items=100):
+        self.tolerances, self.max_items = tolerances, int(max_items)
+        self._held = []   # [(stamp_s, seq, item)] sorted
+        self._seq = 0
+
+    def __len__(self):
+        return len(self._held)
+
+    def due(self, now_s):
+        n = 0
+        while n < len(self._held) and self._held[n][0] < now_s:
+            n += 1
+        ready, self._held = [item for _, _, item in self._held[:n]], self._held[n:]
+        return ready
+
+    def offer(self, stamp_s, now_s, item):
+        ahead = stamp_s - now_s
+        if ahead <= self.tolerances.future_tolerance_s and not (self._held and self._held[0][0] <= stamp_s):
+            return True, None
+        if ahead > self.tolerances.future_hold_s:
+            return False, (STAMP_FUTURE, "stamp %.3f is %.3f s ahead of the clock (held up to %.3f s)" % (
+                stamp_s, ahead, self.tolerances.future_hold_s))
+        if len(self._held) >= self.max_items:
+            return False, (TOO_LARGE, "%d readings already held for the clock to reach them" % len(self._held))
+        self._seq += 1
+        self._held.append((float(stamp_s), self._seq, item))
+        self._held.sort(key=lambda h: h[:2])
+        return False, None
 
 
 # ----------------------------------------------------------------------------- counting

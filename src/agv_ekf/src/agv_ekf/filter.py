@@ -73,6 +73,7 @@ class _Event:
     z: np.ndarray
     R: np.ndarray
     source: Optional[int] = None   # landmark id of a LANDMARK event (None: unknown)
+    servo_confirmed: bool = False  # a LANDMARK event whose platform angle the servo feedback confirms
     x_after: np.ndarray = field(default=None, repr=False)
     P_after: np.ndarray = field(default=None, repr=False)
 
@@ -108,12 +109,13 @@ class Localizer:
         self.counters.update({"encoder_" + s: 0 for s in (ACCEPTED, REJECTED_NONFINITE, REJECTED_TOO_OLD,
                                                           REJECTED_NOT_INITIALISED, REJECTED_NUMERICAL)})
         self.counters.update({"landmark_out_of_sequence": 0, "replayed_updates": 0, "covariance_repairs": 0,
-                              "resets": 0})
+                              "resets": 0, "landmark_recovered_servo_confirmed": 0})
         self.last_mahalanobis_sq = float("nan")
         self.last_recovery = None   # (recovery.Consensus, pose before (x, y, theta)) of the newest recovery
         self.lockout = recovery.LockoutMonitor(params.recovery_min_fixes, params.recovery_window_s,
                                                params.recovery_min_span_s, params.recovery_consensus_chi2,
-                                               params.recovery_min_landmarks)
+                                               params.recovery_min_landmarks, params.recovery_servo_confirmed,
+                                               params.recovery_max_heading_spread_rad)
         self._events = []
         self._keys = []
         self._base = None  # (t_s, x, P): the state before the first kept event
@@ -168,14 +170,16 @@ class Localizer:
         self.counters["encoder_" + status] += 1
         return status
 
-    def add_landmark(self, t_s, pose, covariance=None, landmark_id=None):
+    def add_landmark(self, t_s, pose, covariance=None, landmark_id=None, servo_confirmed=False):
         """Landmark fix z = [x, y, theta] (Eqs. 46-47) stamped ``t_s`` with 3x3 covariance (or the param R),
-        from landmark ``landmark_id`` (the lock-out recovery needs fixes of several landmarks)."""
+        from landmark ``landmark_id`` (the lock-out recovery needs fixes of several landmarks, or of one
+        with ``servo_confirmed``: the platform angle at ``t_s`` confirmed by the servo feedback)."""
         R = self.R_landmark_param if covariance is None else np.asarray(covariance, dtype=float).reshape(3, 3)
         z = np.asarray(pose, dtype=float).reshape(3)
         status = self._landmark_status(t_s, z, R)
         if status == ACCEPTED:
-            status = self._insert(_Event(float(t_s), LANDMARK, self._next_seq(), z, R, landmark_id))
+            status = self._insert(_Event(float(t_s), LANDMARK, self._next_seq(), z, R, landmark_id,
+                                         bool(servo_confirmed)))
             if status in (ACCEPTED, RECOVERED):
                 self._horizon_s = max(self._horizon_s, float(t_s))
         self.counters["landmark_" + status] += 1
@@ -219,7 +223,8 @@ class Localizer:
 
     def _gated_out(self, x_prior, event):
         """A gated-out fix: kept by the lock-out monitor; RECOVERED when it and the earlier ones outvote the filter."""
-        consensus = self.lockout.add(recovery.GatedFix(event.t_s, event.z, event.R, x_prior, event.source))
+        consensus = self.lockout.add(recovery.GatedFix(event.t_s, event.z, event.R, x_prior, event.source,
+                                                       event.servo_confirmed))
         if consensus is None:
             return REJECTED_GATE
         index = bisect.bisect_right(self._keys, (event.t_s, RECOVERY, self._seq + 1))
@@ -229,6 +234,8 @@ class Localizer:
         if self._insert_at(index, x, P, reset) != ACCEPTED:
             return REJECTED_NUMERICAL
         self.last_recovery = (consensus, pose_of(x_prior))
+        if consensus.servo_confirmed:
+            self.counters["landmark_recovered_servo_confirmed"] += 1
         return RECOVERED
 
     def _insert_at(self, index, x, P, event):

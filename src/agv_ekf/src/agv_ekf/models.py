@@ -100,6 +100,16 @@ def max_tick_step(drive, dt_s, margin, slack_ticks):
     return wheel_travel_m / (2.0 * math.pi * drive.wheel_radius_m) * drive.ticks_per_revolution + slack_ticks
 
 
+def max_tick_deviation(drive, dt_s, gap_s, speed_ticks_s, margin, slack_ticks, stamp_jitter_s):
+    """Largest difference (ticks) between one wheel's step over ``dt_s`` and the step its previous speed
+    ``speed_ticks_s`` (ticks/s, of an interval whose centre lies ``gap_s`` before this one's) predicts:
+    ``margin`` times the acceleration limit over ``gap_s``, plus ``slack_ticks`` (quantisation of both
+    steps) and the stamp jitter at that speed (two stamps, each off by up to ``stamp_jitter_s``)."""
+    ticks_per_m = drive.ticks_per_revolution / (2.0 * math.pi * drive.wheel_radius_m)
+    accel_ticks = margin * drive.max_wheel_accel_m_s2 * gap_s * dt_s * ticks_per_m
+    return accel_ticks + slack_ticks + 2.0 * stamp_jitter_s * abs(speed_ticks_s)
+
+
 def dead_reckon(pose, v_m_s, omega_rad_s, dt_s):
     """Eq. 25 on a pose alone (encoder-only odometry): (x, y, theta) advanced by (v, omega) for dt."""
     x, y, theta = pose

@@ -25,6 +25,7 @@ class DriveGeometry:
     wheel_separation_m: float
     ticks_per_revolution: int
     max_wheel_speed_m_s: float
+    max_wheel_accel_m_s2: float = math.inf   # inf: no acceleration check
 
 
 @dataclass(frozen=True)
@@ -43,9 +44,16 @@ class EkfParams:
     recovery_window_s: float
     recovery_min_span_s: float
     recovery_consensus_chi2: float
+    recovery_servo_confirmed: bool
+    recovery_max_heading_spread_rad: float
+    servo_confirm_window_s: float
+    servo_confirm_tolerance_rad: float
+    wheel_ticks_publishers: Tuple[str, ...]
+    joint_states_publishers: Tuple[str, ...]
     history_s: float
     tick_jump_margin: float
     tick_jump_slack_ticks: int
+    tick_stamp_jitter_s: float
     min_variance: float
     unobserved_variance: float
     map_frame: str
@@ -84,6 +92,20 @@ def _choice(d, key, choices):
     return value
 
 
+def _bool(d, key):
+    value = _require(d, key)
+    if not isinstance(value, bool):
+        raise ParamsError("EKF parameter '~%s' must be true or false, got %r" % (key, value))
+    return value
+
+
+def _names(d, key):
+    value = _require(d, key)
+    if not isinstance(value, (list, tuple)) or not all(isinstance(n, str) and n for n in value):
+        raise ParamsError("EKF parameter '~%s' must be a list of node names ([] = any), got %r" % (key, value))
+    return tuple(value)
+
+
 def ekf_params_from_dict(d):
     """Validate the private parameter dict of ekf_node; raises ParamsError naming a bad key."""
     reject_unknown(d, key_tree(EkfParams), "~", ParamsError)
@@ -118,9 +140,16 @@ def ekf_params_from_dict(d):
         recovery_window_s=window_s,
         recovery_min_span_s=min_span_s,
         recovery_consensus_chi2=_number(d, "recovery_consensus_chi2"),
+        recovery_servo_confirmed=_bool(d, "recovery_servo_confirmed"),
+        recovery_max_heading_spread_rad=_number(d, "recovery_max_heading_spread_rad"),
+        servo_confirm_window_s=_number(d, "servo_confirm_window_s"),
+        servo_confirm_tolerance_rad=_number(d, "servo_confirm_tolerance_rad"),
+        wheel_ticks_publishers=_names(d, "wheel_ticks_publishers"),
+        joint_states_publishers=_names(d, "joint_states_publishers"),
         history_s=_number(d, "history_s"),
         tick_jump_margin=_number(d, "tick_jump_margin"),
         tick_jump_slack_ticks=int(slack),
+        tick_stamp_jitter_s=_number(d, "tick_stamp_jitter_s", positive=False),
         min_variance=_number(d, "min_variance"),
         unobserved_variance=_number(d, "unobserved_variance"),
         map_frame=map_frame,
@@ -133,7 +162,7 @@ def drive_from_robot(robot):
     """DriveGeometry from an ``agv_common.config.RobotHardware`` (already validated there)."""
     drive = robot.drive
     return DriveGeometry(drive.wheel_radius_m, drive.wheel_separation_m, int(drive.ticks_per_revolution),
-                         drive.max_wheel_speed_m_s)
+                         drive.max_wheel_speed_m_s, drive.max_wheel_accel_m_s2)
 
 
 def default_params_path():

@@ -11,6 +11,18 @@ rejected (a future stamp would make every later real reading out of order); a la
 with more observations than ``max_array_length`` is rejected whole; ``set_pose`` outside the
 arena plus its margin, or with a quaternion that is not a unit, upright one, is refused. Each is
 counted by reason (``ticks_rejected_stamp_future``, ``set_pose_rejected_outside_arena``, ...).
+
+Sources: wheel_ticks from a publisher that is not one of ``wheel_ticks_sources`` (the caller ids
+the node passes; empty: any) are refused (``ticks_rejected_wrong_source``). Ticks and servo
+readings stamped ahead of the node's clock beyond the future tolerance but within ``future_hold_s``
+are held and processed when the clock reaches them (``plausibility.FutureHold``); ``due(now_s)``
+releases them (the node calls it on a timer).
+
+Servo confirmation (``recovery.ServoConfirmation``): ``on_joint_state`` records the platform
+angle; readings of a publisher outside ``joint_states_sources`` are counted
+(``joint_states_rejected_wrong_source``) and void the confirmation around them. Each landmark fix
+is marked servo-confirmed (the lock-out recovery may then use one landmark) only when
+``recovery_servo_confirmed`` is on and the joint_states sources are known (non-empty).
 """
 from dataclasses import dataclass
 from typing import Optional, Tuple
@@ -19,7 +31,7 @@ import numpy as np
 
 from agv_common import plausibility
 from agv_common.transforms import compose2d, inverse2d, yaw_from_quaternion
-from agv_ekf import encoders, filter as ekf_filter
+from agv_ekf import encoders, filter as ekf_filter, recovery
 from agv_ekf.filter import Localizer, is_spd, pose_of
 from agv_ekf.models import dead_reckon
 
@@ -48,8 +60,10 @@ class LandmarkFix:
 class EkfPipeline:
     """Ticks and landmark fixes in; fused pose, odom pose and map->odom out."""
 
-    def __init__(self, params, drive, initial_pose=None, landmark_ids=None, bounds=None):
-        """``bounds``: agv_common.plausibility.Bounds of this robot (None: no arena check, default tolerances)."""
+    def __init__(self, params, drive, initial_pose=None, landmark_ids=None, bounds=None, wheel_ticks_sources=(),
+                 joint_states_sources=()):
+        """``bounds``: agv_common.plausibility.Bounds of this robot (None: no arena check, default tolerances);
+        ``*_sources``: absolute node names allowed to publish them (empty: any)."""
         if params.init_from == "scenario" and initial_pose is None:
             raise ValueError("init_from: scenario needs the robot's initial_pose from /scenario")
         self.params = params
@@ -58,9 +72,16 @@ class EkfPipeline:
         self.drive = drive
         self.bounds = bounds
         self.tolerances = bounds.tolerances if bounds is not None else plausibility.Tolerances()
+        self.wheel_ticks_sources = frozenset(wheel_ticks_sources)
+        self.joint_states_sources = frozenset(joint_states_sources)
         self.extra_counters = {"landmark_" + REJECTED_UNKNOWN_ID: 0, "landmark_" + REJECTED_MALFORMED: 0,
-                               "set_pose_accepted": 0, "set_pose_rejected": 0, "time_jumps": 0}
-        for what, reasons in (("ticks", (plausibility.STAMP_FUTURE, plausibility.STAMP_OLD)),
+                               "set_pose_accepted": 0, "set_pose_rejected": 0, "time_jumps": 0,
+                               "ticks_held": 0, "joint_states_accepted": 0, "landmark_servo_confirmed": 0}
+        for what, reasons in (("ticks", (plausibility.STAMP_FUTURE, plausibility.STAMP_OLD, plausibility.WRONG_SOURCE,
+                                         plausibility.TOO_LARGE)),
+                              ("joint_states", (plausibility.STAMP_FUTURE, plausibility.STAMP_OLD,
+                                                plausibility.WRONG_SOURCE, plausibility.OUTSIDE_SERVO_RANGE,
+                                                plausibility.TOO_LARGE)),
                               ("landmark", (plausibility.STAMP_FUTURE, plausibility.STAMP_OLD, plausibility.TOO_LARGE)),
                               ("set_pose", (plausibility.OUTSIDE_ARENA, plausibility.BAD_QUATERNION,
                                             plausibility.STAMP_FUTURE, plausibility.STAMP_OLD))):
@@ -68,10 +89,14 @@ class EkfPipeline:
         self._start()
 
     def _start(self):
-        self.ticks = encoders.TickConverter(self.drive, self.params.tick_jump_margin, self.params.tick_jump_slack_ticks)
+        self.ticks = encoders.TickConverter(self.drive, self.params.tick_jump_margin, self.params.tick_jump_slack_ticks,
+                                            self.params.tick_stamp_jitter_s)
         self.localizer = Localizer(self.params)
         self.odom_pose = (0.0, 0.0, 0.0)
         self.odom_time_s = None
+        self.tick_hold = plausibility.FutureHold(self.tolerances)
+        self.servo = recovery.ServoConfirmation(self.params.servo_confirm_window_s,
+                                                self.params.servo_confirm_tolerance_rad, self.params.history_s)
 
     def restart(self):
         """Start over as at launch (the clock jumped back: a restarted simulation or a looped bag)."""
@@ -98,13 +123,55 @@ class EkfPipeline:
         self.extra_counters["%s_rejected_%s" % (what, problem[0])] += 1
         return "%s: %s" % problem
 
-    def on_ticks(self, t_s, left, right, now_s=None):
-        """One wheel_ticks reading (``now_s``: the node's clock, None: no stamp check); returns the
-        TickResult (status encoders.OK means a new output)."""
-        if now_s is not None and np.isfinite(t_s):
+    def on_ticks(self, t_s, left, right, now_s=None, caller=None):
+        """One wheel_ticks reading (``now_s``: the node's clock, None: no stamp check; ``caller``: its
+        publisher). Held readings the clock has passed are processed first (``due``). Returns the
+        TickResult of this reading: status encoders.OK means a new output, encoders.HELD that it waits
+        for the clock (module doc)."""
+        detail = self._implausible("ticks", plausibility.source_problem(caller, self.wheel_ticks_sources))
+        if detail is not None:
+            return encoders.TickResult(encoders.IMPLAUSIBLE, detail=detail)
+        if now_s is None or not np.isfinite(t_s):
+            return self._tick(t_s, left, right)
+        self.due(now_s)
+        if now_s - t_s > self.tolerances.max_age_s:
             detail = self._implausible("ticks", plausibility.stamp_problem(t_s, now_s, self.tolerances))
-            if detail is not None:
-                return encoders.TickResult(encoders.IMPLAUSIBLE, detail=detail)
+            return encoders.TickResult(encoders.IMPLAUSIBLE, detail=detail)
+        now_reading, problem = self.tick_hold.offer(t_s, now_s, (t_s, left, right))
+        if problem is not None:
+            return encoders.TickResult(encoders.IMPLAUSIBLE, detail=self._implausible("ticks", problem))
+        if not now_reading:
+            self.extra_counters["ticks_held"] += 1
+            return encoders.TickResult(encoders.HELD, detail="stamp %.3f is %.3f s ahead of the clock" % (
+                t_s, t_s - now_s))
+        return self._tick(t_s, left, right)
+
+    def due(self, now_s):
+        """Process the held readings the clock ``now_s`` has passed; True when one gave a new output."""
+        return any([self._tick(*reading).status == encoders.OK for reading in self.tick_hold.due(now_s)])
+
+    def on_joint_state(self, t_s, angle_rad, now_s=None, caller=None):
+        """One platform/joint_states reading (servo feedback) for the servo confirmation; None when
+        recorded, else why not (a foreign publisher's reading is recorded as untrusted and refused)."""
+        trusted = not self.joint_states_sources or caller in self.joint_states_sources
+        problem = plausibility.source_problem(caller, self.joint_states_sources)
+        if problem is None and self.bounds is not None:
+            problem = plausibility.platform_angle_problem(angle_rad, self.bounds)
+        if problem is None and now_s is not None:
+            ahead = t_s - now_s
+            if ahead > self.tolerances.future_hold_s or -ahead > self.tolerances.max_age_s:
+                problem = plausibility.stamp_problem(t_s, now_s, self.tolerances)
+        self.servo.add(t_s, angle_rad, trusted and problem is None)
+        if problem is None:
+            self.extra_counters["joint_states_accepted"] += 1
+        return self._implausible("joint_states", problem)
+
+    def servo_confirmed(self, t_s):
+        """Whether the platform angle at ``t_s`` is confirmed by the servo feedback (module doc)."""
+        return bool(self.params.recovery_servo_confirmed and self.joint_states_sources
+                    and self.servo.confirmed(t_s))
+
+    def _tick(self, t_s, left, right):
         result = self.ticks.push(t_s, left, right)
         if result.status == encoders.FIRST:
             self.odom_time_s = t_s
@@ -130,9 +197,12 @@ class EkfPipeline:
         if frame_id != self.params.map_frame:
             self.extra_counters["landmark_" + REJECTED_MALFORMED] += len(fixes)
             return [REJECTED_MALFORMED] * len(fixes)
-        return [self._on_fix(t_s, fix) for fix in fixes]
+        confirmed = self.servo_confirmed(t_s)
+        if confirmed:
+            self.extra_counters["landmark_servo_confirmed"] += len(fixes)
+        return [self._on_fix(t_s, fix, confirmed) for fix in fixes]
 
-    def _on_fix(self, t_s, fix):
+    def _on_fix(self, t_s, fix, servo_confirmed=False):
         if self.landmark_ids is not None and fix.landmark_id not in self.landmark_ids:
             self.extra_counters["landmark_" + REJECTED_UNKNOWN_ID] += 1
             return REJECTED_UNKNOWN_ID
@@ -144,7 +214,7 @@ class EkfPipeline:
             covariance = None
         if not self.localizer.initialised and self.params.init_from == "landmark":
             return self._init_from_fix(t_s, fix, covariance)
-        return self.localizer.add_landmark(t_s, fix.pose, covariance, fix.landmark_id)
+        return self.localizer.add_landmark(t_s, fix.pose, covariance, fix.landmark_id, servo_confirmed)
 
     def _init_from_fix(self, t_s, fix, covariance):
         R = self.localizer.R_landmark_param if covariance is None else covariance

@@ -18,7 +18,11 @@ Who may outvote the filter: the agreeing fixes must come from at least ``min_lan
 landmarks. Fixes of one landmark computed with one wrong platform angle (or one biased marker)
 agree with each other; fixes of two landmarks in different directions agree only when the
 platform angle and the markers are right, since a wrong angle moves each landmark's fix to a
-different position.
+different position. The one exception (``servo_path``): fixes of a single landmark may outvote
+the filter when every one of them is ``servo_confirmed``, i.e. the platform angle at its stamp is
+confirmed by the servo's own feedback (``ServoConfirmation``: the feedback came from the robot's
+hardware only, and the platform stood still around the image stamp, so the angle the vision used
+is the servo's reading whatever the latencies).
 
 Agreement: fix i agrees with the reference fix when (p_i - z_ref)' (C_i + R_ref)^-1 (p_i - z_ref)
 <= ``consensus_chi2`` (chi-square test of the difference of two independent 3-DOF fixes). The
@@ -27,6 +31,13 @@ their covariances, i.e. that of a single fix, not the information sum, because t
 marker share the same bias and are far from independent. Its heading variance is at least the
 square of the agreeing fixes' own heading spread (largest deviation from the consensus): the jump
 of a recovery is never trusted beyond what the fixes agree on, so a later fix can still correct it.
+
+Heading cap: the information-weighted mean of 3-DOF fixes with correlated (x, y, theta)
+covariances can put the heading outside the range of the fixes' headings (the x-theta terms
+extrapolate it). The consensus heading is therefore clamped to the interval the agreeing fixes'
+headings span, so the heading never jumps further than the farthest agreeing fix says; and when
+that interval is wider than ``max_heading_spread_rad`` the fixes do not agree on a heading and no
+recovery happens (counted by the caller as a gated fix).
 """
 import math
 from dataclasses import dataclass
@@ -47,6 +58,7 @@ class GatedFix:
     R: np.ndarray
     x_prior: np.ndarray
     landmark_id: Optional[int] = None
+    servo_confirmed: bool = False
 
 
 @dataclass(frozen=True)
@@ -59,6 +71,7 @@ class Consensus:
     n_fixes: int
     span_s: float
     n_landmarks: int = 1
+    servo_confirmed: bool = False   # admitted through the servo-confirmed single-landmark path
 
 
 def composition_jacobian(a, b):
@@ -83,12 +96,53 @@ def pose_difference(a, b):
     return d
 
 
+def heading_interval(ref, agreeing):
+    """(lo, hi) rad: the interval the agreeing fixes' headings span, as offsets from ``ref``'s heading."""
+    offsets = [wrap_angle(float(p[2]) - float(ref.z[2])) for _, p, _ in agreeing]
+    return min(offsets), max(offsets)
+
+
+class ServoConfirmation:
+    """Whether the platform angle at a stamp is confirmed by the servo's own feedback (module doc).
+
+    ``add(t_s, angle_rad, trusted)`` records one platform/joint_states sample (``trusted``: from one of
+    the robot's hardware publishers); ``confirmed(t_s)`` is True when trusted samples exist within
+    ``window_s`` before and after ``t_s``, every trusted sample of [t_s - window_s, t_s + window_s]
+    lies within ``tolerance_rad`` of the others (the platform stood still), and no untrusted sample
+    arrived within ``history_s`` of ``t_s`` (a foreign publisher on the topic may have fed the vision
+    its angle). Samples older than ``history_s`` behind the newest are forgotten.
+    """
+
+    def __init__(self, window_s, tolerance_rad, history_s):
+        self.window_s, self.tolerance_rad, self.history_s = float(window_s), float(tolerance_rad), float(history_s)
+        self._samples = []   # (t_s, angle, trusted), in arrival order
+
+    def add(self, t_s, angle_rad, trusted):
+        if not (math.isfinite(t_s) and math.isfinite(angle_rad)):
+            return
+        self._samples.append((float(t_s), float(angle_rad), bool(trusted)))
+        newest = max(t for t, _, _ in self._samples)
+        self._samples = [s for s in self._samples if s[0] >= newest - self.history_s]
+
+    def confirmed(self, t_s):
+        if any(not trusted and abs(t - t_s) <= self.history_s for t, _, trusted in self._samples):
+            return False
+        near = [(t, a) for t, a, trusted in self._samples if trusted and abs(t - t_s) <= self.window_s]
+        if not any(t <= t_s for t, _ in near) or not any(t >= t_s for t, _ in near):
+            return False
+        angles = [a for _, a in near]
+        return max(angles) - min(angles) <= self.tolerance_rad
+
+
 class LockoutMonitor:
     """Keeps the recent gated-out fixes and says when they outvote the filter (module doc)."""
 
-    def __init__(self, min_fixes, window_s, min_span_s, consensus_chi2, min_landmarks=1):
+    def __init__(self, min_fixes, window_s, min_span_s, consensus_chi2, min_landmarks=1, servo_path=False,
+                 max_heading_spread_rad=math.pi):
         self.min_fixes = int(min_fixes)
         self.min_landmarks = int(min_landmarks)
+        self.servo_path = bool(servo_path)
+        self.max_heading_spread_rad = float(max_heading_spread_rad)
         self.window_s = float(window_s)
         self.min_span_s = float(min_span_s)
         self.consensus_chi2 = float(consensus_chi2)
@@ -111,11 +165,17 @@ class LockoutMonitor:
         stamps = [f.t_s for f, _, _ in agreeing]
         span_s = max(stamps) - min(stamps)
         n_landmarks = len({f.landmark_id for f, _, _ in agreeing})
-        if len(agreeing) < self.min_fixes or span_s < self.min_span_s or n_landmarks < self.min_landmarks:
+        confirmed = all(f.servo_confirmed for f, _, _ in agreeing)
+        enough_landmarks = n_landmarks >= self.min_landmarks or (self.servo_path and confirmed)
+        if len(agreeing) < self.min_fixes or span_s < self.min_span_s or not enough_landmarks:
+            return None
+        lo, hi = heading_interval(fix, agreeing)
+        if hi - lo > self.max_heading_spread_rad:
             return None
         self.clear()
         pose, covariance = self._mean(fix, agreeing)
-        return Consensus(fix.t_s, pose, covariance, len(agreeing), span_s, n_landmarks)
+        return Consensus(fix.t_s, pose, covariance, len(agreeing), span_s, n_landmarks,
+                         confirmed and n_landmarks < self.min_landmarks)
 
     def _agreeing(self, ref):
         """[(fix, pose, covariance)] of the kept fixes, carried to ``ref``'s stamp, that agree with ``ref``."""
@@ -138,6 +198,8 @@ class LockoutMonitor:
             info += W
             weighted += W @ pose_difference(pose, ref.z)
         offset = np.linalg.solve(info, weighted)
+        lo, hi = heading_interval(ref, agreeing)
+        offset[2] = min(max(offset[2], lo), hi)   # the heading cap (module doc)
         pose = (float(ref.z[0] + offset[0]), float(ref.z[1] + offset[1]), wrap_angle(float(ref.z[2] + offset[2])))
         covariance = sum(C for _, _, C in agreeing) / len(agreeing)
         spread_rad = max(abs(wrap_angle(float(p[2]) - pose[2])) for _, p, _ in agreeing)

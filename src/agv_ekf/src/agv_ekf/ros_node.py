@@ -1,23 +1,26 @@
 """ekf_node: ROS adapter of the EKF (the only module of agv_ekf importing rospy or messages).
 
 Subscribes (relative): wheel_ticks (agv_msgs/WheelTicks), aruco/landmarks
-(agv_msgs/LandmarkObservationArray), set_pose (geometry_msgs/PoseWithCovarianceStamped).
+(agv_msgs/LandmarkObservationArray), set_pose (geometry_msgs/PoseWithCovarianceStamped),
+platform/joint_states (servo feedback: the servo confirmation of the lock-out recovery).
 Publishes: ekf/odom (nav_msgs/Odometry, one per accepted wheel_ticks reading, i.e. 50 Hz),
-TF map -> robotN/odom and robotN/odom -> robotN/base_link, /diagnostics (DiagnosticArray).
+TF map -> robotN/odom and robotN/odom -> robotN/base_link, /diagnostics (diagnostic_updater:
+rates, stale inputs, rejections by reason, covariance, lock-out state).
 Parameters: private ones from config/ekf.yaml; `robot` (robot.yaml), `robot_id`, `/scenario`;
 `~plausibility` (agv_common.plausibility.Tolerances keys, optional: stamp window, arena margin, sizes).
 """
 import math
 import threading
 
+import diagnostic_updater
 import numpy as np
 import rospy
 import tf2_ros
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseWithCovarianceStamped, TransformStamped
 from nav_msgs.msg import Odometry
+from sensor_msgs.msg import JointState
 
-from agv_common import plausibility
+from agv_common import diagnostics, platform_joint, plausibility
 from agv_common.config import ConfigError, robot_from_dict, robot_name, scenario_from_dict
 from agv_common.transforms import quaternion_from_yaw
 from agv_ekf import encoders
@@ -59,28 +62,36 @@ class EkfNode:
             landmark_ids = [lm.id for lm in scenario.landmarks.items]
             initial_pose = scenario.robot(int(rospy.get_param("robot_id"))).initial_pose
         bounds = plausibility.bounds_from(hardware, scenario, tolerances)
-        self.pipeline = EkfPipeline(self.params, drive_from_robot(hardware), initial_pose, landmark_ids, bounds)
+        namespace = rospy.get_namespace()
+        self.pipeline = EkfPipeline(self.params, drive_from_robot(hardware), initial_pose, landmark_ids, bounds,
+                                    plausibility.resolve_names(self.params.wheel_ticks_publishers, namespace),
+                                    plausibility.resolve_names(self.params.joint_states_publishers, namespace))
         self.odom_frame = self.name + "/odom"
         self.base_frame = self.name + "/base_link"
         self.lock = threading.Lock()
         self.last_published_s = None
-        self.last_rejections = 0
         self.last_clock_s = None
         self.odom_pub = rospy.Publisher("ekf/odom", Odometry, queue_size=10)
-        self.diag_pub = rospy.Publisher("/diagnostics", DiagnosticArray, queue_size=2)
         self.tf = tf2_ros.TransformBroadcaster()
+        self.health = diagnostics.NodeHealth(rospy.get_time, {"wheel_ticks": 0.5})
+        self.updater = diagnostic_updater.Updater()
+        self.updater.setHardwareID(self.name)
+        self.updater.add("estimate", self.diagnose)
         rospy.Subscriber("wheel_ticks", WheelTicks, self.on_ticks, queue_size=50)
         rospy.Subscriber("aruco/landmarks", LandmarkObservationArray, self.on_landmarks, queue_size=20)
         rospy.Subscriber("set_pose", PoseWithCovarianceStamped, self.on_set_pose, queue_size=2)
-        rospy.Timer(rospy.Duration(self.params.diagnostics_period_s), self.publish_diagnostics)
+        rospy.Subscriber(platform_joint.TOPIC, JointState, self.on_joint_state, queue_size=50)
+        rospy.Timer(rospy.Duration(self.params.diagnostics_period_s), lambda _e: self.updater.force_update())
+        rospy.Timer(rospy.Duration(0.02), self.on_due)   # held readings (stamped ahead of the clock) come due
         rospy.loginfo("ekf: %s, init_from %s, frames %s -> %s -> %s", self.name, self.params.init_from,
                       self.params.map_frame, self.odom_frame, self.base_frame)
 
     # ------------------------------------------------------------------ callbacks
 
     def warn(self, what, detail):
-        rospy.logwarn_throttle(self.params.log_throttle_s, "ekf: %s rejected (%s); %d inputs rejected so far",
-                               what, detail, self.pipeline.rejection_count())
+        """A rejected input: WARN, throttled per input (docs/DEVELOPING.md, log levels)."""
+        rospy.logwarn_throttle(self.params.log_throttle_s, "ekf: %s rejected (%s); %d inputs rejected so far"
+                               % (what, detail, self.pipeline.rejection_count()))
 
     def warn_recovery(self, landmark_id, consensus, pose_before):
         """Every recovery is logged (they need >= recovery_min_fixes fixes each, so they cannot flood)."""
@@ -101,12 +112,15 @@ class EkfNode:
 
     def on_ticks(self, msg):
         try:
+            self.health.received("wheel_ticks")
             t_s = msg.header.stamp.to_sec()
+            caller = getattr(msg, "_connection_header", {}).get("callerid")
             with self.lock:
                 self.check_clock()
+                produced = self.pipeline.due(rospy.get_time())
                 result = self.pipeline.on_ticks(t_s if t_s > 0.0 else float("nan"), msg.left, msg.right,
-                                                now_s=rospy.get_time())
-                output = self.pipeline.output() if result.status == encoders.OK else None
+                                                now_s=rospy.get_time(), caller=caller)
+                output = self.pipeline.output() if produced or result.status == encoders.OK else None
             if result.status in encoders.REJECTIONS:
                 self.warn("wheel_ticks", "%s: %s" % (result.status, result.detail))
             if output is not None:
@@ -114,8 +128,33 @@ class EkfNode:
         except Exception as err:  # a node never crashes on input
             self.warn("wheel_ticks", "%s: %s" % (type(err).__name__, err))
 
+    def on_due(self, _event=None):
+        """Process held readings the clock has passed (they arrived stamped ahead of it)."""
+        try:
+            with self.lock:
+                output = self.pipeline.output() if self.pipeline.due(rospy.get_time()) else None
+            if output is not None:
+                self.publish(output)
+        except Exception as err:
+            self.warn("wheel_ticks", "%s: %s" % (type(err).__name__, err))
+
+    def on_joint_state(self, msg):
+        try:
+            self.health.received(platform_joint.TOPIC)
+            angle = platform_joint.angle_from(msg.name, msg.position)
+            if isinstance(angle, str) or msg.header.stamp.is_zero():
+                return   # no angle, or no stamp: cannot confirm an image's instant (aruco counts these)
+            caller = getattr(msg, "_connection_header", {}).get("callerid")
+            with self.lock:
+                why = self.pipeline.on_joint_state(msg.header.stamp.to_sec(), angle, rospy.get_time(), caller)
+            if why is not None:
+                self.warn(platform_joint.TOPIC, why)
+        except Exception as err:
+            self.warn(platform_joint.TOPIC, "%s: %s" % (type(err).__name__, err))
+
     def on_landmarks(self, msg):
         try:
+            self.health.received("aruco/landmarks")
             if len(msg.observations) > self.pipeline.tolerances.max_array_length:   # not even converted
                 with self.lock:
                     self.pipeline.on_landmarks(0.0, msg.observations, "")
@@ -137,6 +176,7 @@ class EkfNode:
 
     def on_set_pose(self, msg):
         try:
+            self.health.received("set_pose")
             q, p = msg.pose.pose.orientation, msg.pose.pose.position
             with self.lock:
                 why = self.pipeline.on_set_pose(msg.header.stamp.to_sec(), (p.x, p.y), (q.x, q.y, q.z, q.w),
@@ -168,6 +208,7 @@ class EkfNode:
         odom.twist.covariance = covariance6(out.P[np.ix_((V, OMEGA), (V, OMEGA))], TWIST_INDEX,
                                             self.params.unobserved_variance)
         self.odom_pub.publish(odom)
+        self.health.sent("ekf/odom")
         self.tf.sendTransform([self._transform(stamp, self.params.map_frame, self.odom_frame, out.map_to_odom),
                                self._transform(stamp, self.odom_frame, self.base_frame, out.odom_pose)])
 
@@ -184,31 +225,37 @@ class EkfNode:
         self._set_yaw(t.transform.rotation, pose[2])
         return t
 
-    def publish_diagnostics(self, _event=None):
+    def diagnose(self, stat):
+        """The diagnostic_updater task: rates, stale inputs, rejections (agv_common.diagnostics), the
+        covariance and the lock-out state (gated-out fixes waiting, recoveries)."""
         with self.lock:
-            counters = self.pipeline.counters
-            rejections = self.pipeline.rejection_count()
+            counters = dict(self.pipeline.counters)
             output = self.pipeline.output()
             mahalanobis = self.pipeline.localizer.last_mahalanobis_sq
-        status = DiagnosticStatus(name="%s/ekf" % self.name, hardware_id=self.name)
+            gated_waiting = len(self.pipeline.localizer.lockout)
+            held = len(self.pipeline.tick_hold)
+        report = self.health.report(counters)
         if output is None:
-            status.level = DiagnosticStatus.WARN
-            status.message = "not initialised (init_from %s)" % self.params.init_from
-        elif rejections > self.last_rejections:
-            status.level, status.message = DiagnosticStatus.WARN, "%d inputs rejected in the last period" % (
-                rejections - self.last_rejections)
+            report.worse(diagnostics.WARN, "not initialised (init_from %s)" % self.params.init_from)
         else:
-            status.level, status.message = DiagnosticStatus.OK, "running"
-        self.last_rejections = rejections
-        values = sorted(counters.items()) + [("rejected_total", rejections),
-                                             ("last_landmark_mahalanobis_sq", mahalanobis)]
-        if output is not None:
-            values += [("std_x_m", math.sqrt(output.P[X, X])), ("std_y_m", math.sqrt(output.P[Y, Y])),
-                       ("std_theta_rad", math.sqrt(output.P[THETA, THETA]))]
-        status.values = [KeyValue(key=k, value=str(v)) for k, v in values]
-        array = DiagnosticArray(status=[status])
-        array.header.stamp = rospy.Time.now()
-        self.diag_pub.publish(array)
+            report.add("std_x_m", math.sqrt(output.P[X, X]))
+            report.add("std_y_m", math.sqrt(output.P[Y, Y]))
+            report.add("std_theta_rad", math.sqrt(output.P[THETA, THETA]))
+        lockout = "locked out: %d gated-out fixes waiting" % gated_waiting if gated_waiting else "tracking"
+        if gated_waiting >= self.params.recovery_min_fixes:
+            report.worse(diagnostics.WARN, "gate lock-out: %d fixes gated out, recovery pending" % gated_waiting)
+        report.add("lockout_state", lockout)
+        report.add("recoveries", counters.get("landmark_recovered", 0))
+        report.add("recoveries_servo_confirmed", counters.get("landmark_recovered_servo_confirmed", 0))
+        report.add("last_landmark_mahalanobis_sq", mahalanobis)
+        report.add("ticks_held_now", held)
+        for key in ("landmark_accepted", "ticks_accepted", "ticks_held", "set_pose_accepted", "resets",
+                    "time_jumps", "landmark_servo_confirmed", "landmark_out_of_sequence"):
+            report.add(key, counters.get(key, 0))
+        stat.summary(report.level, report.message)
+        for key, value in report.values:
+            stat.add(key, value)
+        return stat
 
 
 def main():

@@ -118,17 +118,24 @@ class EkfNodeIO(unittest.TestCase):
         self.assertAlmostEqual(odom_tf.transform.translation.x, n * self.step_m, places=6)
         self.assertAlmostEqual(odom_tf.transform.translation.y, 0.0, places=9)
 
-        statuses = [s for a in diag for s in a.status if s.name == "robot1/ekf"]
+        statuses = [s for a in diag for s in a.status if s.name == "robot1/ekf: estimate"]
         self.assertTrue(statuses, "no robot1/ekf diagnostics")
+        self.assertEqual(statuses[-1].hardware_id, "robot1")
         values = {kv.key: kv.value for kv in statuses[-1].values}
-        self.assertEqual(values["landmark_rejected_unknown_id"], "1")
+        self.assertEqual(values["rejected/landmark_rejected_unknown_id"], "1")
         self.assertEqual(values["landmark_accepted"], "1")
         self.assertEqual(values["landmark_out_of_sequence"], "1")
         self.assertEqual(values["ticks_accepted"], str(n))
-        self.assertEqual(values["ticks_rejected_stamp_future"], "1")
-        self.assertEqual(values["set_pose_rejected_outside_arena"], "1")
-        self.assertEqual(values["set_pose_rejected_bad_quaternion"], "1")
+        self.assertEqual(values["rejected/ticks_rejected_stamp_future"], "1")
+        self.assertEqual(values["rejected/set_pose_rejected_outside_arena"], "1")
+        self.assertEqual(values["rejected/set_pose_rejected_bad_quaternion"], "1")
         self.assertEqual(values["set_pose_accepted"], "0")
+        self.assertEqual(values["lockout_state"], "tracking")
+        self.assertIn("in/wheel_ticks/rate_hz", values)
+        self.assertGreater(float(values["std_x_m"]), 0.0)
+        # the run ended 1.5 s ago: wheel_ticks (limit 0.5 s) are stale now
+        self.assertEqual(statuses[-1].level, 1)
+        self.assertIn("stale input: wheel_ticks", statuses[-1].message)
 
 
 if __name__ == "__main__":

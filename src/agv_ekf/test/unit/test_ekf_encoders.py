@@ -86,3 +86,69 @@ def test_numpy_integers_accepted():
     c = converter()
     c.push(1.0, np.int32(0), np.int32(0))
     assert c.push(1.02, np.int32(7), np.int32(7)).status == encoders.OK
+
+
+# ---------------------------------------------------------------- acceleration (issue 20)
+
+ACCEL_DRIVE = DriveGeometry(0.035, 0.24, 4096, 0.4, max_wheel_accel_m_s2=0.8)
+
+
+def drive_profile(c, speeds_m_s, dt=0.02, glitch=None):
+    """Push readings of wheels at ``speeds_m_s`` (one per period, both wheels); ``glitch``: (index,
+    ticks) added to that one reading only. Returns the statuses and the distance the intervals cover."""
+    c.push(0.0, 0, 0)
+    travelled, statuses, covered = 0.0, [], 0.0
+    for k, v in enumerate(speeds_m_s):
+        travelled += v * dt
+        extra = glitch[1] if glitch is not None and glitch[0] == k else 0
+        result = c.push((k + 1) * dt, ticks_for(travelled) + extra, ticks_for(travelled) + extra)
+        statuses.append(result.status)
+        if result.status == encoders.OK:
+            covered += result.interval.v_m_s * result.interval.dt_s
+    return statuses, covered
+
+
+def test_acceleration_at_the_drive_limit_passes():
+    c = TickConverter(ACCEL_DRIVE, 1.5, 4)
+    speeds = [min(0.4, 0.8 * 0.02 * (k + 1)) for k in range(40)] + [0.4] * 10
+    statuses, _ = drive_profile(c, speeds)
+    assert set(statuses) == {encoders.OK}
+    assert c.counters["ticks_rejected_accel"] == 0
+
+
+def test_a_step_beyond_the_acceleration_limit_is_refused_and_counted():
+    """0 -> 0.3 m/s in one 20 ms reading is 15 m/s^2 (the drive does 0.8): below the jump limit
+    (1.5 x 0.4 m/s), but no wheel does it."""
+    c = TickConverter(ACCEL_DRIVE, 1.5, 4)
+    statuses, _ = drive_profile(c, [0.0] * 5 + [0.3] * 5)
+    assert statuses[5] == encoders.ACCEL
+    assert c.counters["ticks_rejected_accel"] >= 1
+    assert c.counters["ticks_rejected_jump"] == 0
+
+
+def test_a_single_glitched_reading_costs_one_reading_not_its_motion():
+    c = TickConverter(ACCEL_DRIVE, 1.5, 4)
+    speeds = [0.2] * 20
+    statuses, covered = drive_profile(c, speeds, glitch=(10, 40))   # 40 ticks = 2 mm, below the jump limit
+    assert statuses[10] == encoders.ACCEL and statuses.count(encoders.ACCEL) == 1
+    assert statuses[11] == encoders.OK
+    # the first interval is the reference's; every later metre is covered by an accepted interval
+    assert covered == pytest.approx(0.2 * 0.02 * 20, abs=3e-4)
+
+
+def test_a_real_counter_move_restarts_the_reference_after_two_readings():
+    c = TickConverter(ACCEL_DRIVE, 1.5, 4)
+    c.push(0.0, 0, 0)
+    for k in range(1, 6):
+        assert c.push(0.02 * k, 100 * k, 100 * k).status == encoders.OK
+    offset = 60   # the counters jump by 60 ticks and stay (below the jump limit of ~230)
+    assert c.push(0.12, 600 + offset, 600 + offset).status == encoders.ACCEL
+    assert c.push(0.14, 700 + offset, 700 + offset).status == encoders.ACCEL   # still off: restart here
+    assert c.push(0.16, 800 + offset, 800 + offset).status == encoders.OK
+    assert c.push(0.18, 900 + offset, 900 + offset).status == encoders.OK
+
+
+def test_without_an_acceleration_limit_nothing_changes():
+    c = TickConverter(DRIVE, 1.5, 4)   # max_wheel_accel_m_s2 = inf
+    statuses, _ = drive_profile(c, [0.0] * 5 + [0.3] * 5)
+    assert set(statuses) == {encoders.OK}

@@ -201,3 +201,63 @@ def test_landmark_messages_oversized_or_future_are_rejected_whole():
     assert p.on_landmarks(0.18 + 1e5, [fix], "map", now_s=0.18) == ["rejected_stamp_future"]
     assert p.counters["landmark_rejected_too_large"] == 1 and p.counters["landmark_rejected_stamp_future"] == 1
     assert p.on_landmarks(0.18, [fix], "map", now_s=0.18) == [ekf_filter.ACCEPTED]
+
+
+def test_wheel_ticks_of_another_publisher_are_refused_and_counted():
+    p = EkfPipeline(load_default_params(), DRIVE, START, IDS, BOUNDS, wheel_ticks_sources=("/robot1/hardware",))
+    step = ticks_per_step(0.1)
+    for k in range(20):
+        assert p.on_ticks(k * DT, k * step, k * step, caller="/robot1/hardware").status in ("first", "ok")
+        forged = p.on_ticks(k * DT + 0.01, 10 ** 6, 0, caller="/intruder")
+        assert forged.status == "implausible" and "wrong_source" in forged.detail
+    assert p.counters["ticks_rejected_wrong_source"] == 20
+    assert p.counters["ticks_accepted"] == 19
+    assert p.output().odom_pose[0] == pytest.approx(19 * step * 2 * math.pi * DRIVE.wheel_radius_m / 4096, rel=1e-9)
+
+
+def test_a_lagging_clock_delays_ticks_but_loses_none():
+    """Under load a node's /clock lags the simulator's stamps (0.06 s measured, beyond the 0.05 s
+    tolerance): those readings are held until the clock passes them, none is refused, and the
+    output is never stamped ahead of the node's clock."""
+    p = pipeline()
+    step = ticks_per_step(0.1)
+    lag = 0.07
+    ok = 0
+    for k in range(100):
+        now = k * DT - lag
+        status = p.on_ticks(k * DT, k * step, k * step, now_s=now).status
+        assert status in ("first", "ok", "held")
+        ok += status == "ok"
+        out = p.output()
+        assert out is None or out.t_s <= now + 1e-9
+    p.due(100 * DT)   # the clock catches up
+    assert p.counters["ticks_accepted"] == 99
+    assert p.counters["ticks_rejected_stamp_future"] == 0 and p.counters["ticks_held"] > 90
+    assert p.output().odom_pose[0] == pytest.approx(99 * step * 2 * math.pi * DRIVE.wheel_radius_m / 4096, rel=1e-9)
+
+
+def test_a_forged_reading_within_the_hold_costs_at_most_a_glitch():
+    p = pipeline()
+    step = ticks_per_step(0.1)
+    for k in range(100):
+        t = k * DT
+        if k % 25 == 5:   # 2 Hz of forged readings 0.11 s ahead: held, then processed at their stamp
+            assert p.on_ticks(t + 0.11, 0, 0, now_s=t).status == "held"
+        p.on_ticks(t, k * step, k * step, now_s=t)
+    assert p.counters["ticks_accepted"] >= 99 - 2 * 4
+    assert p.output().t_s <= 99 * DT + 1e-9
+
+
+def test_fixes_are_servo_confirmed_only_by_the_hardware_feedback_of_a_still_platform():
+    p = EkfPipeline(load_default_params(), DRIVE, START, IDS, BOUNDS, joint_states_sources=("/robot1/hardware",))
+    for k in range(30):
+        assert p.on_joint_state(k * DT, 0.3, now_s=k * DT, caller="/robot1/hardware") is None
+    assert p.servo_confirmed(10 * DT)
+    assert "outside_servo_range" in p.on_joint_state(30 * DT, 1e30, now_s=30 * DT, caller="/robot1/hardware")
+    assert "wrong_source" in p.on_joint_state(30 * DT, 0.3, now_s=30 * DT, caller="/intruder")
+    assert not p.servo_confirmed(20 * DT)   # a foreign publisher within the history voids it
+    assert p.counters["joint_states_rejected_wrong_source"] == 1
+    anyone = pipeline()                     # no known publisher: never confirmed
+    for k in range(30):
+        anyone.on_joint_state(k * DT, 0.3, now_s=k * DT, caller="/robot1/hardware")
+    assert not anyone.servo_confirmed(10 * DT)

@@ -189,3 +189,97 @@ def test_monitor_window_forgets_old_fixes():
     assert consensus is not None and consensus.n_fixes == 3
     assert np.allclose(consensus.pose, z) and np.allclose(consensus.covariance, R_FIX)
     assert consensus.span_s == pytest.approx(0.6) and len(m) == 0
+
+
+# ---------------------------------------------------------------- servo-confirmed path, heading cap (issue 20)
+
+def run_confirmed(loc, seconds, confirmed):
+    """``run`` with one landmark whose fixes carry ``confirmed`` as their servo confirmation."""
+    original = loc.add_landmark
+    loc.add_landmark = lambda t, z, R, lid: original(t, z, R, lid, servo_confirmed=confirmed)
+    try:
+        return run(loc, seconds, landmarks=(1,))
+    finally:
+        loc.add_landmark = original
+
+
+def test_one_landmark_recovers_only_when_the_servo_confirms_its_angle():
+    loc = wrong_filter()
+    _, statuses = run_confirmed(loc, 4.0, confirmed=False)
+    assert set(statuses) == {ekf_filter.REJECTED_GATE}
+    loc = wrong_filter()
+    truths, statuses = run_confirmed(loc, 4.0, confirmed=True)
+    assert statuses.count(ekf_filter.RECOVERED) == 1
+    assert loc.counters["landmark_recovered_servo_confirmed"] == 1
+    consensus, _ = loc.last_recovery
+    assert consensus.servo_confirmed and consensus.n_landmarks == 1
+    exy, eth = errors(loc, truths[-1][1])
+    assert exy < 0.005 and eth < math.radians(0.3)
+    loc = wrong_filter(recovery_servo_confirmed=False)   # the path can be switched off
+    _, statuses = run_confirmed(loc, 4.0, confirmed=True)
+    assert set(statuses) == {ekf_filter.REJECTED_GATE}
+
+
+def test_one_unconfirmed_fix_among_confirmed_ones_blocks_the_single_landmark_path():
+    m = LockoutMonitor(min_fixes=3, window_s=1.0, min_span_s=0.0, consensus_chi2=48.8, min_landmarks=2,
+                       servo_path=True)
+    x = np.zeros(5)
+    z = np.array([1.0, 1.0, 0.5])
+    assert m.add(GatedFix(0.0, z, R_FIX, x, 1, servo_confirmed=True)) is None
+    assert m.add(GatedFix(0.1, z, R_FIX, x, 1, servo_confirmed=False)) is None
+    assert m.add(GatedFix(0.2, z, R_FIX, x, 1, servo_confirmed=True)) is None
+    assert m.add(GatedFix(0.3, z, R_FIX, x, 2, servo_confirmed=False)) is not None   # two landmarks: allowed
+
+
+def test_recovered_heading_never_leaves_the_fixes_heading_interval():
+    """Fixes with strong x-theta correlations of opposite sign: their information-weighted mean puts the
+    heading outside every fix's heading (here ~0.3 rad beyond them); the cap keeps it inside."""
+    c = np.array([[1e-4, 0.0, 0.99e-4], [0.0, 1e-4, 0.0], [0.99e-4, 0.0, 1e-4]])
+    c2 = c.copy()
+    c2[0, 2] = c2[2, 0] = -0.99e-4
+    fixes = [(np.array([1.00, 1.0, 0.50]), c), (np.array([1.02, 1.0, 0.52]), c2), (np.array([1.00, 1.0, 0.51]), c)]
+    info = sum(np.linalg.inv(C) for _, C in fixes)
+    raw = np.linalg.solve(info, sum(np.linalg.inv(C) @ (z - fixes[-1][0]) for z, C in fixes))[2] + 0.51
+    assert not 0.50 <= raw <= 0.52   # the uncapped mean extrapolates
+    m = LockoutMonitor(min_fixes=3, window_s=1.0, min_span_s=0.0, consensus_chi2=1e9, min_landmarks=1)
+    x = np.zeros(5)
+    consensus = None
+    for i, (z, C) in enumerate(fixes):
+        consensus = m.add(GatedFix(0.1 * i, z, C, x, landmark_id=1))
+    assert consensus is not None
+    assert 0.50 - 1e-12 <= consensus.pose[2] <= 0.52 + 1e-12
+
+
+def test_fixes_that_disagree_on_heading_beyond_the_cap_do_not_recover():
+    m = LockoutMonitor(min_fixes=3, window_s=1.0, min_span_s=0.0, consensus_chi2=1e9, min_landmarks=2,
+                       max_heading_spread_rad=0.1)
+    x = np.zeros(5)
+    for i, heading in enumerate((0.3, 0.35, 0.45)):   # spread 0.15 rad > 0.1
+        consensus = m.add(GatedFix(0.1 * i, np.array([1.0, 1.0, heading]), R_FIX, x, landmark_id=i % 2))
+    assert consensus is None
+    assert m.add(GatedFix(0.3, np.array([1.0, 1.0, 0.36]), R_FIX, x, landmark_id=1)) is None   # still 0.15 wide
+
+
+def test_heading_jump_of_a_recovery_is_bounded_by_the_farthest_fix():
+    loc = wrong_filter()
+    run(loc, 4.0)
+    consensus, before = loc.last_recovery
+    jump = abs(math.remainder(consensus.pose[2] - before[2], 2 * math.pi))
+    assert jump <= math.radians(15.0) + 4 * FIX_STD[2] * 3   # the fixes' own distance from the filter
+
+
+def test_servo_confirmation_needs_a_still_platform_from_the_hardware_alone():
+    from agv_ekf.recovery import ServoConfirmation
+    s = ServoConfirmation(window_s=0.1, tolerance_rad=0.006, history_s=1.0)
+    for k in range(50):
+        s.add(k * 0.02, 0.4, trusted=True)                         # still at 0.4 rad for 1 s
+    assert s.confirmed(0.5)
+    assert not s.confirmed(0.99)                                   # no reading after it yet
+    moving = ServoConfirmation(0.1, 0.006, 1.0)
+    for k in range(50):
+        moving.add(k * 0.02, 0.4 + 0.5 * k * 0.02, trusted=True)   # turning at 0.5 rad/s
+    assert not moving.confirmed(0.5)
+    for k in range(50, 60):
+        s.add(k * 0.02, 0.4, trusted=True)
+    s.add(1.0, -0.9, trusted=False)                                # a foreign publisher on the topic
+    assert not s.confirmed(1.05) and not s.confirmed(0.5)
