@@ -1,9 +1,9 @@
 """What every node reports on /diagnostics, without ROS (issue 21: one status per node).
 
 A node keeps one ``NodeHealth``: it calls ``received(topic)`` for every input message and
-``sent(topic)`` for every output, and gives ``report(counters)`` its rejection counters (the
-``agv_common.plausibility`` reasons and the node's own, ``{name: count}``; every key containing
-``rejected`` or ``wrong_source`` counts as a rejection). ``report`` returns a ``Report``: the level
+``sent(topic)`` for every output, and gives ``report(rejections)`` its rejection counters (the
+``agv_common.plausibility`` reasons and the node's own, ``{name: count}``, each a refused input;
+``rejection_counters`` picks them from a node's counters by name). ``report`` returns a ``Report``: the level
 (diagnostic_msgs/DiagnosticStatus OK, WARN, ERROR), a one-line message and the key/value pairs
 that the node's diagnostic_updater task adds:
 
@@ -26,8 +26,9 @@ from typing import Dict, List, Tuple
 OK, WARN, ERROR = 0, 1, 2   # diagnostic_msgs/DiagnosticStatus levels (STALE = 3 is the aggregator's)
 
 
-def is_rejection(name):
-    return "rejected" in name or "wrong_source" in name
+def rejection_counters(counters):
+    """The counters of ``counters`` whose name says a refused input (``rejected`` or ``wrong_source``)."""
+    return {k: v for k, v in counters.items() if "rejected" in k or "wrong_source" in k}
 
 
 @dataclass
@@ -110,7 +111,7 @@ class NodeHealth:
                 out[topic] = age
         return out
 
-    def report(self, counters=None):
+    def report(self, rejections=None):
         now = self.clock()
         report = Report(OK, "ok")
         for topic in sorted(set(self._in) | set(self.stale_after_s)):
@@ -120,7 +121,7 @@ class NodeHealth:
             report.add("in/%s/age_s" % topic, "never" if newest is None else now - newest)
         for topic in sorted(self._out):
             report.add("out/%s/rate_hz" % topic, self._out[topic].rate_hz(now))
-        rejections = {k: v for k, v in sorted((counters or {}).items()) if is_rejection(k)}
+        rejections = dict(sorted((rejections or {}).items()))
         for name, count in rejections.items():
             report.add("rejected/%s" % name, count)
         total = sum(rejections.values())

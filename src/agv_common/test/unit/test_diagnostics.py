@@ -47,7 +47,8 @@ def test_a_silent_watched_input_is_stale_after_its_limit():
 def test_new_rejections_warn_once_per_period_and_are_listed_by_reason():
     clock = Clock()
     h = diagnostics.NodeHealth(clock)
-    counters = {"ticks_accepted": 10, "ticks_rejected_stamp_future": 3, "cmd_vel/wrong_source": 2}
+    counters = diagnostics.rejection_counters({"ticks_accepted": 10, "ticks_rejected_stamp_future": 3,
+                                               "cmd_vel/wrong_source": 2})
     r = h.report(counters)
     assert r.level == diagnostics.WARN and "5 inputs rejected" in r.message
     assert "ticks_rejected_stamp_future" in r.message          # the largest reason is named

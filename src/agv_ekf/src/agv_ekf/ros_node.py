@@ -234,7 +234,7 @@ class EkfNode:
             mahalanobis = self.pipeline.localizer.last_mahalanobis_sq
             gated_waiting = len(self.pipeline.localizer.lockout)
             held = len(self.pipeline.tick_hold)
-        report = self.health.report(counters)
+        report = self.health.report(diagnostics.rejection_counters(counters))
         if output is None:
             report.worse(diagnostics.WARN, "not initialised (init_from %s)" % self.params.init_from)
         else:

@@ -11,7 +11,12 @@ robot into the wall). ``CommandMux`` takes
   after that the control node's next command takes over again;
 - non-finite commands and commands beyond ``reject_factor`` times the wheels' reach are malformed
   (refused, the previous command holds); every other command is clamped to the drive's v and omega
-  limits of robot.yaml (``agv_common.plausibility.clamp_command``), counted as ``clamped``.
+  limits of robot.yaml (``agv_common.plausibility.clamp_command``), counted as ``clamped``;
+- then ramped to the drive's acceleration limit (robot.yaml ``drive.max_wheel_accel_m_s2``,
+  ``plausibility.limit_acceleration``): from the previous applied command, each wheel's rim speed
+  changes by at most the limit times the drive time since that command (counted ``accel_limited``).
+  Clamped and ramped commands are applied (counted, logged at DEBUG: a controller asking for full
+  speed is normal); refused ones are not (counted, WARN).
 """
 from dataclasses import dataclass
 from typing import Optional
@@ -22,6 +27,8 @@ from agv_sim.hardware import cmd_vel_problem
 
 CONTROL, OVERRIDE = "cmd_vel", "cmd_vel_override"
 WRONG_SOURCE, OVERRIDDEN, MALFORMED, CLAMPED = "wrong_source", "overridden", "malformed", "clamped"
+ACCEL_LIMITED = plausibility.ACCEL_LIMITED
+MODIFIED = (CLAMPED, ACCEL_LIMITED)   # applied, but changed to the drive's limits
 
 
 @dataclass(frozen=True)
@@ -44,12 +51,14 @@ class CommandMux:
         self.reject_factor, self.override_hold_s = float(reject_factor), float(override_hold_s)
         self.override_s = None     # time of the newest override command
         self.override_callers = set()
+        self.applied = None        # (v, omega, drive time s) of the newest applied command
 
     def overriding(self, now_s):
         return self.override_s is not None and now_s - self.override_s < self.override_hold_s
 
-    def decide(self, topic, caller, v_m_s, omega_rad_s, now_s):
-        """Decision for a command (v m/s, omega rad/s) from ``caller`` on ``topic`` (CONTROL or OVERRIDE)."""
+    def decide(self, topic, caller, v_m_s, omega_rad_s, now_s, drive_time_s=None):
+        """Decision for a command (v m/s, omega rad/s) from ``caller`` on ``topic`` (CONTROL or OVERRIDE);
+        ``drive_time_s``: the drive's clock (simulated time), None: no acceleration ramp."""
         if topic == CONTROL and self.sources and caller not in self.sources:
             return Decision(False, reason=WRONG_SOURCE,
                             detail="publisher %r is not %s" % (caller, sorted(self.sources)))
@@ -62,8 +71,18 @@ class CommandMux:
         elif self.overriding(now_s):
             return Decision(False, reason=OVERRIDDEN, detail="operator override active")
         v, w, clamped = plausibility.clamp_command(v_m_s, omega_rad_s, self.bounds)
+        limited = False
+        if drive_time_s is not None:
+            previous, dt = None, 0.0
+            if self.applied is not None:
+                previous, dt = self.applied[:2], drive_time_s - self.applied[2]
+            v, w, limited = plausibility.limit_acceleration(v, w, previous, dt, self.bounds)
+            self.applied = (v, w, drive_time_s)
         if clamped:
             return Decision(True, v, w, CLAMPED, "(%.3g m/s, %.3g rad/s) clamped to (%.3g, %.3g)" % (
+                v_m_s, omega_rad_s, v, w))
+        if limited:
+            return Decision(True, v, w, ACCEL_LIMITED, "(%.3g m/s, %.3g rad/s) ramped to (%.3g, %.3g)" % (
                 v_m_s, omega_rad_s, v, w))
         return Decision(True, v, w)
 

@@ -7,10 +7,13 @@ hardware node (``agv_sim/hardware_node``, name ``hardware``, in ``/robotN``):
   (``external``: a real firmware drives the platform), ``/sim/world_state``, ``/clock`` (sim time);
   and ``/sim/occlusions`` (JSON, agv_sim.occlusion: landmarks/robots hidden from the cameras, for fault tests);
   publishes ``wheel_ticks``, ``platform/joint_states`` (model only), ``camera/color/image_raw``,
-  ``camera/color/camera_info``, ``/sim/robot_state`` (its true state, for the world node only).
+  ``camera/color/camera_info``, ``/sim/robot_state`` (its true state, for the world node only),
+  ``/diagnostics`` (``robotN/hardware: drive``: rates in and out, rejected commands by reason, the
+  command source and override state).
 world node (``agv_sim/world_node``, name ``/sim_world``):
   publishes ``/clock`` (``/use_sim_time`` true), ``/vrpn_client_node/robotN/pose``, ``/sim/world_state``,
-  ``/sim/contacts`` (one line per new contact) and ``/sim/contact_count`` (latched).
+  ``/sim/contacts`` (one line per new contact), ``/sim/contact_count`` (latched) and ``/diagnostics``
+  (``sim_world: world``: step rate, robots present or absent, contacts).
 Time stepping: see agv_sim.world (lock-step on /clock in sim time; free-running in wall time).
 """
 import dataclasses
@@ -18,6 +21,7 @@ import threading
 import time
 import warnings
 
+import diagnostic_updater
 import numpy as np
 import rospy
 from geometry_msgs.msg import PoseStamped, Twist
@@ -27,7 +31,7 @@ from std_msgs.msg import Float32, Float64MultiArray, Int32, MultiArrayDimension,
 
 from agv_msgs.msg import WheelTicks
 
-from agv_common import config, platform_joint, plausibility
+from agv_common import config, diagnostics, platform_joint, plausibility
 from agv_common.transforms import quaternion_from_yaw
 
 from agv_sim import command
@@ -77,12 +81,13 @@ class Rejections:
     def __init__(self):
         self.counts, self.logged = {}, {}
 
-    def reject(self, what, why):
+    def reject(self, what, why, log=None):
+        """Count ``what``; log it (``log``: rospy.logwarn by default, docs/DEVELOPING.md log levels) throttled."""
         self.counts[what] = self.counts.get(what, 0) + 1
         now = time.monotonic()
         if now - self.logged.get(what, -LOG_THROTTLE_S) >= LOG_THROTTLE_S:
             self.logged[what] = now
-            rospy.logwarn("rejected %s (%d so far): %s", what, self.counts[what], why)
+            (log or rospy.logwarn)("rejected %s (%d so far): %s" % (what, self.counts[what], why))
 
 
 def screen_states(states, known_ids, now_s, max_ahead_s, rejections, topic):
@@ -171,7 +176,14 @@ class HardwareNode:
             plausibility.bounds_from(self.hardware, self.scenario), self.hardware.drive,
             self.params.hardware.cmd_reject_factor, self.params.hardware.override_hold_s)
         self.info = self._camera_info()
+        self.clock = rospy.get_time   # the drive's clock (simulated time): the acceleration ramp of commands
+        self.health = diagnostics.NodeHealth(
+            rospy.get_time, {} if self.params.hardware.servo == "external" else {"platform/goal_angle": 2.0})
+        self.updater = diagnostic_updater.Updater()
+        self.updater.setHardwareID(self.name)
+        self.updater.add("drive", self.diagnose)
         self._make_io()
+        rospy.Timer(rospy.Duration(1.0), lambda _e: self.updater.force_update())
         rospy.loginfo("%s hardware: true start pose %s (scenario %s), servo %s, %s time", self.name,
                       tuple(round(v, 4) for v in self.robot.drive.pose),
                       self.scenario.robot(self.robot_id).initial_pose, self.params.hardware.servo,
@@ -208,19 +220,23 @@ class HardwareNode:
     def on_cmd_vel(self, msg, topic=command.CONTROL):
         """cmd_vel or cmd_vel_override: the mux decides (source, priority, limits); refused ones are counted."""
         caller = getattr(msg, "_connection_header", {}).get("callerid")
+        self.health.received(topic)
         now = time.monotonic()
         with self.lock:
             was_overriding = self.mux.overriding(now)
-            decision = self.mux.decide(topic, caller, msg.linear.x, msg.angular.z, now)
+            decision = self.mux.decide(topic, caller, msg.linear.x, msg.angular.z, now, drive_time_s=self.clock())
             if decision.apply:
                 self.robot.set_cmd(decision.v_m_s, decision.omega_rad_s)
-        if decision.reason is not None:           # refused ones: the previous command holds
+        if decision.reason in command.MODIFIED:   # applied at the drive's limits: counted, DEBUG
+            self.rejections.reject("%s/%s" % (topic, decision.reason), decision.detail, rospy.logdebug)
+        elif decision.reason is not None:         # refused ones: the previous command holds
             self.rejections.reject("%s/%s" % (topic, decision.reason), decision.detail)
         if topic == command.OVERRIDE and decision.apply and not was_overriding:
             rospy.logwarn("%s hardware: operator override from %s on %s: cmd_vel ignored while it lasts",
                           self.name, caller, command.OVERRIDE)
 
     def on_goal_angle(self, msg):
+        self.health.received("platform/goal_angle")
         if not _finite(msg.data):
             self.rejections.reject("platform/goal_angle", "non-finite %r" % msg.data)
             return
@@ -262,6 +278,28 @@ class HardwareNode:
     def on_clock(self, msg):
         self.step(msg.clock)
 
+    def diagnose(self, stat):
+        """diagnostic_updater task: rates in and out, refused commands by reason, applied-but-limited
+        commands, the command source and the override state (agv_common.diagnostics)."""
+        counts = dict(self.rejections.counts)
+        modified = {k: v for k, v in counts.items() if k.rsplit("/", 1)[-1] in command.MODIFIED}
+        report = self.health.report({k: v for k, v in counts.items() if k not in modified})
+        for key, value in sorted(modified.items()):
+            report.add("limited/" + key, value)
+        with self.lock:
+            overriding = self.mux.overriding(time.monotonic())
+            callers = sorted(self.mux.override_callers)
+        report.add("cmd_sources", ", ".join(self.mux.sources) or "any")
+        report.add("override", "active (%s)" % ", ".join(callers) if overriding else "off")
+        report.add("servo", self.params.hardware.servo)
+        report.add("time", "sim" if self.sim_time else "wall")
+        if overriding:
+            report.worse(diagnostics.WARN, "operator override active on %s" % command.OVERRIDE)
+        stat.summary(report.level, report.message)
+        for key, value in report.values:
+            stat.add(key, value)
+        return stat
+
     # ------------------------------------------------------------------ time
 
     def run_wall_clock(self):
@@ -291,12 +329,15 @@ class HardwareNode:
             msg.header.stamp, msg.header.frame_id = stamp, self.name + "/base_link"
             msg.left, msg.right = ticks
             self.pub_ticks.publish(msg)
+            self.health.sent("wheel_ticks")
         if ANGLE in due and self.pub_joint is not None:      # stamped like the firmware's: when it was read
             joint = JointState(name=[platform_joint.JOINT_NAME], position=[angle])
             joint.header.stamp = stamp
             self.pub_joint.publish(joint)
+            self.health.sent(platform_joint.TOPIC)
         if image is not None:
             self._publish_image(image, stamp)
+            self.health.sent("camera/color/image_raw")
         self.pub_state.publish(states_msg([state]))
 
     def _publish_image(self, image, stamp):
@@ -340,6 +381,11 @@ class WorldNode:
         self.pub_count = rospy.Publisher("/sim/contact_count", Int32, queue_size=1, latch=True)
         self.pub_count.publish(Int32(0))
         rospy.Subscriber(ROBOT_STATE_TOPIC, Float64MultiArray, self.on_robot_state, queue_size=100, tcp_nodelay=True)
+        self.health = diagnostics.NodeHealth(rospy.get_time)
+        self.updater = diagnostic_updater.Updater()
+        self.updater.setHardwareID("sim")
+        self.updater.add("world", self.diagnose)
+        rospy.Timer(rospy.Duration(1.0), lambda _e: self.updater.force_update())
         self.vrpn_every = max(1, int(round(1.0 / (wp.vrpn_rate_hz * wp.clock_step_s))))
         self.world_every = max(1, int(round(1.0 / (wp.world_state_rate_hz * wp.clock_step_s))))
         rospy.loginfo("sim world: robots %s, %s time, real_time_factor %.2f", ids, "sim" if self.sim_time else "wall",
@@ -351,7 +397,23 @@ class WorldNode:
             raise config.ConfigError("missing parameter '%s' (robot.yaml of robot %d)" % (key, robot_id))
         return config.robot_from_dict(rospy.get_param(key))
 
+    def diagnose(self, stat):
+        """diagnostic_updater task: step rate, robots present and absent, contacts, rejections."""
+        report = self.health.report(dict(self.rejections.counts))
+        with self.cond:
+            present = sorted(self.states)
+            absent = sorted(set(self.robot_ids) - set(present))
+        report.add("robots_reporting", " ".join(config.robot_name(r) for r in present) or "none")
+        report.add("contacts", self.contacts.count)
+        if absent:
+            report.worse(diagnostics.WARN, "no state from %s" % ", ".join(config.robot_name(r) for r in absent))
+        stat.summary(report.level, report.message)
+        for key, value in report.values:
+            stat.add(key, value)
+        return stat
+
     def on_robot_state(self, msg):
+        self.health.received(ROBOT_STATE_TOPIC)
         try:
             states = decode_states(msg.data)
         except ValueError as err:
@@ -380,6 +442,7 @@ class WorldNode:
             s.push_x, s.push_y = pushes.get(s.robot_id, (0.0, 0.0))
             s.x, s.y = s.x + s.push_x, s.y + s.push_y
         pushed = any(s.push_x or s.push_y for s in states)
+        self.health.sent("step")
         if pushed or step_index % self.world_every == 0:       # a push goes out at once
             self.pub_world.publish(states_msg(states))
         if step_index % self.vrpn_every == 0:

@@ -49,6 +49,30 @@ def test_operator_override_has_priority_while_it_lasts(hw, scenario):
     assert d.apply and d.v_m_s == 0.2
 
 
+def test_commands_are_ramped_to_the_drive_acceleration_limit(hw, scenario):
+    """A step from rest to full speed in one control period (20 Hz) would need 5 m/s^2; the drive's
+    wheels do robot.yaml's max_wheel_accel_m_s2: each command moves each wheel by at most that x dt."""
+    m = mux(hw, scenario)
+    a, half, dt = hw.drive.max_wheel_accel_m_s2, 0.5 * hw.drive.wheel_separation_m, 0.05
+    d = m.decide(command.CONTROL, "/robot1/control", 0.0, 0.0, 0.0, drive_time_s=10.0)
+    assert d.apply and d.reason is None
+    v, w, t, ramped = 0.0, 0.0, 10.0, 0
+    for _ in range(20):
+        t += dt
+        d = m.decide(command.CONTROL, "/robot1/control", 0.25, 1.0, 0.0, drive_time_s=t)
+        dv, dw = d.v_m_s - v, d.omega_rad_s - w
+        wheel_change = max(abs(dv - dw * half), abs(dv + dw * half))
+        assert wheel_change <= a * dt + 1e-12
+        assert d.omega_rad_s * 0.25 == pytest.approx(d.v_m_s * 1.0)   # the curvature is kept while ramping
+        ramped += d.reason == command.ACCEL_LIMITED
+        v, w = d.v_m_s, d.omega_rad_s
+    assert ramped >= 3 and (v, w) == pytest.approx((0.25, 1.0))        # reached, then no longer ramped
+    assert d.reason is None
+    # a command after a long pause is not ramped from the old one (the drive had the time to get there)
+    d = m.decide(command.CONTROL, "/robot1/control", -0.25, 0.0, 0.0, drive_time_s=t + 5.0)
+    assert d.apply and d.reason is None
+
+
 def test_cmd_sources_parameter():
     assert sim_params_from_dict({"hardware": {"cmd_sources": []}}).hardware.cmd_sources == ()
     assert sim_params_from_dict({"hardware": {"cmd_sources": ["control", "/teleop"]}}).hardware.cmd_sources == (
@@ -83,6 +107,7 @@ def test_hardware_node_rejects_and_counts_huge_cmd_vel(hw, scenario):
 
     node = object.__new__(ros_node.HardwareNode)
     node.hardware, node.lock, node.rejections = hw, threading.Lock(), ros_node.Rejections()
+    node.health, node.clock = ros_node.diagnostics.NodeHealth(lambda: 0.0), lambda: 0.0
     node.robot = SimRobot(1, hw, scenario, SimParams(), render=False)
     node.name, node.mux = "robot1", mux(hw, scenario, sources=())
     good = Twist()

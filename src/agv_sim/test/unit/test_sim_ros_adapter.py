@@ -48,6 +48,7 @@ def test_bad_input_is_counted_and_never_applied():
     hw, scenario = config.load_robot(paths["robot"]), config.load_scenario(paths["scenario"])
     node = object.__new__(ros_node.HardwareNode)
     node.hardware, node.lock, node.rejections = hw, threading.Lock(), ros_node.Rejections()
+    node.health, node.clock = ros_node.diagnostics.NodeHealth(lambda: 0.0), lambda: 0.0
     node.robot = SimRobot(1, hw, scenario, SimParams(), render=False)
     node.name, node.mux = "robot1", command.CommandMux((), plausibility.bounds_from(hw, scenario), hw.drive, 10.0, 0.5)
     bad = Twist()
