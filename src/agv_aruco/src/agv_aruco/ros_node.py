@@ -3,8 +3,10 @@
 Subscribes camera/color/image_raw, camera/color/camera_info, platform/joint_states (the stamped
 platform angle, agv_common.platform_joint), ekf/odom; publishes
 aruco/devices and aruco/landmarks for every processed frame (empty arrays when nothing is seen)
-and aruco/debug_image only while someone subscribes. Only the newest frame is processed
-(queue_size=1); skipped and rejected frames are counted and reported in throttled logs.
+and aruco/debug_image only while someone subscribes, and /diagnostics (diagnostic_updater,
+``robotN/aruco: vision``: rates in and out, stale inputs, refused inputs by reason, detection
+counts). Only the newest frame is processed (queue_size=1); skipped and refused frames are
+counted and logged at WARN, throttled (docs/DEVELOPING.md, log levels).
 Plausibility (agv_common.plausibility, ``~plausibility`` tolerances): images larger than the camera
 of robot.yaml, images stamped outside the stamp window, platform angles outside the servo's joint
 limits are refused and counted; camera_info's distortion_model is honoured (imaging.camera_from_info).
@@ -13,6 +15,7 @@ import collections
 import math
 
 import cv2
+import diagnostic_updater
 import numpy as np
 import rospy
 from agv_msgs.msg import DeviceDetection, DeviceDetectionArray, LandmarkObservation, LandmarkObservationArray
@@ -21,7 +24,7 @@ from geometry_msgs.msg import Point, Pose2D
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import CameraInfo, Image, JointState
 
-from agv_common import platform_joint, plausibility
+from agv_common import diagnostics, platform_joint, plausibility
 from agv_common.config import ConfigError, robot_from_dict, robot_name, scenario_from_dict
 from agv_common.transforms import yaw_from_quaternion
 
@@ -81,6 +84,13 @@ class ArucoNode:
         self.odom = None          # (stamp s, (x, y, theta))
         self.gate = FrameGate()
         self.counts = collections.Counter()
+        self.refused = collections.Counter()   # the refused inputs among counts, by reason (diagnostics)
+        self.health = diagnostics.NodeHealth(rospy.get_time, {"camera/color/image_raw": 1.0,
+                                                              platform_joint.TOPIC: 0.5, "ekf/odom": 0.5})
+        self.updater = diagnostic_updater.Updater()
+        self.updater.setHardwareID(robot_name(self.robot_id))
+        self.updater.add("vision", self.diagnose)
+        rospy.Timer(rospy.Duration(1.0), lambda _e: self.updater.force_update())
         self.pub_devices = rospy.Publisher("aruco/devices", DeviceDetectionArray, queue_size=5)
         self.pub_landmarks = rospy.Publisher("aruco/landmarks", LandmarkObservationArray, queue_size=5)
         self.pub_debug = rospy.Publisher("aruco/debug_image", Image, queue_size=1)
@@ -95,16 +105,36 @@ class ArucoNode:
     # ------------------------------------------------------------------ inputs
 
     def reject(self, reason, text):
+        """A refused frame: counted, WARN throttled (docs/DEVELOPING.md, log levels)."""
         self.counts[reason] += 1
-        rospy.logerr_throttle(self.params.timing.log_throttle_s, "aruco_node: frame skipped (%s): %s [counts %s]"
-                              % (reason, text, dict(self.counts)))
+        self.refused[reason] += 1
+        rospy.logwarn_throttle(self.params.timing.log_throttle_s, "aruco_node: frame skipped (%s): %s [counts %s]"
+                               % (reason, text, dict(self.counts)))
+
+    def diagnose(self, stat):
+        """diagnostic_updater task (agv_common.diagnostics) plus the frame and detection counts."""
+        report = self.health.report(dict(self.refused))
+        for key in ("processed", "dropped_frames"):
+            report.add(key, self.counts.get(key, 0))
+        for key, value in sorted(self.counts.items()):
+            if key not in self.refused and key not in ("processed", "dropped_frames"):
+                report.add("detection/" + key, value)
+        report.add("method", self.params.method)
+        if self.camera is not None and isinstance(self.camera[1], ImageError):
+            report.worse(diagnostics.ERROR, "camera_info unusable: %s" % self.camera[1])
+        stat.summary(report.level, report.message)
+        for key, value in report.values:
+            stat.add(key, value)
+        return stat
 
     def on_camera_info(self, msg):
+        self.health.received("camera/color/camera_info")
         self.camera_info = msg
 
     def on_angle(self, msg):
         """A platform joint state at its own stamp (the time the servo was read); one without a stamp at
         its arrival, and then the timing fallback ``timing.angle_latency_s`` applies (README)."""
+        self.health.received(platform_joint.TOPIC)
         angle = platform_joint.angle_from(msg.name, msg.position)
         unstamped = msg.header.stamp.is_zero()
         stamp = rospy.get_time() if unstamped else msg.header.stamp.to_sec()
@@ -114,11 +144,13 @@ class ArucoNode:
         if problem is not None:   # a finite 1e30 would make every fix agree on a wrong heading (issue 20)
             reason = "platform_angle_" + problem[0]
             self.counts[reason] += 1
+            self.refused[reason] += 1
             rospy.logwarn_throttle(self.params.timing.log_throttle_s, "aruco_node: %s ignored: %s [%d so far]"
                                    % (platform_joint.TOPIC, problem[1], self.counts[reason]))
             return
         if isinstance(angle, str) or not self.angles.add(stamp, angle):
             self.counts["bad_platform_angle"] += 1
+            self.refused["bad_platform_angle"] += 1
             rospy.logwarn_throttle(self.params.timing.log_throttle_s, "aruco_node: %s ignored (%s)" % (
                 platform_joint.TOPIC, angle if isinstance(angle, str) else "out of order"))
             return
@@ -128,10 +160,12 @@ class ArucoNode:
         self.angles_unstamped = unstamped
 
     def on_odom(self, msg):
+        self.health.received("ekf/odom")
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
         pose = (p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
         if not all(math.isfinite(v) for v in pose):
             self.counts["bad_odom"] += 1
+            self.refused["bad_odom"] += 1
             rospy.logwarn_throttle(self.params.timing.log_throttle_s, "aruco_node: ekf/odom with NaN ignored")
             return
         self.odom = (msg.header.stamp.to_sec(), pose)
@@ -171,6 +205,7 @@ class ArucoNode:
         return stamp
 
     def on_image(self, msg):
+        self.health.received("camera/color/image_raw")
         try:
             self.process(msg)
         except (ImageError, ValueError) as err:
@@ -223,6 +258,8 @@ class ArucoNode:
         landmarks.header.stamp, landmarks.header.frame_id = stamp, "map"
         self.pub_devices.publish(devices)
         self.pub_landmarks.publish(landmarks)
+        self.health.sent("aruco/landmarks")
+        self.health.sent("aruco/devices")
 
     def publish_debug(self, header, gray, result):
         encoding, h, w, step, data = encode_bgr(draw_debug(gray, result))
