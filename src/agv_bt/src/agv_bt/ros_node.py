@@ -4,8 +4,10 @@ Subscribes ``ekf/odom`` (pose, its covariance, its twist), ``aruco/devices``, ``
 (the stamped platform angle, agv_common.platform_joint; relative names, in the robot's namespace) and
 ``/experiment/start`` (std_msgs/Time, latched: when this robot's virtual leader leaves, for the risk
 policy's own plan) and writes them to the tree's blackboard; ticks the tree at ``~tick_rate_hz`` and
-publishes ``platform/goal_angle`` (std_msgs/Float32, every tick) and ``bt/active``
-(std_msgs/String, latched, on change). Reads ``/scenario`` (landmarks, robot ids, this robot's
+publishes ``platform/goal_angle`` (std_msgs/Float32, every tick), ``bt/active``
+(std_msgs/String, latched, on change) and /diagnostics (diagnostic_updater, ``robotN/bt: tree``:
+the active branch, tick and input rates, stale inputs, rejected inputs by reason). Reads
+``/scenario`` (landmarks, robot ids, this robot's
 initial pose as the pose prior until the EKF speaks), ``robot`` (servo range, camera mount) and
 ``robot_id``. Never reads ground truth. Bad input is logged (throttled), counted and dropped;
 implausible input too (agv_common.plausibility, ``~plausibility`` tolerances): platform angles
@@ -16,6 +18,7 @@ import collections
 import math
 import threading
 
+import diagnostic_updater
 import numpy as np
 
 import rospy
@@ -25,7 +28,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float32, String
 from std_msgs.msg import Time as TimeMsg
 
-from agv_common import platform_joint
+from agv_common import diagnostics, platform_joint
 
 from agv_bt.inputs import AngleHistory, DeviceSighting
 from agv_apf_control.robot_tracker import compose_covariance, largest_sigma_m
@@ -64,6 +67,11 @@ class BtNode:
         self.rejected = collections.Counter()
         self.last_warned = {}
         self.last_active = None
+        self.health = diagnostics.NodeHealth(rospy.get_time, {"ekf/odom": 0.5, platform_joint.TOPIC: 0.5})
+        self.updater = diagnostic_updater.Updater()
+        self.updater.setHardwareID("robot%d" % self.robot_id)
+        self.updater.add("tree", self.diagnose)
+        rospy.Timer(rospy.Duration(1.0), lambda _e: self.updater.force_update())
         self.goal_pub = rospy.Publisher("platform/goal_angle", Float32, queue_size=1)
         self.active_pub = rospy.Publisher("bt/active", String, queue_size=1, latch=True)
         rospy.Subscriber("ekf/odom", Odometry, self.on_odom, queue_size=1)
@@ -83,7 +91,19 @@ class BtNode:
             self.last_warned[reason] = now
             rospy.logwarn("bt: rejected %s (%d so far) %s", reason, self.rejected[reason], detail)
 
+    def diagnose(self, stat):
+        """diagnostic_updater task: the active branch, rates, stale inputs, rejections (agv_common.diagnostics)."""
+        report = self.health.report(dict(self.rejected))
+        report.add("active_branch", self.last_active or "none yet")
+        if self.rejected.get("tick_error"):
+            report.worse(diagnostics.WARN, "%d ticks failed" % self.rejected["tick_error"])
+        stat.summary(report.level, report.message)
+        for key, value in report.values:
+            stat.add(key, value)
+        return stat
+
     def on_odom(self, msg):
+        self.health.received("ekf/odom")
         if msg.header.frame_id.lstrip("/") not in MAP_FRAMES:
             self.reject("odom_frame", "frame_id '%s' is not map" % msg.header.frame_id)
             return
@@ -111,6 +131,7 @@ class BtNode:
 
     def on_platform_angle(self, msg):
         """theta_p at its stamp (the time the servo was read; arrival time when unstamped)."""
+        self.health.received(platform_joint.TOPIC)
         angle = platform_joint.angle_from(msg.name, msg.position)
         if isinstance(angle, str):
             self.reject("platform_angle", angle)
@@ -127,6 +148,7 @@ class BtNode:
             self.tree.inputs.set_platform_angle(angle)
 
     def on_devices(self, msg):
+        self.health.received("aruco/devices")
         now = rospy.get_time()
         stamp = msg.header.stamp.to_sec() or now
         problem = (plausibility.size_problem(len(msg.detections), self.bounds.tolerances.max_array_length, "detections")
@@ -162,8 +184,10 @@ class BtNode:
         except Exception as err:  # a node never dies on input: log, count, keep ticking
             self.reject("tick_error", repr(err))
             return
+        self.health.sent("tick")
         if goal is not None:
             self.goal_pub.publish(Float32(goal))
+            self.health.sent("platform/goal_angle")
         if active and active != self.last_active:
             self.active_pub.publish(String(active))
             self.last_active = active
