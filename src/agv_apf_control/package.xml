@@ -11,6 +11,7 @@
   <exec_depend>agv_common</exec_depend>
   <exec_depend>agv_msgs</exec_depend>
   <exec_depend>rospy</exec_depend>
+  <exec_depend>diagnostic_updater</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>

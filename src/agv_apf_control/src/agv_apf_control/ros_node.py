@@ -10,7 +10,9 @@ One node per moving robot, in its namespace ``/robotN``:
   EKF pose, covariances of both) and avoids their predicted positions, r and R grown by their
   position uncertainty;
 - publishes ``cmd_vel`` (geometry_msgs/Twist), ``virtual_robot/pose`` (geometry_msgs/PoseStamped,
-  map) and ``control/state`` (agv_msgs/ControlState) at ``~rate_hz``.
+  map) and ``control/state`` (agv_msgs/ControlState) at ``~rate_hz``, and /diagnostics
+  (diagnostic_updater, ``robotN/control: tracking``: rates, stale ekf/odom, rejected inputs by
+  reason, the tracked robots, whether it drives or holds and why).
 Safety: no, stale (> ``~odom_timeout_s``) or non-finite ``ekf/odom`` -> zero cmd_vel and a
 throttled warning; zero cmd_vel on shutdown. Bad input is counted and logged, never raised.
 Plausibility (agv_common.plausibility, ``~plausibility`` tolerances): odometry and detections stamped
@@ -22,6 +24,7 @@ import sys
 import time
 from collections import Counter
 
+import diagnostic_updater
 import numpy as np
 import rospy
 from geometry_msgs.msg import Pose2D, PoseStamped, Twist
@@ -33,7 +36,7 @@ from agv_apf_control.obstacles import CHANNELS, static_obstacles, tracked_obstac
 from agv_apf_control.params import ParamError, params_from_dict
 from agv_apf_control.robot_tracker import RobotTracker, compose_covariance, tracker_params
 from agv_apf_control.virtual_robot import VirtualRobot
-from agv_common import config, plausibility
+from agv_common import config, diagnostics, plausibility
 from agv_common.transforms import quaternion_from_yaw, yaw_from_quaternion
 from agv_msgs.msg import ControlState, DeviceDetectionArray
 
@@ -96,6 +99,12 @@ class ControlNode:
         self.odom = None            # (pose, rospy.Time, pose covariance (3, 3) of x, y, theta)
         self.start = None           # rospy.Time of the start signal
         self.stopped = False        # /experiment/stop received: zero cmd_vel for good
+        self.holding = None         # why cmd_vel is held at zero (None: it is not), for the diagnostics
+        self.health = diagnostics.NodeHealth(rospy.get_time, {"ekf/odom": self.params.odom_timeout_s})
+        self.updater = diagnostic_updater.Updater()
+        self.updater.setHardwareID(config.robot_name(self.robot_id))
+        self.updater.add("tracking", self.diagnose)
+        rospy.Timer(rospy.Duration(1.0), lambda _e: self.updater.force_update())
         self._connect([r.id for r in scenario.robots if r.id != self.robot_id])
         self.timer = rospy.Timer(rospy.Duration.from_sec(1.0 / self.params.rate_hz), self.on_timer)
         rospy.on_shutdown(self.stop)
@@ -131,7 +140,22 @@ class ControlNode:
         self.rejected[what] += 1
         self.warn(what, "rejected %s (%s); %d rejected so far", what, reason, self.rejected[what])
 
+    def diagnose(self, stat):
+        """diagnostic_updater task: rates, stale inputs, rejections (agv_common.diagnostics), the state."""
+        report = self.health.report(dict(self.rejected))
+        now_s = rospy.get_time()
+        report.add("tracked_robots", " ".join(str(i) for i in self.tracker.estimates(now_s)) or "none")
+        report.add("perception", self.params.perception)
+        report.add("state", "driving" if self.holding is None else "holding: " + self.holding)
+        if self.holding is not None and self.start is not None and not self.stopped:
+            report.worse(diagnostics.WARN, "zero cmd_vel: " + self.holding)
+        stat.summary(report.level, report.message)
+        for key, value in report.values:
+            stat.add(key, value)
+        return stat
+
     def on_odom(self, msg):
+        self.health.received("ekf/odom")
         pose = pose_from_odometry(msg)
         if isinstance(pose, str):
             self.odom = None        # a broken estimate must stop the robot, not leave the last good one
@@ -145,6 +169,7 @@ class ControlNode:
         self.odom = (pose, msg.header.stamp, pose_covariance(msg))
 
     def on_network_odom(self, msg, robot_id):
+        self.health.received("/robot%d/ekf/odom" % robot_id)
         pose = pose_from_odometry(msg)
         if isinstance(pose, str):
             self.reject("/robot%d/ekf/odom" % robot_id, pose)
@@ -169,6 +194,7 @@ class ControlNode:
         return min(stamp_s, now_s)
 
     def on_devices(self, msg):
+        self.health.received("aruco/devices")
         problem = plausibility.size_problem(len(msg.detections), self.tolerances.max_array_length, "detections")
         if problem is not None:
             self.reject("aruco/devices/" + problem[0], problem[1])
@@ -225,6 +251,7 @@ class ControlNode:
 
     def control_step(self):
         if self.stopped:
+            self.holding = "stopped (%s)" % STOP_TOPIC
             self.publish_cmd(0.0, 0.0)
             return
         now = rospy.Time.now()
@@ -232,6 +259,7 @@ class ControlNode:
         if t_s is not None and t_s < 0.0:
             t_s = None
         problem = self.odom_problem(now)
+        self.holding = problem
         if problem is not None:
             self.publish_cmd(0.0, 0.0)
             self.publish_virtual(now, self.controller.virtual_robot.reference(t_s))
@@ -249,6 +277,7 @@ class ControlNode:
         msg.linear.x = v_m_s
         msg.angular.z = omega_rad_s
         self.cmd_pub.publish(msg)
+        self.health.sent("cmd_vel")
 
     def publish_virtual(self, now, reference):
         msg = PoseStamped()
