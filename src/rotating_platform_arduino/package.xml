@@ -13,6 +13,7 @@
   <exec_depend>agv_common</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>diagnostic_updater</exec_depend>
   <exec_depend>python3-serial</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>rosgraph_msgs</test_depend>

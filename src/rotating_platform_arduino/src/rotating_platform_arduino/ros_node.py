@@ -5,6 +5,9 @@ negotiation with md5 checks, time replies, parameters, log relay, TX_STOP on shu
 resynchronisation after sync loss or a device reset; corrupt frames are dropped and counted.
 `--bridge auto|ours|rosserial_python` (launch arg): auto and rosserial_python exec the real
 rosserial_python serial_node.py when it is installed, with the same ROS arguments.
+/diagnostics through diagnostic_updater: ``<node>: rosserial link`` (hardware_id = the port) every
+``diagnostics_period_s`` of wall time: the sync state (ERROR while not synced), frame counters and
+the rate of frames from the device.
 """
 import io
 import os
@@ -13,11 +16,14 @@ import termios
 import threading
 import time
 
+import diagnostic_updater
 import roslib.message
 import roslib.packages
 import rospy
 import serial
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticStatus
+
+from agv_common.diagnostics import RateMeter
 
 from rotating_platform_arduino import rosserial_protocol as rp
 from rotating_platform_arduino.params import BRIDGE_MODES, BridgeParams, ParamError, split_bridge_arg
@@ -42,7 +48,11 @@ class SerialBridge:
         self.last_request = 0.0
         self.counts = {"unknown_id": 0, "bad_payload": 0, "md5_mismatch": 0, "oversize_dropped": 0,
                        "write_errors": 0, "sync_lost": 0, "time_requests": 0}
-        self.diag_pub = rospy.Publisher("/diagnostics", DiagnosticArray, queue_size=10)
+        self.updater = diagnostic_updater.Updater()
+        self.updater.setHardwareID(self.p.port)
+        self.updater.add("rosserial link", self.diagnose)
+        self.frame_rate = RateMeter(5.0)   # frames from the device per second (wall time)
+        self.forced = None                 # (level, message) of a forced status (sync lost)
         self.next_diag = 0.0
 
     # -- link ---------------------------------------------------------------------------------
@@ -111,6 +121,7 @@ class SerialBridge:
                 self.close()
                 continue
             for topic_id, payload in self.parser.feed(data, time.monotonic()):
+                self.frame_rate.tick(time.monotonic())
                 self.dispatch(topic_id, payload)
             self.report_rejects()
             self.watchdog()
@@ -268,16 +279,28 @@ class SerialBridge:
         if not force and now < self.next_diag:
             return
         self.next_diag = now + self.p.diagnostics_period_s
+        self.forced = (level, message) if level is not None else None
+        self.updater.force_update()
+
+    def diagnose(self, st):
+        """diagnostic_updater task: the sync state and the link's counters."""
+        now = time.monotonic()
         synced = self.synced_once and now - self.last_sync <= self.p.sync_timeout_s
-        st = DiagnosticStatus(name="%s: rosserial link" % rospy.get_name(), hardware_id=self.p.port)
-        st.level = level if level is not None else (DiagnosticStatus.OK if synced else DiagnosticStatus.ERROR)
-        st.message = message or ("synced" if synced else "not synced")
+        level = DiagnosticStatus.OK if synced else DiagnosticStatus.ERROR
+        message = "synced" if synced else "not synced"
+        if self.forced is not None:
+            level, message = self.forced[0], self.forced[1] or message
+        st.summary(level, message)
         c = self.parser.counters
         values = dict(self.counts, frames=c.frames, rejected_frames=c.rejected(), bad_version=c.bad_version,
                       bad_length_checksum=c.bad_length_checksum, bad_message_checksum=c.bad_message_checksum,
                       too_long=c.too_long, frame_timeouts=c.timeouts, skipped_bytes=c.skipped_bytes)
-        st.values = [KeyValue(k, str(v)) for k, v in sorted(values.items())]
-        self.diag_pub.publish(DiagnosticArray(status=[st]))
+        values["sync"] = "synced" if synced else ("lost" if self.synced_once else "never")
+        values["in/frames/rate_hz"] = "%.6g" % self.frame_rate.rate_hz(now)
+        values["s_since_sync"] = "%.3f" % (now - self.last_sync)
+        for k, v in sorted(values.items()):
+            st.add(k, str(v))
+        return st
 
 
 def _exec_rosserial_python(mode: str, argv) -> None:
