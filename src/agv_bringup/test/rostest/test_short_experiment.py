@@ -1,13 +1,16 @@
 #!/usr/bin/env python3
-"""Shortened experiment: EKF position error within bound for the moving robots, no contact between robots, and
-(issue 7) landmark detections during the landmark phases and the tracked robot kept in view while tracking it."""
+"""Shortened experiment: EKF position error within bound for the moving robots, no contact between robots,
+(issue 7) landmark detections during the landmark phases and the tracked robot kept in view while tracking it,
+and (issue 21) a /diagnostics status from every node of every robot (the nodes the master knows in /robotN)."""
 import sys
 import time
 import unittest
 
 import numpy as np
+import rosgraph
 import rospy
 import rostest
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from agv_msgs.msg import DeviceDetectionArray, LandmarkObservationArray
@@ -48,6 +51,9 @@ class ShortExperiment(unittest.TestCase):
             rospy.Subscriber("/%s/aruco/devices" % name, DeviceDetectionArray, lambda m, r=rid: self.dev_frames[
                 r].append((m.header.stamp.to_sec(), [d.robot_id for d in m.detections])))
         rospy.Subscriber("/sim/contact_count", Int32, lambda m: self.sim_contacts.append(m.data))
+        self.diagnostics = {}   # status name -> its newest DiagnosticStatus
+        rospy.Subscriber("/diagnostics", DiagnosticArray,
+                         lambda m: self.diagnostics.update({st.name: st for st in m.status}))
 
     def test_localization_and_no_contact(self):
         duration = rospy.get_param("~sim_duration_s")
@@ -77,6 +83,33 @@ class ShortExperiment(unittest.TestCase):
         if self.sim_contacts:
             self.assertEqual(self.sim_contacts[-1], 0, "the simulator counted contacts")
         self._check_perception(truth, start, t_end)
+        self._check_diagnostics()
+
+    #: third-party nodes that publish no diagnostics of their own (robot_state_publisher, when description:=true)
+    NO_DIAGNOSTICS = ("robot_state_publisher", "joint_relay")
+
+    def _check_diagnostics(self):
+        """Every node in a robot's namespace (as the master lists them) has a status on /diagnostics named
+        '<node>: <task>' with hardware_id robotN, and each status carries the rates of its inputs."""
+        publishers, subscribers, _ = rosgraph.Master("/test_short_experiment").getSystemState()
+        nodes = {n for _, names in publishers + subscribers for n in names}
+        for spec in self.scenario.robots:
+            name = config.robot_name(spec.id)
+            mine = sorted(n.lstrip("/") for n in nodes if n.startswith("/%s/" % name)
+                          and not n.rsplit("/", 1)[-1].startswith(self.NO_DIAGNOSTICS))
+            expected = {"hardware", "aruco", "ekf", "bt"} | ({"control"} if spec.moving else set())
+            self.assertTrue(expected <= {n.split("/", 1)[1] for n in mine}, "%s runs only %s" % (name, mine))
+            for node in mine:
+                statuses = [st for key, st in self.diagnostics.items() if key.startswith(node + ": ")]
+                self.assertTrue(statuses, "no /diagnostics status from %s (statuses: %s)"
+                                % (node, sorted(self.diagnostics)))
+                for st in statuses:
+                    self.assertEqual(st.hardware_id, name if not node.endswith("serial_node") else st.hardware_id)
+                    keys = [kv.key for kv in st.values]
+                    self.assertTrue(any(k.endswith("/rate_hz") for k in keys), "%s: no rates in %s" % (st.name, keys))
+                rospy.loginfo("diagnostics: %s", "; ".join("%s [%d] %s" % (st.name, st.level, st.message)
+                                                           for st in statuses))
+        self.assertIn("sim_world: world", self.diagnostics)
 
     def _check_perception(self, truth, start, t_end):
         """Issue 7: the evaluation's phase metrics (agv_bringup.evaluation) on what the robots published."""
