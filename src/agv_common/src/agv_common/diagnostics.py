@@ -87,7 +87,7 @@ class NodeHealth:
         self.start_s = clock()
         self._in: Dict[str, RateMeter] = {}
         self._out: Dict[str, RateMeter] = {}
-        self._last_rejections = 0
+        self._last_rejections = {}
         self._newest = {}
 
     def received(self, topic):
@@ -124,13 +124,14 @@ class NodeHealth:
         rejections = dict(sorted((rejections or {}).items()))
         for name, count in rejections.items():
             report.add("rejected/%s" % name, count)
-        total = sum(rejections.values())
-        new = max(0, total - self._last_rejections)
-        self._last_rejections = total
+        grown = {k: v - self._last_rejections.get(k, 0) for k, v in rejections.items()
+                 if v > self._last_rejections.get(k, 0)}
+        self._last_rejections = rejections
+        new = sum(grown.values())
         report.add("rejected_in_period", new)
         stale = self.stale()
         if new:
-            worst = sorted(rejections.items(), key=lambda kv: -kv[1])[0][0]
+            worst = sorted(grown.items(), key=lambda kv: -kv[1])[0][0]
             report.worse(WARN, "%d inputs rejected since the last report (most: %s)" % (new, worst))
         if stale:
             report.worse(WARN, "stale input: %s" % ", ".join(

@@ -57,6 +57,9 @@ def test_new_rejections_warn_once_per_period_and_are_listed_by_reason():
     assert "rejected/ticks_accepted" not in v
     assert h.report(counters).level == diagnostics.OK         # nothing new since
     assert values(h.report(counters))["rejected_in_period"] == "0"
+    counters["cmd_vel/wrong_source"] += 1                       # the one that grew is named, not the largest
+    r = h.report(counters)
+    assert "1 inputs rejected" in r.message and "cmd_vel/wrong_source" in r.message
 
 
 def test_worse_only_raises_the_level():
