@@ -20,9 +20,12 @@ reacquire_timeout_s: 2.0      # a remembered robot out of view: the tracking fir
 target_policy: risk           # risk: "Look towards Closest Robot" tracks the remembered robot of the highest risk score
                               # and the landmark phase's length follows need | closest: the paper's rule (nearest
                               # remembered robot, landmark phase landmarks_duration_s). Default risk
-landmarks_min_duration_s: 2.0 # risk: the landmark phase holds at least this long (a fix or two per landmark), then ends
+landmarks_min_duration_s: 2.0 # risk: the landmark phase holds at least this long on the landmark (see
+                              # landmark_on_target_rad; a fix or two per landmark), then ends
                               # once the EKF is good enough or a robot's risk is high; <= landmarks_duration_s
 landmark_sigma_m: 0.01        # risk: the landmark phase ends when the EKF's largest position std is at most this, m; > 0
+landmark_on_target_rad: 0.05  # risk: the minimum above counts from the first tick the measured platform angle is this
+                              # close to the landmark's goal (the slew there is not time on the landmark), rad; > 0
 risk_horizon_s: 8.0           # risk: closest approach looked for within this horizon, s (a head-on pair closes
                               # 0.1 m/s: 0.8 m in 8 s, about R); > 0
 risk_step_s: 0.5              # risk: sampling of the horizon, s; > 0

@@ -57,7 +57,10 @@ class LookTowardsLandmarks(_Action):
     The landmark chosen at the first tick of the phase is kept while it stays a candidate, so
     the platform does not swing between two landmarks that are about equally well placed.
     Length: ``target_policy: closest`` (the paper) ``landmarks_duration_s``. ``risk``: at least
-    ``landmarks_min_duration_s``, then it ends as soon as the EKF position std is at most
+    ``landmarks_min_duration_s`` with the platform on the landmark (counted from the first tick the
+    measured platform angle is within ``landmark_on_target_rad`` of the goal: a slew of up to 1 s at
+    3 rad/s from a robot on the other side is not time spent seeing the landmark), then it ends as soon
+    as the EKF position std is at most
     ``landmark_sigma_m`` (the need is met) or a remembered robot's risk score reaches
     ``risk_yield_m`` (a robot matters more now), with the search (``search.enabled``) also an
     unseen sector's score (agv_bt.risk.unseen_sector_scores), at the latest after ``landmarks_duration_s``.
@@ -74,21 +77,27 @@ class LookTowardsLandmarks(_Action):
     def initialise(self):
         super().initialise()
         self.landmark_id = None
+        self.on_target_s = None
 
     def update(self):
         pose = self.bb.get(inputs.POSE)
+        theta_now = self.bb.get(inputs.PLATFORM_ANGLE)
         if pose is None or not self.landmarks:
-            theta_now = self.bb.get(inputs.PLATFORM_ANGLE)
             self.publish(STRAIGHT_ANGLE_RAD if theta_now is None else theta_now)
             self.feedback_message = "no pose or no landmark: holding the platform"
         else:
-            self.publish(self._goal(pose))
+            goal = self._goal(pose)
+            self.publish(goal)
+            if self.on_target_s is None and theta_now is not None \
+                    and abs(theta_now - goal) <= self.params.landmark_on_target_rad:
+                self.on_target_s = self.bb.get(inputs.NOW)
         return Status.SUCCESS if self.done() or self._enough() else Status.RUNNING
 
     def _enough(self):
         """Risk policy: the minimum held and the EKF satisfied or a robot at risk (class doc)."""
         p = self.params
-        if p.target_policy != "risk" or self.elapsed_s() < p.landmarks_min_duration_s - TIME_EPSILON_S:
+        if p.target_policy != "risk" or self.on_target_s is None \
+                or self.bb.get(inputs.NOW) - self.on_target_s < p.landmarks_min_duration_s - TIME_EPSILON_S:
             return False
         sigma = self.bb.get(inputs.POSE_SIGMA)
         if sigma is not None and sigma <= p.landmark_sigma_m:

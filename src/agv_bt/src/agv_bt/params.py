@@ -106,6 +106,7 @@ class BtParams:
     platform_history_s: float = 2.0
     landmarks_min_duration_s: float = 2.0
     landmark_sigma_m: float = 0.01
+    landmark_on_target_rad: float = 0.05
     risk_horizon_s: float = 8.0
     risk_step_s: float = 0.5
     risk_n_sigma: float = 2.0

@@ -76,6 +76,14 @@ def tree_with(policy, search=True, **overrides):
     return tree
 
 
+def servo_tick(tree, t):
+    """One tick with the platform already where the previous tick sent it (a servo that keeps up)."""
+    goal, _ = tree.inputs.outputs()
+    if goal is not None:
+        tree.inputs.set_platform_angle(goal)
+    return tree.tick(t)
+
+
 def sight(tree, robot_id, xy, t):
     distance = math.hypot(xy[0], xy[1])
     tree.inputs.add_sighting(DeviceSighting(robot_id, t, 0.0, distance, 0.0, xy, SMALL))
@@ -87,7 +95,7 @@ def target_after_landmarks(tree, sightings, until_s=12.0):
         t = k * 0.1
         for robot_id, xy in sightings(t).items():
             sight(tree, robot_id, xy, t)
-        _, active = tree.tick(t)
+        _, active = servo_tick(tree, t)
         if active == b.LOOK_CLOSEST_ROBOT:
             return tree.root.tip().target_id, t
     return None, None
@@ -108,18 +116,30 @@ def test_the_risk_policy_looks_at_the_oncoming_robot_the_closest_policy_at_the_s
 def test_landmark_phase_ends_when_the_ekf_is_good_and_holds_while_it_is_not():
     tree = tree_with("risk", search=False)
     tree.inputs.set_pose_sigma(0.005)                        # already well localized, nobody around
-    actives = [tree.tick(0.1 * k)[1] for k in range(40)]
+    actives = [servo_tick(tree, 0.1 * k)[1] for k in range(40)]
     assert actives.index(b.LOOK_STRAIGHT) == pytest.approx(20, abs=1)   # the 2 s minimum, then on
     py_trees.blackboard.Blackboard.clear()
     tree = tree_with("risk", search=False)
     tree.inputs.set_pose_sigma(0.05)                         # needs the landmarks: the full 5 s
-    actives = [tree.tick(0.1 * k)[1] for k in range(60)]
+    actives = [servo_tick(tree, 0.1 * k)[1] for k in range(60)]
     assert actives.index(b.LOOK_STRAIGHT) == pytest.approx(50, abs=1)
     py_trees.blackboard.Blackboard.clear()
     tree = tree_with("risk")                                 # with the search: nothing swept yet, so the
     tree.inputs.set_pose_sigma(0.05)                         # sectors ahead matter more after the minimum
-    actives = [tree.tick(0.1 * k)[1] for k in range(60)]
+    actives = [servo_tick(tree, 0.1 * k)[1] for k in range(60)]
     assert actives.index(b.LOOK_UNSEEN) == pytest.approx(20, abs=1)
+
+
+def test_landmark_minimum_counts_from_the_platform_on_the_landmark():
+    tree = tree_with("risk", search=False)
+    tree.inputs.set_pose_sigma(0.005)                        # the EKF is happy: only the minimum holds
+    tree.inputs.set_platform_angle(-2.0)                     # far from landmark 1's goal (about +1.5 rad)
+    actives = []
+    for k in range(60):
+        if k == 10:                                          # the platform arrives after 1 s
+            tree.inputs.set_platform_angle(tree.inputs.outputs()[0])
+        actives.append(tree.tick(0.1 * k)[1])
+    assert actives.index(b.LOOK_STRAIGHT) == pytest.approx(30, abs=1)   # 1 s of slew + the 2 s minimum
 
 
 def test_landmark_phase_yields_to_a_robot_at_risk():
