@@ -85,6 +85,7 @@ class ArucoNode:
         self.gate = FrameGate()
         self.counts = collections.Counter()
         self.refused = collections.Counter()   # the refused inputs among counts, by reason (diagnostics)
+        self.warned = {}                       # reason -> ROS time of its last warning
         self.health = diagnostics.NodeHealth(rospy.get_time, {"camera/color/image_raw": 1.0,
                                                               platform_joint.TOPIC: 0.5, "ekf/odom": 0.5})
         self.updater = diagnostic_updater.Updater()
@@ -105,11 +106,13 @@ class ArucoNode:
     # ------------------------------------------------------------------ inputs
 
     def reject(self, reason, text):
-        """A refused frame: counted, WARN throttled (docs/DEVELOPING.md, log levels)."""
+        """A refused frame: counted, WARN at most once per reason every timing.log_throttle_s (docs/DEVELOPING.md)."""
         self.counts[reason] += 1
         self.refused[reason] += 1
-        rospy.logwarn_throttle(self.params.timing.log_throttle_s, "aruco_node: frame skipped (%s): %s [counts %s]"
-                               % (reason, text, dict(self.counts)))
+        now, last = rospy.get_time(), self.warned.get(reason)
+        if last is None or now - last >= self.params.timing.log_throttle_s or now < last:
+            self.warned[reason] = now
+            rospy.logwarn("aruco_node: frame skipped (%s): %s [counts %s]" % (reason, text, dict(self.counts)))
 
     def diagnose(self, stat):
         """diagnostic_updater task (agv_common.diagnostics) plus the frame and detection counts."""

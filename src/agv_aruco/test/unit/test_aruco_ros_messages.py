@@ -45,10 +45,11 @@ def test_on_image_counts_any_exception_and_keeps_running(params, monkeypatch):
     import collections
     from agv_aruco.imaging import ImageError
     logged = []
-    monkeypatch.setattr(ros_node.rospy, "logwarn_throttle", lambda period, text: logged.append((period, text)))
+    monkeypatch.setattr(ros_node.rospy, "logwarn", lambda text: logged.append((params.timing.log_throttle_s, text)))
+    monkeypatch.setattr(ros_node.rospy, "get_time", lambda: 0.0)
     node = object.__new__(ros_node.ArucoNode)
     node.params, node.counts, node.refused = params, collections.Counter(), collections.Counter()
-    node.health = ros_node.diagnostics.NodeHealth(lambda: 0.0)
+    node.health, node.warned = ros_node.diagnostics.NodeHealth(lambda: 0.0), {}
     errors = iter([np.linalg.LinAlgError("SVD did not converge"), ImageError("bad size"), KeyError("x")])
 
     def failing(msg):
@@ -58,5 +59,7 @@ def test_on_image_counts_any_exception_and_keeps_running(params, monkeypatch):
     for _ in range(3):
         node.on_image(None)
     assert node.counts == {"internal_error": 2, "bad_image": 1} == node.refused   # refused inputs: WARN
-    assert len(logged) == 3 and all(period == params.timing.log_throttle_s for period, _ in logged)
-    assert "LinAlgError: SVD did not converge" in logged[0][1]
+    # throttled per reason: the second internal_error within log_throttle_s is counted, not logged;
+    # the bad_image in between is logged (one kind of bad input does not hide another)
+    assert len(logged) == 2
+    assert "LinAlgError: SVD did not converge" in logged[0][1] and "bad_image" in logged[1][1]

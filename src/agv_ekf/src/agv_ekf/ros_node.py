@@ -11,6 +11,7 @@ Parameters: private ones from config/ekf.yaml; `robot` (robot.yaml), `robot_id`,
 """
 import math
 import threading
+import time
 
 import diagnostic_updater
 import numpy as np
@@ -71,6 +72,7 @@ class EkfNode:
         self.lock = threading.Lock()
         self.last_published_s = None
         self.last_clock_s = None
+        self.log_limiter = plausibility.Rejections(rospy.logwarn, time.monotonic, self.params.log_throttle_s)
         self.odom_pub = rospy.Publisher("ekf/odom", Odometry, queue_size=10)
         self.tf = tf2_ros.TransformBroadcaster()
         self.health = diagnostics.NodeHealth(rospy.get_time, {"wheel_ticks": 0.5})
@@ -89,9 +91,10 @@ class EkfNode:
     # ------------------------------------------------------------------ callbacks
 
     def warn(self, what, detail):
-        """A rejected input: WARN, throttled per input (docs/DEVELOPING.md, log levels)."""
-        rospy.logwarn_throttle(self.params.log_throttle_s, "ekf: %s rejected (%s); %d inputs rejected so far"
-                               % (what, detail, self.pipeline.rejection_count()))
+        """A rejected input: WARN, at most once per input and reason every log_throttle_s (docs/DEVELOPING.md,
+        log levels); the counts are the pipeline's (diagnostics)."""
+        reason, _, rest = str(detail).partition(": ")
+        self.log_limiter.reject("ekf: " + what, reason, rest or reason)
 
     def warn_recovery(self, landmark_id, consensus, pose_before):
         """Every recovery is logged (they need >= recovery_min_fixes fixes each, so they cannot flood)."""
