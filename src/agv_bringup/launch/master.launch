@@ -20,6 +20,7 @@
   <arg name="mocap_server" default="192.168.1.100" doc="mocap:=vrpn: the Motive PC's address"/>
   <arg name="duration" default="0" doc="end the run after this many s (0: the scenario's duration_s)"/>
   <arg name="timed" default="false" doc="true: end the whole launch after duration (the start node is required)"/>
+  <arg name="diagnostics" default="false" doc="true: run diagnostic_aggregator with config/diagnostics_aggregator.yaml (/diagnostics_agg for rqt_robot_monitor); a clear error if that package is not installed"/>
 
   <rosparam command="load" file="$(arg scenario_file)" ns="/scenario"/>
   <param name="/rosout_disable_topics_generation" value="false"/>   <!-- why: robot.launch -->
@@ -35,6 +36,9 @@
     <rosparam command="load" file="$(find agv_bringup)/config/markers.yaml"/>
   </node>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(arg rviz_config)" respawn="false"/>
+  <node if="$(arg diagnostics)" pkg="agv_bringup" type="diagnostics_aggregator" name="diagnostic_aggregator" output="screen" respawn="false">
+    <rosparam command="load" file="$(find agv_bringup)/config/diagnostics_aggregator.yaml"/>
+  </node>
   <include if="$(arg record)" file="$(find agv_bringup)/launch/record.launch">
     <arg name="bag" value="$(arg bag)"/><arg name="topics_regex" value="$(arg topics_regex)"/>
   </include>
