@@ -67,6 +67,7 @@ class Host:
         self.topics, self.params_asked, self.logs = {}, [], []
         self.joints = []     # (host wall time of arrival, sensor_msgs/JointState)
         self.clock_offset_s = 1000.0    # the host's clock, as sent in time replies: wall time + this
+        self.reply_delays = []          # per time reply: its send time - the previous read's return (s)
 
     @property
     def angles(self):
@@ -74,14 +75,19 @@ class Host:
 
     def pump(self, seconds, param_value=2.0):
         end = time.time() + seconds
+        last_return = time.time()
         while time.time() < end:
-            for tid, payload in self.parser.feed(self.ser.read(max(1, self.ser.in_waiting)), time.time()):
+            data = self.ser.read(max(1, self.ser.in_waiting))
+            previous_return, last_return = last_return, time.time()
+            for tid, payload in self.parser.feed(data, time.time()):
                 if tid in (rp.ID_PUBLISHER, rp.ID_SUBSCRIBER):
                     info = rp.TopicInfo.decode(payload)
                     self.topics[info.topic_name] = (tid, info)
                 elif tid == rp.ID_TIME:
                     host_now = time.time() + self.clock_offset_s
                     self.ser.write(rp.frame(rp.ID_TIME, rp.encode_time(int(host_now), int(host_now % 1.0 * 1e9))))
+                    # the request reached the pty after the previous read took its bytes: at most this late
+                    self.reply_delays.append(host_now - self.clock_offset_s - previous_return)
                 elif tid == rp.ID_PARAMETER_REQUEST:
                     self.params_asked.append(rp.decode_param_request(payload))
                     self.ser.write(rp.frame(rp.ID_PARAMETER_REQUEST, rp.encode_param_response(param_value)))
@@ -96,11 +102,15 @@ class Host:
 def check_joint_stamps(host):
     """Each JointState is stamped with nh.now(): the host's clock from rosserial's time sync (wall time +
     clock_offset_s here), taken when the servo answered, so a little before the message arrives (the
-    harness runs in real time); consecutive stamps 20 ms apart (PUBLISH_PERIOD_MS)."""
+    harness runs in real time); consecutive stamps 20 ms apart (PUBLISH_PERIOD_MS). ros_lib adds the whole
+    request-reply delay to the host's time, so the device's clock runs ahead of the host's by the
+    request's way up, which includes the time the request waited for this (possibly starved) host: a
+    stamp may follow its arrival by at most that (measured per reply, ``reply_delays``) + 5 ms."""
     assert all(list(js.name) == ["platform_joint"] and len(js.position) == 1 for _, js in host.joints)
     synced = host.joints[len(host.joints) // 4:]          # well after the first time reply
     lags = [arrival + host.clock_offset_s - js.header.stamp.to_sec() for arrival, js in synced]
-    assert -0.005 < min(lags) and sorted(lags)[len(lags) // 2] < 0.05, (min(lags), max(lags))
+    ahead_s = max(host.reply_delays) + 0.005
+    assert -ahead_s < min(lags) and sorted(lags)[len(lags) // 2] < 0.05, (min(lags), max(lags), ahead_s)
     steps = [b.header.stamp.to_sec() - a.header.stamp.to_sec() for (_, a), (_, b) in zip(synced, synced[1:])]
     assert sorted(steps)[len(steps) // 2] == pytest.approx(0.020, abs=0.003) and min(steps) > 0.0
 
