@@ -28,6 +28,8 @@
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>diagnostic_updater</exec_depend>   <!-- /diagnostics of start, driver_watchdog, base_adapter -->
+  <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <test_depend>rostest</test_depend>

@@ -6,4 +6,5 @@ topics:                      # relative to the robot's namespace /robotN (INTERF
   - wheel_ticks                  # base driver, or agv_bringup/base_adapter (base:=joint_state|odometry)
   - platform/joint_states        # platform firmware through the rosserial bridge
 timeout_s: 5.0               # a topic silent this long after launch (or after its last message) is reported, s
+                             # (on /rosout and as ERROR naming it on /diagnostics)
 repeat_s: 30.0               # the error is repeated this often while the topic stays silent, s

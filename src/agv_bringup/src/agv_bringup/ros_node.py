@@ -11,11 +11,19 @@ Small nodes, one ``main(kind)``:
 - ``base_adapter``: a lab base driver's JointState or Odometry -> ``wheel_ticks`` (agv_bringup.base_adapter).
 - ``markers``: ``/viz/markers`` (visualization_msgs/MarkerArray) for rviz: APF activation
   circles, EKF / ground-truth / virtual paths, virtual robots, detected devices.
+
+``start``, ``watchdog`` and ``base_adapter`` report on /diagnostics through diagnostic_updater
+(agv_common.diagnostics, every ``DIAGNOSTICS_PERIOD_S``): ``start_tool: readiness`` (WARN with who is not
+ready while it waits, OK once the start is out), ``robotN/driver_watchdog: drivers`` (each driver topic's
+rate and age; ERROR naming every topic silent for ``timeout_s``), ``robotN/base_adapter: base`` (input
+and ``wheel_ticks`` rates, rejections by reason; WARN when the base input is silent for ``max_gap_s``).
 """
+import collections
 import math
 import sys
 import time
 
+import diagnostic_updater
 import rospy
 from geometry_msgs.msg import Point, PoseStamped
 from nav_msgs.msg import Odometry
@@ -24,12 +32,31 @@ from std_msgs.msg import ColorRGBA
 from std_msgs.msg import Time as TimeMsg
 from visualization_msgs.msg import Marker, MarkerArray
 
-from agv_common import config
+from agv_common import config, diagnostics
 from agv_common.transforms import quaternion_from_yaw, yaw_from_quaternion
 
 from agv_bringup import base_adapter, launch_gen, progress, readiness, viz
 
 from agv_msgs.msg import DeviceDetectionArray, WheelTicks
+
+
+DIAGNOSTICS_PERIOD_S = 1.0    # /diagnostics of the start tool, the watchdog and the base adapter, s
+
+
+def _updater(hardware_id, task, callback):
+    """A diagnostic_updater publishing ``task`` every DIAGNOSTICS_PERIOD_S (the pattern of every node)."""
+    updater = diagnostic_updater.Updater()
+    updater.setHardwareID(hardware_id)
+    updater.add(task, callback)
+    rospy.Timer(rospy.Duration.from_sec(DIAGNOSTICS_PERIOD_S), lambda _e: updater.force_update())
+    return updater
+
+
+def _fill(stat, report):
+    stat.summary(report.level, report.message)
+    for key, value in report.values:
+        stat.add(key, value)
+    return stat
 
 
 def _param(name, where):
@@ -131,12 +158,39 @@ class StartTool:
         self.scenario = config.scenario_from_dict(_param("/scenario", "scenario YAML (master.launch)"))
         self.robot_ids = [r.id for r in self.scenario.robots]
         self.latest = {}                  # robot id -> (stamp_s, (sigma_x, sigma_y, sigma_yaw))
+        self.problems = None              # robot id -> why not ready (None: not checked yet, {}: started)
+        self.started_for = None           # the start time published, s
+        self.health = diagnostics.NodeHealth(rospy.get_time, {self._topic(rid): self.params.max_age_s
+                                                              for rid in self.robot_ids})
         self.pub = rospy.Publisher(START_TOPIC, TimeMsg, queue_size=1, latch=True)
-        self.subs = [rospy.Subscriber("/%s/ekf/odom" % config.robot_name(rid), Odometry, self.on_odom, rid,
+        self.subs = [rospy.Subscriber(self._topic(rid), Odometry, self.on_odom, rid,
                                       queue_size=1) for rid in self.robot_ids]
+        self.updater = _updater("lab", "readiness", self.diagnose)
+
+    @staticmethod
+    def _topic(rid):
+        return "/%s/ekf/odom" % config.robot_name(rid)
 
     def on_odom(self, msg, rid):
+        self.health.received(self._topic(rid))
         self.latest[rid] = (msg.header.stamp.to_sec(), readiness.pose_std(msg.pose.covariance))
+
+    def diagnose(self, stat):
+        """diagnostic_updater task: WARN naming who is not ready while waiting, OK once the start is out."""
+        report = self.health.report()
+        report.add("robots", " ".join(config.robot_name(r) for r in self.robot_ids))
+        if self.started_for is not None:    # OK, or WARN when a robot's ekf/odom went stale since
+            done = "start published for t=%.2f s" % self.started_for
+            report.message = done if report.level == diagnostics.OK else done + "; " + report.message
+            report.add("start_time_s", self.started_for)
+        else:
+            problems = self.problems or {}
+            for rid in self.robot_ids:
+                report.add(config.robot_name(rid), problems.get(rid, "ready") if self.problems is not None
+                           else "not checked yet")
+            report.worse(diagnostics.WARN, "waiting: " + ("; ".join(
+                "%s %s" % (config.robot_name(r), why) for r, why in sorted(problems.items())) or "not checked yet"))
+        return _fill(stat, report)
 
     def run(self):
         rospy.loginfo("start: waiting until robots %s of scenario %s are alive and localized", self.robot_ids,
@@ -145,9 +199,12 @@ class StartTool:
         while not rospy.is_shutdown():
             now = rospy.Time.now()
             problems = readiness.team_problems(self.latest, self.robot_ids, now.to_sec(), self.params)
+            self.problems = problems
             if not problems:
                 start = now + rospy.Duration.from_sec(self.lead_s)
                 self.pub.publish(TimeMsg(data=start))
+                self.started_for = start.to_sec()
+                self.updater.force_update()
                 rospy.loginfo("start: every robot localized; /experiment/start published for t=%.2f s (latched; "
                               "keep this tool running, Ctrl-C ends it)", start.to_sec())
                 rospy.spin()
@@ -190,13 +247,32 @@ class WatchdogNode:
         if not isinstance(topics, list) or not topics or not all(isinstance(t, str) for t in topics):
             raise config.ConfigError("watchdog.topics must be a non-empty list of topic names, got %r" % (topics,))
         self.last = {rospy.resolve_name(t): None for t in topics}     # topic -> wall time of its last message
+        self.names = dict(zip(self.last, topics))                    # resolved -> as configured (relative)
         self.reported = {t: None for t in self.last}
         self.t0 = time.monotonic()
         self.rejected = 0
+        self.health = diagnostics.NodeHealth(rospy.get_time, {t: self.timeout_s for t in topics})
         self.subs = [rospy.Subscriber(t, rospy.AnyMsg, self.on_msg, t, queue_size=1) for t in self.last]
         self.timer = rospy.Timer(rospy.Duration.from_sec(0.5), self.on_timer)
+        self.updater = _updater(rospy.get_namespace().strip("/") or "robot", "drivers", self.diagnose)
+
+    def silent(self):
+        """{topic as configured: silent s} of the topics silent for timeout_s (wall clock)."""
+        now = time.monotonic()
+        ages = {self.names[t]: now - (last if last is not None else self.t0) for t, last in self.last.items()}
+        return {t: a for t, a in ages.items() if a >= self.timeout_s}
+
+    def diagnose(self, stat):
+        """diagnostic_updater task: each driver topic's rate and age; ERROR naming the silent ones."""
+        report = self.health.report()
+        silent = self.silent()
+        if silent:
+            report.worse(diagnostics.ERROR, "no message for %.0f s on %s: is its driver running?" % (
+                self.timeout_s, ", ".join(sorted(silent))))
+        return _fill(stat, report)
 
     def on_msg(self, _msg, topic):
+        self.health.received(self.names[topic])
         if self.reported[topic] is not None:
             rospy.loginfo("watchdog: %s is publishing now", topic)
             self.reported[topic] = None
@@ -226,7 +302,12 @@ class BaseAdapterNode:
         self.throttle_s = config._positive(p, "log_throttle_s", "base_adapter")
         self.input = str(config._get(p, "input", "base_adapter"))
         self.rejected = 0
+        self.reasons = collections.Counter()       # rejected inputs by kind, for /diagnostics
         self.pub = rospy.Publisher("wheel_ticks", WheelTicks, queue_size=10)
+        self.in_topic = {"joint_state": "base/joint_states", "odometry": "base/odom"}.get(self.input)
+        if self.in_topic is not None:
+            self.health = diagnostics.NodeHealth(rospy.get_time, {
+                self.in_topic: config._positive(p, "max_gap_s", "base_adapter")})
         if self.input == "joint_state":
             self.joints = (str(config._get(p, "left_joint", "base_adapter")),
                            str(config._get(p, "right_joint", "base_adapter")))
@@ -238,23 +319,33 @@ class BaseAdapterNode:
             self.sub = rospy.Subscriber("base/odom", Odometry, self.on_odometry, queue_size=10)
         else:
             raise config.ConfigError("base_adapter.input must be joint_state or odometry, got %r" % self.input)
+        self.updater = _updater(rospy.get_namespace().strip("/") or "robot", "base", self.diagnose)
 
-    def reject(self, reason):
+    def reject(self, reason, kind):
         self.rejected += 1
+        self.reasons["rejected_" + kind] += 1
         rospy.logwarn_throttle(self.throttle_s, "base_adapter: %s; %d rejected so far", reason, self.rejected)
 
+    def diagnose(self, stat):
+        """diagnostic_updater task: input and wheel_ticks rates, rejections by kind, stale base input."""
+        report = self.health.report(dict(self.reasons))
+        report.add("input", self.in_topic)
+        return _fill(stat, report)
+
     def on_joint_state(self, msg):
+        self.health.received(self.in_topic)
         wheels = base_adapter.joint_positions(msg.name, msg.position, *self.joints)
         if isinstance(wheels, str):
-            self.reject(wheels)
+            self.reject(wheels, "joint_state")
             return
         self.publish(msg.header.stamp, *wheels)
 
     def on_odometry(self, msg):
+        self.health.received(self.in_topic)
         t = msg.twist.twist
         reason = self.integrator.step(msg.header.stamp.to_sec(), t.linear.x, t.angular.z)
         if reason is not None:
-            self.reject(reason)
+            self.reject(reason, "odometry")
             return
         self.publish(msg.header.stamp, self.integrator.left_rad, self.integrator.right_rad)
 
@@ -263,6 +354,7 @@ class BaseAdapterNode:
                          right=base_adapter.ticks_from_angle(right_rad, self.ticks_per_rev))
         msg.header.stamp = stamp if not stamp.is_zero() else rospy.Time.now()
         self.pub.publish(msg)
+        self.health.sent("wheel_ticks")
 
 
 # ----------------------------------------------------------------------------- markers
