@@ -38,6 +38,16 @@ analyzers:
         path: Control           # agv_apf_control
         contains: [': tracking']
         timeout: 5.0
+      drivers:
+        type: diagnostic_aggregator/GenericAnalyzer
+        path: Drivers           # agv_bringup driver_watchdog (real robot's driver topics), base_adapter
+        contains: [': watchdog', ': base']
+        timeout: 5.0
+      start:
+        type: diagnostic_aggregator/GenericAnalyzer
+        path: Start             # agv_bringup start tool on the lab PC: who is not ready yet
+        contains: [': readiness']
+        timeout: 5.0
       simulator:
         type: diagnostic_aggregator/GenericAnalyzer
         path: Simulator         # agv_sim world node (simulation only)

@@ -14,7 +14,7 @@ Small nodes, one ``main(kind)``:
 
 ``start``, ``watchdog`` and ``base_adapter`` report on /diagnostics through diagnostic_updater
 (agv_common.diagnostics, every ``DIAGNOSTICS_PERIOD_S``): ``start_tool: readiness`` (WARN with who is not
-ready while it waits, OK once the start is out), ``robotN/driver_watchdog: drivers`` (each driver topic's
+ready while it waits, OK once the start is out), ``robotN/driver_watchdog: watchdog`` (each driver topic's
 rate and age; ERROR naming every topic silent for ``timeout_s``), ``robotN/base_adapter: base`` (input
 and ``wheel_ticks`` rates, rejections by reason; WARN when the base input is silent for ``max_gap_s``).
 """
@@ -43,11 +43,10 @@ from agv_msgs.msg import DeviceDetectionArray, WheelTicks
 DIAGNOSTICS_PERIOD_S = 1.0    # /diagnostics of the start tool, the watchdog and the base adapter, s
 
 
-def _updater(hardware_id, task, callback):
-    """A diagnostic_updater publishing ``task`` every DIAGNOSTICS_PERIOD_S (the pattern of every node)."""
+def _updater(hardware_id):
+    """A diagnostic_updater forced every DIAGNOSTICS_PERIOD_S (the pattern of every node); add its task."""
     updater = diagnostic_updater.Updater()
     updater.setHardwareID(hardware_id)
-    updater.add(task, callback)
     rospy.Timer(rospy.Duration.from_sec(DIAGNOSTICS_PERIOD_S), lambda _e: updater.force_update())
     return updater
 
@@ -165,7 +164,8 @@ class StartTool:
         self.pub = rospy.Publisher(START_TOPIC, TimeMsg, queue_size=1, latch=True)
         self.subs = [rospy.Subscriber(self._topic(rid), Odometry, self.on_odom, rid,
                                       queue_size=1) for rid in self.robot_ids]
-        self.updater = _updater("lab", "readiness", self.diagnose)
+        self.updater = _updater("lab")
+        self.updater.add("readiness", self.diagnose)
 
     @staticmethod
     def _topic(rid):
@@ -254,7 +254,8 @@ class WatchdogNode:
         self.health = diagnostics.NodeHealth(rospy.get_time, {t: self.timeout_s for t in topics})
         self.subs = [rospy.Subscriber(t, rospy.AnyMsg, self.on_msg, t, queue_size=1) for t in self.last]
         self.timer = rospy.Timer(rospy.Duration.from_sec(0.5), self.on_timer)
-        self.updater = _updater(rospy.get_namespace().strip("/") or "robot", "drivers", self.diagnose)
+        self.updater = _updater(rospy.get_namespace().strip("/") or "robot")
+        self.updater.add("watchdog", self.diagnose)
 
     def silent(self):
         """{topic as configured: silent s} of the topics silent for timeout_s (wall clock)."""
@@ -319,7 +320,8 @@ class BaseAdapterNode:
             self.sub = rospy.Subscriber("base/odom", Odometry, self.on_odometry, queue_size=10)
         else:
             raise config.ConfigError("base_adapter.input must be joint_state or odometry, got %r" % self.input)
-        self.updater = _updater(rospy.get_namespace().strip("/") or "robot", "base", self.diagnose)
+        self.updater = _updater(rospy.get_namespace().strip("/") or "robot")
+        self.updater.add("base", self.diagnose)
 
     def reject(self, reason, kind):
         self.rejected += 1

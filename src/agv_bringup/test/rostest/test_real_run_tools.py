@@ -110,7 +110,7 @@ class RealRunTools(unittest.TestCase):
                 break
             time.sleep(0.2)
         self.assertTrue(all(any(t in e for e in errors) for t in wanted), errors)
-        st = self.wait_status("robot1/driver_watchdog: drivers", lambda st: st.level == st.ERROR)
+        st = self.wait_status("robot1/driver_watchdog: watchdog", lambda st: st.level == st.ERROR)
         self.assertIsNotNone(st, "no ERROR from the watchdog on /diagnostics")
         for topic in ("camera/color/image_raw", "wheel_ticks", "platform/joint_states"):
             self.assertIn(topic, st.message)
