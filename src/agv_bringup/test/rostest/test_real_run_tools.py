@@ -101,6 +101,19 @@ class RealRunTools(unittest.TestCase):
         self.assertIn("robot%d not localized" % self.ids[1], text)
         self.assertIn("robot%d no ekf/odom yet" % self.ids[-1], text)
 
+    def test_stop_tool_latches_the_stop(self):
+        """``rosrun agv_bringup stop``: /experiment/stop latched, so a controller (re)started later gets it
+        too (the controllers' zero-and-hold is agv_apf_control's control_node rostest)."""
+        stops = []
+        sub = rospy.Subscriber("/experiment/stop", TimeMsg, lambda m: stops.append((rospy.Time.now(), m.data)))
+        deadline = time.monotonic() + 20.0
+        while not stops and time.monotonic() < deadline:
+            time.sleep(0.05)
+        self.assertTrue(stops, "no latched /experiment/stop from the stop tool")
+        received, stamp = stops[0]
+        self.assertLessEqual(stamp, received)
+        self.assertEqual(sub.impl.connections[0].header["callerid"], "/stop_tool")
+
     def test_watchdog_names_each_silent_driver_topic(self):
         deadline = time.monotonic() + 10.0
         wanted = {"/robot1/camera/color/image_raw", "/robot1/wheel_ticks", "/robot1/platform/joint_states"}
