@@ -77,10 +77,12 @@ recovery_max_heading_spread_rad: 0.1   # rad, > 0
 # Who may publish the robot's sensor data (caller ids, the ROS node names; relative names are in
 # the robot's namespace; [] = any publisher). ROS 1 lets any node publish on any topic; readings
 # of another publisher are refused and counted (ticks_rejected_wrong_source,
-# joint_states_rejected_wrong_source). robot.launch sets them for the simulator ([hardware]) and
-# the platform bridge ([serial_node]); a real robot's base driver is the lab's (drivers_launch).
+# joint_states_rejected_wrong_source, landmark_rejected_wrong_source). robot.launch sets them for
+# the simulator ([hardware]), the platform bridge ([serial_node]) and the vision ([aruco]); a real
+# robot's base driver is the lab's (drivers_launch).
 wheel_ticks_publishers: []
 joint_states_publishers: []
+landmarks_publishers: []
 
 # Out-of-sequence measurements: how much history is kept (s). A landmark stamped up to this long
 # before the newest measurement is inserted at its stamp and every later update is re-applied;

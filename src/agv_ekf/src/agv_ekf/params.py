@@ -50,6 +50,7 @@ class EkfParams:
     servo_confirm_tolerance_rad: float
     wheel_ticks_publishers: Tuple[str, ...]
     joint_states_publishers: Tuple[str, ...]
+    landmarks_publishers: Tuple[str, ...]
     history_s: float
     tick_jump_margin: float
     tick_jump_slack_ticks: int
@@ -146,6 +147,7 @@ def ekf_params_from_dict(d):
         servo_confirm_tolerance_rad=_number(d, "servo_confirm_tolerance_rad"),
         wheel_ticks_publishers=_names(d, "wheel_ticks_publishers"),
         joint_states_publishers=_names(d, "joint_states_publishers"),
+        landmarks_publishers=_names(d, "landmarks_publishers"),
         history_s=_number(d, "history_s"),
         tick_jump_margin=_number(d, "tick_jump_margin"),
         tick_jump_slack_ticks=int(slack),

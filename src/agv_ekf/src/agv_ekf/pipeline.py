@@ -13,7 +13,9 @@ arena plus its margin, or with a quaternion that is not a unit, upright one, is 
 counted by reason (``ticks_rejected_stamp_future``, ``set_pose_rejected_outside_arena``, ...).
 
 Sources: wheel_ticks from a publisher that is not one of ``wheel_ticks_sources`` (the caller ids
-the node passes; empty: any) are refused (``ticks_rejected_wrong_source``). Ticks and servo
+the node passes; empty: any) are refused (``ticks_rejected_wrong_source``), landmark fixes of one
+outside ``landmarks_sources`` too (``landmark_rejected_wrong_source``: forged fixes of two
+landmarks that agree would otherwise outvote the filter through the lock-out recovery). Ticks and servo
 readings stamped ahead of the node's clock beyond the future tolerance but within ``future_hold_s``
 are held and processed when the clock reaches them (``plausibility.FutureHold``); ``due(now_s)``
 releases them (the node calls it on a timer).
@@ -61,7 +63,7 @@ class EkfPipeline:
     """Ticks and landmark fixes in; fused pose, odom pose and map->odom out."""
 
     def __init__(self, params, drive, initial_pose=None, landmark_ids=None, bounds=None, wheel_ticks_sources=(),
-                 joint_states_sources=()):
+                 joint_states_sources=(), landmarks_sources=()):
         """``bounds``: agv_common.plausibility.Bounds of this robot (None: no arena check, default tolerances);
         ``*_sources``: absolute node names allowed to publish them (empty: any)."""
         if params.init_from == "scenario" and initial_pose is None:
@@ -74,6 +76,7 @@ class EkfPipeline:
         self.tolerances = bounds.tolerances if bounds is not None else plausibility.Tolerances()
         self.wheel_ticks_sources = frozenset(wheel_ticks_sources)
         self.joint_states_sources = frozenset(joint_states_sources)
+        self.landmarks_sources = frozenset(landmarks_sources)
         self.extra_counters = {"landmark_" + REJECTED_UNKNOWN_ID: 0, "landmark_" + REJECTED_MALFORMED: 0,
                                "set_pose_accepted": 0, "set_pose_rejected": 0, "time_jumps": 0,
                                "ticks_held": 0, "joint_states_accepted": 0, "landmark_servo_confirmed": 0}
@@ -82,7 +85,8 @@ class EkfPipeline:
                               ("joint_states", (plausibility.STAMP_FUTURE, plausibility.STAMP_OLD,
                                                 plausibility.WRONG_SOURCE, plausibility.OUTSIDE_SERVO_RANGE,
                                                 plausibility.TOO_LARGE)),
-                              ("landmark", (plausibility.STAMP_FUTURE, plausibility.STAMP_OLD, plausibility.TOO_LARGE)),
+                              ("landmark", (plausibility.STAMP_FUTURE, plausibility.STAMP_OLD, plausibility.TOO_LARGE,
+                                            plausibility.WRONG_SOURCE)),
                               ("set_pose", (plausibility.OUTSIDE_ARENA, plausibility.BAD_QUATERNION,
                                             plausibility.STAMP_FUTURE, plausibility.STAMP_OLD))):
             self.extra_counters.update({"%s_rejected_%s" % (what, r): 0 for r in reasons})
@@ -185,10 +189,12 @@ class EkfPipeline:
                 self.localizer.add_encoder(interval)
         return result
 
-    def on_landmarks(self, t_s, fixes, frame_id, now_s=None):
-        """All fixes of one image (stamp ``t_s``, frame ``frame_id``, ``now_s``: the node's clock or None);
-        returns one status per fix."""
-        problem = plausibility.size_problem(len(fixes), self.tolerances.max_array_length, "landmark observations")
+    def on_landmarks(self, t_s, fixes, frame_id, now_s=None, caller=None):
+        """All fixes of one image (stamp ``t_s``, frame ``frame_id``, ``now_s``: the node's clock or None,
+        ``caller``: the publisher); returns one status per fix."""
+        problem = plausibility.source_problem(caller, self.landmarks_sources)
+        if problem is None:
+            problem = plausibility.size_problem(len(fixes), self.tolerances.max_array_length, "landmark observations")
         if problem is None and now_s is not None and np.isfinite(t_s):
             problem = plausibility.stamp_problem(t_s, now_s, self.tolerances)
         if problem is not None:

@@ -66,7 +66,8 @@ class EkfNode:
         namespace = rospy.get_namespace()
         self.pipeline = EkfPipeline(self.params, drive_from_robot(hardware), initial_pose, landmark_ids, bounds,
                                     plausibility.resolve_names(self.params.wheel_ticks_publishers, namespace),
-                                    plausibility.resolve_names(self.params.joint_states_publishers, namespace))
+                                    plausibility.resolve_names(self.params.joint_states_publishers, namespace),
+                                    plausibility.resolve_names(self.params.landmarks_publishers, namespace))
         self.odom_frame = self.name + "/odom"
         self.base_frame = self.name + "/base_link"
         self.lock = threading.Lock()
@@ -158,16 +159,17 @@ class EkfNode:
     def on_landmarks(self, msg):
         try:
             self.health.received("aruco/landmarks")
+            caller = getattr(msg, "_connection_header", {}).get("callerid")
             if len(msg.observations) > self.pipeline.tolerances.max_array_length:   # not even converted
                 with self.lock:
-                    self.pipeline.on_landmarks(0.0, msg.observations, "")
+                    self.pipeline.on_landmarks(0.0, msg.observations, "", caller=caller)
                 self.warn("aruco/landmarks", "%d observations in one message" % len(msg.observations))
                 return
             fixes = [LandmarkFix(int(o.landmark_id), (o.robot_pose.x, o.robot_pose.y, o.robot_pose.theta),
                                  tuple(o.covariance)) for o in msg.observations]
             with self.lock:
                 statuses = self.pipeline.on_landmarks(msg.header.stamp.to_sec(), fixes, msg.header.frame_id,
-                                                      now_s=rospy.get_time())
+                                                      now_s=rospy.get_time(), caller=caller)
                 last_recovery = self.pipeline.localizer.last_recovery
             for fix, status in zip(fixes, statuses):
                 if status == RECOVERED:

@@ -261,3 +261,13 @@ def test_fixes_are_servo_confirmed_only_by_the_hardware_feedback_of_a_still_plat
     for k in range(30):
         anyone.on_joint_state(k * DT, 0.3, now_s=k * DT, caller="/robot1/hardware")
     assert not anyone.servo_confirmed(10 * DT)
+
+
+def test_landmark_fixes_of_another_publisher_are_refused_whole():
+    p = EkfPipeline(load_default_params(), DRIVE, START, IDS, BOUNDS, landmarks_sources=("/robot1/aruco",))
+    feed(p, 10, 5, 5)
+    x = p.output().x
+    fix = LandmarkFix(IDS[0], (x[0], x[1], x[2]), COV)
+    assert p.on_landmarks(0.18, [fix, fix], "map", now_s=0.18, caller="/intruder") == ["rejected_wrong_source"] * 2
+    assert p.counters["landmark_rejected_wrong_source"] == 1
+    assert p.on_landmarks(0.18, [fix], "map", now_s=0.18, caller="/robot1/aruco") == [ekf_filter.ACCEPTED]
