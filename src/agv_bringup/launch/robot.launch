@@ -77,10 +77,11 @@
     <node pkg="agv_ekf" type="ekf_node" name="ekf" required="$(arg required)">
       <rosparam command="load" file="$(find agv_ekf)/config/ekf.yaml"/>
       <!-- who may publish the sensor data the EKF trusts (ekf.yaml: [] = any): the simulator's hardware node,
-           the platform bridge (real robot and HIL); a real robot's base driver is the lab's, left open -->
+           the platform bridge (real robot and HIL), this robot's vision; a real robot's base driver is the lab's, left open -->
       <rosparam if="$(arg sim)" param="wheel_ticks_publishers">[hardware]</rosparam>
       <rosparam if="$(eval sim and not hil)" param="joint_states_publishers">[hardware]</rosparam>
       <rosparam if="$(eval hil or not sim)" param="joint_states_publishers">[serial_node]</rosparam>
+      <rosparam param="landmarks_publishers">[aruco]</rosparam>
     </node>
     <node pkg="agv_bt" type="bt_node" name="bt" respawn="$(arg respawn)" respawn_delay="1">
       <rosparam command="load" file="$(find agv_bt)/config/bt.yaml"/>
