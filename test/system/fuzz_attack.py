@@ -12,7 +12,14 @@ long, at the rates of the real publishers):
   +1 s (beyond) and -5 s (older than the age limit), at 2 Hz each;
 - oversized: 20 000 landmark observations, 2 000 device detections, a 4000 x 3000 image with a
   matching camera_info;
-- a second cmd_vel publisher at 3.9 m/s, 30 rad/s (20 Hz).
+- a second cmd_vel publisher at 3.9 m/s, 30 rad/s (20 Hz);
+- plausible forged input from a foreign publisher (the EKF's caller-id checks): wheel_ticks at 50 Hz
+  stamped now, counts the newest real ones plus 40 ticks (fake forward motion below the jump limit);
+  platform/joint_states at 50 Hz 0.6 rad off the real angle (inside the servo range: fixes made with
+  it, or a recovery from one landmark, would turn the heading); aruco/landmarks at 15 Hz, fixes of two
+  landmarks that agree on a pose 0.3 m and 0.5 rad off (they would outvote the filter);
+- cmd_vel_override steps between +0.1 and -0.1 m/s every 0.1 s (an operator's jerky teleop): applied,
+  ramped to the drive's acceleration limit.
 
 Meanwhile it records (ground truth only to score the run): the robot's ekf/odom and
 /vrpn_client_node pose, the cmd_vel of the robot's own control node (by caller id) and of anyone
@@ -31,6 +38,7 @@ from agv_msgs.msg import (DeviceDetection, DeviceDetectionArray, LandmarkObserva
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import CameraInfo, Image, JointState
+from diagnostic_msgs.msg import DiagnosticArray
 from std_msgs.msg import Int32
 
 from agv_common.transforms import yaw_from_quaternion
@@ -39,7 +47,8 @@ from fault_probe import _has_param
 CALLER = "/fuzz_attack"
 STEP_S = 1.5      # simulated s per attack
 ATTACKS = ("set_pose", "platform_angle", "phantom_devices", "ticks_future_within", "ticks_future_beyond",
-           "ticks_past", "oversized_arrays", "oversized_image", "second_cmd_vel")
+           "ticks_past", "oversized_arrays", "oversized_image", "second_cmd_vel", "ticks_foreign",
+           "platform_angle_foreign", "landmarks_foreign", "override_steps")
 
 
 def _yaw(q):
@@ -52,14 +61,18 @@ class Attacker:
         ns = "/robot%d/" % args.robot
         self.ns = ns
         self.control = ns + "control"
-        self.rec = {"odom": [], "truth": [], "cmd_control": [], "cmd_other": [], "contacts": [], "attacks": []}
+        self.rec = {"odom": [], "truth": [], "cmd_control": [], "cmd_other": [], "contacts": [], "attacks": [],
+                    "diagnostics": {}}
         self.last_ticks = None
         self.last_truth = None
+        self.last_angle = None
         rospy.Subscriber(ns + "ekf/odom", Odometry, self.on_odom, queue_size=100)
         rospy.Subscriber("/vrpn_client_node/robot%d/pose" % args.robot, PoseStamped, self.on_truth, queue_size=200)
         rospy.Subscriber(ns + "cmd_vel", Twist, self.on_cmd, queue_size=100)
         rospy.Subscriber(ns + "wheel_ticks", WheelTicks, self.on_ticks, queue_size=100)
         rospy.Subscriber("/sim/contact_count", Int32, self.on_contacts, queue_size=10)
+        rospy.Subscriber(ns + "platform/joint_states", JointState, self.on_angle, queue_size=100)
+        rospy.Subscriber("/diagnostics", DiagnosticArray, self.on_diagnostics, queue_size=50)
         self.pub = {
             "set_pose": rospy.Publisher(ns + "set_pose", PoseWithCovarianceStamped, queue_size=10),
             "angle": rospy.Publisher(ns + "platform/joint_states", JointState, queue_size=50),
@@ -69,6 +82,7 @@ class Attacker:
             "image": rospy.Publisher(ns + "camera/color/image_raw", Image, queue_size=1),
             "info": rospy.Publisher(ns + "camera/color/camera_info", CameraInfo, queue_size=1),
             "cmd": rospy.Publisher(ns + "cmd_vel", Twist, queue_size=10),
+            "override": rospy.Publisher(ns + "cmd_vel_override", Twist, queue_size=10),
         }
 
     # ------------------------------------------------------------------ recording
@@ -96,6 +110,18 @@ class Attacker:
 
     def on_contacts(self, msg):
         self.rec["contacts"].append((self.now(), msg.data))
+
+    def on_angle(self, msg):
+        if msg._connection_header.get("callerid") != CALLER and "platform_joint" in msg.name:
+            self.last_angle = msg.position[list(msg.name).index("platform_joint")]
+
+    def on_diagnostics(self, msg):
+        """The newest status of each of this robot's nodes: {name: {key: value}} (with level, message)."""
+        for st in msg.status:
+            if st.name.startswith(self.ns.strip("/") + "/"):
+                values = {kv.key: kv.value for kv in st.values}
+                values.update(level=st.level, message=st.message)
+                self.rec["diagnostics"][st.name] = values
 
     # ------------------------------------------------------------------ attacks
 
@@ -183,6 +209,39 @@ class Attacker:
             msg = Twist()
             msg.linear.x, msg.angular.z = 3.9, 30.0
             self.pub["cmd"].publish(msg)
+
+    def ticks_foreign(self, k):
+        if self.last_ticks is None:
+            return
+        msg = WheelTicks(left=self.last_ticks.left + 40, right=self.last_ticks.right + 40)
+        msg.header.stamp = rospy.Time.now()
+        msg.header.frame_id = self.last_ticks.header.frame_id
+        self.pub["ticks"].publish(msg)
+
+    def platform_angle_foreign(self, k):
+        if self.last_angle is None:
+            return
+        joint = JointState(name=["platform_joint"], position=[max(-2.5, min(2.5, self.last_angle + 0.6))])
+        joint.header.stamp = rospy.Time.now()
+        self.pub["angle"].publish(joint)
+
+    def landmarks_foreign(self, k):
+        if k % 3 or self.last_truth is None:     # ~15 Hz
+            return
+        x, y, th = self.last_truth
+        lms = LandmarkObservationArray()
+        lms.header.stamp, lms.header.frame_id = rospy.Time.now(), "map"
+        for landmark_id in (1, 2):
+            o = LandmarkObservation(landmark_id=landmark_id, covariance=[1e-5, 0, 0, 0, 1e-5, 0, 0, 0, 1e-5],
+                                    distance=1.5)
+            o.robot_pose.x, o.robot_pose.y, o.robot_pose.theta = x + 0.3, y, th + 0.5
+            lms.observations.append(o)
+        self.pub["landmarks"].publish(lms)
+
+    def override_steps(self, k):
+        msg = Twist()
+        msg.linear.x = 0.1 if (k // 5) % 2 else -0.1
+        self.pub["override"].publish(msg)
 
     # ------------------------------------------------------------------ schedule
 

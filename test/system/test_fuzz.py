@@ -13,7 +13,10 @@ experiment (its own master) while fuzz_attack.py publishes finite-but-absurd inp
 topics (set_pose 1000 km away / zero quaternions, platform angles 1e30, phantom detections stamped
 1e5 s ahead and in the past, wheel ticks stamped within and beyond the future tolerance and older
 than the age limit, 20 000 landmark observations, 2 000 detections, a 4000 x 3000 image, a second
-cmd_vel publisher at 3.9 m/s, 30 rad/s), and asserts that robot 1 keeps localizing and driving
+cmd_vel publisher at 3.9 m/s, 30 rad/s; plausible wheel ticks, in-range platform angles and agreeing
+landmark fixes of two landmarks from a foreign publisher; jerky operator override steps), and
+asserts (the EKF's and the hardware's /diagnostics) that the foreign sensor data were refused by
+caller id and the override ramped to the acceleration limit, and that robot 1 keeps localizing and driving
 sanely during and after: EKF error within 2x its normal value (its RMSE in the 4 s before the
 attacks, floored at 5 mm / 0.5 deg: the normal 1-3 mm is the truth's own scale), every command of
 its control node within the drive limits, the true motion within them too, no contact.
@@ -216,7 +219,7 @@ def _record(summary):
 
 # ----------------------------------------------------------------------------- a running team (issue 20)
 
-TEAM = {"attack_start": 10.0, "attack_end": 23.5, "end": 28.5, "launch_s": 33.0, "wall_limit_s": 480.0}
+TEAM = {"attack_start": 10.0, "attack_end": 29.5, "end": 34.5, "launch_s": 39.0, "wall_limit_s": 600.0}
 ERROR_FLOOR_M, ERROR_FLOOR_RAD = 0.005, math.radians(0.5)
 
 
@@ -326,7 +329,9 @@ def test_absurd_input_into_a_running_team(team_run):
                "control_cmds": len(control), "foreign_cmds": len(rec["cmd_other"]),
                "control_max_v_m_s": max(abs(c[1]) for c in control), "control_max_omega_rad_s":
                max(abs(c[2]) for c in control), "true_max_v_m_s": v_true, "true_max_omega_rad_s": w_true,
-               "contacts": max([c for _, c in rec["contacts"]] or [0]), "attacks": rec["attacks"]}
+               "contacts": max([c for _, c in rec["contacts"]] or [0]), "attacks": rec["attacks"],
+               "ekf_diagnostics": rec["diagnostics"].get("robot1/ekf: estimate", {}),
+               "hardware_diagnostics": rec["diagnostics"].get("robot1/hardware: drive", {})}
     out_dir = os.path.join(ROOT, "results", "faults")
     os.makedirs(out_dir, exist_ok=True)
     with open(os.path.join(out_dir, "fuzz_team.json"), "w") as f:
@@ -345,3 +350,9 @@ def test_absurd_input_into_a_running_team(team_run):
     assert v_true <= figures["control_max_v_m_s"] + 0.05 and w_true <= figures["control_max_omega_rad_s"] + 0.3, (
         "robot 1 moved beyond its control node's commands: " + detail)
     assert figures["contacts"] == 0, "contact: " + detail
+    # the caller-id checks refused the foreign publishers' plausible data; the override was ramped
+    ekf = rec["diagnostics"].get("robot1/ekf: estimate", {})
+    hw = rec["diagnostics"].get("robot1/hardware: drive", {})
+    for key in ("ticks_rejected_wrong_source", "joint_states_rejected_wrong_source", "landmark_rejected_wrong_source"):
+        assert int(ekf.get("rejected/" + key, 0)) > 0, "EKF did not refuse %s: %s %s" % (key, ekf, detail)
+    assert int(hw.get("limited/cmd_vel_override/accel_limited", 0)) > 0, "override not ramped: %s" % hw
