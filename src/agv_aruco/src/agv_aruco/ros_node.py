@@ -79,6 +79,7 @@ class ArucoNode:
         self.pipeline = VisionPipeline(self.params, self.robot_id, self.hardware, self.scenario)
         self.angles = AngleHistory(self.params.timing.angle_history_s)
         self.angles_unstamped = False     # a platform/joint_states without stamp: stamped on arrival (fallback)
+        self.angle_hold = plausibility.FutureHold(tolerances)   # angles stamped ahead of this node's clock
         self.camera_info = None
         self.camera = None        # (key of camera_info's model fields, (K, D, rectifier) or the ImageError)
         self.odom = None          # (stamp s, (x, y, theta))
@@ -117,10 +118,10 @@ class ArucoNode:
     def diagnose(self, stat):
         """diagnostic_updater task (agv_common.diagnostics) plus the frame and detection counts."""
         report = self.health.report(dict(self.refused))
-        for key in ("processed", "dropped_frames"):
+        for key in ("processed", "dropped_frames", "platform_angle_held"):
             report.add(key, self.counts.get(key, 0))
         for key, value in sorted(self.counts.items()):
-            if key not in self.refused and key not in ("processed", "dropped_frames"):
+            if key not in self.refused and key not in ("processed", "dropped_frames", "platform_angle_held"):
                 report.add("detection/" + key, value)
         report.add("method", self.params.method)
         if self.camera is not None and isinstance(self.camera[1], ImageError):
@@ -142,8 +143,13 @@ class ArucoNode:
         unstamped = msg.header.stamp.is_zero()
         stamp = rospy.get_time() if unstamped else msg.header.stamp.to_sec()
         problem = None if isinstance(angle, str) else plausibility.platform_angle_problem(angle, self.bounds)
-        if problem is None and not unstamped:   # one far-future stamp would put every real angle out of order
-            problem = plausibility.stamp_problem(stamp, rospy.get_time(), self.bounds.tolerances)
+        if problem is None and not unstamped:   # one far-future stamp would put every real angle out of order:
+            now = rospy.get_time()              # a reading ahead of this node's (lagging) clock waits for it
+            self.release_angles(now)
+            due_now, problem = self.angle_hold.offer(stamp, now, (stamp, angle))
+            if problem is None and not due_now:
+                self.counts["platform_angle_held"] += 1
+                return
         if problem is not None:   # a finite 1e30 would make every fix agree on a wrong heading (issue 20)
             reason = "platform_angle_" + problem[0]
             self.counts[reason] += 1
@@ -161,6 +167,13 @@ class ArucoNode:
             rospy.logwarn("aruco_node: %s without stamps: stamped on arrival, timing.angle_latency_s %.3f s applies"
                           % (platform_joint.TOPIC, self.params.timing.angle_latency_s))
         self.angles_unstamped = unstamped
+
+    def release_angles(self, now_s):
+        """Add the held platform angles (stamped ahead of the clock on arrival) that the clock has passed."""
+        for stamp, angle in self.angle_hold.due(now_s):
+            if not self.angles.add(stamp, angle):
+                self.counts["bad_platform_angle"] += 1
+                self.refused["bad_platform_angle"] += 1
 
     def on_odom(self, msg):
         self.health.received("ekf/odom")
@@ -238,6 +251,7 @@ class ArucoNode:
             gray = rectifier.apply(gray)
         timing = self.params.timing
         t_image = rospy.get_time() if stamp == 0.0 else stamp
+        self.release_angles(rospy.get_time())
         theta_p = self.angles.at(t_image, timing.angle_max_gap_s)
         if theta_p is None:
             self.reject("no_platform_angle", "no %s near the image stamp %.3f" % (platform_joint.TOPIC, stamp))

@@ -222,9 +222,10 @@ class FutureHold:
 
     ``offer(stamp_s, now_s, item)`` returns (now, problem): ``now`` True when the item is to be
     processed at once (at most ``future_tolerance_s`` ahead and nothing held before it, so the
-    stream stays in stamp order), False when it is held; ``problem`` when it is refused (beyond
-    ``future_hold_s``, or ``max_items`` already held). ``due(now_s)`` returns the held items whose
-    stamp the clock has passed, in stamp order (call it before each new reading and on a timer).
+    stream stays in stamp order), False when it is held; ``problem`` when it is refused
+    (beyond ``future_hold_s``, older than ``max_age_s``, or ``max_items`` already held).
+    ``due(now_s)`` returns the held items whose stamp the clock has passed, in stamp order (call it
+    before each new reading and on a timer).
     A forged reading within the hold is processed at its stamp among the real ones: it costs what
     one glitched reading costs, and never makes the real readings before it out of order.
     """
@@ -246,6 +247,8 @@ class FutureHold:
 
     def offer(self, stamp_s, now_s, item):
         ahead = stamp_s - now_s
+        if -ahead > self.tolerances.max_age_s:
+            return False, stamp_problem(stamp_s, now_s, self.tolerances)
         if ahead <= self.tolerances.future_tolerance_s and not (self._held and self._held[0][0] <= stamp_s):
             return True, None
         if ahead > self.tolerances.future_hold_s:

@@ -90,3 +90,31 @@ def test_rejections_are_counted_by_reason_and_logged_throttled():
     now[0] = 6.0
     r.reject("set_pose", pl.OUTSIDE_ARENA, "far")
     assert len(lines) == 3 and r.total() == 12
+
+
+def test_future_hold_keeps_order_and_releases_when_the_clock_passes():
+    tol = pl.Tolerances(future_tolerance_s=0.05, future_hold_s=0.25, max_age_s=1.0)
+    hold = pl.FutureHold(tol, max_items=3)
+    assert hold.offer(10.00, 10.0, "a") == (True, None)            # within the tolerance: now
+    assert hold.offer(10.10, 10.0, "b") == (False, None)           # 0.1 s ahead: held
+    assert hold.offer(10.04, 10.0, "c") == (True, None)            # before the held one: still now
+    assert hold.offer(10.12, 10.0, "d") == (False, None)           # after a held one: held (order)
+    assert hold.offer(10.30, 10.0, "e")[1][0] == pl.STAMP_FUTURE   # beyond the hold: refused
+    assert hold.offer(8.90, 10.0, "f")[1][0] == pl.STAMP_OLD
+    assert hold.due(10.10) == []                                   # the clock has not passed 10.10 yet
+    assert hold.due(10.11) == ["b"] and len(hold) == 1
+    assert hold.due(10.2) == ["d"] and len(hold) == 0
+    for k in range(3):
+        hold.offer(10.3 + 0.01 * k, 10.2, k)
+    assert hold.offer(10.4, 10.2, "full")[1][0] == pl.TOO_LARGE    # bounded memory
+
+
+def test_limit_acceleration_keeps_the_curvature_and_the_wheel_limit():
+    robot = config.load_robot(config.default_paths()["robot"])
+    bounds = pl.bounds_from(robot, None)
+    v, w, limited = pl.limit_acceleration(0.25, 1.0, (0.0, 0.0), 0.05, bounds)
+    assert limited and w == pytest.approx(4.0 * v)
+    half = 0.5 * robot.drive.wheel_separation_m
+    assert max(abs(v - w * half), abs(v + w * half)) == pytest.approx(robot.drive.max_wheel_accel_m_s2 * 0.05)
+    assert pl.limit_acceleration(0.01, 0.0, (0.0, 0.0), 0.05, bounds) == (0.01, 0.0, False)
+    assert pl.limit_acceleration(0.25, 0.0, None, 0.05, bounds) == (0.25, 0.0, False)
