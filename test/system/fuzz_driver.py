@@ -255,7 +255,7 @@ def main():
     inputs = robot_inputs(ns)[key]
     per_topic = max(MIN_PER_TOPIC, total // len(inputs))
     pubs = {t: rospy.Publisher(t, cls, queue_size=200, latch=False) for t, cls in inputs}
-    diag = EkfDiagnostics("robot1/ekf") if key == "ekf" else None
+    diag = EkfDiagnostics("robot1/ekf: estimate") if key == "ekf" else None
     t0 = time.monotonic()
     connect(pubs)
     t1 = time.monotonic()

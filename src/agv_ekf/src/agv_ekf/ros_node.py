@@ -246,7 +246,7 @@ class EkfNode:
             report.add("std_x_m", math.sqrt(output.P[X, X]))
             report.add("std_y_m", math.sqrt(output.P[Y, Y]))
             report.add("std_theta_rad", math.sqrt(output.P[THETA, THETA]))
-        lockout = "locked out: %d gated-out fixes waiting" % gated_waiting if gated_waiting else "tracking"
+        lockout = "gating: %d gated-out fixes kept for the recovery" % gated_waiting if gated_waiting else "tracking"
         if gated_waiting >= self.params.recovery_min_fixes:
             report.worse(diagnostics.WARN, "gate lock-out: %d fixes gated out, recovery pending" % gated_waiting)
         report.add("lockout_state", lockout)
@@ -254,6 +254,7 @@ class EkfNode:
         report.add("recoveries_servo_confirmed", counters.get("landmark_recovered_servo_confirmed", 0))
         report.add("last_landmark_mahalanobis_sq", mahalanobis)
         report.add("ticks_held_now", held)
+        report.add("rejected_total", sum(diagnostics.rejection_counters(counters).values()))
         for key in ("landmark_accepted", "ticks_accepted", "ticks_held", "set_pose_accepted", "resets",
                     "time_jumps", "landmark_servo_confirmed", "landmark_out_of_sequence"):
             report.add(key, counters.get(key, 0))
