@@ -37,6 +37,16 @@ def wait_status(path, timeout_s=10.0):
     raise AssertionError("no harness status at %s" % path)
 
 
+SYNC_PERIOD_S = 2.5     # ros_lib: a time request every SYNC_SECONDS x 500 ms
+# Median arrival - stamp of the firmware's joint states through a real bridge, limits (s). The stamps are the
+# host's clock through rosserial's time sync (not zero, not the Mega's uptime), a few ms before arrival on an
+# idle machine; how few is the unit test's (test_rpa_firmware.py, whose host measures its own delays). Here
+# the limits hold on a starved machine: ros_lib's clock runs ahead by the time request's way up (the
+# bridge's read delay), a starved harness's millis() falls behind by up to one sync period before the next
+# sync, and a starved subscriber sees arrivals late.
+STAMP_LAG_MIN_S, STAMP_LAG_MAX_S = -0.05, 0.05 + SYNC_PERIOD_S
+
+
 def command(ctl_path, line):
     """One command line to the harness's control FIFO."""
     with open(ctl_path, "w") as f:

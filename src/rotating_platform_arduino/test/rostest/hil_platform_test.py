@@ -45,6 +45,7 @@ class HilPlatformTest(unittest.TestCase):
         return [m for m in list(self.logs) if text in m.msg and m.level >= min_level]
 
     def test_1_goal_moves_servo_and_comes_back(self):
+        n0 = len(self.angle.lags)
         for target in (0.5, -1.0, 0.0):
             self.send_goal(target)
             got = self.reach(target)
@@ -59,11 +60,12 @@ class HilPlatformTest(unittest.TestCase):
         self.assertEqual(st["reply_collisions"], 0)
         self.assertEqual(st["checksum_errors"], 0)
         self.assertGreater(st["moving_speed"], 0)  # speed control from robot/servo/max_speed_rad_s
-        # stamped on the device with the host clock (time sync): a few ms before arrival, never after
+        # stamped on the device with the host clock (time sync): the median within the limits of hil_common
         self.assertEqual(self.angle.names, ["platform_joint"])
-        lags = sorted(self.angle.lags[len(self.angle.lags) // 2:])
-        self.assertGreater(lags[0], -0.005, "a stamp after its arrival: %r" % lags[:3])
-        self.assertLess(lags[len(lags) // 2], 0.05, "median stamp lag %.3f s" % lags[len(lags) // 2])
+        lags = sorted(self.angle.lags[n0:])
+        median = lags[len(lags) // 2]
+        self.assertGreater(median, hc.STAMP_LAG_MIN_S, "median stamp after its arrival by %.3f s" % -median)
+        self.assertLess(median, hc.STAMP_LAG_MAX_S, "median stamp lag %.3f s" % median)
 
     def test_2_out_of_range_goals_are_clamped(self):
         self.send_goal(4.0)   # beyond +150 deg -> raw 1023

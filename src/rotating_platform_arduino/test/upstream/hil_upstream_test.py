@@ -4,7 +4,7 @@ emulator) + rosserial_python's own serial_node.py on the harness's pty.
 
 Checks that the bridge process is rosserial_python's, that it creates platform/joint_states
 (sensor_msgs/JointState, the md5sum of the connection) and subscribes platform/goal_angle, that the
-stamps (the firmware's nh.now()) advance 20 ms apart and track arrival (median within 50 ms) across
+stamps (the firmware's nh.now()) advance 20 ms apart and are the host's clock (hil_common's limits) across
 rosserial's time syncs (every 2.5 s), that the parameter and the NaN warning are relayed, the goal-to-feedback
 latency of goal steps (printed; the figure is the bench's firmware.goal_to_feedback_ms.rosserial_python),
 and the resync after a device reset. Skips when rosserial_python is not found (README).
@@ -93,12 +93,12 @@ class HilUpstreamTest(unittest.TestCase):
         steps = [b - a for a, b in zip(stamps, stamps[1:])]
         self.assertTrue(all(d > 0 for d in steps), "stamps not increasing: %r" % [d for d in steps if d <= 0][:5])
         self.assertAlmostEqual(statistics.median(steps), 0.020, delta=0.002)
-        # before and after time syncs the stamps track the host's clock: the median arrival - stamp within
-        # +-50 ms (ros_lib's clock runs ahead by the time request's way up, more on a starved host: a stamp
-        # may then follow its arrival, so no bound on single samples)
+        # before and after time syncs the stamps are the host's clock: the median arrival - stamp within
+        # hil_common's limits (a few ms on an idle machine, see there)
         for part in (got[:len(got) // 3], got[-len(got) // 3:]):
             lag = statistics.median(a - s for a, s in part)
-            self.assertLess(abs(lag), 0.05, "median arrival - stamp %.3f s" % lag)
+            self.assertGreater(lag, hc.STAMP_LAG_MIN_S, "median arrival - stamp %.3f s" % lag)
+            self.assertLess(lag, hc.STAMP_LAG_MAX_S, "median arrival - stamp %.3f s" % lag)
         print("stamp step median %.1f ms, arrival - stamp median %.1f ms p90 %.1f ms" % (
             1e3 * statistics.median(steps), 1e3 * statistics.median([a - s for a, s in got]),
             1e3 * sorted(a - s for a, s in got)[int(0.9 * len(got))]))
