@@ -90,8 +90,8 @@ def master(tmp_path_factory):
             time.sleep(0.1)
     proxy.setParam("/fuzz", "/use_sim_time", False)
     proxy.setParam("/fuzz", "/scenario", _load("agv_bringup/config/paper_experiment.yaml"))
-    robot = _load("agv_bringup/config/robot.yaml")
-    with open(os.path.join(SRC, "agv_bringup", "urdf", "agv.urdf")) as f:
+    robot = _load("agv_description/config/robot.yaml")
+    with open(os.path.join(SRC, "agv_description", "urdf", "agv.urdf")) as f:
         urdf = f.read()
     for rid in (1, 2, 3, 4):
         proxy.setParam("/fuzz", "/robot%d/robot" % rid, robot)
@@ -308,7 +308,7 @@ def _true_motion(truth, t0_s, t1_s, window_s=0.2):
 
 def test_absurd_input_into_a_running_team(team_run):
     rec = team_run
-    drive = _load("agv_bringup/config/robot.yaml")["drive"]
+    drive = _load("agv_description/config/robot.yaml")["drive"]
     t_a, t_b, t_end = TEAM["attack_start"], TEAM["attack_end"], TEAM["end"]
     names = [name for name, _ in rec["attacks"]]
     import fuzz_attack

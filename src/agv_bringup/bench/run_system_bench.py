@@ -47,6 +47,7 @@ for _pkg in ("agv_aruco", "agv_common", "agv_bringup"):
 import system_cost  # noqa: E402
 
 from agv_bringup import launch_gen  # noqa: E402
+from agv_common import config  # noqa: E402
 from agv_common.config import scenario_from_dict  # noqa: E402
 
 CONFIG = os.path.join(WS, "src", "agv_bringup", "config")
@@ -254,7 +255,7 @@ def run_team(n_robots, args, out_path):
 
 
 def camera_rate_hz():
-    with open(os.path.join(CONFIG, "robot.yaml")) as stream:
+    with open(config.default_paths()["robot"]) as stream:
         return float(yaml.safe_load(stream)["camera"]["rate_hz"])
 
 

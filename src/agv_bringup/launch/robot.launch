@@ -16,7 +16,7 @@
   <arg name="scenario" default="paper_experiment" doc="scenario name: agv_bringup/config/SCENARIO.yaml"/>
   <arg name="scenario_file" default="$(find agv_bringup)/config/$(arg scenario).yaml" doc="scenario YAML path"/>
   <arg name="load_scenario" default="false" doc="with sim:=true only: load the scenario into /scenario (a robot simulated alone; master.launch loads it otherwise)"/>
-  <arg name="robot_config" default="$(find agv_bringup)/config/robot.yaml" doc="hardware YAML loaded into robotN/robot (the robot's own files: nominal or calibrated)"/>
+  <arg name="robot_config" default="$(find agv_description)/config/robot.yaml" doc="hardware YAML loaded into robotN/robot (the robot's own files: nominal or calibrated)"/>
   <arg name="sim_robot_config" default="$(arg robot_config)" doc="sim: the robot.yaml the simulator draws this robot's truth from (nominal numbers + the scenario's imperfections; run_experiment --calibration keeps it nominal while robot_config is calibrated)"/>
   <arg name="sim" doc="required: true = agv_sim hardware node; false = the real robot's drivers"/>
   <arg name="hil" default="false" doc="with sim:=true: the platform firmware in simavr (HIL) instead of the simulated servo"/>
@@ -37,7 +37,7 @@
        down blocks on that request until the link is back (ros/ros_comm#2337; docs/DEPLOYMENT.md).
        false keeps rosout's topic lists, the ROS default. -->
   <param name="/rosout_disable_topics_generation" value="false"/>
-  <include if="$(arg description)" file="$(find agv_bringup)/launch/description.launch"><arg name="robot_id" value="$(arg robot_id)"/></include>
+  <include if="$(arg description)" file="$(find agv_description)/launch/description.launch"><arg name="robot_id" value="$(arg robot_id)"/></include>
 
   <group ns="robot$(arg robot_id)">
     <param name="robot_id" value="$(arg robot_id)" type="int"/>

@@ -1,6 +1,6 @@
 # Private parameters of ekf_node (~key), loaded inside its <node> tag (SPEC Sec. 7).
 # Wheel radius, separation, ticks per revolution and the wheel speed limit come from the robot's
-# hardware parameter `robot` (agv_bringup/config/robot.yaml), not from here.
+# hardware parameter `robot` (agv_description/config/robot.yaml), not from here.
 # State order everywhere: [x, y, theta, v, omega] in m, m, rad, m/s, rad/s (Eq. 24).
 
 # Where the first estimate comes from:

@@ -9,7 +9,7 @@
   <arg name="robot_id" doc="N of the enclosing namespace robotN (1, 2, ...)"/>
   <arg name="servo" default="model" doc="model: simulated AX-12A; external: a real firmware (simavr HIL) publishes platform/joint_states"/>
   <arg name="load_robot_params" default="true" doc="set robot_id and load robot.yaml here (false when bringup already did)"/>
-  <arg name="robot_yaml" default="$(find agv_bringup)/config/robot.yaml" doc="hardware file loaded as robot"/>
+  <arg name="robot_yaml" default="$(find agv_description)/config/robot.yaml" doc="hardware file loaded as robot"/>
   <arg name="seed" default="1" doc="randomness of this robot = seed * 1000 + robot_id"/>
   <param if="$(arg load_robot_params)" name="robot_id" value="$(arg robot_id)"/>
   <rosparam if="$(arg load_robot_params)" command="load" file="$(arg robot_yaml)" ns="robot"/>

@@ -1,7 +1,7 @@
 """The scenario and robot YAML files as validated plain dataclasses (no ROS).
 
 The scenario file (``agv_bringup/config/<scenario>.yaml``) is the one source of truth for the
-world; ``agv_bringup/config/robot.yaml`` for the robot's hardware. Nodes get the same dicts from
+world; ``agv_description/config/robot.yaml`` for the robot's hardware. Nodes get the same dicts from
 the parameter server (``rospy.get_param``) and pass them to ``scenario_from_dict`` /
 ``robot_from_dict``; tests and tools read files with ``load_scenario`` / ``load_robot``.
 A missing or wrong key raises ``ConfigError`` naming the key.
@@ -366,19 +366,24 @@ def package_dir(package, source_dir):
         raise ConfigError("package %s not found (source the workspace's setup.bash)" % package) from err
 
 
-def default_config_dir():
-    """``agv_bringup/config``: the source tree's, or the installed package's (install space)."""
+def _config_dir_of(package):
+    """``<package>/config``: the source tree's (a sibling of agv_common), or the installed package's."""
     import os
     here = os.path.dirname(os.path.abspath(__file__))
-    source = os.path.normpath(os.path.join(here, "..", "..", "..", "agv_bringup"))
-    return os.path.join(package_dir("agv_bringup", source), "config")
+    source = os.path.normpath(os.path.join(here, "..", "..", "..", package))
+    return os.path.join(package_dir(package, source), "config")
+
+
+def default_config_dir():
+    """``agv_bringup/config``: the scenarios' folder (source tree or install space)."""
+    return _config_dir_of("agv_bringup")
 
 
 def default_paths() -> Dict[str, str]:
+    """The paper's scenario (agv_bringup) and the robot's hardware file (agv_description)."""
     import os
-    config_dir = default_config_dir()
-    return {"scenario": os.path.join(config_dir, "paper_experiment.yaml"),
-            "robot": os.path.join(config_dir, "robot.yaml")}
+    return {"scenario": os.path.join(default_config_dir(), "paper_experiment.yaml"),
+            "robot": os.path.join(_config_dir_of("agv_description"), "robot.yaml")}
 
 
 

@@ -15,7 +15,7 @@ from sensor_msgs.msg import JointState
 
 from agv_common.transforms import T_from_pose2d, quaternion_from_yaw
 
-from agv_bringup.urdf_model import UrdfModel
+from agv_description.urdf_model import UrdfModel
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 URDF = os.path.join(HERE, "..", "..", "urdf", "agv.urdf")
@@ -98,4 +98,4 @@ class TwoTrees(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    rostest.rosrun("agv_bringup", "two_trees", TwoTrees, sys.argv)
+    rostest.rosrun("agv_description", "two_trees", TwoTrees, sys.argv)

@@ -5,7 +5,7 @@ import os
 import numpy as np
 import pytest
 
-from agv_bringup.urdf_model import UrdfModel, revolute_limits
+from agv_description.urdf_model import UrdfModel, revolute_limits
 from agv_common import config, device
 
 HERE = os.path.dirname(os.path.abspath(__file__))

@@ -5,7 +5,7 @@
        platform/joint_states (sensor_msgs/JointState of platform_joint, stamped by the firmware or the simulator).
        The map -> robotN/odom -> robotN/base_link transforms come from the EKF, not from here. -->
   <arg name="robot_id" doc="robot number N: namespace robotN, TF prefix robotN/"/>
-  <arg name="urdf" default="$(find agv_bringup)/urdf/agv.urdf" doc="plain URDF of the AGV"/>
+  <arg name="urdf" default="$(find agv_description)/urdf/agv.urdf" doc="plain URDF of the AGV"/>
 
   <group ns="robot$(arg robot_id)">
     <param name="robot_description" textfile="$(arg urdf)"/>
