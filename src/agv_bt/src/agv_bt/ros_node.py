@@ -63,6 +63,7 @@ class BtNode:
         self.tree.inputs.set_pose(*spec.initial_pose)   # prior until ekf/odom
         self.pose_cov = None        # (3, 3) of the last ekf/odom, for a sighting's map covariance
         self.history = AngleHistory(self.params.platform_history_s)
+        self.angle_hold = plausibility.FutureHold(tolerances)   # angles stamped ahead of this node's clock
         self.lock = threading.Lock()
         self.rejected = collections.Counter()
         self.last_warned = {}
@@ -138,12 +139,21 @@ class BtNode:
             return
         now = rospy.get_time()
         stamp = now if msg.header.stamp.is_zero() else msg.header.stamp.to_sec()
-        problem = (plausibility.platform_angle_problem(angle, self.bounds)
-                   or plausibility.stamp_problem(stamp, now, self.bounds.tolerances))
+        problem = plausibility.platform_angle_problem(angle, self.bounds)
+        with self.lock:
+            self.release_angles(now)
+            due_now = False
+            if problem is None:   # ahead of this node's (lagging) clock: held until it passes (plausibility.FutureHold)
+                due_now, problem = self.angle_hold.offer(stamp, now, (stamp, angle))
+            if due_now:
+                self.history.add(stamp, angle)
+                self.tree.inputs.set_platform_angle(angle)
         if problem is not None:
             self.reject("platform_angle_" + problem[0], problem[1])
-            return
-        with self.lock:
+
+    def release_angles(self, now_s):
+        """Apply the held platform angles the clock has passed (call with the lock held)."""
+        for stamp, angle in self.angle_hold.due(now_s):
             self.history.add(stamp, angle)
             self.tree.inputs.set_platform_angle(angle)
 
@@ -158,6 +168,7 @@ class BtNode:
             return
         stamp = min(stamp, now)
         with self.lock:
+            self.release_angles(now)
             theta_p = self.history.at(stamp)
             for d in msg.detections:
                 self.add_detection(d, stamp, theta_p)
