@@ -161,12 +161,15 @@ class ControlNode:
             self.odom = None        # a broken estimate must stop the robot, not leave the last good one
             self.reject("ekf/odom", pose)
             return
-        ahead_s = (msg.header.stamp - rospy.Time.now()).to_sec()
-        if ahead_s > self.tolerances.future_tolerance_s:   # it would not time out: the robot would drive on it
+        now = rospy.Time.now()
+        ahead_s = (msg.header.stamp - now).to_sec()
+        if ahead_s > self.tolerances.future_hold_s:   # it would not time out: the robot would drive on it
             self.odom = None
             self.reject("ekf/odom/" + plausibility.STAMP_FUTURE, "stamped %.3f s ahead of the clock" % ahead_s)
             return
-        self.odom = (pose, msg.header.stamp, pose_covariance(msg))
+        # up to future_hold_s ahead (this node's /clock lags the EKF's under load): used, and aged by this
+        # node's clock from now on, min(stamp, now), so it times out like any other (memories rule)
+        self.odom = (pose, min(msg.header.stamp, now), pose_covariance(msg))
 
     def on_network_odom(self, msg, robot_id):
         self.health.received("/robot%d/ekf/odom" % robot_id)

@@ -32,3 +32,22 @@ def test_bad_odometry_is_explained():
     msg = odometry()
     msg.pose.pose.orientation.w = msg.pose.pose.orientation.z = 0.0
     assert "quaternion" in pose_from_odometry(msg)
+
+
+def test_odometry_slightly_ahead_of_a_lagging_clock_is_used_and_aged_by_this_clock(monkeypatch):
+    """Under load this node's /clock lags the EKF's stamps (0.06 s seen): such an estimate is used, kept at
+    min(stamp, now) so it times out by this node's clock; one beyond future_hold_s is refused and drops
+    the last one (it would never time out)."""
+    from collections import Counter
+    from agv_apf_control import ros_node
+    from agv_common import plausibility
+    node = object.__new__(ros_node.ControlNode)
+    node.tolerances, node.rejected, node._last_warning = plausibility.Tolerances(), Counter(), {}
+    node.params = type("P", (), {"log_throttle_s": 5.0})()
+    node.health = ros_node.diagnostics.NodeHealth(lambda: 5.0)
+    monkeypatch.setattr(ros_node.rospy.Time, "now", staticmethod(lambda: rospy.Time.from_sec(5.0)))
+    monkeypatch.setattr(ros_node.rospy, "logwarn", lambda *a: None)
+    node.on_odom(odometry(stamp=5.06))
+    assert node.odom is not None and node.odom[1] == rospy.Time.from_sec(5.0)
+    node.on_odom(odometry(stamp=5.0 + 0.3))   # beyond the 0.25 s hold
+    assert node.odom is None and node.rejected["ekf/odom/stamp_future"] == 1
