@@ -113,9 +113,8 @@ min_variance: 1.0e-12
 # twist's y, z, roll, pitch), units^2. Large means "unknown" to consumers (robot_localization style).
 unobserved_variance: 1.0e+6
 
-# Frame of the fused pose (REP 105). The robot's frames are <robot name>/odom and
-# <robot name>/base_link, the robot name coming from the namespace parameter robot_id.
-map_frame: map
+# Frames (REP 105) are agv_common's keys, taken by every robot node: ~map_frame (default map),
+# ~odom_frame (robotN/odom), ~base_frame (robotN/base_link); set them here or in the launch file.
 
 # Period of the diagnostics message on /diagnostics (s), and of repeated warnings (s).
 diagnostics_period_s: 1.0

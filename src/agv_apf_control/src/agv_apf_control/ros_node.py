@@ -42,7 +42,6 @@ from agv_msgs.msg import ControlState, DeviceDetectionArray
 
 START_TOPIC = "/experiment/start"
 STOP_TOPIC = "/experiment/stop"
-MAP_FRAME = "map"
 #: Wall time given to the publisher thread to send the last zero command before the topics close, s.
 _SHUTDOWN_FLUSH_S = 0.1
 
@@ -53,10 +52,10 @@ def _param(name):
     return rospy.get_param(name)
 
 
-def pose_from_odometry(msg):
-    """(x_m, y_m, theta_rad) of an ekf/odom message, or a string saying why it is unusable."""
-    if msg.header.frame_id not in ("", MAP_FRAME):
-        return "frame '%s' is not '%s'" % (msg.header.frame_id, MAP_FRAME)
+def pose_from_odometry(msg, map_frame="map"):
+    """(x_m, y_m, theta_rad) of an ekf/odom message in ``map_frame``, or a string saying why it is unusable."""
+    if msg.header.frame_id not in ("", map_frame):
+        return "frame '%s' is not '%s'" % (msg.header.frame_id, map_frame)
     if msg.header.stamp.is_zero():
         return "zero stamp"
     p, q = msg.pose.pose.position, msg.pose.pose.orientation
@@ -83,6 +82,7 @@ class ControlNode:
         hardware = config.robot_from_dict(_param("robot"))
         private = dict(rospy.get_param("~", {}))
         self.tolerances = plausibility.tolerances_from_dict(private.pop("plausibility", {}))
+        self.frames = config.pop_frames(private, self.robot_id)     # agv_common's keys
         self.params = params_from_dict(private, hardware)
         spec = scenario.robot(self.robot_id)
         if not spec.moving:
@@ -156,7 +156,7 @@ class ControlNode:
 
     def on_odom(self, msg):
         self.health.received("ekf/odom")
-        pose = pose_from_odometry(msg)
+        pose = pose_from_odometry(msg, self.frames.map)
         if isinstance(pose, str):
             self.odom = None        # a broken estimate must stop the robot, not leave the last good one
             self.reject("ekf/odom", pose)
@@ -173,7 +173,7 @@ class ControlNode:
 
     def on_network_odom(self, msg, robot_id):
         self.health.received("/robot%d/ekf/odom" % robot_id)
-        pose = pose_from_odometry(msg)
+        pose = pose_from_odometry(msg, self.frames.map)
         if isinstance(pose, str):
             self.reject("/robot%d/ekf/odom" % robot_id, pose)
             return
@@ -285,7 +285,7 @@ class ControlNode:
     def publish_virtual(self, now, reference):
         msg = PoseStamped()
         msg.header.stamp = now
-        msg.header.frame_id = MAP_FRAME
+        msg.header.frame_id = self.frames.map
         msg.pose.position.x, msg.pose.position.y = reference.x_m, reference.y_m
         qx, qy, qz, qw = quaternion_from_yaw(reference.theta_rad)
         msg.pose.orientation.x, msg.pose.orientation.y = qx, qy
@@ -295,7 +295,7 @@ class ControlNode:
     def publish_state(self, now, pose, out):
         msg = ControlState()
         msg.header.stamp = now
-        msg.header.frame_id = MAP_FRAME
+        msg.header.frame_id = self.frames.map
         msg.virtual_pose = Pose2D(*out.reference.pose)
         msg.estimate = Pose2D(*pose)
         msg.e_x, msg.e_y, msg.e_theta = out.error.e_x_m, out.error.e_y_m, out.error.e_theta_rad

@@ -25,7 +25,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import CameraInfo, Image, JointState
 
 from agv_common import diagnostics, platform_joint, plausibility
-from agv_common.config import ConfigError, robot_from_dict, robot_name, scenario_from_dict
+from agv_common.config import ConfigError, pop_frames, robot_from_dict, robot_name, scenario_from_dict
 from agv_common.transforms import yaw_from_quaternion
 
 from agv_aruco.history import AngleHistory, FrameGate
@@ -71,11 +71,11 @@ class ArucoNode:
         self.scenario = scenario_from_dict(rospy.get_param("/scenario"))
         private = dict(rospy.get_param("~"))
         tolerances = plausibility.tolerances_from_dict(private.pop("plausibility", {}))   # agv_common's keys
+        self.frames = pop_frames(private, self.robot_id)                                   # agv_common's keys
         self.params = params_from_dict(private)
         if self.params.opencv_threads > 0:     # one thread: no pool threads spin-waiting on shared cores
             cv2.setNumThreads(self.params.opencv_threads)
         self.bounds = plausibility.bounds_from(self.hardware, self.scenario, tolerances)
-        self.base_frame = robot_name(self.robot_id) + "/base_link"
         self.pipeline = VisionPipeline(self.params, self.robot_id, self.hardware, self.scenario)
         self.angles = AngleHistory(self.params.timing.angle_history_s)
         self.angles_unstamped = False     # a platform/joint_states without stamp: stamped on arrival (fallback)
@@ -270,9 +270,9 @@ class ArucoNode:
 
     def publish(self, stamp, result):
         devices = DeviceDetectionArray(detections=[device_msg(e) for e in result.devices])
-        devices.header.stamp, devices.header.frame_id = stamp, self.base_frame
+        devices.header.stamp, devices.header.frame_id = stamp, self.frames.base
         landmarks = LandmarkObservationArray(observations=[landmark_msg(e) for e in result.landmarks])
-        landmarks.header.stamp, landmarks.header.frame_id = stamp, "map"
+        landmarks.header.stamp, landmarks.header.frame_id = stamp, self.frames.map
         self.pub_devices.publish(devices)
         self.pub_landmarks.publish(landmarks)
         self.health.sent("aruco/landmarks")

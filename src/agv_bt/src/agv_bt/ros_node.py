@@ -37,17 +37,17 @@ from agv_bt.params import BtParams
 from agv_bt.risk import OwnMotion
 from agv_bt.tree import PerceptionTree
 from agv_common import plausibility
-from agv_common.config import ConfigError, robot_from_dict, scenario_from_dict
+from agv_common.config import ConfigError, pop_frames, robot_from_dict, scenario_from_dict
 from agv_common.transforms import compose2d, yaw_from_quaternion
 
 LOG_THROTTLE_S = 5.0     # at most one warning per reason this often
-MAP_FRAMES = ("map", "")  # ekf/odom must be in map (INTERFACES.md); an empty frame id is tolerated
 
 
 class BtNode:
     def __init__(self):
         private = dict(rospy.get_param("~", {}))
         tolerances = plausibility.tolerances_from_dict(private.pop("plausibility", {}))
+        self.frames = pop_frames(private, int(rospy.get_param("robot_id")))   # agv_common's keys
         if "tick_rate_hz" not in private:
             rospy.logwarn("bt: ~tick_rate_hz not set (config/bt.yaml not loaded?): using the built-in defaults")
         self.params = BtParams.from_dict(private)
@@ -105,8 +105,8 @@ class BtNode:
 
     def on_odom(self, msg):
         self.health.received("ekf/odom")
-        if msg.header.frame_id.lstrip("/") not in MAP_FRAMES:
-            self.reject("odom_frame", "frame_id '%s' is not map" % msg.header.frame_id)
+        if msg.header.frame_id.lstrip("/") not in (self.frames.map, ""):   # ekf/odom is in map (INTERFACES.md)
+            self.reject("odom_frame", "frame_id '%s' is not '%s'" % (msg.header.frame_id, self.frames.map))
             return
         q = msg.pose.pose.orientation
         p = msg.pose.pose.position

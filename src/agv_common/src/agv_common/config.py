@@ -131,6 +131,40 @@ def robot_name(robot_id):
     return "robot%d" % int(robot_id)
 
 
+#: The private parameters naming a node's frames (REP 105); every robot node takes them.
+FRAME_KEYS = ("map_frame", "odom_frame", "base_frame")
+
+
+@dataclass(frozen=True)
+class Frames:
+    """A robot's frame ids: ``map`` (global, shared by the team), ``odom`` and ``base`` (its own)."""
+    map: str
+    odom: str
+    base: str
+
+
+def default_frames(robot_id):
+    """map, robotN/odom, robotN/base_link: the TF prefix of ``robot_name`` (the URDF's frames under it)."""
+    name = robot_name(robot_id)
+    return Frames("map", name + "/odom", name + "/base_link")
+
+
+def pop_frames(private, robot_id):
+    """The ``Frames`` of a node from its private parameters ``~map_frame``, ``~odom_frame`` and
+    ``~base_frame`` (each optional, default ``default_frames``). The keys are removed from the dict
+    ``private``, so the package's own parameter check sees only its keys. Raises ConfigError naming
+    a key that is not a non-empty frame id without a leading '/' (tf2 frame ids never have one)."""
+    defaults = default_frames(robot_id)
+    values = {}
+    for key, default in zip(FRAME_KEYS, (defaults.map, defaults.odom, defaults.base)):
+        value = private.pop(key, default) if isinstance(private, dict) else default
+        if not isinstance(value, str) or not value.strip() or value.startswith("/") or " " in value:
+            raise ConfigError("parameter '~%s' must be a frame id (non-empty, no '/' in front, no spaces), got %r"
+                              % (key, value))
+        values[key] = value
+    return Frames(values["map_frame"], values["odom_frame"], values["base_frame"])
+
+
 def robot_id_from_name(name):
     """Inverse of ``robot_name``: 'robot3' or '/robot3/' -> 3."""
     stripped = name.strip("/")

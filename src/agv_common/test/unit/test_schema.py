@@ -3,6 +3,7 @@ from dataclasses import dataclass, field
 
 import pytest
 
+from agv_common import config
 from agv_common.config import ConfigError
 from agv_common.schema import ParamError, key_tree, reject_unknown, unknown_keys
 
@@ -50,3 +51,20 @@ def test_one_error_class():
     assert issubclass(ParamError, ConfigError)
     with pytest.raises(ConfigError):
         reject_unknown({"x": 1}, {})
+
+
+def test_frames_default_to_the_robots_prefix_and_are_taken_out_of_the_private_dict():
+    private = {"gate_chi2": 16.0}
+    frames = config.pop_frames(private, 3)
+    assert frames == config.Frames("map", "robot3/odom", "robot3/base_link")
+    assert private == {"gate_chi2": 16.0}
+    private = {"map_frame": "world", "base_frame": "agv3/base_footprint", "odom_frame": "agv3/odom", "k1": 1.0}
+    assert config.pop_frames(private, 3) == config.Frames("world", "agv3/odom", "agv3/base_footprint")
+    assert private == {"k1": 1.0}        # the package's own check then sees only its keys
+
+
+@pytest.mark.parametrize("key, value", [("map_frame", "/map"), ("map_frame", ""), ("odom_frame", 3),
+                                        ("base_frame", "robot1/base link")])
+def test_a_bad_frame_id_is_refused_naming_the_key(key, value):
+    with pytest.raises(config.ConfigError, match="'~%s'" % key):
+        config.pop_frames({key: value}, 1)

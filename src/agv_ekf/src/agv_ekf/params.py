@@ -57,7 +57,6 @@ class EkfParams:
     tick_stamp_jitter_s: float
     min_variance: float
     unobserved_variance: float
-    map_frame: str
     diagnostics_period_s: float
     log_throttle_s: float
 
@@ -124,9 +123,6 @@ def ekf_params_from_dict(d):
     if not 0.0 <= min_span_s < window_s:
         raise ParamsError("EKF parameter '~recovery_min_span_s' must be >= 0 and < recovery_window_s (%g), got %r"
                           % (window_s, min_span_s))
-    map_frame = _require(d, "map_frame")
-    if not isinstance(map_frame, str) or not map_frame or map_frame.startswith("/"):
-        raise ParamsError("EKF parameter '~map_frame' must be a non-empty frame id without '/', got %r" % map_frame)
     return EkfParams(
         init_from=_choice(d, "init_from", INIT_SOURCES),
         initial_std=_vector(d, "initial_std", 5),
@@ -154,7 +150,6 @@ def ekf_params_from_dict(d):
         tick_stamp_jitter_s=_number(d, "tick_stamp_jitter_s", positive=False),
         min_variance=_number(d, "min_variance"),
         unobserved_variance=_number(d, "unobserved_variance"),
-        map_frame=map_frame,
         diagnostics_period_s=_number(d, "diagnostics_period_s"),
         log_throttle_s=_number(d, "log_throttle_s"),
     )

@@ -63,12 +63,14 @@ class EkfPipeline:
     """Ticks and landmark fixes in; fused pose, odom pose and map->odom out."""
 
     def __init__(self, params, drive, initial_pose=None, landmark_ids=None, bounds=None, wheel_ticks_sources=(),
-                 joint_states_sources=(), landmarks_sources=()):
+                 joint_states_sources=(), landmarks_sources=(), map_frame="map"):
         """``bounds``: agv_common.plausibility.Bounds of this robot (None: no arena check, default tolerances);
-        ``*_sources``: absolute node names allowed to publish them (empty: any)."""
+        ``*_sources``: absolute node names allowed to publish them (empty: any); ``map_frame``: the frame
+        landmark fixes must be in."""
         if params.init_from == "scenario" and initial_pose is None:
             raise ValueError("init_from: scenario needs the robot's initial_pose from /scenario")
         self.params = params
+        self.map_frame = map_frame
         self.initial_pose = initial_pose
         self.landmark_ids = None if landmark_ids is None else frozenset(landmark_ids)
         self.drive = drive
@@ -200,7 +202,7 @@ class EkfPipeline:
         if problem is not None:
             self._implausible("landmark", problem)
             return ["rejected_" + problem[0]] * len(fixes)
-        if frame_id != self.params.map_frame:
+        if frame_id != self.map_frame:
             self.extra_counters["landmark_" + REJECTED_MALFORMED] += len(fixes)
             return [REJECTED_MALFORMED] * len(fixes)
         confirmed = self.servo_confirmed(t_s)

@@ -22,7 +22,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 
 from agv_common import diagnostics, platform_joint, plausibility
-from agv_common.config import ConfigError, robot_from_dict, robot_name, scenario_from_dict
+from agv_common.config import ConfigError, pop_frames, robot_from_dict, robot_name, scenario_from_dict
 from agv_common.transforms import quaternion_from_yaw
 from agv_ekf import encoders
 from agv_ekf.filter import ACCEPTED, RECOVERED
@@ -54,6 +54,7 @@ class EkfNode:
     def __init__(self):
         private = dict(rospy.get_param("~", {}))
         tolerances = plausibility.tolerances_from_dict(private.pop("plausibility", {}))   # agv_common's keys
+        self.frames = pop_frames(private, int(rospy.get_param("robot_id")))                # agv_common's keys
         self.params = ekf_params_from_dict(private)
         hardware = robot_from_dict(rospy.get_param("robot"))
         self.name = robot_name(int(rospy.get_param("robot_id")))
@@ -67,9 +68,8 @@ class EkfNode:
         self.pipeline = EkfPipeline(self.params, drive_from_robot(hardware), initial_pose, landmark_ids, bounds,
                                     plausibility.resolve_names(self.params.wheel_ticks_publishers, namespace),
                                     plausibility.resolve_names(self.params.joint_states_publishers, namespace),
-                                    plausibility.resolve_names(self.params.landmarks_publishers, namespace))
-        self.odom_frame = self.name + "/odom"
-        self.base_frame = self.name + "/base_link"
+                                    plausibility.resolve_names(self.params.landmarks_publishers, namespace),
+                                    self.frames.map)
         self.lock = threading.Lock()
         self.last_published_s = None
         self.last_clock_s = None
@@ -87,7 +87,7 @@ class EkfNode:
         rospy.Timer(rospy.Duration(self.params.diagnostics_period_s), lambda _e: self.updater.force_update())
         rospy.Timer(rospy.Duration(0.02), self.on_due)   # held readings (stamped ahead of the clock) come due
         rospy.loginfo("ekf: %s, init_from %s, frames %s -> %s -> %s", self.name, self.params.init_from,
-                      self.params.map_frame, self.odom_frame, self.base_frame)
+                      self.frames.map, self.frames.odom, self.frames.base)
 
     # ------------------------------------------------------------------ callbacks
 
@@ -203,8 +203,8 @@ class EkfNode:
         stamp = rospy.Time.from_sec(out.t_s)
         odom = Odometry()
         odom.header.stamp = stamp
-        odom.header.frame_id = self.params.map_frame
-        odom.child_frame_id = self.base_frame
+        odom.header.frame_id = self.frames.map
+        odom.child_frame_id = self.frames.base
         odom.pose.pose.position.x, odom.pose.pose.position.y = out.x[X], out.x[Y]
         self._set_yaw(odom.pose.pose.orientation, out.x[THETA])
         odom.pose.covariance = covariance6(out.P[np.ix_((X, Y, THETA), (X, Y, THETA))], POSE_INDEX,
@@ -214,8 +214,8 @@ class EkfNode:
                                             self.params.unobserved_variance)
         self.odom_pub.publish(odom)
         self.health.sent("ekf/odom")
-        self.tf.sendTransform([self._transform(stamp, self.params.map_frame, self.odom_frame, out.map_to_odom),
-                               self._transform(stamp, self.odom_frame, self.base_frame, out.odom_pose)])
+        self.tf.sendTransform([self._transform(stamp, self.frames.map, self.frames.odom, out.map_to_odom),
+                               self._transform(stamp, self.frames.odom, self.frames.base, out.odom_pose)])
 
     @staticmethod
     def _set_yaw(orientation, yaw):

@@ -16,7 +16,6 @@ def test_defaults_load():
     assert len(p.process_noise_density) == 5 and len(p.encoder_std) == 2 and len(p.landmark_std) == 3
     assert p.gate_chi2 == pytest.approx(16.266)
     assert p.history_s == pytest.approx(1.0)
-    assert p.map_frame == "map"
 
 
 @pytest.mark.parametrize("key", sorted(load_yaml(default_params_path())))
@@ -45,8 +44,6 @@ def test_missing_key_named(key):
     ("recovery_consensus_chi2", float("nan")),
     ("tick_jump_slack_ticks", 2.5),
     ("tick_jump_slack_ticks", -1),
-    ("map_frame", "/map"),
-    ("map_frame", ""),
     ("log_throttle_s", float("inf")),
 ])
 def test_bad_values_named(key, value):
