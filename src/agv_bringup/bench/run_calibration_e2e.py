@@ -57,6 +57,7 @@ from agv_bringup.calibration import consistency, io  # noqa: E402
 SCRIPTS = os.path.join(HERE, "..", "scripts")
 NAN = float("nan")
 SIM_YAML = os.path.join(HERE, "..", "..", "agv_sim", "config", "sim.yaml")
+EKF_YAML = os.path.join(HERE, "..", "..", "agv_ekf", "config", "ekf.yaml")
 
 
 def tool(name, argv):
@@ -226,6 +227,15 @@ def scale_for_2sigma(errors, covs):
     return float(math.sqrt(np.percentile(d2, 95.4) / consistency.CHI2_3DOF_2SIGMA))
 
 
+def beyond_gate(errors, covs):
+    """Fraction of the fixes whose error against the truth, in their own covariance, exceeds the
+    EKF's gate (ekf.yaml gate_chi2): the fixes a filter sitting exactly on the truth would still
+    refuse (its innovation covariance is the fix's plus its own, so this bounds the rate from above)."""
+    gate = float(config.load_yaml(EKF_YAML)["gate_chi2"])
+    d2 = np.array([e @ np.linalg.solve(c, e) for e, c in zip(errors, covs)])
+    return float(np.mean(d2 > gate))
+
+
 def score(result, ids, name, out):
     """The bench keys of one run (its metrics.json and bag)."""
     bag = os.path.join(result.out, result.metrics["bag"])
@@ -245,6 +255,7 @@ def score(result, ids, name, out):
             out["calib.e2e.%s.robot%d.fix_error_theta_median_rad" % (name, rid)] = float(
                 np.median(np.abs(errors[:, 2])))
             out["calib.e2e.%s.robot%d.fix_scale_for_2sigma" % (name, rid)] = scale_for_2sigma(errors, covs)
+            out["calib.e2e.%s.robot%d.fix_beyond_gate_fraction" % (name, rid)] = beyond_gate(errors, covs)
     out["calib.ekf_rmse_xy_%s_m" % name] = worst
     xy, th = device_errors(bag, ids)
     for key, values in (("device_xy_err", xy), ("device_theta_err", th)):
@@ -279,17 +290,19 @@ def main(argv=None):
     ap.add_argument("--wall-timeout", type=float, default=570.0)
     ap.add_argument("--only", choices=("perfect", "uncalibrated", "session", "calibrated"), action="append",
                     help="run only these steps (repeatable; the calibrated run needs the session's folder)")
+    ap.add_argument("--rescore", action="store_true",
+                    help="run nothing: score the runs already in --results (their metrics.json and bags)")
     args = ap.parse_args(argv)
     args.results = os.path.abspath(args.results or os.path.join(runner.WS_DIR, "results", "calib_e2e"))
     os.makedirs(args.results, exist_ok=True)
-    steps = args.only or ["perfect", "uncalibrated", "session", "calibrated"]
+    steps = [] if args.rescore else (args.only or ["perfect", "uncalibrated", "session", "calibrated"])
     path = runner.scenario_path(args.scenario)
     lab = config.load_yaml(path)
     if not imperfections.imperfections_from_scenario(lab).enabled:
         raise SystemExit("calibration_e2e: %s has no enabled imperfections block" % path)
     ids = [r.id for r in config.scenario_from_dict(lab).robots]
     out = {}
-    if args.only and os.path.exists(args.out) and os.path.getsize(args.out):   # --only: keep the other steps' keys
+    if (args.only or args.rescore) and os.path.exists(args.out) and os.path.getsize(args.out):   # keep the rest
         with open(args.out) as stream:
             out = {k: v for k, v in json.load(stream).items() if k.startswith("calib.e2e") or k.startswith("calib.ekf")}
     if "perfect" in steps:
@@ -311,6 +324,10 @@ def main(argv=None):
         out.update({"calib.e2e.session.%s" % k: v for k, v in errors.items()})
     if "calibrated" in steps:
         score(run("calibrated", path, args, calibration=os.path.join(work, "calibration")), ids, "calibrated", out)
+    for name in ("perfect", "uncalibrated", "calibrated") if args.rescore else ():
+        folder = os.path.join(args.results, name)
+        with open(os.path.join(folder, "metrics.json")) as stream:
+            score(runner.RunResult(folder, 0, json.load(stream)), ids, name, out)
     if "calib.ekf_rmse_xy_perfect_m" in out and "calib.ekf_rmse_xy_calibrated_m" in out:
         out["calib.e2e.calibrated_over_perfect"] = out["calib.ekf_rmse_xy_calibrated_m"] / out[
             "calib.ekf_rmse_xy_perfect_m"]

@@ -15,6 +15,9 @@ world node (``agv_sim/world_node``, name ``/sim_world``):
   ``/sim/contacts`` (one line per new contact), ``/sim/contact_count`` (latched) and ``/diagnostics``
   (``sim_world: world``: step rate, robots present or absent, contacts).
 Time stepping: see agv_sim.world (lock-step on /clock in sim time; free-running in wall time).
+Truth vs the robots' files: both nodes build the world from ``/sim/scenario`` when set (else
+``/scenario``), the hardware node draws its truth from ``~sim_robot`` when set (else ``robot``);
+camera_info carries ``robot``'s camera (README, Launch).
 """
 import dataclasses
 import threading
