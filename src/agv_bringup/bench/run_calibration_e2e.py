@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """agv_bringup bench part ``calibration_e2e``: the imperfect lab calibrated end to end (issue 17 item 3).
 
-On one scenario (default ``imperfect_lab_calibration``: imperfect_lab's lab, robots that do not collide) and one simulator seed, three experiments one after the
-other (run_experiment's runner, --duration):
+On one scenario (default ``imperfect_lab_calibration``: imperfect_lab's lab, robots that do not
+collide) and one simulator seed, three experiments one after the other (run_experiment's runner,
+--duration):
 
 1. ``perfect``: the scenario with its imperfections block disabled (the perfect lab);
 2. ``uncalibrated``: the imperfect lab, every robot on the nominal robot.yaml and landmark block;
@@ -21,10 +22,11 @@ robot's file. The tools see only the bags; the truth is read here only to score 
 Keys (flat JSON, --out): ``calib.ekf_rmse_xy_{perfect,uncalibrated,calibrated}_m`` (the worst
 robot's EKF RMSE against the simulator's truth), per robot ``calib.e2e.<run>.robotN.ekf_rmse_xy_m``,
 the landmark fixes' error (median, p90) and consistency (fraction within 2 sigma, Mahalanobis;
-the sigma scale that would make 95.4 % of them lie within 2 sigma) ``calib.e2e.<run>.robotN.fix_*``, the device detections' relative-pose error ``calib.e2e.<run>.device_*``,
-the calibrated/perfect ratio ``calib.e2e.calibrated_over_perfect`` (criterion: <= 1.5), and the
-session's recovered-parameter errors ``calib.e2e.session.*``. About 12 minutes (three runs of both
-cores); not in make bench's default list of parts (run it alone).
+the sigma scale that would make 95.4 % of them lie within 2 sigma, the fraction beyond the EKF's
+gate) ``calib.e2e.<run>.robotN.fix_*``, the device detections' relative-pose error
+``calib.e2e.<run>.device_*``, the calibrated/perfect ratio ``calib.e2e.calibrated_over_perfect``
+(criterion: <= 1.5), and the session's recovered-parameter errors ``calib.e2e.session.*``. About
+15 minutes (three runs of both cores); scripts/bench.py runs it as part ``calibration_e2e``.
 """
 import argparse
 import copy
@@ -34,7 +36,6 @@ import os
 import runpy
 import shutil
 import sys
-import tempfile
 
 import numpy as np
 import yaml
@@ -145,7 +146,8 @@ def session(scenario_path, ids, work, params):
         offsets.update({int(k): v for k, v in table.items()
                         if int(k) in device.marker_id_range(target, sim.HW.ids_per_robot)})
     for rid in ids:      # every robot's file holds every robot's markers (its detector sees them all)
-        d = io.updated_yaml(config.load_yaml(files[rid]), {"device.marker_offsets": io.marker_offsets_table({}, offsets)})
+        d = io.updated_yaml(config.load_yaml(files[rid]),
+                            {"device.marker_offsets": io.marker_offsets_table({}, offsets)})
         config.robot_from_dict(d)
         io.write_yaml(os.path.join(cal_dir, "robot%d.yaml" % rid), d, "calibration_e2e",
                       "robot %d: intrinsics, wheels, mount, every robot's marker offsets" % rid)
