@@ -69,12 +69,15 @@ class EkfNodeIO(unittest.TestCase):
         rate = rospy.Rate(RATE_HZ)
         n = int(SECONDS * RATE_HZ)
         stamps = []
+        t0 = rospy.Time.now()
         for k in range(n + 1):
-            stamps.append(rospy.Time.now())
+            # stamped when the encoders were read, on a regular 50 Hz schedule (as a driver's clock): the
+            # wall-clock send time of a loaded machine compresses and stretches the intervals
+            stamps.append(t0 + rospy.Duration(k / RATE_HZ))
             self.ticks.publish(WheelTicks(header=rospy.Header(stamp=stamps[-1]), left=k * self.step,
                                           right=k * self.step))
-            if k == 20:   # a forged reading 0.5 s ahead: refused, the later real readings all accepted
-                self.ticks.publish(WheelTicks(header=rospy.Header(stamp=stamps[-1] + rospy.Duration(0.5)),
+            if k == 20:   # a forged reading 1 s ahead (beyond the 0.25 s hold): refused, the real ones all accepted
+                self.ticks.publish(WheelTicks(header=rospy.Header(stamp=rospy.Time.now() + rospy.Duration(1.0)),
                                               left=k * self.step, right=k * self.step))
             if k == 30:   # issue 20: both were accepted before and held the EKF 1000 km away
                 self.absurd_set_pose(1e6, -1e6, (0.0, 0.0, 0.0, 1.0))
