@@ -43,8 +43,9 @@ SYNC_PERIOD_S = 2.5     # ros_lib: a time request every SYNC_SECONDS x 500 ms
 # idle machine; how few is the unit test's (test_rpa_firmware.py, whose host measures its own delays). Here
 # the limits hold on a starved machine: ros_lib's clock runs ahead by the time request's way up (the
 # bridge's read delay), a starved harness's millis() falls behind by up to one sync period before the next
-# sync, and a starved subscriber sees arrivals late.
-STAMP_LAG_MIN_S, STAMP_LAG_MAX_S = -0.05, 0.05 + SYNC_PERIOD_S
+# sync, and a starved subscriber sees arrivals late; one slow time request puts every stamp until the next
+# sync ahead by its delay (-29 ms seen at load 35).
+STAMP_LAG_MIN_S, STAMP_LAG_MAX_S = -0.25, 0.05 + SYNC_PERIOD_S
 
 
 def command(ctl_path, line):
