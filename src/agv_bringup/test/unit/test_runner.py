@@ -89,6 +89,15 @@ def test_scenario_path_resolves_names_and_rejects_unknown(tmp_path):
         runner.scenario_path("no_such_scenario")
 
 
+def test_a_missing_calibration_folder_stops_the_run_before_anything_starts(tmp_path, capsys):
+    out = tmp_path / "run"
+    code = runner.run_experiment(["--scenario", "imperfect_lab_calibration", "--calibration",
+                                  str(tmp_path / "nowhere"), "--out", str(out)])
+    assert code == runner.EXIT_INVALID
+    assert "no calibration folder" in capsys.readouterr().out
+    assert not (out / "experiment.launch").exists()
+
+
 def test_an_unclosed_bag_is_reindexed(tmp_path):
     import rosbag
     from std_msgs.msg import Int32
