@@ -101,14 +101,12 @@ class Host:
 
 def check_joint_stamps(host):
     """Each JointState is stamped with nh.now(): the host's clock from rosserial's time sync (wall time +
-    clock_offset_s here), taken when the servo answered, so a little before the message arrives (the
-    harness runs in real time): the median arrival - stamp within -250..50 ms, with the host's clock 1000 s
-    off wall time, so a stamp from anything but the time sync fails; consecutive stamps 20 ms apart
-    (PUBLISH_PERIOD_MS). Stamps may follow their arrival (median -3 ms at load 25, -29 ms at load 35
-    after one slow time request): ros_lib adds the whole request-reply delay to the host's time, so the
-    device's clock runs ahead of the host's by the request's way up,
-    which on a loaded machine includes the harness's pty thread and this host's read (10 ms seen at
-    load 30, 45 ms at load 20 with the read delay alone; ``reply_delays`` keeps the host's share)."""
+    clock_offset_s here, 1000 s off wall time, so a stamp from anything but the time sync fails), taken
+    when the servo answered: the median arrival - stamp within -250..50 ms; consecutive stamps 20 ms
+    apart (PUBLISH_PERIOD_MS). Stamps may follow their arrival: ros_lib adds the whole request-reply delay
+    to the host's time, so the device's clock runs ahead of the host's by the time request's way up, which
+    on a loaded machine includes the harness's pty thread and this host's read, until the next sync
+    (medians of -3 ms at load 25 and -29 ms at load 35 seen; ``reply_delays`` keeps the host's share)."""
     assert all(list(js.name) == ["platform_joint"] and len(js.position) == 1 for _, js in host.joints)
     synced = host.joints[len(host.joints) // 4:]          # well after the first time reply
     lags = sorted(arrival + host.clock_offset_s - js.header.stamp.to_sec() for arrival, js in synced)
