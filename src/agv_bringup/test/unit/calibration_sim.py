@@ -148,15 +148,16 @@ def _write_state(bag, robot_id, t, theta_p, pose):
         bag.write("/vrpn_client_node/robot%d/pose" % robot_id, msg, stamp)
 
 
-def write_view_bag(path, robot_id, views, camera, others=None):
+def write_view_bag(path, robot_id, views, camera, others=None, mode="w"):
     """A bag of camera frames + camera_info, platform/joint_states and the OptiTrack pose around each
-    frame; ``others``: {t: [(robot id, theta_p, pose2d)]} of other robots standing in view."""
+    frame; ``others``: {t: [(robot id, theta_p, pose2d)]} of other robots standing in view; mode "a"
+    appends to an existing bag (several robots' views in one)."""
     import rosbag
     import rospy
     from sensor_msgs.msg import Image
     from agv_sim.ros_node import camera_info_msg
     ns = "/robot%d/" % robot_id
-    with rosbag.Bag(path, "w") as bag:
+    with rosbag.Bag(path, mode) as bag:
         for t, image, theta_p, pose in views:
             _write_state(bag, robot_id, t, theta_p, pose)
             for other_id, other_theta_p, other_pose in (others or {}).get(t, ()):

@@ -61,15 +61,19 @@ def landmark_corners(image, landmark_set, det):
     return out
 
 
-def observations(views, landmark_set):
-    """{landmark id: [(T_cam_map, object points (N, 3) in the diamond frame, image points (N, 2))]}
-    from ``views``: [(T_map_camera 4x4, gray image)]."""
+def observations(views, landmark_set, K=None, D=None):
+    """{landmark id: [(T_cam_map, object points (N, 3) in the diamond frame, image points (N, 2), K, D)]}
+    from ``views``: [(T_map_camera 4x4, gray image)] taken with the camera K, D, or [(T_map_camera,
+    gray image, K, D)] of cameras of their own (several robots)."""
     det = detector(landmark_set.dictionary)
     out = {lm.id: [] for lm in landmark_set.items}
-    for T_map_camera, image in views:
+    for view in views:
+        T_map_camera, image = view[:2]
+        K_v, D_v = (view[2], view[3]) if len(view) == 4 else (K, D)
+        K_v, D_v = np.asarray(K_v, dtype=float), np.asarray(D_v, dtype=float)
         T_cam_map = inv_T(np.asarray(T_map_camera, dtype=float))
         for lm_id, (obj, img) in landmark_corners(image, landmark_set, det).items():
-            out[lm_id].append((T_cam_map, obj, img))
+            out[lm_id].append((T_cam_map, obj, img, K_v, D_v))
     return out
 
 
@@ -77,15 +81,15 @@ def _T_map_lm(p):
     return make_T(upright_face_rotation(p[3]), p[:3])
 
 
-def _residuals(p, obs, K, D):
+def _residuals(p, obs):
     T = _T_map_lm(p)
-    return np.concatenate([lsq.reprojection(T_cam_map @ T, obj, img, K, D) for T_cam_map, obj, img in obs])
+    return np.concatenate([lsq.reprojection(T_cam_map @ T, obj, img, K, D) for T_cam_map, obj, img, K, D in obs])
 
 
-def _initial(obs, K, D):
+def _initial(obs):
     """Mean of the per-view PnP poses in map (x, y, z, normal yaw)."""
     poses = []
-    for T_cam_map, obj, img in obs:
+    for T_cam_map, obj, img, K, D in obs:
         ok, rvec, tvec = cv2.solvePnP(obj, img, K, D, flags=cv2.SOLVEPNP_IPPE)
         if not ok:
             continue
@@ -100,23 +104,23 @@ def _initial(obs, K, D):
     return np.r_[np.median(poses[:, :3], axis=0), yaw]
 
 
-def survey_landmark(obs, K, D):
+def survey_landmark(obs):
     """(pose p, views, rms px, std) of one landmark from its observations (Gauss-Newton)."""
-    p, rms, std = lsq.gauss_newton(lambda q: _residuals(q, obs, K, D), _initial(obs, K, D))
+    p, rms, std = lsq.gauss_newton(lambda q: _residuals(q, obs), _initial(obs))
     p[3] = wrap_angle(p[3])
     return p, len(obs), rms, std
 
 
-def survey(views, landmark_set, K, D, min_views=3):
+def survey(views, landmark_set, K=None, D=None, min_views=3):
     """[SurveyedLandmark] of every landmark seen in at least ``min_views`` views; ValueError naming
-    the landmarks seen too rarely."""
-    obs = observations(views, landmark_set)
+    the landmarks seen too rarely. ``views`` as for ``observations`` (K, D: of views without their own)."""
+    obs = observations(views, landmark_set, K, D)
     missing = [lm_id for lm_id, o in obs.items() if len(o) < min_views]
     if missing:
         raise ValueError("landmark(s) %s seen in fewer than %d views: record views of each" % (missing, min_views))
     out = []
     for lm in landmark_set.items:
-        p, n, rms, std = survey_landmark(obs[lm.id], np.asarray(K, float), np.asarray(D, float))
+        p, n, rms, std = survey_landmark(obs[lm.id])
         out.append(SurveyedLandmark(lm.id, float(p[0]), float(p[1]), float(p[2]), float(p[3]), n, rms, std))
     return out
 
