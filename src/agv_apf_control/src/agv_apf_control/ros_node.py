@@ -30,6 +30,7 @@ import rospy
 from geometry_msgs.msg import Pose2D, PoseStamped, Twist
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Time as TimeMsg
+from visualization_msgs.msg import Marker, MarkerArray
 
 from agv_apf_control.controller import Controller
 from agv_apf_control.obstacles import CHANNELS, static_obstacles, tracked_obstacles
@@ -37,7 +38,7 @@ from agv_apf_control.params import ParamError, params_from_dict
 from agv_apf_control.robot_tracker import RobotTracker, compose_covariance, tracker_params
 from agv_apf_control.virtual_robot import VirtualRobot
 from agv_common import config, diagnostics, plausibility
-from agv_common.transforms import quaternion_from_yaw, yaw_from_quaternion
+from agv_common.transforms import covariance_ellipse, pose3_covariance, quaternion_from_yaw, yaw_from_quaternion
 from agv_msgs.msg import ControlState, DeviceDetectionArray
 
 START_TOPIC = "/experiment/start"
@@ -67,10 +68,34 @@ def pose_from_odometry(msg, map_frame="map"):
     return (p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w))
 
 
-def pose_covariance(msg):
-    """(3, 3) covariance of (x, y, theta) of an Odometry message (its 6 x 6 rows/columns 0, 1, 5)."""
-    full = np.asarray(msg.pose.covariance, float).reshape(6, 6)
-    return full[np.ix_((0, 1, 5), (0, 1, 5))]
+TRACKED_COLOUR = {True: (0.5, 0.5, 0.5), False: (1.0, 0.5, 0.0)}   # static grey, moving orange (r, g, b)
+
+
+def tracked_markers(estimates, stamp, frame_id, n_sigma):
+    """visualization_msgs/MarkerArray of the tracked robots: per robot a flat ellipse of its
+    ``n_sigma`` position uncertainty (agv_common.transforms.covariance_ellipse) and a label
+    "robot M (age s)"; a DELETEALL first clears robots no longer tracked."""
+    markers = [Marker(action=Marker.DELETEALL, ns="tracked_robots")]
+    for robot_id, est in sorted(estimates.items()):
+        major_m, minor_m, angle_rad = covariance_ellipse(est.covariance_xy, n_sigma)
+        qx, qy, qz, qw = quaternion_from_yaw(angle_rad)
+        r, g, b = TRACKED_COLOUR[est.static]
+        ellipse = Marker(type=Marker.CYLINDER, action=Marker.ADD, ns="tracked_robots", id=2 * robot_id)
+        ellipse.pose.position.x, ellipse.pose.position.y = est.x_m, est.y_m
+        ellipse.pose.orientation.x, ellipse.pose.orientation.y = qx, qy
+        ellipse.pose.orientation.z, ellipse.pose.orientation.w = qz, qw
+        ellipse.scale.x, ellipse.scale.y, ellipse.scale.z = max(major_m, 0.01), max(minor_m, 0.01), 0.01
+        ellipse.color.r, ellipse.color.g, ellipse.color.b, ellipse.color.a = r, g, b, 0.4
+        label = Marker(type=Marker.TEXT_VIEW_FACING, action=Marker.ADD, ns="tracked_robots", id=2 * robot_id + 1,
+                       text="robot %d (%.1f s)" % (robot_id, est.age_s))
+        label.pose.position.x, label.pose.position.y, label.pose.position.z = est.x_m, est.y_m, 0.3
+        label.pose.orientation.w = 1.0
+        label.scale.z = 0.1
+        label.color.r, label.color.g, label.color.b, label.color.a = r, g, b, 1.0
+        markers.extend([ellipse, label])
+    for marker in markers:
+        marker.header.stamp, marker.header.frame_id = stamp, frame_id
+    return MarkerArray(markers=markers)
 
 
 class ControlNode:
@@ -116,6 +141,7 @@ class ControlNode:
         self.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=1)
         self.virtual_pub = rospy.Publisher("virtual_robot/pose", PoseStamped, queue_size=1)
         self.state_pub = rospy.Publisher("control/state", ControlState, queue_size=1)
+        self.tracked_pub = rospy.Publisher("control/tracked_robots", MarkerArray, queue_size=1)
         rospy.Subscriber("ekf/odom", Odometry, self.on_odom, queue_size=1)
         rospy.Subscriber(START_TOPIC, TimeMsg, self.on_start, queue_size=1)
         rospy.Subscriber(STOP_TOPIC, TimeMsg, self.on_stop, queue_size=1)
@@ -169,7 +195,7 @@ class ControlNode:
             return
         # up to future_hold_s ahead (this node's /clock lags the EKF's under load): used, and aged by this
         # node's clock from now on, min(stamp, now), so it times out like any other (memories rule)
-        self.odom = (pose, min(msg.header.stamp, now), pose_covariance(msg))
+        self.odom = (pose, min(msg.header.stamp, now), pose3_covariance(msg.pose.covariance))
 
     def on_network_odom(self, msg, robot_id):
         self.health.received("/robot%d/ekf/odom" % robot_id)
@@ -180,7 +206,7 @@ class ControlNode:
         stamp_s = self.memory_stamp(msg.header.stamp.to_sec(), "/robot%d/ekf/odom" % robot_id)
         if stamp_s is None:
             return
-        cov = pose_covariance(msg)[:2, :2]
+        cov = pose3_covariance(msg.pose.covariance)[:2, :2]
         reason = self.tracker.update(robot_id, pose[0], pose[1], cov, stamp_s)
         if reason is not None:
             self.reject("/robot%d/ekf/odom" % robot_id, reason)
@@ -269,11 +295,14 @@ class ControlNode:
             self.warn("odom", "%s -> zero cmd_vel", problem)
             return
         pose = self.odom[0]
-        obstacles = tracked_obstacles(self.tracker.estimates(now.to_sec()), self.params.r_m, self.params.R_m)
+        estimates = self.tracker.estimates(now.to_sec())
+        obstacles = tracked_obstacles(estimates, self.params.r_m, self.params.R_m)
         out = self.controller.step(pose, t_s, obstacles)
         self.publish_cmd(out.v_m_s, out.omega_rad_s)
         self.publish_virtual(now, out.reference)
         self.publish_state(now, pose, out)
+        if self.tracked_pub.get_num_connections() > 0:
+            self.tracked_pub.publish(tracked_markers(estimates, now, self.frames.map, self.params.tracker_n_sigma))
 
     def publish_cmd(self, v_m_s, omega_rad_s):
         msg = Twist()

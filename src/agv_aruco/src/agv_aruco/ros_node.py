@@ -20,13 +20,13 @@ import numpy as np
 import rospy
 from agv_msgs.msg import DeviceDetection, DeviceDetectionArray, LandmarkObservation, LandmarkObservationArray
 from agv_msgs.msg import MarkerObservation
-from geometry_msgs.msg import Point, Pose2D
+from geometry_msgs.msg import Point, Pose2D, PoseWithCovarianceStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import CameraInfo, Image, JointState
 
 from agv_common import diagnostics, platform_joint, plausibility
 from agv_common.config import ConfigError, pop_frames, robot_from_dict, robot_name, scenario_from_dict
-from agv_common.transforms import yaw_from_quaternion
+from agv_common.transforms import POSE_INDEX, covariance6, quaternion_from_yaw, yaw_from_quaternion
 
 from agv_aruco.history import AngleHistory, FrameGate
 from agv_aruco.imaging import ImageError, camera_from_info, check_image_size, decode_gray, draw_debug, encode_bgr
@@ -53,6 +53,27 @@ def device_msg(est):
     msg.markers = [MarkerObservation(id=f.pose.marker_id, area_px=f.pose.area_px, center=_point(f.centre_camera),
                                      pitch=f.pitch, reprojection_error_px=f.pose.reprojection_error_px,
                                      ambiguous=f.pose.ambiguous) for f in est.faces]
+    return msg
+
+
+#: Variance of the dimensions a planar fix does not observe (z, roll, pitch) in its 6 x 6
+#: PoseWithCovariance: "unknown" for rviz and robot_localization (as the EKF's unobserved_variance).
+UNOBSERVED_VARIANCE_M2 = 1.0e6
+
+
+def landmark_pose_msg(est, stamp, frame_id):
+    """A landmark fix as geometry_msgs/PoseWithCovarianceStamped (the observer's base_link in map),
+    for rviz and robot_localization: (x, y, theta) and its 3 x 3 covariance at rows/columns x, y,
+    yaw; z, roll and pitch unobserved (agv_common.transforms.covariance6)."""
+    msg = PoseWithCovarianceStamped()
+    msg.header.stamp, msg.header.frame_id = stamp, frame_id
+    x_m, y_m, theta_rad = (float(v) for v in est.robot_pose)
+    msg.pose.pose.position.x, msg.pose.pose.position.y = x_m, y_m
+    qx, qy, qz, qw = quaternion_from_yaw(theta_rad)
+    msg.pose.pose.orientation.x, msg.pose.pose.orientation.y = qx, qy
+    msg.pose.pose.orientation.z, msg.pose.pose.orientation.w = qz, qw
+    msg.pose.covariance = covariance6(np.asarray(est.covariance, float).reshape(3, 3), POSE_INDEX,
+                                      UNOBSERVED_VARIANCE_M2)
     return msg
 
 
@@ -95,6 +116,7 @@ class ArucoNode:
         rospy.Timer(rospy.Duration(1.0), lambda _e: self.updater.force_update())
         self.pub_devices = rospy.Publisher("aruco/devices", DeviceDetectionArray, queue_size=5)
         self.pub_landmarks = rospy.Publisher("aruco/landmarks", LandmarkObservationArray, queue_size=5)
+        self.pub_landmark_poses = rospy.Publisher("aruco/landmark_poses", PoseWithCovarianceStamped, queue_size=10)
         self.pub_debug = rospy.Publisher("aruco/debug_image", Image, queue_size=1)
         rospy.Subscriber("camera/color/camera_info", CameraInfo, self.on_camera_info, queue_size=1)
         rospy.Subscriber(platform_joint.TOPIC, JointState, self.on_angle, queue_size=50)
@@ -275,6 +297,9 @@ class ArucoNode:
         landmarks.header.stamp, landmarks.header.frame_id = stamp, self.frames.map
         self.pub_devices.publish(devices)
         self.pub_landmarks.publish(landmarks)
+        if self.pub_landmark_poses.get_num_connections() > 0:     # one per fix, only while someone listens
+            for est in result.landmarks:
+                self.pub_landmark_poses.publish(landmark_pose_msg(est, stamp, self.frames.map))
         self.health.sent("aruco/landmarks")
         self.health.sent("aruco/devices")
 

@@ -39,6 +39,22 @@ def test_landmark_msg_fields():
     assert abs(msg.distance - 1.7) < 1e-6 and len(msg.covariance) == 9
 
 
+def test_landmark_pose_msg_is_the_fix_with_its_covariance_at_x_y_yaw():
+    """aruco/landmark_poses (PoseWithCovarianceStamped): rviz and robot_localization read x, y, yaw and the
+    3 x 3 covariance at rows/columns 0, 1, 5; z, roll, pitch carry the unobserved variance."""
+    cov = np.array([[1e-4, 2e-5, 0.0], [2e-5, 4e-4, 3e-5], [0.0, 3e-5, 1e-2]])
+    est = LandmarkEstimate(3, (1.0, 2.0, 1.5), cov, 1.7, 0.3, np.eye(4), np.zeros((4, 2)))
+    msg = ros_node.landmark_pose_msg(est, 12.5, "map")
+    assert msg.header.frame_id == "map" and msg.header.stamp == 12.5
+    q = msg.pose.pose.orientation
+    assert (msg.pose.pose.position.x, msg.pose.pose.position.y) == (1.0, 2.0)
+    assert abs(2.0 * math.atan2(q.z, q.w) - 1.5) < 1e-9 and q.x == q.y == 0.0
+    full = np.asarray(msg.pose.covariance).reshape(6, 6)
+    assert np.allclose(full[np.ix_((0, 1, 5), (0, 1, 5))], cov)
+    assert full[2, 2] == full[3, 3] == full[4, 4] == ros_node.UNOBSERVED_VARIANCE_M2
+    assert full[0, 2] == 0.0 and full[5, 3] == 0.0
+
+
 def test_on_image_counts_any_exception_and_keeps_running(params, monkeypatch):
     """aruco_node's per-frame guard: whatever a frame raises is counted and logged (throttled), the
     callback returns normally."""

@@ -144,16 +144,63 @@ _ROBOT_MODEL = """    - Alpha: 1
       Value: true
       Visual Enabled: true
 """
+_LANDMARK_FIXES = """    - Alpha: 1
+      Axes Length: 0.2
+      Axes Radius: 0.02
+      Class: rviz/PoseWithCovariance
+      Color: 255; 25; 0
+      Covariance:
+        Orientation:
+          Alpha: 0.5
+          Color: 255; 255; 127
+          Color Style: Unique
+          Frame: Local
+          Offset: 1
+          Scale: 1
+          Value: true
+        Position:
+          Alpha: 0.3
+          Color: 204; 51; 204
+          Scale: 1
+          Value: true
+        Value: true
+      Enabled: true
+      Head Length: 0.08
+      Head Radius: 0.04
+      Name: {name} landmark fixes
+      Queue Size: 10
+      Shaft Length: 0.15
+      Shaft Radius: 0.015
+      Shape: Arrow
+      Topic: /{name}/aruco/landmark_poses
+      Unreliable: false
+      Value: true
+"""
+_TRACKED_ROBOTS = """    - Class: rviz/MarkerArray
+      Enabled: true
+      Marker Topic: /{name}/control/tracked_robots
+      Name: {name} tracked robots
+      Namespaces: {{}}
+      Queue Size: 10
+      Value: true
+"""
 ROBOT_MODELS_MARK = "    # ROBOT MODELS (agv_bringup.launch_gen.rviz_config inserts one RobotModel per robot here)\n"
 
 
+def _robot_displays(robot):
+    """The rviz displays of one robot: its model, its landmark fixes as poses with covariance, and
+    (moving robots: they run control) the robots its controller tracks with their uncertainty."""
+    name = "robot%d" % robot.id
+    views = _ROBOT_MODEL + _LANDMARK_FIXES + (_TRACKED_ROBOTS if robot.moving else "")
+    return views.format(name=name)
+
+
 def rviz_config(scenario, template_text):
-    """agv.rviz for this team: one RobotModel display per scenario robot (at ROBOT_MODELS_MARK), the
-    first robot's camera image, the grid and the top-down view centred on the arena."""
+    """agv.rviz for this team: per scenario robot (at ROBOT_MODELS_MARK) its RobotModel, landmark fixes and
+    tracked robots, the first robot's camera image, the grid and the top-down view centred on the arena."""
     if ROBOT_MODELS_MARK not in template_text:
         raise ValueError("rviz template lacks the line %r" % ROBOT_MODELS_MARK.strip())
-    text = template_text.replace(ROBOT_MODELS_MARK, "".join(_ROBOT_MODEL.format(name="robot%d" % r.id)
-                                                            for r in scenario.robots))
+    text = template_text.replace(ROBOT_MODELS_MARK, "".join(_robot_displays(r) for r in scenario.robots))
     first = "robot%d" % scenario.robots[0].id
     text = text.replace("/robot1/aruco/debug_image", "/%s/aruco/debug_image" % first)
     text = text.replace("robot1 camera (debug)", "%s camera (debug)" % first)

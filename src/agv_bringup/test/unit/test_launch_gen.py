@@ -61,6 +61,11 @@ def test_rviz_config_has_a_model_per_robot_and_the_arena_centred():
     displays = parsed["Visualization Manager"]["Displays"]
     models = [x["TF Prefix"] for x in displays if x["Class"] == "rviz/RobotModel"]
     assert models == ["robot2", "robot5", "robot9", "robot16"]
+    fixes = [x["Topic"] for x in displays if x["Class"] == "rviz/PoseWithCovariance"]
+    assert fixes == ["/robot%d/aruco/landmark_poses" % i for i in (2, 5, 9, 16)]
+    moving = ["/robot%d/control/tracked_robots" % r.id for r in scenario.robots if r.moving]
+    assert moving and [x["Marker Topic"] for x in displays
+                       if x["Class"] == "rviz/MarkerArray" and "tracked" in x["Name"]] == moving
     grid = [x for x in displays if x["Class"] == "rviz/Grid"][0]
     assert (grid["Offset"]["X"], grid["Offset"]["Y"]) == (3.0, 2.0)
     assert parsed["Visualization Manager"]["Views"]["Current"]["X"] == 3.0

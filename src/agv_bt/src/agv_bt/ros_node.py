@@ -5,7 +5,8 @@ Subscribes ``ekf/odom`` (pose, its covariance, its twist), ``aruco/devices``, ``
 ``/experiment/start`` (std_msgs/Time, latched: when this robot's virtual leader leaves, for the risk
 policy's own plan) and writes them to the tree's blackboard; ticks the tree at ``~tick_rate_hz`` and
 publishes ``platform/goal_angle`` (std_msgs/Float32, every tick), ``bt/active``
-(std_msgs/String, latched, on change) and /diagnostics (diagnostic_updater, ``robotN/bt: tree``:
+(std_msgs/String, latched, on change), ``bt/tree`` (std_msgs/String, latched: the tree drawn by
+py_trees with each node's status, on change while subscribed) and /diagnostics (diagnostic_updater, ``robotN/bt: tree``:
 the active branch, tick and input rates, stale inputs, rejected inputs by reason). Reads
 ``/scenario`` (landmarks, robot ids, this robot's
 initial pose as the pose prior until the EKF speaks), ``robot`` (servo range, camera mount) and
@@ -38,7 +39,7 @@ from agv_bt.risk import OwnMotion
 from agv_bt.tree import PerceptionTree
 from agv_common import plausibility
 from agv_common.config import ConfigError, pop_frames, robot_from_dict, scenario_from_dict
-from agv_common.transforms import compose2d, yaw_from_quaternion
+from agv_common.transforms import compose2d, pose3_covariance, yaw_from_quaternion
 
 LOG_THROTTLE_S = 5.0     # at most one warning per reason this often
 
@@ -75,6 +76,8 @@ class BtNode:
         rospy.Timer(rospy.Duration(1.0), lambda _e: self.updater.force_update())
         self.goal_pub = rospy.Publisher("platform/goal_angle", Float32, queue_size=1)
         self.active_pub = rospy.Publisher("bt/active", String, queue_size=1, latch=True)
+        self.snapshot_pub = rospy.Publisher("bt/tree", String, queue_size=1, latch=True)
+        self.last_snapshot = None
         rospy.Subscriber("ekf/odom", Odometry, self.on_odom, queue_size=1)
         rospy.Subscriber("aruco/devices", DeviceDetectionArray, self.on_devices, queue_size=5)
         rospy.Subscriber(platform_joint.TOPIC, JointState, self.on_platform_angle, queue_size=5)
@@ -111,7 +114,7 @@ class BtNode:
         q = msg.pose.pose.orientation
         p = msg.pose.pose.position
         yaw = yaw_from_quaternion(q.x, q.y, q.z, q.w)
-        cov = np.asarray(msg.pose.covariance, float).reshape(6, 6)[np.ix_((0, 1, 5), (0, 1, 5))]
+        cov = pose3_covariance(msg.pose.covariance)
         v = msg.twist.twist.linear.x
         with self.lock:
             ok = self.tree.inputs.set_pose(p.x, p.y, yaw)
@@ -202,6 +205,18 @@ class BtNode:
         if active and active != self.last_active:
             self.active_pub.publish(String(active))
             self.last_active = active
+        self.publish_snapshot()
+
+    def publish_snapshot(self):
+        """``bt/tree``: py_trees' own drawing of the tree with each node's status, on change, only while
+        someone listens (``rostopic echo -p bt/tree`` or ``rosrun agv_bt bt_view``)."""
+        if self.snapshot_pub.get_num_connections() == 0:
+            return
+        with self.lock:
+            snapshot = self.tree.ascii(show_status=True)
+        if snapshot != self.last_snapshot:
+            self.snapshot_pub.publish(String(snapshot))
+            self.last_snapshot = snapshot
 
 
 def position_in_map(pose, relative):

@@ -37,6 +37,8 @@ class TestBtNode(unittest.TestCase):
         self.stop_devices_at = None
         rospy.Subscriber("bt/active", String, self.on_active)
         rospy.Subscriber("platform/goal_angle", Float32, self.on_goal)
+        self.snapshots = []         # bt/tree: py_trees' drawing with each node's status
+        rospy.Subscriber("bt/tree", String, lambda msg: self.snapshots.append(msg.data))
         self.odom_pub = rospy.Publisher("ekf/odom", Odometry, queue_size=5)
         self.angle_pub = rospy.Publisher("platform/joint_states", JointState, queue_size=5)
         self.devices_pub = rospy.Publisher("aruco/devices", DeviceDetectionArray, queue_size=5)
@@ -100,6 +102,9 @@ class TestBtNode(unittest.TestCase):
             goals = list(self.goals)
             times = dict((a, t) for t, a in reversed(self.active))   # first time of each name
         self.assertEqual(names, [LANDMARKS, CLOSEST, STRAIGHT, LANDMARKS])
+        # the snapshot topic shows each phase as the running leaf ("--> NAME [*]") while it ran
+        for name in (LANDMARKS, CLOSEST, STRAIGHT):
+            self.assertTrue(any("--> %s [*]" % name in snap for snap in self.snapshots), name)
         by_phase = {}
         for _, goal, active in goals:
             by_phase.setdefault(active, []).append(goal)

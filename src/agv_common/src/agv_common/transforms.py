@@ -102,3 +102,35 @@ def quaternion_from_yaw(yaw_rad):
 def yaw_from_quaternion(x, y, z, w):
     """Heading (rad) of the x axis of the rotation given by quaternion (x, y, z, w)."""
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+#: Rows/columns of (x, y, yaw) in a 6 x 6 ROS pose covariance (x, y, z, roll, pitch, yaw), and of
+#: (linear x, angular z) in a twist covariance.
+POSE_INDEX = (0, 1, 5)
+TWIST_INDEX = (0, 5)
+
+
+def covariance6(P_block, index, unobserved_variance):
+    """A row-major 6 x 6 ROS covariance (36 floats) holding ``P_block`` at rows/columns ``index`` and
+    ``unobserved_variance`` on the other diagonal entries (what a planar estimate does not observe:
+    large, so rviz and robot_localization's 2D mode treat those dimensions as unknown)."""
+    C = np.diag(np.full(6, float(unobserved_variance)))
+    block = np.asarray(P_block, float)
+    C[np.ix_(index, index)] = block
+    return C.reshape(36).tolist()
+
+
+def pose3_covariance(cov36):
+    """The (x, y, yaw) 3 x 3 block of a row-major 6 x 6 ROS pose covariance."""
+    C = np.asarray(cov36, dtype=float).reshape(6, 6)
+    return C[np.ix_(POSE_INDEX, POSE_INDEX)]
+
+
+def covariance_ellipse(cov_xy, n_sigma=2.0):
+    """(major_m, minor_m, angle_rad) of the n-sigma ellipse of a (2, 2) position covariance: the full
+    axis lengths (2 n sqrt(eigenvalue)) and the major axis' direction in the covariance's frame."""
+    cov = np.asarray(cov_xy, float).reshape(2, 2)
+    values, vectors = np.linalg.eigh(0.5 * (cov + cov.T))
+    values = np.clip(values, 0.0, None)
+    major, minor = (2.0 * n_sigma * math.sqrt(v) for v in (values[1], values[0]))
+    return major, minor, math.atan2(vectors[1, 1], vectors[0, 1])

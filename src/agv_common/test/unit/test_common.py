@@ -130,3 +130,20 @@ def test_rpy_round_trip():
     R = transforms.rot_rpy(0.1, -0.2, 0.3)
     assert transforms.rpy_of(R) == pytest.approx((0.1, -0.2, 0.3))
     assert np.allclose(R @ R.T, np.eye(3))
+
+
+def test_covariance6_and_pose3_covariance_round_trip_the_planar_block():
+    from agv_common.transforms import POSE_INDEX, covariance6, pose3_covariance
+    block = np.array([[1.0, 0.1, 0.2], [0.1, 2.0, 0.3], [0.2, 0.3, 3.0]])
+    full = covariance6(block, POSE_INDEX, 1e6)
+    assert len(full) == 36 and np.allclose(pose3_covariance(full), block)
+    assert [full[7 * i] for i in (2, 3, 4)] == [1e6, 1e6, 1e6]
+
+
+def test_covariance_ellipse_axes_are_n_sigma_extents_along_the_eigenvectors():
+    from agv_common.transforms import covariance_ellipse, rot_z
+    R = rot_z(0.6)[:2, :2]
+    cov = R @ np.diag([0.09, 0.01]) @ R.T             # std 0.3 m along 0.6 rad, 0.1 m across
+    major, minor, angle = covariance_ellipse(cov, 2.0)
+    assert (major, minor) == pytest.approx((1.2, 0.4))
+    assert math.cos(2.0 * (angle - 0.6)) == pytest.approx(1.0)     # the axis, either way along it

@@ -23,32 +23,13 @@ from sensor_msgs.msg import JointState
 
 from agv_common import diagnostics, platform_joint, plausibility
 from agv_common.config import ConfigError, pop_frames, robot_from_dict, robot_name, scenario_from_dict
-from agv_common.transforms import quaternion_from_yaw
+from agv_common.transforms import POSE_INDEX, TWIST_INDEX, covariance6, pose3_covariance, quaternion_from_yaw
 from agv_ekf import encoders
 from agv_ekf.filter import ACCEPTED, RECOVERED
 from agv_ekf.models import OMEGA, THETA, V, X, Y
 from agv_ekf.params import ParamsError, drive_from_robot, ekf_params_from_dict
 from agv_ekf.pipeline import EkfPipeline, LandmarkFix
 from agv_msgs.msg import LandmarkObservationArray, WheelTicks
-
-POSE_INDEX = (0, 1, 5)    # x, y, yaw in a 6x6 ROS pose covariance
-TWIST_INDEX = (0, 5)      # linear x, angular z in a 6x6 ROS twist covariance
-
-
-def covariance6(P_block, index, unobserved_variance):
-    """A row-major 6x6 ROS covariance holding ``P_block`` at rows/cols ``index``, large elsewhere."""
-    C = np.diag(np.full(6, unobserved_variance))
-    for i, a in enumerate(index):
-        for j, b in enumerate(index):
-            C[a, b] = P_block[i, j]
-    return C.reshape(36).tolist()
-
-
-def pose3_covariance(cov36):
-    """The (x, y, yaw) 3x3 block of a row-major 6x6 ROS pose covariance."""
-    C = np.asarray(cov36, dtype=float).reshape(6, 6)
-    return C[np.ix_(POSE_INDEX, POSE_INDEX)]
-
 
 class EkfNode:
     def __init__(self):
