@@ -132,7 +132,7 @@ class PerceptionParams:
     (agv_bt's ``detection_memory_s``), s.
     policy: agv_bt's ``target_policy``: closest (the tracked robot is the closest candidate) or risk
     (agv_bt's risk score, not recorded: the tracked robot is the one detected in most of the phase's images;
-    none or a tie: the closest rule).
+    a tie: the closest rule among the tied robots; none: the closest rule).
     """
     landmarks: str
     tracking: str
@@ -373,7 +373,7 @@ def _seen_in(frames, t0, t1):
     return seen
 
 
-def tracked_robot(run, robot, phase, memory_s):
+def tracked_robot(run, robot, phase, memory_s, among=None):
     """The robot a tracking phase follows, by agv_bt's rule (SPEC Sec. 11): of the robots this one detected
     within memory_s before the phase started, the closest at its start.
 
@@ -383,6 +383,8 @@ def tracked_robot(run, robot, phase, memory_s):
     When the recording starts inside the memory window, the BT may remember robots the recording missed (a
     subscriber that connected after the first images): the robots detected in the phase are then candidates
     too.
+    ``among``: only these robot ids are candidates, whenever they were seen (the robots tied as most seen in
+    a risk phase).
     Returns the robot id or None (no other robot with a known position).
     """
     me_x, me_y = _positions(_position_source(robot), np.array([phase.t0]))
@@ -393,7 +395,8 @@ def tracked_robot(run, robot, phase, memory_s):
         seen = seen | _seen_in(frames, phase.t0, phase.t1)
     best, best_d = None, float("inf")
     for other_id, other in sorted(run.robots.items()):
-        if other_id == robot.robot_id or (seen and other_id not in seen):
+        candidate = other_id in among if among else (not seen or other_id in seen)
+        if other_id == robot.robot_id or not candidate:
             continue
         x, y = _positions(_position_source(other), np.array([phase.t0]))
         d = float(np.hypot(x[0] - me_x[0], y[0] - me_y[0]))
@@ -402,16 +405,20 @@ def tracked_robot(run, robot, phase, memory_s):
     return best
 
 
-def most_seen_robot(frames, idx):
-    """The robot id detected in most of the images ``idx``, or None (none detected, or a tie)."""
+def most_seen_robots(frames, idx):
+    """The robot ids detected in most of the images ``idx`` (several on a tie; empty: nobody detected)."""
     counts = {}
     for i in idx:
         for robot_id in frames.ids[i]:
             counts[robot_id] = counts.get(robot_id, 0) + 1
-    ranked = sorted(counts.values(), reverse=True)
-    if not ranked or (len(ranked) > 1 and ranked[0] == ranked[1]):
-        return None
-    return max(counts, key=counts.get)
+    best = max(counts.values(), default=0)
+    return {robot_id for robot_id, n in counts.items() if best and n == best}
+
+
+def most_seen_robot(frames, idx):
+    """The robot id detected in most of the images ``idx``, or None (none detected, or a tie)."""
+    tied = most_seen_robots(frames, idx)
+    return next(iter(tied)) if len(tied) == 1 else None
 
 
 def _phase_frames(frames, phase, t0, t1, settle_s):
@@ -444,9 +451,12 @@ def perception_metrics(run, robot, perception):
     hits, n_tr, targets = 0, 0, []
     for p in (p for p in phases if p.name == perception.tracking):
         idx = _phase_frames(robot.device_frames, p, t0, t1, perception.settle_s)
-        target = most_seen_robot(robot.device_frames, idx) if perception.policy == "risk" else None
+        tied = most_seen_robots(robot.device_frames, idx) if perception.policy == "risk" else set()
+        # a tie (two robots in every image: one behind the other, seen together) is broken among the tied
+        # robots by the closest rule; any of them gives the same share
+        target = next(iter(tied)) if len(tied) == 1 else None
         if target is None:
-            target = tracked_robot(run, robot, p, perception.memory_s)
+            target = tracked_robot(run, robot, p, perception.memory_s, among=tied or None)
         targets.append(target)
         n_tr += len(idx)
         hits += sum(1 for i in idx if target in robot.device_frames.ids[i])

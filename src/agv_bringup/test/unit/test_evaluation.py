@@ -249,6 +249,21 @@ def test_most_seen_robot_of_a_phase():
     assert evaluation.most_seen_robot(frames, range(5)) == 4
     assert evaluation.most_seen_robot(frames, [0, 2]) is None                # a tie
     assert evaluation.most_seen_robot(frames, [4]) is None                   # nobody
+    assert evaluation.most_seen_robots(frames, [1]) == {3, 4}                # both in the one image
+
+
+def test_a_tie_of_two_robots_seen_together_is_no_miss():
+    """Risk policy: the target and another robot behind it in every image of a phase (robot 2 of the
+    paper scenario tracking robot 1 with static robot 4 in line): the target is one of the two, never
+    a robot that was not in view (which made the phase count as 0 hits)."""
+    run = perception_run()
+    r1 = run.robots[1]
+    tracking = [(5.0, 10.0), (25.0, 30.0)]                 # perception_run's tracking phases
+    r1.device_frames = Frames(r1.device_frames.t, [frozenset([2, 4]) if any(a <= t < b for a, b in tracking)
+                                                   else frozenset([3]) for t in r1.device_frames.t])
+    m = evaluation.perception_metrics(run, r1, evaluation.PerceptionParams("L", "T", "S", SETTLE_S, 10.0, "risk"))
+    assert m["tracking_target_fraction"] == pytest.approx(1.0)   # not robot 3: seen before, closer, not in view
+    assert m["tracked_robots"] == [4, 4]                          # robot 2 has no recorded position
 
 
 STALL = evaluation.StallParams(window_s=10.0, min_motion_m=0.02, leader_distance_m=0.3)
