@@ -21,7 +21,9 @@ Speed: median wall time of one Controller.step with 3 obstacles.
 with the pure paper field (avoidance paper, approach limit off); the other candidates
 (``CANDIDATES``) on the first ``--compare-cases`` of them, for the README's comparison table.
 A case succeeds when every robot reaches its goal (5 cm) within 2 x its longest straight-path time
-+ 30 s with no pair closer than r; the time ratio is a robot's arrival time over its straight time.
++ 30 s with no pair closer than r and no robot centre closer than the body radius (0.20 m) to the
+area's walls; the time ratio is a robot's arrival time over its straight time. Failures are counted
+by kind (pair, wall, goal) and the failed case indices listed.
 """
 import argparse
 import json
@@ -97,15 +99,21 @@ CANDIDATES = {
 
 
 def random_figures(params, seed, cases):
-    """(success rate, worst min pair distance m, time ratios of the robots of successful cases)."""
-    successes, worst, ratios = 0, math.inf, []
+    """(success rate, worst min pair distance m, worst wall distance m, time ratios of the robots of
+    successful cases, failure counts by kind: pair / wall / goal, failed case indices)."""
+    successes, worst, wall, ratios, kinds, failed = 0, math.inf, math.inf, [], {"pair": 0, "wall": 0, "goal": 0}, []
     for index in range(cases):
         outcome = random_cases.run(random_cases.generate(seed, index), params)
         successes += outcome.success
         worst = min(worst, outcome.min_distance_m)
+        wall = min(wall, outcome.min_wall_distance_m)
         if outcome.success:
             ratios += list(outcome.time_ratios.values())
-    return successes / cases, worst, ratios
+        else:
+            failed.append(index)
+        for kind in outcome.failures:
+            kinds[kind] += 1
+    return successes / cases, worst, wall, ratios, kinds, failed
 
 
 def random_benchmark(control, hardware, seed, cases, compare_cases):
@@ -115,15 +123,19 @@ def random_benchmark(control, hardware, seed, cases, compare_cases):
         n = cases if name in (default, "paper") else compare_cases
         if n <= 0:
             continue
-        rate, worst, ratios = random_figures(params_from_dict(dict(control, **overrides), hardware), seed, n)
+        rate, worst, wall, ratios, kinds, failed = random_figures(
+            params_from_dict(dict(control, **overrides), hardware), seed, n)
         prefix = "control.random.%s." % name
+        print("random %s: failed cases %s" % (name, failed), file=sys.stderr, flush=True)
         figures.update({prefix + "success_rate": rate, prefix + "min_pair_distance_m": worst,
-                        prefix + "cases": n,
+                        prefix + "min_wall_distance_m": wall, prefix + "cases": n,
+                        **{prefix + "failures_" + kind: count for kind, count in kinds.items()},
                         prefix + "median_time_ratio": float(np.median(ratios)) if ratios else math.nan,
                         prefix + "p90_time_ratio": float(np.percentile(ratios, 90)) if ratios else math.nan})
     mine = "control.random.%s." % default
     figures.update({"control.random.success_rate": figures[mine + "success_rate"],
                     "control.random.min_pair_distance_m": figures[mine + "min_pair_distance_m"],
+                    "control.random.min_wall_distance_m": figures[mine + "min_wall_distance_m"],
                     "control.random.median_time_ratio": figures[mine + "median_time_ratio"],
                     "control.random.p90_time_ratio": figures[mine + "p90_time_ratio"],
                     "control.random.paper_success_rate": figures["control.random.paper.success_rate"],

@@ -55,6 +55,9 @@ avoidance: paper         # paper (Eqs. 50-52 alone) | vortex (rotational term of
 vortex_ratio: 1.0        # rotational term / radial term of each obstacle (the gradient turned by 90 deg), > 0
 vortex_fade_m: 0.1       # the rotational terms fade linearly to 0 as the robot comes this close to r of any
                          # obstacle (there the field is the paper's, which keeps it outside r), m
+roundabout_bias_m: 0.1   # vortex*: two robots turn about each other in the sense of their relative motion's angular
+                         # momentum (both compute the same), clockwise only if it misses by more than this on that
+                         # side, else counter-clockwise (head-on: each passes on its right), m
 prefer_right_deg: 20.0   # passing side, chosen when an obstacle enters R: the right (counter-clockwise about
                          # it) unless the obstacle is more than this far right of the heading, deg, [0, 90)
 approach_rate_per_s: 0.0 # every avoidance: the speed towards any obstacle inside R is limited to this x its
@@ -63,9 +66,20 @@ approach_rate_per_s: 0.0 # every avoidance: the speed towards any obstacle insid
 yield_start_m: 0.1       # *_yield only: the virtual robot's clock slows once its robot is this far from it, m
 yield_full_m: 0.4        # ... linearly down to yield_min_rate at this distance and beyond (> yield_start_m), m
 yield_min_rate: 0.2      # ... its slowest rate, (0, 1]; never 0: v_d = 0 cannot correct a lateral error (Eq. 61)
-rewind_s: 10.0           # *_yield only: a virtual robot at its end whose robot stands still (stall_speed_m_s,
-                         # stall_time_s) more than 5 cm off it steps back to this long before the path point
-                         # closest to the robot (Eq. 61 corrects a lateral error only while v_d != 0), s
-stall_speed_m_s: 0.01    # stall, *_yield: |commanded v| below this, obstacles inside R, leader > 5 cm away
-                         # = held back, m/s
-stall_time_s: 2.0        # stall, *_yield: held back this long turns the rotational terms on until R is clear, s
+goal_release_m: 0.3      # every avoidance but paper, once the virtual robot has ended: the APF of every obstacle
+                         # fades linearly to 0 within this distance of the goal (Ge & Cui 2000; the goal is
+                         # clear, else the field's equilibrium sits beside it; the approach limit keeps r), m
+posture_k_alpha: 0.5     # ... and the ended leader's pose is reached with posture_law (Aicardi et al. 1995: it
+                         # corrects a lateral error, Eq. 61 with v_d = 0 cannot): gain on alpha, 1/s (gamma = k1)
+posture_h: 1.0           # ... posture_law's weight of theta (approach along the goal heading), dimensionless
+posture_hold_m: 0.02     # ... within this of the goal Eqs. 60-61 hold the pose (left again beyond twice this), m
+lateral_speed_floor_m_s: 0.03  # every avoidance but paper: Eq. 61's lateral term k2 v_d E_y uses at least this speed
+                         # (a yielding leader's small v_d leaves a robot the APF pushes sideways unable to turn), m/s
+wall_clearance_m: 0.25   # every avoidance but paper: the approach limit's r of each arena wall, robot centre to
+                         # wall (body radius 0.20 m + 5 cm), m
+wall_range_m: 0.5        # ... its R (> wall_clearance_m); closer than this to a wall the APF's push into the wall
+                         # is removed in proportion, fully at wall_clearance_m, m
+stall_speed_m_s: 0.02    # stall, vortex*: held back = moved less than this x stall_time_s in stall_time_s (wriggling
+                         # on the spot counts), obstacles inside R, leader > 5 cm away, m/s
+stall_time_s: 3.0        # stall, vortex*: held back this long turns the rotational terms on until R is clear
+                         # (stall) or flips every passing side (vortex*), s

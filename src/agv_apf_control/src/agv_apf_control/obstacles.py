@@ -23,6 +23,8 @@ from agv_apf_control.potential import Obstacle
 
 #: The report channels each perception mode uses: paper = this robot's camera only.
 CHANNELS = {"paper": ("vision",), "network": ("network",), "both": ("vision", "network")}
+#: ObstacleTracker.velocities: least time between the two reports it differences, s
+VELOCITY_BASELINE_S = 0.5
 
 
 class ObstacleTracker:
@@ -36,6 +38,8 @@ class ObstacleTracker:
         self.source = source
         self.memory_s = float(memory_s)
         self._seen: Dict[str, Dict[int, Tuple[float, float, float]]] = {"vision": {}, "network": {}}
+        # per channel and robot: its reports of the last 2 x VELOCITY_BASELINE_S (velocities)
+        self._history: Dict[str, Dict[int, list]] = {"vision": {}, "network": {}}
 
     def check(self, robot_id, x_m, y_m) -> Optional[str]:
         """Reason to reject a position report, or None when it is usable."""
@@ -51,8 +55,28 @@ class ObstacleTracker:
         """Store a report of ``channel`` ('vision' or 'network'); returns the rejection reason or None."""
         reason = self.check(robot_id, x_m, y_m)
         if reason is None:
-            self._seen[channel][int(robot_id)] = (float(x_m), float(y_m), float(stamp_s))
+            entry = (float(x_m), float(y_m), float(stamp_s))
+            self._seen[channel][int(robot_id)] = entry
+            history = [e for e in self._history[channel].get(int(robot_id), [])
+                       if stamp_s - 2.0 * VELOCITY_BASELINE_S <= e[2] < stamp_s]
+            self._history[channel][int(robot_id)] = history + [entry]
         return reason
+
+    def velocities(self, now_s) -> Dict[int, Tuple[float, float]]:
+        """Robot id -> (vx_m_s, vy_m_s): the newest report minus an older one (at least
+        ``VELOCITY_BASELINE_S`` before it) over their time difference, for the robots of ``reports``
+        (0, 0 without an older report)."""
+        out = {}
+        for robot_id in self.reports(now_s):
+            histories = [self._history[c].get(robot_id, []) for c in CHANNELS[self.source]]
+            history = max((h for h in histories if h), key=lambda h: h[-1][2])
+            new = history[-1]
+            old = [e for e in history if e[2] <= new[2] - VELOCITY_BASELINE_S]
+            out[robot_id] = (0.0, 0.0)
+            if old:
+                dt = new[2] - old[-1][2]
+                out[robot_id] = ((new[0] - old[-1][0]) / dt, (new[1] - old[-1][1]) / dt)
+        return out
 
     def reports(self, now_s) -> Dict[int, Tuple[float, float, float]]:
         """Robot id -> (x_m, y_m, age_s) of the newest report of every robot reported within
@@ -98,25 +122,27 @@ def stale_growth(params):
 
 
 def robot_obstacles(positions: Dict[int, Tuple[float, ...]], r_m, R_m, growth: StaleGrowth = NO_GROWTH,
-                    static_ids: Iterable[int] = ()):
+                    static_ids: Iterable[int] = (), velocities: Optional[Dict[int, Tuple[float, float]]] = None):
     """Other robots as APF obstacles (key = robot id) with the robot-robot r and R of Eq. 50.
 
     ``positions``: id -> (x_m, y_m) or (x_m, y_m, age_s). With an age, r and R both grow by
     ``growth.margin_m(age_s)`` (the width R - r of the potential is kept), except for
-    ``static_ids`` (robots the scenario declares static: they cannot have moved).
+    ``static_ids`` (robots the scenario declares static: they cannot have moved). ``velocities``:
+    id -> (vx_m_s, vy_m_s), the obstacles' velocities (absent: 0).
     """
     static = frozenset(static_ids)
     obstacles = []
     for robot_id, report in sorted(positions.items()):
         margin = growth.margin_m(report[2]) if len(report) > 2 and robot_id not in static else 0.0
-        obstacles.append(Obstacle(robot_id, report[0], report[1], r_m + margin, R_m + margin))
+        v = (velocities or {}).get(robot_id, (0.0, 0.0)) if robot_id not in static else (0.0, 0.0)
+        obstacles.append(Obstacle(robot_id, report[0], report[1], r_m + margin, R_m + margin, v[0], v[1]))
     return obstacles
 
 
 def tracked_obstacles(estimates, r_m, R_m):
     """Tracked robots (robot_tracker.TargetEstimate by id) as APF obstacles at their predicted
     position, r and R of Eq. 50 both grown by the estimate's ``margin_m`` (position uncertainty)."""
-    return [Obstacle(robot_id, e.x_m, e.y_m, r_m + e.margin_m, R_m + e.margin_m)
+    return [Obstacle(robot_id, e.x_m, e.y_m, r_m + e.margin_m, R_m + e.margin_m, e.vx_m_s, e.vy_m_s)
             for robot_id, e in sorted(estimates.items())]
 
 

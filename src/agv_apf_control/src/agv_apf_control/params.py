@@ -54,8 +54,14 @@ class ControlParams:
     yield_start_m: float = 0.1      # yield: the leader slows once its robot is this far from it, m
     yield_full_m: float = 0.4       # ... down to yield_min_rate at this distance and beyond (> yield_start_m), m
     yield_min_rate: float = 0.2     # ... slowest clock rate of the leader, (0, 1]
-    rewind_s: float = 10.0          # yield: an ended leader whose robot stands still off it steps back this
-                                    # far before the path point closest to the robot, s
+    goal_release_m: float = 0.3     # ended leader: the APF fades to 0 within this of the goal (Ge & Cui), m
+    posture_k_alpha: float = 0.5    # ended leader: posture_law's gain on alpha, 1/s
+    posture_h: float = 1.0          # ended leader: posture_law's weight of theta, dimensionless
+    posture_hold_m: float = 0.02    # ended leader: Eqs. 60-61 hold the pose within this of the goal, m
+    roundabout_bias_m: float = 0.1  # vortex: a pair turns clockwise only if its relative motion misses by more, m
+    lateral_speed_floor_m_s: float = 0.03  # Eq. 61's lateral term uses at least this speed (not paper), m/s
+    wall_clearance_m: float = 0.25  # approach limit: r of an arena wall (robot centre to wall), m
+    wall_range_m: float = 0.5       # ... its R; the APF push into a wall closer than this is removed, m
     stall_speed_m_s: float = 0.01  # stall: |v| below this counts as held back, m/s
     stall_time_s: float = 2.0      # stall: held back this long -> rotational terms on, s
 
@@ -66,8 +72,10 @@ _REQUIRED_POSITIVE = ("k1", "k2", "k3", "r_m", "R_m", "apf_gain", "max_slope_per
 
 _REQUIRED_NON_NEGATIVE = ("stale_growth_m_s", "stale_grace_s", "stale_growth_max_m")
 
-_AVOIDANCE_POSITIVE = ("vortex_ratio", "vortex_fade_m", "yield_start_m", "yield_full_m", "yield_min_rate", "rewind_s",
-                       "stall_speed_m_s", "stall_time_s")
+_AVOIDANCE_POSITIVE = ("vortex_ratio", "vortex_fade_m", "yield_start_m", "yield_full_m", "yield_min_rate",
+                       "stall_speed_m_s", "stall_time_s", "goal_release_m", "posture_k_alpha", "posture_h",
+                       "posture_hold_m", "wall_clearance_m", "wall_range_m", "roundabout_bias_m",
+                       "lateral_speed_floor_m_s")
 
 
 def _number(d, key, minimum_ok=False):
@@ -115,6 +123,9 @@ def params_from_dict(d, hardware):
         raise ParamError("parameters '~yield_full_m' (%g) must exceed '~yield_start_m' (%g) and '~yield_min_rate' "
                          "(%g) be at most 1"
                          % (values["yield_full_m"], values["yield_start_m"], values["yield_min_rate"]))
+    if values["wall_range_m"] <= values["wall_clearance_m"]:
+        raise ParamError("parameter '~wall_range_m' (%g) must exceed '~wall_clearance_m' (%g)"
+                         % (values["wall_range_m"], values["wall_clearance_m"]))
     values["approach_rate_per_s"] = _number(d, "approach_rate_per_s", minimum_ok=True)
     values["prefer_right_deg"] = _number(d, "prefer_right_deg", minimum_ok=True)
     if values["prefer_right_deg"] >= 90.0:

@@ -18,12 +18,15 @@ _COINCIDENT_M = 1e-9
 
 @dataclass(frozen=True)
 class Obstacle:
-    """A robot (``key`` = its id > 0) or static obstacle (``key`` = -k) at (x_m, y_m) in map."""
+    """A robot (``key`` = its id > 0) or static obstacle (``key`` = -k) at (x_m, y_m) in map, with
+    its estimated velocity (m/s, map; 0 when unknown or static)."""
     key: int
     x_m: float
     y_m: float
     r_m: float
     R_m: float
+    vx_m_s: float = 0.0
+    vy_m_s: float = 0.0
 
 
 def bump(l_m, r_m, R_m):

@@ -5,13 +5,15 @@ every case is reproducible on its own. A case has 2-6 moving robots with straigh
 random start to a random goal (1.5-4 m, leader speed 0.03-0.10 m/s, initial heading within
 0.3 rad of the path) in a 5 x 4 m area, and 0-4 static robots placed on or beside the straight
 paths (0.3-0.7 of the way along, up to 0.35 m to either side: closer than r = 0.45 m, so each
-is in some path's way). Starts, goals and static robots keep ``SPACING_M`` from each other, so no
-goal lies inside another robot's activation region R, and static robots ``STATIC_SPACING_M``.
+is in some path's way). The area's edges are the arena's walls (the controllers know them, as the
+map; a robot whose centre comes closer than its body radius to one has touched it). Starts, goals
+and static robots keep ``SPACING_M`` from each other, so no goal lies inside another robot's
+activation region R, and static robots ``STATIC_SPACING_M``.
 Distances in m, times in s.
 """
 import math
 from dataclasses import dataclass
-from typing import Dict
+from typing import Dict, Tuple
 
 import numpy as np
 
@@ -41,10 +43,13 @@ class Case:
 
 @dataclass(frozen=True)
 class Outcome:
-    """A case run: success, smallest centre distance of any pair (m), time to goal / straight time."""
+    """A case run: success, smallest centre distance of any pair (m), smallest distance of a moving
+    robot's centre to a wall (m), time to goal / straight time, and what failed."""
     success: bool
     min_distance_m: float
+    min_wall_distance_m: float
     time_ratios: Dict[int, float]         # robot id -> arrival time / straight_s (inf: never arrived)
+    failures: Tuple[str, ...] = ()        # of "pair" (< r), "wall" (< body radius), "goal" (a robot not arrived)
 
 
 def _point(rng):
@@ -116,12 +121,13 @@ def generate(seed, index):
     return Case(scenario, goals, straight)
 
 
-def run(case, params, goal_tolerance_m=0.05):
+def run(case, params, goal_tolerance_m=0.05, body_radius_m=0.20):
     """Run ``case`` in the kinematic model (``simulation.simulate``) with ``params``.
 
     A robot arrives when its leader has finished and it is within ``goal_tolerance_m`` of its goal;
     the run stops once every robot has arrived, or at the time limit (the scenario's duration).
-    Success: every robot arrived and no pair of robots (moving or static) came closer than r.
+    Success: every robot arrived, no pair of robots (moving or static) came closer than r and no
+    moving robot's centre closer than ``body_radius_m`` (robot.yaml body.radius_m) to a wall.
     """
     arrival: Dict[int, float] = {}
 
@@ -136,4 +142,9 @@ def run(case, params, goal_tolerance_m=0.05):
     result = simulate(case.scenario, params, stop_when=all_arrived)
     ratios = {i: arrival.get(i, math.inf) / t for i, t in case.straight_s.items()}
     d = result.min_distance_m()
-    return Outcome(len(arrival) == len(case.goals) and d >= params.r_m, d, ratios)
+    a = case.scenario.arena
+    wall = min(float(min(q[:, 0].min() - a.x_min, a.x_max - q[:, 0].max(), q[:, 1].min() - a.y_min,
+                         a.y_max - q[:, 1].max())) for q in result.poses.values())
+    failures = tuple(name for name, failed in (("pair", d < params.r_m), ("wall", wall < body_radius_m),
+                                               ("goal", len(arrival) < len(case.goals))) if failed)
+    return Outcome(not failures, d, wall, ratios, failures)

@@ -115,7 +115,7 @@ class ControlNode:
                                      % (spec.id, scenario.name))
         self.controller = Controller(self.params, VirtualRobot(spec.trajectory),
                                      static_obstacles(scenario.static_obstacles),
-                                     [r.id for r in scenario.robots if not r.moving])
+                                     [r.id for r in scenario.robots if not r.moving], scenario.arena)
         self.tracker = RobotTracker(self.robot_id, [r.id for r in scenario.robots],
                                     [r.id for r in scenario.robots if not r.moving],   # never grow (cannot move)
                                     tracker_params(self.params))

@@ -86,9 +86,9 @@ class Disturbances:
 class _SimRobot:
     """One moving robot: its controller, true pose, drive state, command queue and log."""
 
-    def __init__(self, spec, params, fixed_obstacles, disturbances, ids, static_ids):
+    def __init__(self, spec, params, fixed_obstacles, disturbances, ids, static_ids, arena):
         self.id = spec.id
-        self.controller = Controller(params, VirtualRobot(spec.trajectory), fixed_obstacles, static_ids)
+        self.controller = Controller(params, VirtualRobot(spec.trajectory), fixed_obstacles, static_ids, arena)
         self.tracker = ObstacleTracker(spec.id, ids, "network", params.obstacle_memory_s)
         self.pose = tuple(float(a + b) for a, b in zip(spec.initial_pose,
                                                        disturbances.initial_offsets.get(spec.id, (0.0, 0.0, 0.0))))
@@ -132,7 +132,8 @@ def simulate(scenario, params, duration_s: Optional[float] = None, seed: Optiona
     statics = {spec.id: np.array(spec.initial_pose[:2]) for spec in scenario.robots if not spec.moving}
     fixed = static_obstacles(scenario.static_obstacles)
     ids = [spec.id for spec in scenario.robots]
-    robots = [_SimRobot(spec, params, fixed, d, ids, statics) for spec in scenario.robots if spec.moving]
+    robots = [_SimRobot(spec, params, fixed, d, ids, statics, scenario.arena)
+              for spec in scenario.robots if spec.moving]
     follow = 1.0 - math.exp(-dt_s / d.lag_s) if d.lag_s > 0.0 else 1.0
     steps = int(round(duration_s / dt_s)) + 1
     growth = stale_growth(params)
@@ -147,7 +148,8 @@ def simulate(scenario, params, duration_s: Optional[float] = None, seed: Optiona
         for robot in robots:
             others = {i: tuple(xy) for i, xy in statics.items()}
             others.update(robot.tracker.reports(t))
-            obstacles = robot_obstacles(others, params.r_m, params.R_m, growth, statics)
+            obstacles = robot_obstacles(others, params.r_m, params.R_m, growth, statics,
+                                        robot.tracker.velocities(t))
             commands.append(robot.control(robot.observed_pose(rng, d), since_start, obstacles))
         for robot, command in zip(robots, commands):
             robot.move(command, follow, dt_s)

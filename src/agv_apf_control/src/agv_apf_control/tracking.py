@@ -71,3 +71,25 @@ def scale_velocity(v_m_s, omega_rad_s, max_v_m_s, max_omega_rad_s, max_wheel_spe
     wheel = abs(v_m_s) + abs(omega_rad_s) * wheel_separation_m / 2.0
     factor = max(abs(v_m_s) / max_v_m_s, abs(omega_rad_s) / max_omega_rad_s, wheel / max_wheel_speed_m_s, 1.0)
     return v_m_s / factor, omega_rad_s / factor
+
+
+def posture_law(p_x_m, p_y_m, robot_theta_rad, goal_theta_rad, gamma, k_alpha, h):
+    """Point stabilisation to a goal pose (Aicardi, Casalino, Bicchi, Balestrino 1995), used once the
+    virtual robot has ended (beyond the paper, issue 15): Eqs. 60-61 with v_d = 0 reduce to
+    v = k1 E_x, omega = k3 E_th, which never corrects a lateral error.
+
+    (p_x_m, p_y_m): vector from the robot to the goal in map (Eq. 56's P: the APF already
+    subtracted); e = |p|, alpha = direction of p - robot heading, theta = direction of p - goal
+    heading (both wrapped). v = gamma e cos(alpha); omega = k_alpha alpha + gamma (cos(alpha)
+    sin(alpha) / alpha) (alpha + h theta). With gamma, k_alpha, h > 0, e, alpha and theta go to 0
+    (the robot arrives along the goal heading) and de/dt = -gamma e cos^2(alpha) <= 0: the distance
+    to the goal never grows. Undefined at e = 0: the caller holds with Eqs. 60-61 inside a small radius.
+    Returns (v_m_s, omega_rad_s), unsaturated.
+    """
+    e = math.hypot(p_x_m, p_y_m)
+    direction = math.atan2(p_y_m, p_x_m)
+    alpha = wrap_angle(direction - robot_theta_rad)
+    theta = wrap_angle(direction - goal_theta_rad)
+    v = gamma * e * math.cos(alpha)
+    omega = k_alpha * alpha + gamma * math.cos(alpha) * sinc(alpha) * (alpha + h * theta)
+    return v, omega

@@ -38,10 +38,10 @@ def test_passing_side_prefers_the_right():
 
 def test_approach_is_limited_to_rate_times_clearance():
     o = Obstacle(2, 1.0, 0.0, 0.45, 1.0)
-    assert approach_limited((0.45, 0.0, 0.0), 0.2, [o], 1.0) == pytest.approx(0.1)       # 0.55 - 0.45
+    assert approach_limited((0.45, 0.0, 0.0), 0.2, [o], 1.0) == pytest.approx(0.099)     # 0.55 - 0.45 - 1 mm
     assert approach_limited((0.45, 0.0, math.pi), 0.2, [o], 1.0) == 0.2                  # driving away
     assert approach_limited((0.45, 0.0, 0.0), -0.2, [o], 1.0) == -0.2                    # backing off
-    assert approach_limited((0.65, 0.0, 0.0), 0.1, [o], 1.0) == pytest.approx(-0.1)      # inside r: out
+    assert approach_limited((0.65, 0.0, 0.0), 0.1, [o], 1.0) == pytest.approx(-0.101)     # inside r: out
     assert approach_limited((0.45, 0.0, 0.0), 0.2, [o], 0.0) == 0.2                      # off
     sideways = approach_limited((0.45, 0.0, math.pi / 2), 0.2, [o], 1.0)
     assert sideways == 0.2

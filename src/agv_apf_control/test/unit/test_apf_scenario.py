@@ -11,8 +11,11 @@ from agv_apf_control.simulation import simulate
 def test_paper_scenario_safe_and_accurate(paper_scenario, params):
     result = simulate(paper_scenario, params)
     assert result.t_s[-1] == pytest.approx(paper_scenario.duration_s)
-    # measured 0.570 m; r = 0.45 m
-    assert result.min_distance_m() > params.r_m + 0.1
+    # measured 0.546 m with the default vortex_yield (its pair roundabout turns robots 1 and 2 about
+    # each other nearer than the pure field pushes them: 0.570 m with avoidance paper); r = 0.45 m
+    assert result.min_distance_m() > params.r_m + 0.07
+    paper = simulate(paper_scenario, dataclasses.replace(params, avoidance="paper", approach_rate_per_s=0.0))
+    assert paper.min_distance_m() > params.r_m + 0.1
     for robot_id in (1, 2):
         position, heading = result.final_error(robot_id)
         assert position < 0.005 and heading < 0.01                   # measured 0.0002 m, 0.0001 rad
