@@ -16,39 +16,15 @@ master's bag again after the restore; no contact. Figures go to results/faults/l
 The cut is in the middle of robot 1's encounters (CUT_AT_S 20 s, CUT_S 5 s): robot 1 is within
 R = 1 m of static robot 4 from 0 to ~30 s and of moving robot 2 from ~21 to ~37 s. The simulator's
 physics (the world node on ``lab`` <-> each robot's hardware node: /sim/robot_state, /sim/world_state)
-runs over netns_lab's ``phys0`` channel, which the cut does not touch, so during the cut robot 1's
-camera draws the others where they are and theirs draw robot 1 where it is, as real cameras would
-(before that channel existed, a cut at 20 s froze the drawn robots and robots 1 and 2 touched:
-0.38 m at 26.8 s). Everything else to and from robot 1 (master, recorder, the other robots' network
-odometry) is cut; test_link_cut_leaves_only_the_physical_world checks that routing.
+runs over netns_lab's ``phys0`` channel, which the cut does not touch: during the cut the cameras draw
+the robots where they are, as real cameras would. Everything else to and from robot 1 (master,
+recorder, the other robots' network odometry) is cut; test_link_cut_leaves_only_the_physical_world
+checks that routing. Every pair is held to r over the whole run.
 
-Stale obstacles. Found: robots 1 and 2 passed closer than r =
-0.45 m. Thirteen runs: 0.400-0.500 m (median 0.410 m) at 25-27 s, at the rejoin; four with a
-contact (0.3997-0.3999 m < 2 body radii; the world node counted 1). Cause, not the rig:
-agv_apf_control's ObstacleTracker (obstacle_source both) used a robot's last network position as
-if current for obstacle_memory_s = 6 s, then dropped it. Robot 2's camera does not look at robot 1
-in this encounter (the tree tracks its closest robot, static robot 3), so robot 2 knows robot 1
-from the network only: it avoided robot 1's position at the cut (1.28 m away; robot 1 drives on
-towards it), and from cut + 6 s until the rejoin (restore + 1.0-1.8 s, TCP back-off) it did not
-know robot 1 at all. A real WiFi drop-out does the same, so the fix is in the controller:
-agv_apf_control now grows a stale robot's r and R by stale_growth_m_s (0.25 m/s = max_v) x
-(age - stale_grace_s 0.5 s), at most stale_growth_max_m 1.0 m (a bound on where it can be; its
-README "Stale obstacles"). With it, four runs (2026-12-13 06:58-07:07 UTC, load average 1-18; the
-last three with the strict check and the final parameters, all passed): pair 1-2 in the cut's
-window 0.666-0.742 m (robot 2 now keeps away from the whole region robot 1 can have reached),
-0.560-0.563 m over the whole run (at the later, normal encounter), 0 contacts, every pair >= 0.560 m;
-robot 2 still drops robot 1 at cut + 6 s (``encounter.unaware_s`` 0.55-0.65 s, before 1.75-2.2 s),
-harmless now that it has stayed clear; final tracking 0.08-0.34 cm. The price: robot 1's tracking
-RMSE after the cut 9.9-13.8 cm (5.7 cm in the last run before): the detour is wider. Every pair is
-now held to r over the whole run; figure ``encounter`` reports pair 1-2 inside the cut's window.
-
-rospy logging and the master: with ``/rosout_disable_topics_generation`` unset, every rospy log call
-(rospy.loginfo/_throttle, logwarn, ...) asks the master for it over XMLRPC (ros/ros_comm#2337), so a
-node that logs while its robot is cut off blocks in that call until the link is back: robot 1's
-aruco_node, logging its counts every 30 s, produced no frame for 6.7 s in 2 of 11 runs without the
-parameter (1.3-3.2 s gaps in 3 more). The test therefore sets the parameter (false: rosout keeps
-its topic lists) right after the master starts, as docs/DEPLOYMENT.md tells for real runs, and
-asserts robot 1's vision frame rate during the cut.
+The test sets ``/rosout_disable_topics_generation`` (false) right after the master starts, as
+master.launch and robot.launch do (docs/DEPLOYMENT.md: unset, every rospy log call asks the master
+for it, ros/ros_comm#2337, and blocks on a cut-off robot), and asserts robot 1's vision frame rate
+during the cut. Measured figures and the faults this test found: docs/BENCHMARKS.md "Link cut".
 
 ``python3 test_multihost.py --wait-topics T1 T2 ...`` (run inside a namespace by the test) waits
 for one message on each topic.
