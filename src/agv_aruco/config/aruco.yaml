@@ -7,6 +7,10 @@ dictionary: DICT_5X5_1000     # OpenCV ArUco dictionary of every marker (SPEC Se
 opencv_threads: 1             # cv2.setNumThreads of aruco_node; 1: detection in the node's own thread (on a shared
                               # or oversubscribed CPU OpenCV's pool threads spin-wait: 20 ms CPU per frame vs 14);
                               # 0: OpenCV's default (one thread per core)
+joint_states_publishers: []   # caller ids (node names; relative: in the robot's namespace) whose platform/joint_states
+                              # are used, [] = any; others are refused and counted (platform_angle_wrong_source):
+                              # fixes made with a forged angle would agree on a wrong heading. robot.launch sets
+                              # [hardware] (simulator) or [serial_node] (platform bridge)
 method: paper                 # paper: per-marker centres averaged by area (Eqs. 8-18, the default)
                               # rigid: one solvePnP over all corners of a device's faces (beyond the paper)
 

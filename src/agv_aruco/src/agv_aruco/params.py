@@ -6,6 +6,7 @@
 import math
 import os
 from dataclasses import dataclass
+from typing import Tuple
 
 import yaml
 
@@ -91,6 +92,7 @@ class ArucoParams:
     covariance: CovarianceParams
     timing: TimingParams
     opencv_threads: int = 1     # cv2.setNumThreads of aruco_node (0: OpenCV's default)
+    joint_states_publishers: Tuple[str, ...] = ()   # caller ids allowed on platform/joint_states (): any
 
 
 def _get(d, key, where):
@@ -209,7 +211,14 @@ def params_from_dict(d):
                        _flag(d, "ambiguous_heading", ""), _flag(d, "rigid_planar_fit", ""),
                        int(_number(d, "planar_fit_iterations", "", 1, 100)), _positive(d, "planar_fit_tolerance", ""),
                        landmark, covariance, timing,
-                       int(_number(d, "opencv_threads", "", 0, 64)) if "opencv_threads" in d else 1)
+                       int(_number(d, "opencv_threads", "", 0, 64)) if "opencv_threads" in d else 1,
+                       _names(d.get("joint_states_publishers", []), "joint_states_publishers"))
+
+
+def _names(value, key):
+    if not isinstance(value, (list, tuple)) or not all(isinstance(n, str) and n for n in value):
+        raise ParamError("parameter '%s' must be a list of node names ([] = any), got %r" % (key, value))
+    return tuple(value)
 
 
 def default_params_path():

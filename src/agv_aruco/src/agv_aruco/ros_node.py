@@ -101,6 +101,8 @@ class ArucoNode:
         self.angles = AngleHistory(self.params.timing.angle_history_s)
         self.angles_unstamped = False     # a platform/joint_states without stamp: stamped on arrival (fallback)
         self.angle_hold = plausibility.FutureHold(tolerances)   # angles stamped ahead of this node's clock
+        self.angle_sources = frozenset(plausibility.resolve_names(self.params.joint_states_publishers,
+                                                                  rospy.get_namespace()))
         self.camera_info = None
         self.camera = None        # (key of camera_info's model fields, (K, D, rectifier) or the ImageError)
         self.odom = None          # (stamp s, (x, y, theta))
@@ -165,6 +167,9 @@ class ArucoNode:
         unstamped = msg.header.stamp.is_zero()
         stamp = rospy.get_time() if unstamped else msg.header.stamp.to_sec()
         problem = None if isinstance(angle, str) else plausibility.platform_angle_problem(angle, self.bounds)
+        if problem is None:
+            problem = plausibility.source_problem(getattr(msg, "_connection_header", {}).get("callerid"),
+                                                  self.angle_sources)
         if problem is None and not unstamped:   # one far-future stamp would put every real angle out of order:
             now = rospy.get_time()              # a reading ahead of this node's (lagging) clock waits for it
             self.release_angles(now)

@@ -59,3 +59,13 @@ def test_typo_refused_with_suggestion(raw):
     with pytest.raises(ParamError, match=r"'~detector.edge_refine_profile_module' \(did you mean "
                                          r"'~detector.edge_refine_profile_modules'\?\)"):
         params_from_dict(bad)
+
+
+def test_joint_states_publishers(raw):
+    assert params_from_dict(raw).joint_states_publishers == ()          # aruco.yaml: [] = any publisher
+    d = copy.deepcopy(raw)
+    d["joint_states_publishers"] = ["hardware"]
+    assert params_from_dict(d).joint_states_publishers == ("hardware",)
+    d["joint_states_publishers"] = "hardware"
+    with pytest.raises(ParamError, match="joint_states_publishers"):
+        params_from_dict(d)
