@@ -73,6 +73,8 @@
     <!-- perception, estimation, behaviour, control -->
     <node pkg="agv_aruco" type="aruco_node" name="aruco" respawn="$(arg respawn)" respawn_delay="1">
       <rosparam command="load" file="$(find agv_aruco)/config/aruco.yaml"/>
+      <rosparam if="$(eval sim and not hil)" param="joint_states_publishers">[hardware]</rosparam>
+      <rosparam if="$(eval hil or not sim)" param="joint_states_publishers">[serial_node]</rosparam>
     </node>
     <node pkg="agv_ekf" type="ekf_node" name="ekf" required="$(arg required)">
       <rosparam command="load" file="$(find agv_ekf)/config/ekf.yaml"/>
