@@ -16,6 +16,8 @@ APT_PACKAGES=(
   ros-std-msgs ros-geometry-msgs ros-nav-msgs ros-sensor-msgs ros-visualization-msgs
   ros-diagnostic-msgs ros-rosgraph-msgs ros-tf2-msgs
   python3-diagnostic-updater   # rosdep key diagnostic_updater: every node's /diagnostics
+  # rosdep key dynamic_reconfigure: live-tunable parameters (cfg/*.cfg generators, dynparam)
+  python3-dynamic-reconfigure libdynamic-reconfigure-config-init-mutex-dev
   python3-std-msgs python3-geometry-msgs python3-nav-msgs python3-sensor-msgs
   python3-visualization-msgs python3-diagnostic-msgs python3-rosgraph-msgs python3-tf2-msgs
   # camera intrinsics (docs/CALIBRATION.md step 2): ROS's camera_calibration (cameracalibrator.py,

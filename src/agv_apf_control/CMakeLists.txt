@@ -1,8 +1,10 @@
 cmake_minimum_required(VERSION 3.0.2)
 project(agv_apf_control)
 
-find_package(catkin REQUIRED)
+find_package(catkin REQUIRED COMPONENTS dynamic_reconfigure)
 catkin_python_setup()
+# cfg/Control.cfg imports agv_apf_control.params (the schema) and reads config/control.yaml
+generate_dynamic_reconfigure_options(cfg/Control.cfg)
 catkin_package()
 
 file(GLOB NODE_SCRIPTS ${CMAKE_CURRENT_SOURCE_DIR}/nodes/*)

@@ -8,10 +8,14 @@
 
   <buildtool_depend>catkin</buildtool_depend>
   <build_depend>python3-setuptools</build_depend>
+  <build_depend>dynamic_reconfigure</build_depend>   <!-- cfg/Control.cfg -->
+  <build_depend>agv_common</build_depend>            <!-- cfg/Control.cfg imports the schema -->
+  <build_depend>python3-yaml</build_depend>
   <exec_depend>agv_common</exec_depend>
   <exec_depend>agv_msgs</exec_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>diagnostic_updater</exec_depend>
+  <exec_depend>dynamic_reconfigure</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>

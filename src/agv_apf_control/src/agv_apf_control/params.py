@@ -23,14 +23,18 @@ class ParamError(schema.ParamError):
 
 @dataclass(frozen=True)
 class ControlParams:
-    k1: float                   # Eq. 60 gain on E_x, 1/s
-    k2: float                   # Eq. 61 gain on v_d E_y, 1/m^2
-    k3: float                   # Eq. 61 gain on E_theta, 1/s
-    r_m: float                  # Eq. 50 r between two robot centres, m
-    R_m: float                  # Eq. 50 R (activation radius) between two robot centres, m
-    apf_gain: float             # scale of V (1 = Eq. 52 as written), dimensionless
-    max_slope_per_m: float      # saturation of |gain dV/dl| near l = r, 1/m
-    max_position_error_m: float  # limit of |p| (Eq. 54 position part) before the APF, m; < max_slope_per_m
+    # live-tunable (dynamic_reconfigure, cfg/Control.cfg): range checked at start and on every change
+    k1: float = schema.ranged("1/s", 0.0, 5.0, "Eq. 60 gain on E_x", tunable=True)
+    k2: float = schema.ranged("1/m^2", 0.0, 1000.0, "Eq. 61 gain on v_d E_y", tunable=True)
+    k3: float = schema.ranged("1/s", 0.0, 10.0, "Eq. 61 gain on E_theta", tunable=True)
+    r_m: float = schema.ranged("m", 0.0, 3.0, "Eq. 50 r between two robot centres (< R_m)", tunable=True)
+    R_m: float = schema.ranged("m", 0.0, 5.0, "Eq. 50 R, activation radius between two robot centres",
+                               tunable=True)
+    apf_gain: float = schema.ranged("1", 0.0, 10.0, "scale of V (1 = Eq. 52 as written)", tunable=True)
+    max_slope_per_m: float = schema.ranged("1/m", 0.0, 100.0, "saturation of |gain dV/dl| near l = r",
+                                           tunable=True)
+    max_position_error_m: float = schema.ranged("m", 0.0, 5.0, "limit of |p| (Eq. 54) before the APF "
+                                                "(< max_slope_per_m)", tunable=True)
     max_v_m_s: float            # |v| limit for the scaling, m/s
     max_omega_rad_s: float      # |omega| limit for the scaling, rad/s
     max_wheel_speed_m_s: float  # rim speed limit of each wheel for the scaling, m/s
@@ -105,6 +109,7 @@ def params_from_dict(d, hardware):
     schema.reject_unknown(d, schema.key_tree(ControlParams), "~", ParamError)
     values = {key: _number(d, key) for key in _REQUIRED_POSITIVE}
     values.update({key: _number(d, key, minimum_ok=True) for key in _REQUIRED_NON_NEGATIVE})
+    schema.check_ranges(values, ControlParams, "~", ParamError)
     if values["R_m"] <= values["r_m"]:
         raise ParamError("parameter '~R_m' (%g) must exceed '~r_m' (%g)" % (values["R_m"], values["r_m"]))
     if values["max_position_error_m"] >= values["max_slope_per_m"]:
@@ -136,3 +141,18 @@ def params_from_dict(d, hardware):
                          max_wheel_speed_m_s=_limit(d, "max_wheel_speed_m_s", hardware.drive.max_wheel_speed_m_s),
                          wheel_separation_m=float(hardware.drive.wheel_separation_m),
                          perception=perception, **values)
+
+
+def retune(source, changes, hardware):
+    """A live change of tunable keys (dynamic_reconfigure): ``source`` is the parameter dict the
+    current ControlParams came from, ``changes`` {key: value}. Returns (ControlParams, the new source
+    dict, {key: (old, new)} of the values that changed). Raises ParamError, and nothing changes, on a
+    key that is not tunable or any value or combination ``params_from_dict`` refuses (R_m <= r_m...)."""
+    tunable = schema.tunables(ControlParams)
+    for key in changes:
+        if key not in tunable:
+            raise ParamError("parameter '~%s' is not live-tunable (%s are)" % (key, ", ".join(tunable)))
+    new_source = dict(source, **changes)
+    params = params_from_dict(new_source, hardware)
+    changed = {key: (source[key], value) for key, value in changes.items() if float(value) != float(source[key])}
+    return params, new_source, changed

@@ -13,6 +13,10 @@ One node per moving robot, in its namespace ``/robotN``:
   map) and ``control/state`` (agv_msgs/ControlState) at ``~rate_hz``, and /diagnostics
   (diagnostic_updater, ``robotN/control: tracking``: rates, stale ekf/odom, rejected inputs by
   reason, the tracked robots, whether it drives or holds and why).
+Live tuning: a dynamic_reconfigure server (cfg/Control.cfg, ``~set_parameters``) for the fields of
+ControlParams declared tunable (gains k1-k3, r_m, R_m and the APF's); a change is validated with
+``params.retune`` (the start-up checks) and swapped in between two control steps, logged at INFO; a
+refused one (e.g. R_m <= r_m) keeps the old values, is logged at WARN and answered with them.
 Safety: no, stale (> ``~odom_timeout_s``) or non-finite ``ekf/odom`` -> zero cmd_vel and a
 throttled warning; zero cmd_vel on shutdown. Bad input is counted and logged, never raised.
 Plausibility (agv_common.plausibility, ``~plausibility`` tolerances): odometry and detections stamped
@@ -21,6 +25,7 @@ limit are rejected; obstacle reports are kept at min(stamp, now), so they expire
 """
 import math
 import sys
+import threading
 import time
 from collections import Counter
 
@@ -32,9 +37,12 @@ from nav_msgs.msg import Odometry
 from std_msgs.msg import Time as TimeMsg
 from visualization_msgs.msg import Marker, MarkerArray
 
+from dynamic_reconfigure.server import Server as ReconfigureServer
+
+from agv_apf_control.cfg import ControlConfig
 from agv_apf_control.controller import Controller
 from agv_apf_control.obstacles import CHANNELS, static_obstacles, tracked_obstacles
-from agv_apf_control.params import ParamError, params_from_dict
+from agv_apf_control.params import ParamError, params_from_dict, retune
 from agv_apf_control.robot_tracker import RobotTracker, compose_covariance, tracker_params
 from agv_apf_control.virtual_robot import VirtualRobot
 from agv_common import config, diagnostics, plausibility
@@ -109,6 +117,8 @@ class ControlNode:
         self.tolerances = plausibility.tolerances_from_dict(private.pop("plausibility", {}))
         self.frames = config.pop_frames(private, self.robot_id)     # agv_common's keys
         self.params = params_from_dict(private, hardware)
+        self._source, self._hardware = private, hardware     # what self.params came from (retune)
+        self._step_lock = threading.Lock()                   # a control step sees one set of params
         spec = scenario.robot(self.robot_id)
         if not spec.moving:
             raise config.ConfigError("robot %d is static in scenario '%s': it needs no control node"
@@ -131,6 +141,7 @@ class ControlNode:
         self.updater.add("tracking", self.diagnose)
         rospy.Timer(rospy.Duration(1.0), lambda _e: self.updater.force_update())
         self._connect([r.id for r in scenario.robots if r.id != self.robot_id])
+        self.reconfigure = ReconfigureServer(ControlConfig, self.on_reconfigure)
         self.timer = rospy.Timer(rospy.Duration.from_sec(1.0 / self.params.rate_hz), self.on_timer)
         rospy.on_shutdown(self.stop)
         rospy.loginfo("control: robot %d, perception %s, %d static obstacles, leader lasts %.1f s",
@@ -179,6 +190,25 @@ class ControlNode:
         for key, value in report.values:
             stat.add(key, value)
         return stat
+
+    def on_reconfigure(self, config, _level):
+        """dynamic_reconfigure callback: the tunable values of ``config`` checked by ``retune`` and swapped
+        in whole, or refused with the old values answered."""
+        changes = {key: config[key] for key in ControlConfig.defaults}   # = the tunable fields (Control.cfg)
+        try:
+            params, source, changed = retune(self._source, changes, self._hardware)
+        except ParamError as err:
+            rospy.logwarn("control: reconfigure refused, old values kept: %s", err)
+            for key in changes:
+                config[key] = self._source[key]
+            return config
+        if changed:
+            with self._step_lock:
+                self.params = self.controller.params = params
+                self._source = source
+            rospy.loginfo("control: reconfigured %s", ", ".join("%s %g -> %g" % (key, old, new)
+                                                                for key, (old, new) in sorted(changed.items())))
+        return config
 
     def on_odom(self, msg):
         self.health.received("ekf/odom")
@@ -273,7 +303,8 @@ class ControlNode:
         """Control period. An unexpected error stops the robot and is logged; it never kills the timer
         thread (rospy would not restart it and the robot would keep its last command)."""
         try:
-            self.control_step()
+            with self._step_lock:
+                self.control_step()
         except Exception as err:  # noqa: BLE001 - the last line of defence of a moving robot
             self.publish_cmd(0.0, 0.0)
             self.reject("control step", "%s: %s" % (type(err).__name__, err))

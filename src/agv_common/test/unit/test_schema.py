@@ -3,7 +3,7 @@ from dataclasses import dataclass, field
 
 import pytest
 
-from agv_common import config
+from agv_common import config, schema
 from agv_common.config import ConfigError
 from agv_common.schema import ParamError, key_tree, reject_unknown, unknown_keys
 
@@ -68,3 +68,34 @@ def test_frames_default_to_the_robots_prefix_and_are_taken_out_of_the_private_di
 def test_a_bad_frame_id_is_refused_naming_the_key(key, value):
     with pytest.raises(config.ConfigError, match="'~%s'" % key):
         config.pop_frames({key: value}, 1)
+
+
+@dataclass(frozen=True)
+class Tuned:
+    kp: float = schema.ranged("1/s", 0.0, 5.0, "gain", tunable=True)
+    rate_hz: float = schema.ranged("Hz", 1.0, 100.0, "loop rate")
+    name: str = "x"
+
+
+def test_ranged_fields_carry_unit_range_and_tunable_flag():
+    assert list(schema.ranges(Tuned)) == ["kp", "rate_hz"]
+    assert list(schema.tunables(Tuned)) == ["kp"]
+    assert schema.tunables(Tuned)["kp"] == schema.Range("1/s", 0.0, 5.0, "gain", True)
+    with pytest.raises(ValueError):
+        schema.ranged("m", 2.0, 1.0, "empty")
+
+
+def test_check_ranges_names_key_range_and_unit():
+    schema.check_ranges({"kp": 5.0, "rate_hz": 1.0, "name": "y"}, Tuned)
+    with pytest.raises(ParamError, match=r"'~rate_hz' must be within \[1, 100\] Hz, got 0.5"):
+        schema.check_ranges({"kp": 1.0, "rate_hz": 0.5}, Tuned)
+
+
+def test_reconfigure_entries_take_the_yaml_defaults_and_refuse_drift():
+    assert schema.reconfigure_entries(Tuned, {"kp": 2, "rate_hz": 10.0}) == [("kp", 2.0, 0.0, 5.0, "gain, 1/s")]
+    with pytest.raises(ParamError, match="'~kp' is not in the package YAML"):
+        schema.reconfigure_entries(Tuned, {"k_p": 2.0})      # renamed in the YAML only
+    with pytest.raises(ParamError, match="outside its range"):
+        schema.reconfigure_entries(Tuned, {"kp": 7.0})
+    with pytest.raises(ParamError, match="finite number"):
+        schema.reconfigure_entries(Tuned, {"kp": "fast"})
