@@ -11,7 +11,7 @@ constant rate, builds the node's ``AngleHistory`` from the 50 Hz joint states th
   whole request->reply delay to the host's time, so its clock runs ahead by the request's uplink:
   the 16-byte frame at the link's baud plus the host latency) plus the drift of the Mega's clock
   since the last sync (``--clock-ppm`` x the time since it, sync every 2.5 s) and millis()'s
-  truncation; theta_p sigma 0 (as the node for stamped samples).
+  truncation; theta_p sigma ``timing.angle_stamp_sigma_s`` x the history's rate, as the node.
 - ``arrival``: a zero stamp, stamped by the node on arrival (the fallback): the read time plus the
   66-byte JointState frame at the baud plus the host latency plus the delivery from the bridge to the
   aruco node's callback (TCPROS, and the callback waiting for the GIL while the node processes an
@@ -97,7 +97,7 @@ def theta_estimate(model, samples, t_img, timing, image_latency_s):
     for _t_read, stamp, arrival, angle in sorted(seen, key=lambda s: s[2]):     # in arrival order
         history.add(stamp if model == "stamped" else arrival, angle)
     theta = history.at(t_img, timing.angle_max_gap_s)
-    latency = timing.angle_latency_s if model == "arrival" else 0.0
+    latency = timing.angle_time_sigma_s(unstamped=(model == "arrival"))
     return theta, history.timing_sigma(t_img, latency, timing.angle_rate_window_s, timing.angle_max_gap_s)
 
 

@@ -119,4 +119,8 @@ timing:
                               # such samples are stamped on arrival, so the angle taken for an image may be off in
                               # time by this much (s; transport, 20 ms sample period). A landmark fix's theta_p
                               # sigma is then |platform rate| x this (README "Platform motion"); 0 = off
+  angle_stamp_sigma_s: 0.01   # time std of a STAMPED platform/joint_states sample (s): rosserial's time sync puts the
+                              # Mega's clock ahead by the time request's uplink and lets it drift between syncs; a
+                              # landmark fix's theta_p sigma is then |platform rate| x this. 0.01 s: fixes taken while
+                              # turning inside their 2-sigma region (bench `turning`, BENCHMARKS "Platform turning")
   angle_rate_window_s: 0.1    # the platform rate is the larger |mean rate| over this window before and after the stamp

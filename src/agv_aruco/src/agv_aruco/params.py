@@ -73,6 +73,12 @@ class TimingParams:
     stats_period_s: float
     angle_latency_s: float
     angle_rate_window_s: float
+    angle_stamp_sigma_s: float = 0.0
+
+    def angle_time_sigma_s(self, unstamped):
+        """Std (s) of the time of a platform angle sample: ``angle_latency_s`` for samples stamped on
+        arrival (the fallback), ``angle_stamp_sigma_s`` for stamped ones (rosserial's time sync)."""
+        return self.angle_latency_s if unstamped else self.angle_stamp_sigma_s
 
 
 @dataclass(frozen=True)
@@ -202,7 +208,8 @@ def params_from_dict(d):
     timing = TimingParams(*(_positive(tim, k, "timing.") for k in
                             ("angle_history_s", "angle_max_gap_s", "odom_max_age_s", "log_throttle_s",
                              "stats_period_s")),
-                          _nonneg(tim, "angle_latency_s", "timing."), _positive(tim, "angle_rate_window_s", "timing."))
+                          _nonneg(tim, "angle_latency_s", "timing."), _positive(tim, "angle_rate_window_s", "timing."),
+                          _nonneg(tim, "angle_stamp_sigma_s", "timing."))
     dictionary = str(_get(d, "dictionary", ""))
     return ArucoParams(dictionary, method, detector, _nonneg(d, "min_marker_area_px", ""),
                        _positive(d, "max_reprojection_error_px", ""),

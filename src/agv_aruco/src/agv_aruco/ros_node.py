@@ -283,7 +283,7 @@ class ArucoNode:
         if theta_p is None:
             self.reject("no_platform_angle", "no %s near the image stamp %.3f" % (platform_joint.TOPIC, stamp))
             return
-        latency_s = timing.angle_latency_s if self.angles_unstamped else 0.0    # stamped samples: exact timing
+        latency_s = timing.angle_time_sigma_s(self.angles_unstamped)
         theta_p_sigma = self.angles.timing_sigma(t_image, latency_s, timing.angle_rate_window_s, timing.angle_max_gap_s)
         result = self.pipeline.process(gray, K, D, theta_p, self.ekf_pose(stamp), theta_p_sigma_rad=theta_p_sigma)
         self.counts.update(result.rejections)

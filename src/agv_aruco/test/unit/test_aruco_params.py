@@ -69,3 +69,14 @@ def test_joint_states_publishers(raw):
     d["joint_states_publishers"] = "hardware"
     with pytest.raises(ParamError, match="joint_states_publishers"):
         params_from_dict(d)
+
+
+def test_a_platform_angles_time_sigma_depends_on_whether_it_was_stamped(raw):
+    """Samples stamped on arrival carry the fallback latency; stamped ones rosserial's sync residual."""
+    d = copy.deepcopy(raw)
+    d["timing"]["angle_latency_s"], d["timing"]["angle_stamp_sigma_s"] = 0.03, 0.01
+    timing = params_from_dict(d).timing
+    assert (timing.angle_time_sigma_s(unstamped=True), timing.angle_time_sigma_s(unstamped=False)) == (0.03, 0.01)
+    d["timing"]["angle_stamp_sigma_s"] = -0.01
+    with pytest.raises(ParamError, match="timing.angle_stamp_sigma_s"):
+        params_from_dict(d)
