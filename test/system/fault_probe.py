@@ -17,7 +17,6 @@ import json
 import os
 import signal
 import subprocess
-import sys
 import time
 import xmlrpc.client
 
@@ -30,6 +29,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
 from agv_common.transforms import yaw_from_quaternion
+
+import local_master
 
 CALLER = "/fault_probe"
 
@@ -273,10 +274,7 @@ class Probe:
 
 
 def _has_param(name):
-    try:
-        return bool(rosgraph.Master(CALLER).hasParam(name))
-    except Exception:          # noqa: BLE001 - master not up yet
-        return False
+    return local_master.has_param(name, CALLER)
 
 
 def main():
@@ -288,11 +286,7 @@ def main():
     ap.add_argument("--master-pid", type=int, required=True)
     ap.add_argument("--port", type=int, required=True)
     args = ap.parse_args(rospy.myargv()[1:])
-    deadline = time.time() + 60.0
-    while not _has_param("/use_sim_time"):      # the launch has loaded its params
-        if time.time() > deadline:
-            sys.exit("fault_probe: no /use_sim_time on the master after 60 s")
-        time.sleep(0.2)
+    local_master.wait_for_launch("fault_probe", CALLER)
     rospy.init_node("fault_probe", disable_signals=True)
     Probe(args).run()
 

@@ -28,7 +28,6 @@ else, /sim/contact_count; at the end one JSON file (``--out``).
 import argparse
 import json
 import math
-import sys
 import time
 
 import numpy as np
@@ -42,7 +41,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from std_msgs.msg import Int32
 
 from agv_common.transforms import yaw_from_quaternion
-from fault_probe import _has_param
+import local_master
 
 CALLER = "/fuzz_attack"
 STEP_S = 1.5      # simulated s per attack
@@ -276,11 +275,7 @@ def main():
     ap.add_argument("--attack-end", type=float, required=True)
     ap.add_argument("--end", type=float, required=True)
     args = ap.parse_args(rospy.myargv()[1:])
-    deadline = time.time() + 60.0
-    while not _has_param("/use_sim_time"):
-        if time.time() > deadline:
-            sys.exit("fuzz_attack: no /use_sim_time on the master after 60 s")
-        time.sleep(0.2)
+    local_master.wait_for_launch("fuzz_attack", CALLER)
     rospy.init_node("fuzz_attack", disable_signals=True)
     Attacker(args).run()
 

@@ -27,11 +27,11 @@ import subprocess
 import sys
 import tempfile
 import time
-import xmlrpc.client
 
 import pytest
 
 import faults_analysis as fa
+import local_master
 from agv_bringup.runner import free_port, stop_process_group
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -55,13 +55,6 @@ BT = _yaml(os.path.join(WS, "src", "agv_bt", "config", "bt.yaml"))
 SIM = _yaml(os.path.join(WS, "src", "agv_sim", "config", "sim.yaml"))
 
 
-def _master_up(uri):
-    try:
-        return xmlrpc.client.ServerProxy(uri).getPid("/test_faults")[0] == 1
-    except OSError:
-        return False
-
-
 def _kill_pid(pid):
     try:
         os.kill(pid, signal.SIGKILL)
@@ -76,19 +69,13 @@ def run():
         pytest.skip("ROS 1 tools not installed")
     tmp = tempfile.mkdtemp(prefix="agv_faults_")
     port = free_port()
-    uri = "http://127.0.0.1:%d" % port
-    env = dict(os.environ, ROS_MASTER_URI=uri, ROS_HOME=tmp, ROS_IP="127.0.0.1")
-    env.pop("ROS_HOSTNAME", None)
+    env = local_master.master_env(port, tmp)
     out = os.path.join(tmp, "probe.json")
     logs = [open(os.path.join(tmp, n), "w") for n in ("master.log", "launch.log", "probe.log")]
-    master = subprocess.Popen(["rosmaster", "--core", "-p", str(port)], env=env, stdout=logs[0],
-                              stderr=subprocess.STDOUT, start_new_session=True)
+    master = local_master.start_master(port, env, logs[0])
     launch = probe = None
     t0 = time.monotonic()
     try:
-        while not _master_up(uri):
-            assert time.monotonic() - t0 < 30.0, "rosmaster did not come up"
-            time.sleep(0.2)
         launch = subprocess.Popen(["roslaunch", "-p", str(port), "agv_bringup", "sim_experiment.launch",
                                    "duration:=%.1f" % LAUNCH_DURATION_S, "record:=false"], env=env,
                                   stdout=logs[1], stderr=subprocess.STDOUT, start_new_session=True)

@@ -38,6 +38,8 @@ import yaml
 
 from agv_bringup.runner import free_port
 
+import local_master
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 SRC = os.path.join(ROOT, "src")
@@ -223,31 +225,17 @@ TEAM = {"attack_start": 10.0, "attack_end": 29.5, "end": 34.5, "launch_s": 39.0,
 ERROR_FLOOR_M, ERROR_FLOOR_RAD = 0.005, math.radians(0.5)
 
 
-def _master_up(uri):
-    try:
-        return xmlrpc.client.ServerProxy(uri).getPid("/test_fuzz")[0] == 1
-    except OSError:
-        return False
-
-
 @pytest.fixture(scope="module")
 def team_run(tmp_path_factory):
     from agv_bringup.runner import stop_process_group
     tmp = str(tmp_path_factory.mktemp("fuzz_team"))
     port = free_port()
-    env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, ROS_HOME=tmp, ROS_IP="127.0.0.1")
-    env.pop("ROS_HOSTNAME", None)
-    env.pop("ROS_NAMESPACE", None)
+    env = local_master.master_env(port, tmp)
     out = os.path.join(tmp, "attack.json")
     logs = [open(os.path.join(tmp, n), "w") for n in ("master.log", "launch.log", "attack.log")]
-    master = subprocess.Popen(["rosmaster", "--core", "-p", str(port)], env=env, stdout=logs[0],
-                              stderr=subprocess.STDOUT, start_new_session=True)
+    master = local_master.start_master(port, env, logs[0])
     launch = attack = None
     try:
-        t0 = time.monotonic()
-        while not _master_up(env["ROS_MASTER_URI"]):
-            assert time.monotonic() - t0 < 30.0, "rosmaster did not come up"
-            time.sleep(0.2)
         launch = subprocess.Popen(["roslaunch", "-p", str(port), "agv_bringup", "sim_experiment.launch",
                                    "duration:=%.1f" % TEAM["launch_s"], "record:=false"], env=env,
                                   stdout=logs[1], stderr=subprocess.STDOUT, start_new_session=True)
