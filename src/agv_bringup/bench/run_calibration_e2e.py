@@ -52,7 +52,7 @@ from agv_common.transforms import T_from_pose2d, make_T, rot_z  # noqa: E402
 from agv_sim import imperfections  # noqa: E402
 from agv_sim.params import sim_params_from_dict  # noqa: E402
 
-from agv_bringup import runner  # noqa: E402
+from agv_bringup import bag_io, runner  # noqa: E402
 from agv_bringup.calibration import consistency, io  # noqa: E402
 
 SCRIPTS = os.path.join(HERE, "..", "scripts")
@@ -70,19 +70,6 @@ def tool(name, argv):
 
 
 # ---------------------------------------------------------------- the calibration session (bags + tools)
-
-def _image_bag(path, robot_id, images):
-    import rosbag
-    import rospy
-    from sensor_msgs.msg import Image
-    with rosbag.Bag(path, "w") as bag:
-        for k, image in enumerate(images):
-            msg = Image()
-            msg.header.stamp = rospy.Time.from_sec(1.0 + k)
-            msg.height, msg.width = image.shape
-            msg.encoding, msg.step, msg.data = "mono8", image.shape[1], image.tobytes()
-            bag.write("/robot%d/camera/color/image_raw" % robot_id, msg, msg.header.stamp)
-
 
 WALL_POSES = tuple((x, y, math.pi / 2) for x in (0.8, 1.5, 2.2, 2.9) for y in (1.7, 2.2))
 WALL_ANGLES = tuple(np.linspace(-0.6, 0.6, 5))
@@ -102,7 +89,7 @@ def session(scenario_path, ids, work, params):
     for rid in ids:      # 2. intrinsics (a checkerboard in front of the true camera), 3. wheels
         truth = imperfections.draw_robot(block, rid, sim.HW)
         bag = os.path.join(bags, "board%d.bag" % rid)
-        _image_bag(bag, rid, sim.checkerboard_views(truth.hardware, (8, 6), 0.03, 20, seed=rid))
+        bag_io.write_mono8_bag(bag, rid, sim.checkerboard_views(truth.hardware, (8, 6), 0.03, 20, seed=rid))
         intr = os.path.join(work, "robot%d_intrinsics.yaml" % rid)
         tool("calibrate_intrinsics", ["--bag", bag, "--robot", str(rid), "--size", "8x6", "--square", "0.03",
                                       "--robot-yaml", nominal, "--out", intr])

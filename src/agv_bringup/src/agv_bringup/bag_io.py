@@ -109,3 +109,18 @@ def read_bag(path, scenario):
     with rosbag.Bag(path) as bag:
         rows, start, first, last = read_rows(bag)
     return run_from_rows(rows, start, first, last, scenario)
+
+
+def write_mono8_bag(path, robot_id, images, t0_s=1.0, period_s=1.0):
+    """Write grey uint8 images (H, W) as robot ``robot_id``'s camera/color/image_raw (mono8) into a new
+    bag at ``path``, stamped t0_s, t0_s + period_s, ... (the calibration tools' input, from the simulator)."""
+    import rosbag
+    import rospy
+    from sensor_msgs.msg import Image
+    with rosbag.Bag(path, "w") as bag:
+        for k, image in enumerate(images):
+            msg = Image()
+            msg.header.stamp = rospy.Time.from_sec(t0_s + k * period_s)
+            msg.height, msg.width = image.shape
+            msg.encoding, msg.step, msg.data = "mono8", image.shape[1], image.tobytes()
+            bag.write("/robot%d/camera/color/image_raw" % robot_id, msg, msg.header.stamp)

@@ -7,25 +7,13 @@ from calibration_sim import HW, checkerboard_views, imperfections, lab, script_m
 
 from agv_common import config, device
 
+from agv_bringup import bag_io
 from agv_bringup.calibration import intrinsics
 
 PATTERN, SQUARE_M = (8, 6), 0.03
 FOCAL_BOUND_FRAC = 0.003      # fx, fy within 0.3 %
 CENTRE_BOUND_PX = 2.0         # cx, cy within 2 px
 MODEL_BOUND_PX = 3.0          # the recovered model puts every pixel's ray within 3 px of the truth's
-
-
-def _write_image_bag(path, robot_id, views):
-    import rosbag
-    import rospy
-    from sensor_msgs.msg import Image
-    with rosbag.Bag(path, "w") as bag:
-        for k, view in enumerate(views):
-            msg = Image()
-            msg.header.stamp = rospy.Time.from_sec(1.0 + k)
-            msg.height, msg.width = view.shape
-            msg.encoding, msg.step, msg.data = "mono8", view.shape[1], view.tobytes()
-            bag.write("/robot%d/camera/color/image_raw" % robot_id, msg, msg.header.stamp)
 
 
 def test_checkerboard_bitmap_has_the_pattern_it_says():
@@ -39,7 +27,7 @@ def test_recovers_injected_intrinsics_and_distortion_from_a_bag(tmp_path):
     true_cam = imperfections.draw_robot(block, 1, HW).hardware.camera
     views = checkerboard_views(imperfections.draw_robot(block, 1, HW).hardware, PATTERN, SQUARE_M, 20)
     bag = str(tmp_path / "checkerboard.bag")
-    _write_image_bag(bag, 1, views)
+    bag_io.write_mono8_bag(bag, 1, views)
     out = str(tmp_path / "robot1.yaml")
     assert script_main("calibrate_intrinsics")(["--bag", bag, "--robot", "1", "--size", "8x6", "--square",
                                                  str(SQUARE_M), "--out", out]) == 0
