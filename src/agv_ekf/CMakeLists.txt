@@ -1,8 +1,10 @@
 cmake_minimum_required(VERSION 3.0.2)
 project(agv_ekf)
 
-find_package(catkin REQUIRED)
+find_package(catkin REQUIRED COMPONENTS dynamic_reconfigure)
 catkin_python_setup()
+# cfg/Ekf.cfg imports agv_ekf.params (the schema) and reads config/ekf.yaml
+generate_dynamic_reconfigure_options(cfg/Ekf.cfg)
 catkin_package()
 
 file(GLOB NODE_SCRIPTS ${CMAKE_CURRENT_SOURCE_DIR}/nodes/*)

@@ -8,6 +8,9 @@
 
   <buildtool_depend>catkin</buildtool_depend>
   <build_depend>python3-setuptools</build_depend>
+  <build_depend>dynamic_reconfigure</build_depend>   <!-- cfg/Ekf.cfg -->
+  <build_depend>agv_common</build_depend>            <!-- cfg/Ekf.cfg imports the schema -->
+  <build_depend>python3-yaml</build_depend>
   <exec_depend>agv_common</exec_depend>
   <exec_depend>agv_msgs</exec_depend>
   <exec_depend>rospy</exec_depend>
@@ -16,6 +19,7 @@
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>diagnostic_updater</exec_depend>
+  <exec_depend>dynamic_reconfigure</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

@@ -8,6 +8,7 @@ import math
 from dataclasses import dataclass
 from typing import Tuple
 
+from agv_common import schema
 from agv_common.schema import ParamError, key_tree, reject_unknown
 
 INIT_SOURCES = ("scenario", "landmark")
@@ -37,8 +38,10 @@ class EkfParams:
     encoder_std: Tuple[float, float]
     landmark_covariance: str
     landmark_std: Tuple[float, float, float]
-    landmark_covariance_scale: float
-    gate_chi2: float
+    # live-tunable (dynamic_reconfigure, cfg/Ekf.cfg): range checked at start and on every change
+    landmark_covariance_scale: float = schema.ranged("1", 0.0, 100.0, "scale of each fix's covariance", tunable=True)
+    gate_chi2: float = schema.ranged("1", 0.0, 1000.0, "Mahalanobis gate of a landmark update (chi-square, 3 DOF)",
+                                     tunable=True)
     recovery_min_fixes: int
     recovery_min_landmarks: int
     recovery_window_s: float
@@ -123,7 +126,7 @@ def ekf_params_from_dict(d):
     if not 0.0 <= min_span_s < window_s:
         raise ParamsError("EKF parameter '~recovery_min_span_s' must be >= 0 and < recovery_window_s (%g), got %r"
                           % (window_s, min_span_s))
-    return EkfParams(
+    params = EkfParams(
         init_from=_choice(d, "init_from", INIT_SOURCES),
         initial_std=_vector(d, "initial_std", 5),
         process_noise_density=_vector(d, "process_noise_density", 5),
@@ -153,6 +156,23 @@ def ekf_params_from_dict(d):
         diagnostics_period_s=_number(d, "diagnostics_period_s"),
         log_throttle_s=_number(d, "log_throttle_s"),
     )
+    schema.check_ranges({key: getattr(params, key) for key in schema.ranges(EkfParams)}, EkfParams, "~", ParamsError)
+    return params
+
+
+def retune(source, changes):
+    """A live change of tunable keys (dynamic_reconfigure): ``source`` is the parameter dict the current
+    EkfParams came from, ``changes`` {key: value}. Returns (EkfParams, the new source dict, {key: (old,
+    new)} of the values that changed); raises ParamsError, and nothing changes, on a key that is not
+    tunable or a value ``ekf_params_from_dict`` refuses."""
+    tunable = schema.tunables(EkfParams)
+    for key in changes:
+        if key not in tunable:
+            raise ParamsError("EKF parameter '~%s' is not live-tunable (%s are)" % (key, ", ".join(tunable)))
+    new_source = dict(source, **changes)
+    params = ekf_params_from_dict(new_source)
+    changed = {key: (source[key], value) for key, value in changes.items() if float(value) != float(source[key])}
+    return params, new_source, changed
 
 
 def drive_from_robot(robot):

@@ -104,6 +104,11 @@ class EkfPipeline:
         self.servo = recovery.ServoConfirmation(self.params.servo_confirm_window_s,
                                                 self.params.servo_confirm_tolerance_rad, self.params.history_s)
 
+    def retune(self, params):
+        """New parameters (agv_ekf.params.retune: only tunable keys differ) from the next reading on; the
+        state, its covariance, the history and the counters are kept."""
+        self.params = self.localizer.params = params
+
     def restart(self):
         """Start over as at launch (the clock jumped back: a restarted simulation or a looped bag)."""
         self._start()

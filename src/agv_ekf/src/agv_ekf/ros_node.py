@@ -17,6 +17,7 @@ import diagnostic_updater
 import numpy as np
 import rospy
 import tf2_ros
+from dynamic_reconfigure.server import Server as ReconfigureServer
 from geometry_msgs.msg import PoseWithCovarianceStamped, TransformStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
@@ -25,9 +26,10 @@ from agv_common import diagnostics, platform_joint, plausibility
 from agv_common.config import ConfigError, pop_frames, robot_from_dict, robot_name, scenario_from_dict
 from agv_common.transforms import POSE_INDEX, TWIST_INDEX, covariance6, pose3_covariance, quaternion_from_yaw
 from agv_ekf import encoders
+from agv_ekf.cfg import EkfConfig
 from agv_ekf.filter import ACCEPTED, RECOVERED
 from agv_ekf.models import OMEGA, THETA, V, X, Y
-from agv_ekf.params import ParamsError, drive_from_robot, ekf_params_from_dict
+from agv_ekf.params import ParamsError, drive_from_robot, ekf_params_from_dict, retune
 from agv_ekf.pipeline import EkfPipeline, LandmarkFix
 from agv_msgs.msg import LandmarkObservationArray, WheelTicks
 
@@ -37,6 +39,7 @@ class EkfNode:
         tolerances = plausibility.tolerances_from_dict(private.pop("plausibility", {}))   # agv_common's keys
         self.frames = pop_frames(private, int(rospy.get_param("robot_id")))                # agv_common's keys
         self.params = ekf_params_from_dict(private)
+        self._source = private      # what self.params came from (retune)
         hardware = robot_from_dict(rospy.get_param("robot"))
         self.name = robot_name(int(rospy.get_param("robot_id")))
         initial_pose, landmark_ids, scenario = None, None, None
@@ -67,10 +70,30 @@ class EkfNode:
         rospy.Subscriber(platform_joint.TOPIC, JointState, self.on_joint_state, queue_size=50)
         rospy.Timer(rospy.Duration(self.params.diagnostics_period_s), lambda _e: self.updater.force_update())
         rospy.Timer(rospy.Duration(0.02), self.on_due)   # held readings (stamped ahead of the clock) come due
+        self.reconfigure = ReconfigureServer(EkfConfig, self.on_reconfigure)
         rospy.loginfo("ekf: %s, init_from %s, frames %s -> %s -> %s", self.name, self.params.init_from,
                       self.frames.map, self.frames.odom, self.frames.base)
 
     # ------------------------------------------------------------------ callbacks
+
+    def on_reconfigure(self, config, _level):
+        """dynamic_reconfigure callback: the tunable values (gate_chi2, landmark_covariance_scale) checked by
+        ``retune`` and swapped into the running filter, its state kept; a refused change answers the old values."""
+        changes = {key: config[key] for key in EkfConfig.defaults}     # = the tunable fields (Ekf.cfg)
+        try:
+            params, source, changed = retune(self._source, changes)
+        except ParamsError as err:
+            rospy.logwarn("ekf: reconfigure refused, old values kept: %s", err)
+            for key in changes:
+                config[key] = self._source[key]
+            return config
+        if changed:
+            with self.lock:
+                self.params, self._source = params, source
+                self.pipeline.retune(params)
+            rospy.loginfo("ekf: reconfigured %s (state kept)", ", ".join(
+                "%s %g -> %g" % (key, old, new) for key, (old, new) in sorted(changed.items())))
+        return config
 
     def warn(self, what, detail):
         """A rejected input: WARN, at most once per input and reason every log_throttle_s (docs/DEVELOPING.md,

@@ -58,3 +58,21 @@ def test_typo_refused_with_suggestion():
     d["gate_chi"] = d.pop("gate_chi2")
     with pytest.raises(ParamsError, match=r"unknown parameter '~gate_chi' \(did you mean '~gate_chi2'\?\)"):
         ekf_params_from_dict(d)
+
+
+def test_tunable_fields_and_the_generated_config():
+    from agv_common import schema
+    from agv_ekf.params import EkfParams
+    assert list(schema.tunables(EkfParams)) == ["landmark_covariance_scale", "gate_chi2"]
+    entries = schema.reconfigure_entries(EkfParams, defaults())      # what cfg/Ekf.cfg adds
+    cfg = pytest.importorskip("agv_ekf.cfg.EkfConfig")
+    assert cfg.defaults == {e[0]: e[1] for e in entries} == {"landmark_covariance_scale": 1.0, "gate_chi2": 16.266}
+    assert (cfg.min, cfg.max) == ({e[0]: e[2] for e in entries}, {e[0]: e[3] for e in entries})
+
+
+@pytest.mark.parametrize("changes, words", [({"gate_chi2": 0.0}, "~gate_chi2"), ({"gate_chi2": 2000.0}, r"\[0, 1000\]"),
+                                            ({"history_s": 2.0}, "'~history_s' is not live-tunable")])
+def test_retune_refuses_invalid_changes(changes, words):
+    from agv_ekf.params import retune
+    with pytest.raises(ParamsError, match=words):
+        retune(defaults(), changes)

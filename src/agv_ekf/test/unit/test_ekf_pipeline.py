@@ -271,3 +271,26 @@ def test_landmark_fixes_of_another_publisher_are_refused_whole():
     assert p.on_landmarks(0.18, [fix, fix], "map", now_s=0.18, caller="/intruder") == ["rejected_wrong_source"] * 2
     assert p.counters["landmark_rejected_wrong_source"] == 1
     assert p.on_landmarks(0.18, [fix], "map", now_s=0.18, caller="/robot1/aruco") == [ekf_filter.ACCEPTED]
+
+
+def test_retune_keeps_the_state_and_gates_with_the_new_value():
+    """dynamic_reconfigure of gate_chi2: the estimate, its covariance and the odometry survive the swap; the
+    next fix meets the new gate (the same fix the old gate accepts)."""
+    from agv_common.config import load_yaml
+    from agv_ekf.params import default_params_path, retune
+    step = ticks_per_step(0.1)
+    old, new = pipeline(), pipeline()
+    feed(old, 26, step, step + 3)
+    feed(new, 26, step, step + 3)
+    before = new.output()
+    params, _, changed = retune(load_yaml(default_params_path()), {"gate_chi2": 0.5})
+    assert changed == {"gate_chi2": (16.266, 0.5)} and params == dataclasses.replace(load_default_params(),
+                                                                                     gate_chi2=0.5)
+    new.retune(params)
+    after = new.output()
+    assert (after.t_s, after.odom_pose) == (before.t_s, before.odom_pose)
+    assert np.array_equal(after.x, before.x) and np.array_equal(after.P, before.P)
+    x = before.x
+    fix = [LandmarkFix(2, (x[0] + 0.05, x[1] - 0.04, x[2] + 0.03), COV)]
+    assert old.on_landmarks(0.4, fix, "map") == [ekf_filter.ACCEPTED]
+    assert new.on_landmarks(0.4, fix, "map") == [ekf_filter.REJECTED_GATE]

@@ -1,0 +1,101 @@
+#!/usr/bin/env python3
+"""rostest of ekf_node's dynamic_reconfigure server: 1 s of fake 50 Hz ticks (straight at ~0.1 m/s
+from the scenario's start pose) with a fix 3 cm to the left, which the default gate (16.266) takes;
+gate_chi2 set to 0.5 live (an invalid 0 is refused, 0.5 kept); 1 s more ticks, the count going on,
+with a fix again 3 cm left of the estimate. The estimate goes on from where it was (no restart: x
+= start + all the ticks, y keeps the first fix's pull) and the second fix is gated out."""
+import math
+import threading
+import unittest
+
+import rospy
+import rostest
+from diagnostic_msgs.msg import DiagnosticArray
+from dynamic_reconfigure.client import Client
+from geometry_msgs.msg import Pose2D
+from nav_msgs.msg import Odometry
+
+from agv_common.config import robot_from_dict, scenario_from_dict
+from agv_msgs.msg import LandmarkObservation, LandmarkObservationArray, WheelTicks
+
+RATE_HZ, READINGS, SPEED = 50.0, 50, 0.1
+
+
+class EkfNodeReconfigure(unittest.TestCase):
+    def setUp(self):
+        self.odom, self.diag = [], []
+        self.lock = threading.Lock()
+        self.odom_sub = rospy.Subscriber("ekf/odom", Odometry, self._keep(self.odom))
+        rospy.Subscriber("/diagnostics", DiagnosticArray, self._keep(self.diag))
+        self.ticks = rospy.Publisher("wheel_ticks", WheelTicks, queue_size=100)
+        self.landmarks = rospy.Publisher("aruco/landmarks", LandmarkObservationArray, queue_size=10)
+        drive = robot_from_dict(rospy.get_param("robot")).drive
+        self.start = scenario_from_dict(rospy.get_param("/scenario")).robot(1).initial_pose
+        self.step = int(round(SPEED / RATE_HZ / (2 * math.pi * drive.wheel_radius_m) * drive.ticks_per_revolution))
+        self.step_m = self.step * 2 * math.pi * drive.wheel_radius_m / drive.ticks_per_revolution
+        deadline = rospy.Time.now() + rospy.Duration(30.0)
+        while (self.ticks.get_num_connections() == 0 or self.landmarks.get_num_connections() == 0
+               or self.odom_sub.get_num_connections() == 0):
+            self.assertLess(rospy.Time.now(), deadline, "ekf_node and the test did not connect")
+            rospy.sleep(0.05)
+
+    def _keep(self, store):
+        def callback(msg):
+            with self.lock:
+                store.append(msg)
+        return callback
+
+    def fix(self, stamp, pose):
+        msg = LandmarkObservationArray()
+        msg.header.stamp, msg.header.frame_id = stamp, "map"
+        msg.observations = [LandmarkObservation(landmark_id=3, robot_pose=Pose2D(*pose),
+                                                covariance=[1e-4, 0, 0, 0, 1e-4, 0, 0, 0, 1e-4])]
+        self.landmarks.publish(msg)
+
+    def drive(self, k0, fix_y):
+        """READINGS ticks k0+1 .. k0+READINGS (k0 = 0: from reading 0) on a regular schedule from now; a
+        fix of reading k0+40 (the straight line's x there, y = fix_y) arrives with reading k0+45."""
+        rate = rospy.Rate(RATE_HZ)
+        t0, stamps = rospy.Time.now(), {}
+        for k in range(k0 if k0 == 0 else k0 + 1, k0 + READINGS + 1):
+            stamps[k] = t0 + rospy.Duration((k - k0) / RATE_HZ)
+            self.ticks.publish(WheelTicks(header=rospy.Header(stamp=stamps[k]), left=k * self.step,
+                                          right=k * self.step))
+            if k == k0 + 45:
+                self.fix(stamps[k0 + 40], (self.start[0] + (k0 + 40) * self.step_m, fix_y, 0.0))
+            rate.sleep()
+        rospy.sleep(0.5)
+        with self.lock:
+            return self.odom[-1]
+
+    def test_gate_retuned_live_state_kept(self):
+        first = self.drive(0, self.start[1] + 0.03)
+        self.assertAlmostEqual(first.pose.pose.position.x, self.start[0] + READINGS * self.step_m, delta=0.005)
+        pulled_m = first.pose.pose.position.y - self.start[1]
+        self.assertGreater(pulled_m, 0.02)          # the default gate took the fix
+
+        client = Client("ekf", timeout=15.0)
+        self.assertEqual(client.get_configuration(timeout=10.0)["gate_chi2"], 16.266)   # ekf.yaml
+        self.assertEqual(client.update_configuration({"gate_chi2": 0.5})["gate_chi2"], 0.5)
+        self.assertEqual(client.update_configuration({"gate_chi2": 0.0})["gate_chi2"], 0.5)   # refused (> 0)
+        self.assertEqual(rospy.get_param("ekf/gate_chi2"), 0.5)
+
+        second = self.drive(READINGS, first.pose.pose.position.y + 0.03)
+        # the same filter went on: every tick of both runs in x, the first fix's pull still in y, the
+        # second fix (as far off as the first) gated out
+        self.assertAlmostEqual(second.pose.pose.position.x, self.start[0] + 2 * READINGS * self.step_m, delta=0.005)
+        self.assertAlmostEqual(second.pose.pose.position.y - self.start[1], pulled_m, delta=0.002)
+        deadline = rospy.Time.now() + rospy.Duration(5.0)
+        values = {}
+        while rospy.Time.now() < deadline and values.get("landmark_rejected_gate", "0") == "0":
+            rospy.sleep(0.2)
+            with self.lock:
+                statuses = [s for a in self.diag for s in a.status if s.name == "robot1/ekf: estimate"]
+            values = {kv.key.replace("rejected/", ""): kv.value for kv in statuses[-1].values} if statuses else {}
+        self.assertEqual(values.get("landmark_accepted"), "1")
+        self.assertEqual(values.get("landmark_rejected_gate"), "1")
+
+
+if __name__ == "__main__":
+    rospy.init_node("ekf_node_reconfigure_test")
+    rostest.rosrun("agv_ekf", "ekf_node_reconfigure", EkfNodeReconfigure)
