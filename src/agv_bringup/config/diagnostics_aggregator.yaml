@@ -48,6 +48,11 @@ analyzers:
         path: Start             # agv_bringup start tool on the lab PC: who is not ready yet
         contains: [': readiness']
         timeout: 5.0
+      lab:
+        type: diagnostic_aggregator/GenericAnalyzer
+        path: Lab               # agv_bringup on the lab PC: the experiment node's run, the rviz markers
+        contains: [': run', ': markers']
+        timeout: 5.0
       simulator:
         type: diagnostic_aggregator/GenericAnalyzer
         path: Simulator         # agv_sim world node (simulation only)

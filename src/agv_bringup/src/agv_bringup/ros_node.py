@@ -12,11 +12,13 @@ Small nodes, one ``main(kind)``:
 - ``markers``: ``/viz/markers`` (visualization_msgs/MarkerArray) for rviz: APF activation
   circles, EKF / ground-truth / virtual paths, virtual robots, detected devices.
 
-``start``, ``watchdog`` and ``base_adapter`` report on /diagnostics through diagnostic_updater
+Every node reports on /diagnostics through diagnostic_updater
 (agv_common.diagnostics, every ``DIAGNOSTICS_PERIOD_S``): ``start_tool: readiness`` (WARN with who is not
 ready while it waits, OK once the start is out), ``robotN/driver_watchdog: watchdog`` (each driver topic's
 rate and age; ERROR naming every topic silent for ``timeout_s``), ``robotN/base_adapter: base`` (input
-and ``wheel_ticks`` rates, rejections by reason; WARN when the base input is silent for ``max_gap_s``).
+and ``wheel_ticks`` rates, rejections by reason; WARN when the base input is silent for ``max_gap_s``),
+``experiment: run`` (phase, simulated time, real-time factor), ``markers: markers`` (the
+robots' input rates, ``/viz/markers``' rate, rejected inputs by kind).
 """
 import collections
 import math
@@ -92,6 +94,18 @@ class ExperimentNode:
         self.clock_timeout_s = config._positive(p, "clock_timeout_s", "experiment")
         self.sim_time = bool(rospy.get_param("/use_sim_time", False))
         self.pub = rospy.Publisher("/experiment/start", TimeMsg, queue_size=1, latch=True)
+        self.state = {"phase": "waiting for the clock", "t_s": 0.0, "real_time_factor": 0.0}
+        self.updater = _updater("lab")
+        self.updater.add("run", self.diagnose)
+
+    def diagnose(self, stat):
+        """diagnostic_updater task: the run's phase (waiting for the clock, before the start, running,
+        ended), its simulated time since the start of the clock and the real-time factor so far."""
+        report = diagnostics.Report(diagnostics.OK, self.state["phase"])
+        for key in ("t_s", "real_time_factor"):
+            report.add(key, self.state[key])
+        report.add("duration_s", self.duration_s)
+        return _fill(stat, report)
 
     def wait_for_clock(self):
         """Block until time is valid (first /clock with use_sim_time); return its value."""
@@ -112,18 +126,23 @@ class ExperimentNode:
         start = base + rospy.Duration.from_sec(self.scenario.start_time_s)
         end = base + rospy.Duration.from_sec(self.duration_s)
         wall0, sim0, last_print, started = time.monotonic(), t_first.to_sec(), 0.0, False
+        self.state["phase"] = "before the start"
         rospy.loginfo("experiment %s: start signal at t=%.2f s, end at t=%.2f s", self.scenario.name,
                       start.to_sec(), end.to_sec())
         while not rospy.is_shutdown():
             now = rospy.Time.now()
+            self.state.update(t_s=now.to_sec() - base.to_sec(),
+                              real_time_factor=(now.to_sec() - sim0) / max(time.monotonic() - wall0, 1e-9))
             if not started and now >= start:
                 self.pub.publish(TimeMsg(data=start))
                 started = True
+                self.state["phase"] = "running"
                 self._print(progress.start_line(now.to_sec()))
             if time.monotonic() - last_print >= self.progress_period_s:
                 last_print = time.monotonic()
                 self._progress(now.to_sec() - base.to_sec(), wall0, sim0, now.to_sec())
             if self.shutdown_at_end and now >= end:
+                self.state["phase"] = "ended"
                 self._print(progress.done_line(now.to_sec() - sim0, time.monotonic() - wall0))
                 rospy.signal_shutdown("experiment finished")
                 return
@@ -386,7 +405,11 @@ class MarkersNode:
         self.p = viz.MarkerParams.from_dict(_private("markers_node"))
         self.scenario = config.scenario_from_dict(_param("/scenario", "scenario YAML"))
         self.robots = {spec.id: RobotViz(spec, self.p) for spec in self.scenario.robots}
-        self.rejected = 0
+        self.rejected = 0                          # rejected inputs (the fault tests read the shutdown line)
+        self.reasons = collections.Counter()       # ... by kind, for /diagnostics
+        self.health = diagnostics.NodeHealth(rospy.get_time)
+        self.updater = _updater("lab")
+        self.updater.add("markers", self.diagnose)
         self.subs = []
         for rid in self.robots:
             name = config.robot_name(rid)
@@ -400,28 +423,35 @@ class MarkersNode:
         self.pub = rospy.Publisher("/viz/markers", MarkerArray, queue_size=1)
         self.timer = rospy.Timer(rospy.Duration.from_sec(1.0 / self.p.rate_hz), self.on_timer)
 
-    def _reject(self, what):
+    def _reject(self, kind, what):
         self.rejected += 1
+        self.reasons[kind] += 1
         rospy.logwarn_throttle(self.p.log_throttle_s, "markers: %s rejected; %d rejected so far", what, self.rejected)
+
+    def diagnose(self, stat):
+        """diagnostic_updater task: the robots' input rates, /viz/markers' rate, rejected inputs by kind."""
+        return _fill(stat, self.health.report(dict(self.reasons)))
 
     def on_pose(self, msg, args):
         rid, kind = args
+        self.health.received("%s/%s" % (config.robot_name(rid), kind))
         pose = msg.pose.pose if kind == "ekf" else msg.pose
         value = _pose_tuple(pose)
         if not all(math.isfinite(v) for v in value):
-            self._reject("non-finite %s pose of robot %d" % (kind, rid))
+            self._reject("non_finite_pose", "non-finite %s pose of robot %d" % (kind, rid))
             return
         setattr(self.robots[rid], kind, value)
         self.robots[rid].paths[kind].add(value[0], value[1])
 
     def on_devices(self, msg, rid):
+        self.health.received("%s/devices" % config.robot_name(rid))
         now = msg.header.stamp.to_sec()
         robot = self.robots[rid]
         robot.detections = [d for d in robot.detections if now - d[0] < self.p.detection_lifetime_s]
         for det in msg.detections:
             g = det.global_       # genpy's name of the field 'global'
             if not (math.isfinite(g.x) and math.isfinite(g.y)):
-                self._reject("non-finite detection by robot %d" % rid)
+                self._reject("non_finite_detection", "non-finite detection by robot %d" % rid)
                 continue
             robot.detections.append((now, g.x, g.y, det.robot_id))
 
@@ -439,6 +469,7 @@ class MarkersNode:
         for rid, robot in sorted(self.robots.items()):
             markers += self.robot_markers(rid, robot, radii)
         self.pub.publish(MarkerArray(markers=markers))
+        self.health.sent("/viz/markers")
 
     def _marker(self, ns, mid, kind, color, scale):
         m = Marker(ns=ns, id=mid, type=kind, action=Marker.ADD)

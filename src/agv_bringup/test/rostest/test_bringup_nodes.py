@@ -9,6 +9,7 @@ import unittest
 import rosgraph_msgs.msg
 import rospy
 import rostest
+from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Time as TimeMsg
 from visualization_msgs.msg import MarkerArray
@@ -81,6 +82,19 @@ class BringupNodes(unittest.TestCase):
         path = [m for m in arrays[-1].markers if m.ns == "ekf_path" and m.id == 1][0]
         self.assertEqual(len(path.points), 5)
         self.assertAlmostEqual(path.points[-1].x, 1.4, places=6)
+
+    def test_both_nodes_report_on_diagnostics(self):
+        """experiment_node's run (phase, simulated time) and markers_node's rates are on /diagnostics."""
+        seen = {}
+        rospy.Subscriber("/diagnostics", DiagnosticArray,
+                         lambda msg: seen.update({s.name: s for s in msg.status}))
+        self.assertTrue(self.wait_for(lambda: {"experiment: run", "markers: markers"} <= set(seen)),
+                        "statuses seen: %s" % sorted(seen))
+        self.assertTrue(self.wait_for(lambda: seen["experiment: run"].message in ("running", "ended")))
+        run = {kv.key: kv.value for kv in seen["experiment: run"].values}
+        self.assertGreater(float(run["t_s"]), 0.0)
+        markers = {kv.key: kv.value for kv in seen["markers: markers"].values}
+        self.assertIn("out//viz/markers/rate_hz", markers)
 
 
 if __name__ == "__main__":

@@ -36,7 +36,7 @@ def task_names():
 def test_every_node_task_lands_in_exactly_one_group():
     tasks = task_names()
     assert {"drive", "world", "vision", "estimate", "tree", "tracking", "rosserial link",
-            "watchdog", "base", "readiness"} <= set(tasks)
+            "watchdog", "base", "readiness", "run", "markers"} <= set(tasks)
     groups = analyzers()
     for task in tasks:
         node = "sim_world" if task == "world" else "robot1/node"
