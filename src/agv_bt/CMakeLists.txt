@@ -1,8 +1,10 @@
 cmake_minimum_required(VERSION 3.0.2)
 project(agv_bt)
 
-find_package(catkin REQUIRED)
+find_package(catkin REQUIRED COMPONENTS dynamic_reconfigure)
 catkin_python_setup()
+# cfg/*.cfg import agv_bt.params (the schema) and read config/bt.yaml
+generate_dynamic_reconfigure_options(cfg/Bt.cfg cfg/BtPid.cfg)
 catkin_package()
 
 file(GLOB NODE_SCRIPTS ${CMAKE_CURRENT_SOURCE_DIR}/nodes/*)

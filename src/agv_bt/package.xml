@@ -8,11 +8,16 @@
 
   <buildtool_depend>catkin</buildtool_depend>
   <build_depend>python3-setuptools</build_depend>
+  <build_depend>dynamic_reconfigure</build_depend>   <!-- cfg/*.cfg -->
+  <build_depend>agv_common</build_depend>            <!-- cfg/*.cfg import the schema (agv_bt.params) -->
+  <build_depend>agv_apf_control</build_depend>       <!-- ... which imports its tracker parameters -->
+  <build_depend>python3-yaml</build_depend>
   <exec_depend>agv_common</exec_depend>
   <exec_depend>agv_apf_control</exec_depend>
   <exec_depend>agv_msgs</exec_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>diagnostic_updater</exec_depend>
+  <exec_depend>dynamic_reconfigure</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>

@@ -31,6 +31,8 @@ TIME_EPSILON_S = 1e-6     # float tolerance of "held for duration_s" (stamps lik
 class _Action(py_trees.behaviour.Behaviour):
     """An action that holds for ``duration_s`` (measured on the blackboard clock) and publishes a goal."""
 
+    duration_key = None    # the BtParams field of duration_s when it is live-tunable
+
     def __init__(self, name, duration_s, namespace=inputs.NAMESPACE):
         super().__init__(name=name)
         self.duration_s = duration_s
@@ -39,6 +41,14 @@ class _Action(py_trees.behaviour.Behaviour):
 
     def initialise(self):
         self.start_s = self.bb.get(inputs.NOW)
+
+    def retune(self, params):
+        """Live parameters (PerceptionTree.retune): the phase length named ``duration_key`` and a PID's gains;
+        a running phase keeps its start (a shorter length can end it at the next tick)."""
+        if self.duration_key is not None:
+            self.duration_s = getattr(params, self.duration_key)
+        if getattr(self, "pid", None) is not None:
+            self.pid.gains = params.pid
 
     def elapsed_s(self):
         return self.bb.get(inputs.NOW) - self.start_s
@@ -65,6 +75,8 @@ class LookTowardsLandmarks(_Action):
     ``risk_yield_m`` (a robot matters more now), with the search (``search.enabled``) also an
     unseen sector's score (agv_bt.risk.unseen_sector_scores), at the latest after ``landmarks_duration_s``.
     """
+
+    duration_key = "landmarks_duration_s"
 
     def __init__(self, params, landmarks, hardware, limits_rad, namespace=inputs.NAMESPACE):
         super().__init__(LOOK_LANDMARKS, params.landmarks_duration_s, namespace)
@@ -132,6 +144,8 @@ class LookTowardsLandmarks(_Action):
 class LookStraight(_Action):
     """theta_p = 0 for ``straight_duration_s``."""
 
+    duration_key = "straight_duration_s"
+
     def __init__(self, params, namespace=inputs.NAMESPACE):
         super().__init__(LOOK_STRAIGHT, params.straight_duration_s, namespace)
 
@@ -157,6 +171,8 @@ class LookTowardsClosestRobot(_Action):
     (the robot disappeared mid-track). The lost robot is then forgotten
     (blackboard ``lost``), so "Robot Detected" reads 0 unless another robot is remembered.
     """
+
+    duration_key = "track_duration_s"
 
     def __init__(self, params, limits_rad, hardware, namespace=inputs.NAMESPACE):
         super().__init__(LOOK_CLOSEST_ROBOT, params.track_duration_s, namespace)

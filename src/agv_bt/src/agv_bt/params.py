@@ -11,6 +11,7 @@ from dataclasses import dataclass, field, fields
 from agv_apf_control.robot_tracker import TrackerParams
 from agv_bt.risk import RiskParams
 from agv_common.config import ConfigError, load_yaml
+from agv_common import schema
 from agv_common.schema import key_tree, reject_unknown
 
 TRACKER_MIN_SIGMA_M = 0.01   # floor of a sighting's position std in the tree's tracker, m (as the control's)
@@ -35,9 +36,10 @@ def _check(ok, where, key, value, rule):
 @dataclass(frozen=True)
 class PidGains:
     """Gains of the platform PID (SPEC Sec. 8): u = kp e + ki int(e dt) + kd de/dt, e in rad."""
-    kp: float = 0.8
-    ki: float = 1.0
-    kd: float = 0.0
+    # live-tunable (dynamic_reconfigure server ~pid, cfg/BtPid.cfg)
+    kp: float = schema.ranged("rad/rad", 0.0, 1.0, "PID proportional gain (> 0)", tunable=True, default=0.8)
+    ki: float = schema.ranged("1/s", 0.0, 10.0, "PID integral gain", tunable=True, default=1.0)
+    kd: float = schema.ranged("s", 0.0, 10.0, "PID derivative gain", tunable=True, default=0.0)
     integral_limit_rad_s: float = 0.25
     integral_band_rad: float = 0.1
     max_dt_s: float = 0.5
@@ -50,6 +52,7 @@ class PidGains:
             _check(values[key] >= 0.0, where, key, values[key], ">= 0")
         for key in ("integral_limit_rad_s", "integral_band_rad", "max_dt_s"):
             _check(values[key] > 0.0, where, key, values[key], "> 0")
+        schema.check_ranges(values, cls, where, ConfigError)
         return cls(**values)
 
 
@@ -94,9 +97,12 @@ TARGET_POLICIES = ("risk", "closest")
 class BtParams:
     """Durations (s), rates (Hz) and landmark-choice limits of the perception tree (SPEC Sec. 11)."""
     tick_rate_hz: float = 10.0
-    landmarks_duration_s: float = 5.0
-    straight_duration_s: float = 5.0
-    track_duration_s: float = 5.0
+    # live-tunable (dynamic_reconfigure server ~, cfg/Bt.cfg): the phase lengths
+    landmarks_duration_s: float = schema.ranged("s", 0.0, 120.0, "Look towards Landmarks phase (risk: longest)",
+                                                tunable=True, default=5.0)
+    straight_duration_s: float = schema.ranged("s", 0.0, 120.0, "Look straight phase", tunable=True, default=5.0)
+    track_duration_s: float = schema.ranged("s", 0.0, 120.0, "Look towards Closest Robot phase", tunable=True,
+                                            default=5.0)
     robot_lost_timeout_s: float = 1.0
     detection_memory_s: float = 10.0
     reacquire_timeout_s: float = 2.0
@@ -130,6 +136,7 @@ class BtParams:
                 _check(value >= 0.0, "~", key, value, ">= 0")
             else:
                 _check(value > 0.0, "~", key, value, "> 0")
+        schema.check_ranges(values, cls, "~", ConfigError)
         _check(values["detection_memory_s"] >= values["robot_lost_timeout_s"], "~", "detection_memory_s",
                values["detection_memory_s"], ">= ~robot_lost_timeout_s")
         angle = values["landmark_max_view_angle_rad"]
@@ -160,6 +167,33 @@ class BtParams:
     @property
     def tick_period_s(self):
         return 1.0 / self.tick_rate_hz
+
+
+#: dynamic_reconfigure servers of bt_node: section (None = top level, server ~; "pid": server ~pid) -> dataclass
+TUNABLE_SECTIONS = {None: BtParams, "pid": PidGains}
+
+
+def retune(params, source, changes, section=None):
+    """A live change of tunable keys (dynamic_reconfigure): ``params`` the current BtParams, ``source`` the
+    parameter dict they came from, ``changes`` {key: value} of the top-level keys (``section`` None) or of
+    the ``pid`` section. Returns (BtParams, the new source dict, {key: (old, new)} of the values that
+    changed); raises ConfigError, and nothing changes, on a key that is not tunable or a value or
+    combination ``BtParams.from_dict`` refuses."""
+    tunable = schema.tunables(TUNABLE_SECTIONS[section])
+    where = "~" if section is None else "~%s." % section
+    for key in changes:
+        if key not in tunable:
+            raise schema.ParamError("parameter '%s%s' is not live-tunable (%s are)" % (where, key, ", ".join(tunable)))
+    new_source = dict(source)
+    if section is None:
+        new_source.update(changes)
+    else:
+        new_source[section] = dict(source.get(section) or {}, **changes)
+    new = BtParams.from_dict(new_source)
+    old_part, new_part = (params, new) if section is None else (getattr(params, section), getattr(new, section))
+    changed = {key: (getattr(old_part, key), getattr(new_part, key)) for key in changes
+               if getattr(old_part, key) != getattr(new_part, key)}
+    return new, new_source, changed
 
 
 def default_params_path():

@@ -14,6 +14,10 @@ initial pose as the pose prior until the EKF speaks), ``robot`` (servo range, ca
 implausible input too (agv_common.plausibility, ``~plausibility`` tolerances): platform angles
 outside the servo's joint limits, detection arrays beyond the size limit, detections stamped
 outside the stamp window. Sightings are kept at min(stamp, now): they expire by this node's clock.
+Live tuning: dynamic_reconfigure servers ``~`` (cfg/Bt.cfg: the phase lengths) and ``~pid``
+(cfg/BtPid.cfg: the platform PID gains kp, ki, kd); a change is checked by ``params.retune`` and
+swapped into the tree between two ticks (PerceptionTree.retune, state kept), logged at INFO; a refused
+one keeps the old values, WARN, answered with them.
 """
 import collections
 import math
@@ -23,6 +27,7 @@ import diagnostic_updater
 import numpy as np
 
 import rospy
+from dynamic_reconfigure.server import Server as ReconfigureServer
 from agv_msgs.msg import DeviceDetectionArray
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
@@ -34,7 +39,8 @@ from agv_common import diagnostics, platform_joint
 from agv_bt.inputs import AngleHistory, DeviceSighting
 from agv_apf_control.robot_tracker import compose_covariance, largest_sigma_m
 from agv_apf_control.virtual_robot import VirtualRobot
-from agv_bt.params import BtParams
+from agv_bt.cfg import BtConfig, BtPidConfig
+from agv_bt.params import BtParams, retune
 from agv_bt.risk import OwnMotion
 from agv_bt.tree import PerceptionTree
 from agv_common import plausibility
@@ -52,6 +58,7 @@ class BtNode:
         if "tick_rate_hz" not in private:
             rospy.logwarn("bt: ~tick_rate_hz not set (config/bt.yaml not loaded?): using the built-in defaults")
         self.params = BtParams.from_dict(private)
+        self._source = private      # what self.params came from (retune)
         scenario = scenario_from_dict(rospy.get_param("/scenario"))
         hardware = robot_from_dict(rospy.get_param("robot"))
         self.bounds = plausibility.bounds_from(hardware, scenario, tolerances)
@@ -82,10 +89,34 @@ class BtNode:
         rospy.Subscriber("aruco/devices", DeviceDetectionArray, self.on_devices, queue_size=5)
         rospy.Subscriber(platform_joint.TOPIC, JointState, self.on_platform_angle, queue_size=5)
         rospy.Subscriber("/experiment/start", TimeMsg, self.on_start, queue_size=1)
+        self.reconfigure = (ReconfigureServer(BtConfig, lambda c, _l: self.on_reconfigure(c, None)),
+                            ReconfigureServer(BtPidConfig, lambda c, _l: self.on_reconfigure(c, "pid"), "pid"))
         self.timer = rospy.Timer(rospy.Duration(self.params.tick_period_s), self.on_tick)
         rospy.loginfo("bt: robot %d, ticking at %.1f Hz, %d landmarks, other robots %s, target policy %s",
                       self.robot_id, self.params.tick_rate_hz, len(scenario.landmarks.items),
                       sorted(self.other_ids), self.params.target_policy)
+
+    def on_reconfigure(self, config, section):
+        """dynamic_reconfigure callback of server ``~`` (section None) or ``~pid``: the tunable values of
+        ``config`` checked by ``retune`` and swapped into the tree, or refused with the old values answered."""
+        kind = BtConfig if section is None else BtPidConfig
+        changes = {key: config[key] for key in kind.defaults}      # = the tunable fields (Bt.cfg, BtPid.cfg)
+        old = self.params if section is None else getattr(self.params, section)
+        try:
+            with self.lock:
+                params, source, changed = retune(self.params, self._source, changes, section)
+                self.params, self._source = params, source
+                self.tree.retune(params)
+        except ConfigError as err:
+            rospy.logwarn("bt: reconfigure refused, old values kept: %s", err)
+            for key in changes:
+                config[key] = getattr(old, key)
+            return config
+        if changed:
+            prefix = "" if section is None else section + "."
+            rospy.loginfo("bt: reconfigured %s", ", ".join("%s%s %g -> %g" % (prefix, key, a, b)
+                                                           for key, (a, b) in sorted(changed.items())))
+        return config
 
     def reject(self, reason, detail=""):
         """Count a dropped input; warn at most every LOG_THROTTLE_S per reason (rospy's throttle is per line)."""

@@ -77,6 +77,17 @@ class PerceptionTree:
         self.tree.setup(timeout=params.tick_period_s)
         self.last_now_s = None
 
+    def retune(self, params):
+        """Live parameters (agv_bt.params.retune: only tunable keys differ): every behaviour holding the
+        parameters gets the new ones, the timed phases their lengths, the PID its gains; the tree's state
+        (running phase, tracked robots, PID integral) is kept."""
+        self.params = params
+        for behaviour in self.root.iterate():
+            if hasattr(behaviour, "params"):
+                behaviour.params = params
+            if hasattr(behaviour, "retune"):
+                behaviour.retune(params)
+
     def restart(self):
         """Time went back (a simulation restarted, a bag looped): stop every behaviour so the
         next tick starts the cycle afresh, and forget the sightings stamped in the old timeline."""

@@ -46,3 +46,37 @@ def test_typo_refused_with_suggestion(d, text):
     with pytest.raises(ConfigError) as err:
         BtParams.from_dict(d)
     assert text in str(err.value)
+
+
+def test_tunable_fields_and_the_generated_configs():
+    from agv_common import schema
+    d = load_yaml(default_params_path())
+    assert list(schema.tunables(BtParams)) == ["landmarks_duration_s", "straight_duration_s", "track_duration_s"]
+    assert list(schema.tunables(PidGains)) == ["kp", "ki", "kd"]
+    for module, cls, yaml_part in (("agv_bt.cfg.BtConfig", BtParams, d),
+                                   ("agv_bt.cfg.BtPidConfig", PidGains, d["pid"])):
+        cfg = pytest.importorskip(module)
+        entries = schema.reconfigure_entries(cls, yaml_part)      # what cfg/Bt.cfg, cfg/BtPid.cfg add
+        assert cfg.defaults == {e[0]: e[1] for e in entries}
+        assert (cfg.min, cfg.max) == ({e[0]: e[2] for e in entries}, {e[0]: e[3] for e in entries})
+
+
+def test_retune_top_level_and_pid():
+    from agv_bt.params import retune
+    d = load_yaml(default_params_path())
+    p, source, changed = retune(BtParams(), d, {"straight_duration_s": 3.0, "track_duration_s": 5.0})
+    assert (p.straight_duration_s, source["straight_duration_s"]) == (3.0, 3.0)
+    assert changed == {"straight_duration_s": (5.0, 3.0)}
+    p, source, changed = retune(p, source, {"kp": 0.5}, "pid")
+    assert (p.pid.kp, p.pid.ki, source["pid"]["kp"], changed) == (0.5, 1.0, 0.5, {"kp": (0.8, 0.5)})
+    assert d["pid"]["kp"] == 0.8 and p.straight_duration_s == 3.0
+
+
+@pytest.mark.parametrize("changes, section, words", [
+    ({"kp": 0.0}, "pid", "~pid.kp"), ({"ki": 20.0}, "pid", r"\[0, 10\]"),
+    ({"landmarks_duration_s": 1.0}, None, "landmarks_min_duration_s"),     # below the risk policy's minimum
+    ({"tick_rate_hz": 5.0}, None, "'~tick_rate_hz' is not live-tunable"), ({"kp": 0.5}, None, "'~kp' is not")])
+def test_retune_refuses_invalid_changes(changes, section, words):
+    from agv_bt.params import retune
+    with pytest.raises(ConfigError, match=words):
+        retune(BtParams(), load_yaml(default_params_path()), changes, section)

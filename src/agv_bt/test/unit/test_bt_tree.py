@@ -278,3 +278,21 @@ def test_time_going_back_restarts_the_cycle_and_forgets_robots():
     clock.ticks = 0                                            # the simulation restarted
     log = run(tree, clock, 5.3)
     assert phases(log) == [(b.LOOK_LANDMARKS, 0.0, 4.9), (b.LOOK_STRAIGHT, 5.0, 5.2)]
+
+
+def test_retune_changes_phase_lengths_and_pid_gains_keeping_the_running_phase():
+    """dynamic_reconfigure (PerceptionTree.retune): the running landmark phase keeps its start and ends at
+    its new length; the next phases take theirs; a new kp acts from the next detection on."""
+    import dataclasses
+    tree, clock = make_tree(), FakeClock()
+    log = run(tree, clock, 2.5)
+    tree.retune(dataclasses.replace(tree.params, landmarks_duration_s=3.0, straight_duration_s=1.0))
+    log += run(tree, clock, 2.5)
+    assert phases(log) == [(b.LOOK_LANDMARKS, 0.0, 2.9), (b.LOOK_STRAIGHT, 3.0, 3.9), (b.LOOK_LANDMARKS, 4.0, 4.9)]
+    tree, clock = make_tree(), FakeClock()
+    log = run(tree, clock, 6.0, robots=lambda t: {4: (0.2, 0.8)})
+    assert log[-1][1] == b.LOOK_CLOSEST_ROBOT and log[-1][2] == pytest.approx(0.5 - 0.8 * 0.2)
+    tree.retune(dataclasses.replace(tree.params, pid=dataclasses.replace(tree.params.pid, kp=0.4)))
+    log = run(tree, clock, 1.0, robots=lambda t: {4: (0.2, 0.8)})
+    assert all(active == b.LOOK_CLOSEST_ROBOT for _, active, _ in log)     # the same tracking phase goes on
+    assert log[-1][2] == pytest.approx(0.5 - 0.4 * 0.2)
