@@ -5,6 +5,15 @@ find_package(catkin REQUIRED COMPONENTS dynamic_reconfigure)
 catkin_python_setup()
 # cfg/Control.cfg imports agv_apf_control.params (the schema) and reads config/control.yaml
 generate_dynamic_reconfigure_options(cfg/Control.cfg)
+# regenerate also when the schema (params.py, agv_common's schema.py) or the YAML changes, not only the .cfg
+set(_schema_sources ${PROJECT_SOURCE_DIR}/config/control.yaml ${PROJECT_SOURCE_DIR}/src/${PROJECT_NAME}/params.py)
+if(DEFINED agv_common_SOURCE_DIR)
+  list(APPEND _schema_sources ${agv_common_SOURCE_DIR}/src/agv_common/schema.py)
+endif()
+foreach(_cfg Control)
+  add_custom_command(OUTPUT ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_INCLUDE_DESTINATION}/${_cfg}Config.h APPEND
+                     DEPENDS ${_schema_sources})
+endforeach()
 catkin_package()
 
 file(GLOB NODE_SCRIPTS ${CMAKE_CURRENT_SOURCE_DIR}/nodes/*)
