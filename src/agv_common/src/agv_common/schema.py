@@ -31,20 +31,50 @@ RANGE = "agv_range"    # dataclasses.field metadata key of a Range
 
 @dataclass(frozen=True)
 class Range:
-    """Unit and closed range [minimum, maximum] of a numeric parameter; ``tunable``: live-tunable."""
+    """Unit and closed range [minimum, maximum] of a numeric parameter; ``tunable``: live-tunable;
+    ``components``: the names of a vector parameter's elements (each in the range), () for a scalar."""
     unit: str
     minimum: float
     maximum: float
     doc: str
     tunable: bool = False
+    components: tuple = ()
 
 
-def ranged(unit, minimum, maximum, doc, tunable=False, **kwargs):
-    """``dataclasses.field`` of a numeric parameter with its unit, range and one-line description
-    (``kwargs``: default etc., as for ``field``)."""
+def ranged(unit, minimum, maximum, doc, tunable=False, components=(), **kwargs):
+    """``dataclasses.field`` of a numeric parameter (a vector with ``components`` names) with its unit,
+    range and one-line description (``kwargs``: default etc., as for ``field``)."""
     if not minimum <= maximum:
         raise ValueError("empty range [%r, %r]" % (minimum, maximum))
-    return field(metadata={RANGE: Range(unit, float(minimum), float(maximum), doc, bool(tunable))}, **kwargs)
+    meta = Range(unit, float(minimum), float(maximum), doc, bool(tunable), tuple(components))
+    return field(metadata={RANGE: meta}, **kwargs)
+
+
+def _elements(name, r):
+    """[(entry name, index or None)] of a field: ``name`` itself, or ``name_<component>`` per element."""
+    return [("%s_%s" % (name, c), i) for i, c in enumerate(r.components)] if r.components else [(name, None)]
+
+
+def unfold_entries(cls, values):
+    """{entry name: number} of the tunable fields of ``cls`` in dict ``values`` (a vector field gives one
+    entry per component, ``process_noise_density_v``); the inverse of ``fold_entries``."""
+    out = {}
+    for name, r in tunables(cls).items():
+        if name in values:
+            for entry, i in _elements(name, r):
+                out[entry] = values[name] if i is None else values[name][i]
+    return out
+
+
+def fold_entries(cls, entries):
+    """{field: number or list} from dynamic_reconfigure's {entry name: number} (every component of a
+    vector field present)."""
+    out = {}
+    for name, r in tunables(cls).items():
+        elements = _elements(name, r)
+        if all(entry in entries for entry, _ in elements):
+            out[name] = entries[name] if not r.components else [entries[entry] for entry, _ in elements]
+    return out
 
 
 def ranges(cls):
@@ -60,26 +90,36 @@ def tunables(cls):
 def check_ranges(values, cls, where="~", error=ParamError):
     """Raise ``error`` naming the key if a value of dict ``values`` is outside its field's range."""
     for name, r in ranges(cls).items():
-        if name in values and not r.minimum <= values[name] <= r.maximum:
+        if name not in values:
+            continue
+        elements = values[name] if r.components else [values[name]]
+        if not all(r.minimum <= v <= r.maximum for v in elements):
             raise error("parameter '%s%s' must be within [%g, %g] %s, got %r"
                         % (where, name, r.minimum, r.maximum, r.unit, values[name]))
 
 
 def reconfigure_entries(cls, defaults, where="~", error=ParamError):
     """[(name, default, minimum, maximum, description)] of the tunable fields of ``cls`` for a
-    dynamic_reconfigure generator, the defaults taken from dict ``defaults`` (the package YAML).
-    A tunable key the YAML lacks, a non-number or a default outside the range raises ``error``."""
+    dynamic_reconfigure generator (a vector field: one ``name_<component>`` entry per element), the
+    defaults taken from dict ``defaults`` (the package YAML). A tunable key the YAML lacks, a
+    non-number, a vector of the wrong length or a default outside the range raises ``error``."""
     entries = []
     for name, r in tunables(cls).items():
         if name not in defaults:
             raise error("tunable parameter '%s%s' is not in the package YAML" % (where, name))
         value = defaults[name]
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise error("tunable parameter '%s%s' must be a finite number in the YAML, got %r" % (where, name, value))
-        if not r.minimum <= value <= r.maximum:
-            raise error("YAML value of '%s%s' (%r) outside its range [%g, %g]" % (where, name, value, r.minimum,
-                                                                                 r.maximum))
-        entries.append((name, float(value), r.minimum, r.maximum, "%s, %s" % (r.doc, r.unit)))
+        if r.components and (not isinstance(value, (list, tuple)) or len(value) != len(r.components)):
+            raise error("tunable parameter '%s%s' must be a list of %d numbers (%s) in the YAML, got %r"
+                        % (where, name, len(r.components), ", ".join(r.components), value))
+        for (entry, i), element in zip(_elements(name, r), value if r.components else [value]):
+            if isinstance(element, bool) or not isinstance(element, (int, float)) or not math.isfinite(element):
+                raise error("tunable parameter '%s%s' must be a finite number in the YAML, got %r"
+                            % (where, name, element))
+            if not r.minimum <= element <= r.maximum:
+                raise error("YAML value of '%s%s' (%r) outside its range [%g, %g]" % (where, name, element,
+                                                                                     r.minimum, r.maximum))
+            doc = r.doc if i is None else "%s: %s" % (r.doc, r.components[i])
+            entries.append((entry, float(element), r.minimum, r.maximum, "%s, %s" % (doc, r.unit)))
     return entries
 
 

@@ -99,3 +99,19 @@ def test_reconfigure_entries_take_the_yaml_defaults_and_refuse_drift():
         schema.reconfigure_entries(Tuned, {"kp": 7.0})
     with pytest.raises(ParamError, match="finite number"):
         schema.reconfigure_entries(Tuned, {"kp": "fast"})
+
+
+@dataclass(frozen=True)
+class Noisy:
+    q: tuple = schema.ranged("1", 0.0, 1.0, "noise", tunable=True, components=("x", "v"), default=(0.1, 0.2))
+
+
+def test_a_vector_field_is_one_entry_per_component():
+    assert schema.reconfigure_entries(Noisy, {"q": [0.1, 0.2]}) == [("q_x", 0.1, 0.0, 1.0, "noise: x, 1"),
+                                                                     ("q_v", 0.2, 0.0, 1.0, "noise: v, 1")]
+    assert schema.unfold_entries(Noisy, {"q": [0.1, 0.2]}) == {"q_x": 0.1, "q_v": 0.2}
+    assert schema.fold_entries(Noisy, {"q_x": 0.3, "q_v": 0.2, "groups": {}}) == {"q": [0.3, 0.2]}
+    with pytest.raises(ParamError, match="list of 2 numbers"):
+        schema.reconfigure_entries(Noisy, {"q": [0.1]})
+    with pytest.raises(ParamError, match="within"):
+        schema.check_ranges({"q": (0.1, 2.0)}, Noisy)

@@ -34,7 +34,9 @@ class EkfParams:
     """Validated contents of config/ekf.yaml (meanings and units are documented there)."""
     init_from: str
     initial_std: Tuple[float, float, float, float, float]
-    process_noise_density: Tuple[float, float, float, float, float]
+    process_noise_density: Tuple[float, float, float, float, float] = schema.ranged(
+        "m^2/s, m^2/s, rad^2/s, (m/s)^2/s, (rad/s)^2/s", 0.0, 10.0, "process noise density (Q = diag * dt)",
+        tunable=True, components=("x", "y", "theta", "v", "omega"))     # live-tunable, one entry per element
     encoder_std: Tuple[float, float]
     landmark_covariance: str
     landmark_std: Tuple[float, float, float]
@@ -171,8 +173,12 @@ def retune(source, changes):
             raise ParamsError("EKF parameter '~%s' is not live-tunable (%s are)" % (key, ", ".join(tunable)))
     new_source = dict(source, **changes)
     params = ekf_params_from_dict(new_source)
-    changed = {key: (source[key], value) for key, value in changes.items() if float(value) != float(source[key])}
+    changed = {key: (source[key], value) for key, value in changes.items() if _floats(value) != _floats(source[key])}
     return params, new_source, changed
+
+
+def _floats(value):
+    return [float(v) for v in value] if isinstance(value, (list, tuple)) else [float(value)]
 
 
 def drive_from_robot(robot):

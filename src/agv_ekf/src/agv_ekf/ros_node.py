@@ -22,16 +22,32 @@ from geometry_msgs.msg import PoseWithCovarianceStamped, TransformStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 
-from agv_common import diagnostics, platform_joint, plausibility
+from agv_common import diagnostics, platform_joint, plausibility, schema
 from agv_common.config import ConfigError, pop_frames, robot_from_dict, robot_name, scenario_from_dict
 from agv_common.transforms import POSE_INDEX, TWIST_INDEX, covariance6, pose3_covariance, quaternion_from_yaw
 from agv_ekf import encoders
 from agv_ekf.cfg import EkfConfig
 from agv_ekf.filter import ACCEPTED, RECOVERED
 from agv_ekf.models import OMEGA, THETA, V, X, Y
-from agv_ekf.params import ParamsError, drive_from_robot, ekf_params_from_dict, retune
+from agv_ekf.params import EkfParams, ParamsError, drive_from_robot, ekf_params_from_dict, retune
 from agv_ekf.pipeline import EkfPipeline, LandmarkFix
 from agv_msgs.msg import LandmarkObservationArray, WheelTicks
+
+class _VectorServer(ReconfigureServer):
+    """dynamic_reconfigure has scalar parameters only: the vector key ``~process_noise_density`` is one
+    entry per element there (``process_noise_density_v``...) and stays one list on the parameter server
+    (the key ekf.yaml and the start-up checks know), read and written through agv_common.schema's
+    fold/unfold (overrides the server's two parameter-server copies, dynamic_reconfigure 1.7)."""
+
+    def _copy_from_parameter_server(self):
+        values = {key: rospy.get_param(self.ns + key) for key in schema.tunables(EkfParams)
+                  if rospy.has_param(self.ns + key)}
+        self.config.update(schema.unfold_entries(EkfParams, values))
+
+    def _copy_to_parameter_server(self):
+        for key, value in schema.fold_entries(EkfParams, self.config).items():
+            rospy.set_param(self.ns + key, value)
+
 
 class EkfNode:
     def __init__(self):
@@ -70,7 +86,7 @@ class EkfNode:
         rospy.Subscriber(platform_joint.TOPIC, JointState, self.on_joint_state, queue_size=50)
         rospy.Timer(rospy.Duration(self.params.diagnostics_period_s), lambda _e: self.updater.force_update())
         rospy.Timer(rospy.Duration(0.02), self.on_due)   # held readings (stamped ahead of the clock) come due
-        self.reconfigure = ReconfigureServer(EkfConfig, self.on_reconfigure)
+        self.reconfigure = _VectorServer(EkfConfig, self.on_reconfigure)
         rospy.loginfo("ekf: %s, init_from %s, frames %s -> %s -> %s", self.name, self.params.init_from,
                       self.frames.map, self.frames.odom, self.frames.base)
 
@@ -79,20 +95,19 @@ class EkfNode:
     def on_reconfigure(self, config, _level):
         """dynamic_reconfigure callback: the tunable values (gate_chi2, landmark_covariance_scale) checked by
         ``retune`` and swapped into the running filter, its state kept; a refused change answers the old values."""
-        changes = {key: config[key] for key in EkfConfig.defaults}     # = the tunable fields (Ekf.cfg)
+        changes = schema.fold_entries(EkfParams, {key: config[key] for key in EkfConfig.defaults})   # Ekf.cfg
         try:
             params, source, changed = retune(self._source, changes)
         except ParamsError as err:
             rospy.logwarn("ekf: reconfigure refused, old values kept: %s", err)
-            for key in changes:
-                config[key] = self._source[key]
+            config.update(schema.unfold_entries(EkfParams, self._source))
             return config
         if changed:
             with self.lock:
                 self.params, self._source = params, source
                 self.pipeline.retune(params)
             rospy.loginfo("ekf: reconfigured %s (state kept)", ", ".join(
-                "%s %g -> %g" % (key, old, new) for key, (old, new) in sorted(changed.items())))
+                "%s %s -> %s" % (key, old, new) for key, (old, new) in sorted(changed.items())))
         return config
 
     def warn(self, what, detail):

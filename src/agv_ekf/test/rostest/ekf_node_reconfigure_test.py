@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """rostest of ekf_node's dynamic_reconfigure server: 1 s of fake 50 Hz ticks (straight at ~0.1 m/s
 from the scenario's start pose) with a fix 3 cm to the left, which the default gate (16.266) takes;
-gate_chi2 set to 0.5 live (an invalid 0 is refused, 0.5 kept); 1 s more ticks, the count going on,
+gate_chi2 set to 0.5 live (an invalid 0 is refused, 0.5 kept), the process noise of v
+set through its own entry (the parameter server keeps one list); 1 s more ticks, the count going on,
 with a fix again 3 cm left of the estimate. The estimate goes on from where it was (no restart: x
 = start + all the ticks, y keeps the first fix's pull) and the second fix is gated out."""
 import math
@@ -79,6 +80,13 @@ class EkfNodeReconfigure(unittest.TestCase):
         self.assertEqual(client.update_configuration({"gate_chi2": 0.5})["gate_chi2"], 0.5)
         self.assertEqual(client.update_configuration({"gate_chi2": 0.0})["gate_chi2"], 0.5)   # refused (> 0)
         self.assertEqual(rospy.get_param("ekf/gate_chi2"), 0.5)
+        # the vector key: one entry per element in dynamic_reconfigure, one list on the parameter server
+        noise = rospy.get_param("ekf/process_noise_density")
+        self.assertEqual(client.update_configuration({"process_noise_density_v": 0.1})["process_noise_density_v"], 0.1)
+        self.assertEqual(rospy.get_param("ekf/process_noise_density"), noise[:3] + [0.1] + noise[4:])
+        self.assertEqual(client.update_configuration({"process_noise_density_x": 0.0})["process_noise_density_x"],
+                         noise[0])                                                          # refused (> 0)
+        self.assertEqual(rospy.get_param("ekf/process_noise_density"), noise[:3] + [0.1] + noise[4:])
 
         second = self.drive(READINGS, first.pose.pose.position.y + 0.03)
         # the same filter went on: every tick of both runs in x, the first fix's pull still in y, the

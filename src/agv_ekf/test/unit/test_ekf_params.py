@@ -63,14 +63,30 @@ def test_typo_refused_with_suggestion():
 def test_tunable_fields_and_the_generated_config():
     from agv_common import schema
     from agv_ekf.params import EkfParams
-    assert list(schema.tunables(EkfParams)) == ["landmark_covariance_scale", "gate_chi2"]
+    assert list(schema.tunables(EkfParams)) == ["process_noise_density", "landmark_covariance_scale", "gate_chi2"]
     entries = schema.reconfigure_entries(EkfParams, defaults())      # what cfg/Ekf.cfg adds
     cfg = pytest.importorskip("agv_ekf.cfg.EkfConfig")
-    assert cfg.defaults == {e[0]: e[1] for e in entries} == {"landmark_covariance_scale": 1.0, "gate_chi2": 16.266}
+    noise = dict(zip(("x", "y", "theta", "v", "omega"), defaults()["process_noise_density"]))
+    assert cfg.defaults == {e[0]: e[1] for e in entries} == dict(
+        {"process_noise_density_" + k: v for k, v in noise.items()}, landmark_covariance_scale=1.0, gate_chi2=16.266)
     assert (cfg.min, cfg.max) == ({e[0]: e[2] for e in entries}, {e[0]: e[3] for e in entries})
 
 
+def test_process_noise_is_one_entry_per_element_and_one_list_again():
+    from agv_common import schema
+    from agv_ekf.params import EkfParams, retune
+    entries = schema.unfold_entries(EkfParams, defaults())
+    entries["process_noise_density_v"] = 0.1
+    folded = schema.fold_entries(EkfParams, entries)
+    assert folded["process_noise_density"] == [1.0e-5, 1.0e-5, 4.0e-5, 0.1, 0.5]
+    params, source, changed = retune(defaults(), folded)
+    assert params.process_noise_density == (1.0e-5, 1.0e-5, 4.0e-5, 0.1, 0.5)
+    assert list(changed) == ["process_noise_density"]
+
+
 @pytest.mark.parametrize("changes, words", [({"gate_chi2": 0.0}, "~gate_chi2"), ({"gate_chi2": 2000.0}, r"\[0, 1000\]"),
+                                            ({"process_noise_density": [0.0, 1e-5, 4e-5, 0.05, 0.5]},
+                                             "~process_noise_density"),
                                             ({"history_s": 2.0}, "'~history_s' is not live-tunable")])
 def test_retune_refuses_invalid_changes(changes, words):
     from agv_ekf.params import retune
