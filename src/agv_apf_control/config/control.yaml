@@ -49,20 +49,21 @@ tracker_n_sigma: 2.0     # > 0: margin in position stds (2: ~86 % of a 2-D Gauss
 tracker_min_sigma_m: 0.01  # m, > 0: floor of a measurement's position std (a zero covariance is no information)
 # Beyond the paper (issue 15): the way out of the APF's local minima (two robots face to face, a
 # robot behind a static robot on its path). README "Avoidance" (method, comparison, safety).
-avoidance: paper         # paper (Eqs. 50-52 alone) | vortex (rotational term of every obstacle inside R,
+avoidance: vortex_yield  # paper (Eqs. 50-52 alone) | vortex (rotational term of every obstacle inside R,
                          # always) | stall (the same term, only after stall_time_s held back) | yield (the
-                         # virtual robot slows while its robot lags) | vortex_yield | stall_yield (both)
+                         # virtual robot slows while its robot lags) | vortex_yield | stall_yield (both).
+                         # Default vortex_yield (README "Avoidance": random benchmark, whole-stack runs)
 vortex_ratio: 1.0        # rotational term / radial term of each obstacle (the gradient turned by 90 deg), > 0
 vortex_fade_m: 0.1       # the rotational terms fade linearly to 0 as the robot comes this close to r of any
                          # obstacle (there the field is the paper's, which keeps it outside r), m
 roundabout_bias_m: 0.1   # vortex*: two robots turn about each other in the sense of their relative motion's angular
                          # momentum (both compute the same), clockwise only if it misses by more than this on that
                          # side, else counter-clockwise (head-on: each passes on its right), m
-prefer_right_deg: 20.0   # passing side, chosen when an obstacle enters R: the right (counter-clockwise about
-                         # it) unless the obstacle is more than this far right of the heading, deg, [0, 90)
-approach_rate_per_s: 0.0 # every avoidance: the speed towards any obstacle inside R is limited to this x its
+prefer_right_deg: 20.0   # passing side of a static obstacle, chosen when it enters R: the right (counter-clockwise
+                         # about it) unless it is more than this far right of the direction to the leader, deg, [0, 90)
+approach_rate_per_s: 1.0 # every avoidance: the speed towards any obstacle inside R is limited to this x its
                          # clearance l - r (the clearance can at most decay exponentially: never below r), 1/s;
-                         # 0 = off (the paper's controller)
+                         # 0 = off (the paper's controller: avoidance paper with 0 is the paper's field exactly)
 yield_start_m: 0.1       # *_yield only: the virtual robot's clock slows once its robot is this far from it, m
 yield_full_m: 0.4        # ... linearly down to yield_min_rate at this distance and beyond (> yield_start_m), m
 yield_min_rate: 0.2      # ... its slowest rate, (0, 1]; never 0: v_d = 0 cannot correct a lateral error (Eq. 61)
