@@ -151,10 +151,12 @@ def unaware_s(active, other_id, t_d, d, R_m, t0, t1):
     return total
 
 
-def _master_receive_times(path, topic):
+def _master_times(path, topic):
+    """(receive times, header stamps) of ``topic`` in the master's bag, s (wall clock: one machine)."""
     import rosbag
     with rosbag.Bag(path) as bag:
-        return np.asarray([t.to_sec() for _, _, t in bag.read_messages(topics=[topic])])
+        rows = [(t.to_sec(), msg.header.stamp.to_sec()) for _, msg, t in bag.read_messages(topics=[topic])]
+    return tuple(np.asarray(column) for column in zip(*rows)) if rows else (np.zeros(0), np.zeros(0))
 
 
 def _merged_run(master_bag, local_robot, scenario):
@@ -179,8 +181,10 @@ def _rate(times, t0, t1):
     return float(np.count_nonzero((times >= t0) & (times <= t1)) / max(t1 - t0, 1e-9))
 
 
-def cut_figures(run, cmd_t, frame_t, master_ekf_t, t_cut, t_restore):
-    """Localization / tracking error before, during and after the cut, the loop rates and the rejoin delay."""
+def cut_figures(run, cmd_t, frame_t, master_ekf, t_cut, t_restore):
+    """Localization / tracking error before, during and after the cut, the loop rates and the rejoin delay.
+    ``master_ekf``: (receive times, header stamps) of robot 1's ekf/odom in the master's bag."""
+    master_ekf_t, master_ekf_stamp = master_ekf
     from agv_bringup import evaluation
     robot = run.robots[CUT_ROBOT]
     t_e, e_xy, _ = evaluation.ekf_errors(robot.truth, robot.ekf)
@@ -198,7 +202,13 @@ def cut_figures(run, cmd_t, frame_t, master_ekf_t, t_cut, t_restore):
         out["device_obs_" + name] = int(np.count_nonzero((dev_t >= t0) & (dev_t <= t1)))
     later = master_ekf_t[master_ekf_t > t_restore]
     out["rejoin_delay_s"] = float(later[0] - t_restore) if len(later) else float("nan")
-    out["master_ekf_msgs_during_cut"] = int(np.count_nonzero((master_ekf_t > t_cut + 1.0) & (master_ekf_t < t_restore)))
+    # a message robot 1 produced while its link was down (stamped after the cut command plus 1 s for it to
+    # take effect) that the master recorded before the restore crossed the cut; one produced before the cut
+    # may still be recorded during it (a recorder starved of CPU writes seconds late), which proves nothing
+    out["master_ekf_msgs_during_cut"] = int(np.count_nonzero((master_ekf_stamp > t_cut + 1.0)
+                                                             & (master_ekf_t < t_restore)))
+    out["master_ekf_late_recorded_in_cut"] = int(np.count_nonzero((master_ekf_stamp <= t_cut + 1.0)
+                                                                  & (master_ekf_t > t_cut + 1.0)))
     out["master_ekf_rate_hz_after"] = _rate(master_ekf_t, t_restore + REJOIN_MAX_S, run.end_time_s)
     return out
 
@@ -287,8 +297,8 @@ def _run_with_cut(lab, duration_s):
         time.sleep(CUT_S)
         alive_in_cut = len(_alive(robot_procs)) == len(robot_procs)
     finally:
-        lab.restore("robot%d" % CUT_ROBOT)
-    t_restore = time.time()
+        t_restore = time.time()       # before the command: under load `ip` itself takes a while, and the
+        lab.restore("robot%d" % CUT_ROBOT)      # messages queued in the cut arrive as soon as the link is up
     experiment.wait(timeout=max(10.0, start + duration_s - time.time()) + 60.0)
     return start, t_cut, t_restore, time.monotonic() - t0, alive_in_cut
 
@@ -389,7 +399,7 @@ def judge(out, master_bag, local_bag, scenario, start, t_cut, t_restore, extra, 
     assert abs(run.start_time_s - start) < 1e-3, "the bag's start signal differs from the one echoed"
     metrics = evaluation.evaluate(run, evaluation.EvalParams(hardware.body_radius_m, cfg.sample_dt_s))
     checks = evaluation.check_done_criteria(metrics, cfg.bounds)
-    cut = cut_figures(run, cmd_t, frame_t, _master_receive_times(master_bag, "/robot%d/ekf/odom" % CUT_ROBOT),
+    cut = cut_figures(run, cmd_t, frame_t, _master_times(master_bag, "/robot%d/ekf/odom" % CUT_ROBOT),
                       t_cut, t_restore)
     active = {CUT_ROBOT: _active_obstacles(local_bag, CUT_ROBOT), PARTNER: _active_obstacles(master_bag, PARTNER)}
     encounter = encounter_figures(run, active, report.apf_radii(cfg)[1], 2.0 * hardware.body_radius_m,
