@@ -192,6 +192,10 @@ class Controller:
         if not self.params.avoidance.endswith("yield") or t_s is None:
             self._ended = t_s is not None and t_s >= self.virtual_robot.duration_s
             return self.virtual_robot.reference(t_s)
+        if self._last_ref_t_s is None:
+            # the first step after the start signal (or a node started late, e.g. respawned): the
+            # leader has run on the common clock so far, not from its start pose
+            self._leader_s = t_s
         dt_s = 0.0 if self._last_ref_t_s is None else max(0.0, t_s - self._last_ref_t_s)
         self._last_ref_t_s = t_s
         here = self.virtual_robot.reference(self._leader_s)

@@ -169,3 +169,12 @@ def test_wall_parameters_validated(control_dict, hardware):
         params_from_dict(dict(control_dict, wall_range_m=0.2, wall_clearance_m=0.25), hardware)
     with pytest.raises(ParamError, match="posture_hold_m"):
         params_from_dict(dict(control_dict, posture_hold_m=0.0), hardware)
+
+
+def test_yielding_leader_starts_on_the_common_clock(params):
+    """A node whose first step comes long after the start (started late, respawned) finds its
+    yielding leader where the unyielded one is (here: ended), not at the start pose."""
+    trajectory = one_robot_scenario((0.0, 0.0, 0.0), SHORT, 10.0).robot(1).trajectory
+    controller = Controller(beyond(params), VirtualRobot(trajectory))
+    out = controller.step((0.0, 0.0, 0.0), 1000.0)
+    assert out.reference.pose[:2] == pytest.approx((0.1, 0.0)) and out.reference.v_m_s == 0.0
