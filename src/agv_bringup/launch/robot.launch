@@ -87,10 +87,12 @@
     </node>
     <node pkg="agv_bt" type="bt_node" name="bt" respawn="$(arg respawn)" respawn_delay="1">
       <rosparam command="load" file="$(find agv_bt)/config/bt.yaml"/>
+      <rosparam param="devices_publishers">[aruco]</rosparam>   <!-- detections only from this robot's vision -->
     </node>
     <node if="$(arg moving)" pkg="agv_apf_control" type="control_node" name="control" required="$(arg required)">
       <rosparam command="load" file="$(find agv_apf_control)/config/control.yaml"/>
       <param if="$(eval perception != '')" name="perception" value="$(arg perception)"/>
+      <rosparam param="devices_publishers">[aruco]</rosparam>   <!-- a forged detection moved a static robot's track -->
     </node>
   </group>
 </launch>

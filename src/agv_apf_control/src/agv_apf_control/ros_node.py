@@ -116,6 +116,7 @@ class ControlNode:
         private = dict(rospy.get_param("~", {}))
         self.tolerances = plausibility.tolerances_from_dict(private.pop("plausibility", {}))
         self.frames = config.pop_frames(private, self.robot_id)     # agv_common's keys
+        self.device_sources = plausibility.pop_publishers(private, "devices_publishers", rospy.get_namespace())
         self.params = params_from_dict(private, hardware)
         self._source, self._hardware = private, hardware     # what self.params came from (retune)
         self._step_lock = threading.Lock()                   # a control step sees one set of params
@@ -254,7 +255,9 @@ class ControlNode:
 
     def on_devices(self, msg):
         self.health.received("aruco/devices")
-        problem = plausibility.size_problem(len(msg.detections), self.tolerances.max_array_length, "detections")
+        problem = (plausibility.source_problem(getattr(msg, "_connection_header", {}).get("callerid"),
+                                               self.device_sources)
+                   or plausibility.size_problem(len(msg.detections), self.tolerances.max_array_length, "detections"))
         if problem is not None:
             self.reject("aruco/devices/" + problem[0], problem[1])
             return

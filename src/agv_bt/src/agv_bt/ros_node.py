@@ -55,6 +55,7 @@ class BtNode:
         private = dict(rospy.get_param("~", {}))
         tolerances = plausibility.tolerances_from_dict(private.pop("plausibility", {}))
         self.frames = pop_frames(private, int(rospy.get_param("robot_id")))   # agv_common's keys
+        self.device_sources = plausibility.pop_publishers(private, "devices_publishers", rospy.get_namespace())
         if "tick_rate_hz" not in private:
             rospy.logwarn("bt: ~tick_rate_hz not set (config/bt.yaml not loaded?): using the built-in defaults")
         self.params = BtParams.from_dict(private)
@@ -195,7 +196,10 @@ class BtNode:
         self.health.received("aruco/devices")
         now = rospy.get_time()
         stamp = msg.header.stamp.to_sec() or now
-        problem = (plausibility.size_problem(len(msg.detections), self.bounds.tolerances.max_array_length, "detections")
+        problem = (plausibility.source_problem(getattr(msg, "_connection_header", {}).get("callerid"),
+                                               self.device_sources)
+                   or plausibility.size_problem(len(msg.detections), self.bounds.tolerances.max_array_length,
+                                                "detections")
                    or plausibility.stamp_problem(stamp, now, self.bounds.tolerances))
         if problem is not None:   # a stamp 1e5 s ahead made a sighting that never expired (issue 20)
             self.reject("devices_" + problem[0], problem[1])

@@ -217,6 +217,16 @@ def resolve_names(names, namespace):
     return tuple(n if n.startswith("/") else ns + n for n in names)
 
 
+def pop_publishers(private, key, namespace):
+    """The absolute node names allowed to publish an input, from the node's private parameter ``key``
+    (a list of node names, relative ones in the robot's ``namespace``; absent or [] = any publisher),
+    taken out of the dict ``private`` like ``~plausibility``. Raises ValueError naming the key."""
+    names = private.pop(key, []) if isinstance(private, dict) else []
+    if not isinstance(names, (list, tuple)) or not all(isinstance(n, str) and n.strip() for n in names):
+        raise ValueError("parameter '~%s' must be a list of node names ([] = any), got %r" % (key, names))
+    return frozenset(resolve_names(names, namespace))
+
+
 class FutureHold:
     """Readings stamped ahead of the node's clock, held until the clock has passed them (module doc).
 

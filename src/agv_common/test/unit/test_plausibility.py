@@ -118,3 +118,14 @@ def test_limit_acceleration_keeps_the_curvature_and_the_wheel_limit():
     assert max(abs(v - w * half), abs(v + w * half)) == pytest.approx(robot.drive.max_wheel_accel_m_s2 * 0.05)
     assert pl.limit_acceleration(0.01, 0.0, (0.0, 0.0), 0.05, bounds) == (0.01, 0.0, False)
     assert pl.limit_acceleration(0.25, 0.0, None, 0.05, bounds) == (0.25, 0.0, False)
+
+
+def test_pop_publishers_resolves_names_in_the_robots_namespace_and_takes_the_key_out():
+    private = {"devices_publishers": ["aruco", "/lab/relay"], "k1": 1.0}
+    sources = pl.pop_publishers(private, "devices_publishers", "/robot2/")
+    assert sources == {"/robot2/aruco", "/lab/relay"} and private == {"k1": 1.0}
+    assert pl.source_problem("/robot2/aruco", sources) is None
+    assert pl.source_problem("/fuzz_attack", sources)[0] == pl.WRONG_SOURCE
+    assert pl.pop_publishers({}, "devices_publishers", "/robot2/") == frozenset()   # any
+    with pytest.raises(ValueError, match="'~devices_publishers'"):
+        pl.pop_publishers({"devices_publishers": "aruco"}, "devices_publishers", "/robot2/")
