@@ -6,6 +6,11 @@ _DONE = re.compile(r"\[experiment\] done sim_s=([\d.]+) wall_s=([\d.]+) rtf=([\d
 _SHOWN = re.compile(r"\[experiment\] (progress .*|start signal .*)")
 
 
+def real_time_factor(sim_s, wall_s):
+    """Simulated seconds per wall second (0 wall time: a tiny floor, not a division by zero)."""
+    return sim_s / max(wall_s, 1e-9)
+
+
 def progress_line(t_rel_s, duration_s, wall_s, rtf):
     """'[experiment] progress t=12.3/75.0 s wall=20.1 s rtf=0.61' (times in s)."""
     return PREFIX + "progress t=%.1f/%.1f s wall=%.1f s rtf=%.2f" % (t_rel_s, duration_s, wall_s, rtf)
@@ -17,7 +22,7 @@ def start_line(t_s):
 
 def done_line(sim_s, wall_s):
     """The last line of a timed run: simulated and wall seconds and their ratio (the real-time factor)."""
-    return PREFIX + "done sim_s=%.2f wall_s=%.2f rtf=%.3f" % (sim_s, wall_s, sim_s / max(wall_s, 1e-9))
+    return PREFIX + "done sim_s=%.2f wall_s=%.2f rtf=%.3f" % (sim_s, wall_s, real_time_factor(sim_s, wall_s))
 
 
 def parse_done(line):

@@ -132,7 +132,7 @@ class ExperimentNode:
         while not rospy.is_shutdown():
             now = rospy.Time.now()
             self.state.update(t_s=now.to_sec() - base.to_sec(),
-                              real_time_factor=(now.to_sec() - sim0) / max(time.monotonic() - wall0, 1e-9))
+                              real_time_factor=progress.real_time_factor(now.to_sec() - sim0, time.monotonic() - wall0))
             if not started and now >= start:
                 self.pub.publish(TimeMsg(data=start))
                 started = True
@@ -150,7 +150,7 @@ class ExperimentNode:
 
     def _progress(self, t_rel, wall0, sim0, now):
         wall = time.monotonic() - wall0
-        self._print(progress.progress_line(t_rel, self.duration_s, wall, (now - sim0) / max(wall, 1e-9)))
+        self._print(progress.progress_line(t_rel, self.duration_s, wall, progress.real_time_factor(now - sim0, wall)))
 
     @staticmethod
     def _print(line):

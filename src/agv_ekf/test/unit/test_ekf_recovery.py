@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from agv_common.angles import angle_diff
 from agv_common.transforms import compose2d
 from agv_ekf import filter as ekf_filter
 from agv_ekf.encoders import EncoderInterval
@@ -264,7 +265,7 @@ def test_heading_jump_of_a_recovery_is_bounded_by_the_farthest_fix():
     loc = wrong_filter()
     run(loc, 4.0)
     consensus, before = loc.last_recovery
-    jump = abs(math.remainder(consensus.pose[2] - before[2], 2 * math.pi))
+    jump = abs(angle_diff(consensus.pose[2], before[2]))
     assert jump <= math.radians(15.0) + 4 * FIX_STD[2] * 3   # the fixes' own distance from the filter
 
 
