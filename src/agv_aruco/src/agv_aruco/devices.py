@@ -6,6 +6,7 @@ Two methods, selected by the ``method`` parameter:
 - ``rigid`` (beyond the paper): one solvePnP over all corners of the visible faces of one part
   against the device's 3D model (agv_common.device faces), started from the best marker's pose.
 """
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import List, Optional
@@ -49,8 +50,34 @@ class DeviceEstimate:
     global_pose: Optional[tuple] = None
 
 
+def nominal_face_pose(pose, face):
+    """The marker's pose turned into its nominal face's pose: T_cam_marker inv(T_face_marker) for
+    both IPPE branches, when the marker's placement was calibrated (``face.T_face_marker``,
+    robot.yaml's ``device.marker_offsets``); ``pose`` itself when it sits as designed. The paper's
+    Eqs. 10-18 assume the marker on its nominal face (apothem, alpha_k)."""
+    if face.T_face_marker is None:
+        return pose
+    T_marker_face = inv_T(face.T_face_marker)
+
+    def corrected(R, t):
+        if R is None:
+            return None, None
+        T = make_T(R, np.asarray(t, dtype=float).reshape(3)) @ T_marker_face
+        return T[:3, :3], T[:3, 3]
+
+    (R, t), (R2, t2) = corrected(pose.R, pose.t), corrected(pose.R_second, pose.t_second)
+    return dataclasses.replace(pose, R=R, t=t, R_second=R2, t_second=t2)
+
+
+def nominal_T_part_face(face):
+    """The nominal face frame in its part (FaceObservation poses are the nominal face's)."""
+    return face.T_part_face if face.T_face_marker is None else face.T_part_face @ inv_T(face.T_face_marker)
+
+
 def observe_face(pose, face):
-    """Eqs. 7-12 for one marker: its pitch and the device centre behind it (camera frame, m)."""
+    """Eqs. 7-12 for one marker: its pitch and the device centre behind it (camera frame, m), from
+    the nominal face's pose (``nominal_face_pose``: calibrated marker placement applied)."""
+    pose = nominal_face_pose(pose, face)
     return FaceObservation(pose, face, device_centre(pose.R, pose.t, face.apothem_m), face_pitch(pose.R))
 
 
@@ -148,7 +175,7 @@ def rigid_part_pose(faces, K, D):
 
     Returns (T_camera_part 4x4, rms reprojection error px)."""
     best = max(faces, key=lambda f: f.pose.area_px)
-    T0 = make_T(best.pose.R, best.pose.t) @ inv_T(best.face.T_part_face)
+    T0 = make_T(best.pose.R, best.pose.t) @ inv_T(nominal_T_part_face(best.face))
     obj, img = _part_model(faces)
     rvec0, _ = cv2.Rodrigues(T0[:3, :3])
     ok, rvec, tvec = cv2.solvePnP(obj, img.reshape(-1, 1, 2), K, D, rvec0.copy(), T0[:3, 3].copy().reshape(3, 1),
@@ -169,7 +196,7 @@ def planar_candidates(faces, T_cam_part, theta_p_rad, hardware):
     best = max(faces, key=lambda f: f.pose.area_px)
     for R, t in ((best.pose.R, best.pose.t), (best.pose.R_second, best.pose.t_second)):
         if R is not None:
-            starts.append(pose2d_from_T(T_base_cam @ make_T(R, t) @ inv_T(best.face.T_part_face)))
+            starts.append(pose2d_from_T(T_base_cam @ make_T(R, t) @ inv_T(nominal_T_part_face(best.face))))
     return starts
 
 

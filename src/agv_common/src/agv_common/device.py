@@ -29,6 +29,8 @@ class Face:
     ``T_part_face`` is the marker frame (OpenCV: x right, y up, z out of the face) in the frame
     of its part: ``base_link`` for the hexagon, ``platform_link`` for the cube.
     ``normal_yaw`` is alpha_k of SPEC Sec. 5, the face's outward-normal heading in that frame.
+    ``T_face_marker``: the printed marker's pose in the nominal face frame (its calibrated
+    ``marker_offsets`` entry), None when it sits as designed; ``T_part_face`` includes it.
     """
     marker_id: int
     part: str
@@ -37,6 +39,7 @@ class Face:
     marker_size_m: float
     apothem_m: float
     T_part_face: np.ndarray
+    T_face_marker: object = None
 
 
 def marker_id_range(robot_id, ids_per_robot=10):
@@ -93,10 +96,11 @@ def device_faces(robot_id, hardware):
         marker_id = marker_id_range(robot_id, hardware.ids_per_robot)[index - 1]
         T_part_face = make_T(upright_face_rotation(alpha), centre)
         offset = hardware.marker_offset(marker_id)
-        if offset is not None:
-            T_part_face = T_part_face @ marker_offset_T(offset)
+        T_face_marker = None if offset is None else marker_offset_T(offset)
+        if T_face_marker is not None:
+            T_part_face = T_part_face @ T_face_marker
         faces.append(Face(marker_id, HEXAGON if is_hexagon else CUBE, index, alpha, part.marker_size_m,
-                          part.apothem_m, T_part_face))
+                          part.apothem_m, T_part_face, T_face_marker))
     return faces
 
 
