@@ -127,8 +127,11 @@ def session(scenario_path, ids, work, params):
         bag = os.path.join(bags, "device%d.bag" % target)
         sim.write_view_bag(bag, observer, views, sim.HW.camera, others)
         out = os.path.join(work, "robot%d_device_by%d.yaml" % (target, observer))
+        own = os.path.join(work, "robot%d_zero.yaml" % target)     # the target's servo zero, its mount without it
         tool("calibrate_device", [bag, "--robot", str(target), "--observer", str(observer),
-                                  "--robot-yaml", files[observer], "--out", out])
+                                  "--robot-yaml", files[observer], "--out", out,
+                                  "--device-yaml", files[target], "--device-out", own])
+        files[target] = own
         table = config.load_yaml(out)["device"]["marker_offsets"]
         offsets.update({int(k): v for k, v in table.items()
                         if int(k) in device.marker_id_range(target, sim.HW.ids_per_robot)})
@@ -150,7 +153,7 @@ def session_errors(block, scenario, ids, cal_dir, params):
                                         for g, t in zip(got_lm.items, truth_lm.items))
     out["landmark_yaw_err_max_rad"] = max(abs(wrap_angle(g.normal_yaw - t.normal_yaw))
                                           for g, t in zip(got_lm.items, truth_lm.items))
-    marker_err = []
+    marker_err, marker_rot, hexagon_yaw = [], [], []
     for rid in ids:
         truth = imperfections.draw_robot(block, rid, sim.HW)
         cal = config.load_robot(os.path.join(cal_dir, "robot%d.yaml" % rid))
@@ -161,19 +164,39 @@ def session_errors(block, scenario, ids, cal_dir, params):
                                                        + truth.wheel_separation_error)
         out["robot%d.wheel_separation_err_frac" % rid] = cal.drive.wheel_separation_m / sep_true - 1.0
         out["robot%d.focal_err_frac" % rid] = cal.camera.fx_px / truth.hardware.camera.fx_px - 1.0
-        T_true = make_T(rot_z(truth.servo_zero_rad), np.zeros(3)) @ device.T_platform_camera(truth.hardware)
-        T_cal = device.T_platform_camera(cal)
+        # the camera chain on the platform at the reported angle (servo zero + mount), and the parts
+        zero_true, zero_cal = make_T(rot_z(truth.servo_zero_rad), np.zeros(3)), make_T(rot_z(
+            cal.servo.zero_offset_rad), np.zeros(3))
+        T_true = zero_true @ device.T_platform_camera(truth.hardware)
+        T_cal = zero_cal @ device.T_platform_camera(cal)
         out["robot%d.mount_pos_err_m" % rid] = float(np.linalg.norm(T_cal[:3, 3] - T_true[:3, 3]))
-        R = T_cal[:3, :3].T @ T_true[:3, :3]
-        out["robot%d.mount_rot_err_rad" % rid] = math.acos(max(-1.0, min(1.0, (np.trace(R) - 1.0) / 2.0)))
-        true_offsets = dict(truth.hardware.marker_offsets)
-        for mid, off in cal.marker_offsets:
-            if mid in true_offsets and mid in device.marker_id_range(rid, sim.HW.ids_per_robot):
-                marker_err.append(float(np.linalg.norm(np.subtract(off[:3], true_offsets[mid][:3]))))
-    out["marker_pos_err_median_m"] = float(np.median(marker_err)) if marker_err else float("nan")
-    out["marker_pos_err_max_m"] = float(np.max(marker_err)) if marker_err else float("nan")
+        out["robot%d.mount_rot_err_rad" % rid] = _angle(T_cal[:3, :3].T @ T_true[:3, :3])
+        out["robot%d.servo_zero_rad" % rid] = truth.servo_zero_rad
+        out["robot%d.servo_zero_err_rad" % rid] = cal.servo.zero_offset_rad - truth.servo_zero_rad
+        R = device.T_platform_camera(cal)[:3, :3].T @ device.T_platform_camera(truth.hardware)[:3, :3]
+        out["robot%d.mount_alone_rot_err_rad" % rid] = _angle(R)
+        true_faces = {f.marker_id: f for f in device.device_faces(rid, truth.hardware)}
+        for face in device.device_faces(rid, cal):
+            if face.T_face_marker is None or face.marker_id not in dict(truth.hardware.marker_offsets):
+                continue
+            got, want = face.T_part_face, true_faces[face.marker_id].T_part_face
+            if face.part == device.CUBE:       # in platform_link at the reported angle
+                got, want = zero_cal @ got, zero_true @ want
+            d = np.linalg.inv(want) @ got
+            marker_err.append(float(np.linalg.norm(got[:3, 3] - want[:3, 3])))
+            marker_rot.append(_angle(d[:3, :3]))
+            if face.part == device.HEXAGON:    # the turn about the vertical (face y): Eq. 18's heading
+                hexagon_yaw.append(abs(math.atan2(d[0, 2], d[2, 2])))
+    for key, values, unit in (("marker_pos_err", marker_err, "m"), ("marker_rot_err", marker_rot, "rad"),
+                              ("hexagon_marker_heading_err", hexagon_yaw, "rad")):
+        out["%s_median_%s" % (key, unit)] = float(np.median(values)) if values else NAN
+        out["%s_max_%s" % (key, unit)] = float(np.max(values)) if values else NAN
     out["markers_calibrated"] = len(marker_err)
     return out
+
+
+def _angle(R):
+    return math.acos(max(-1.0, min(1.0, (np.trace(R) - 1.0) / 2.0)))
 
 
 # ---------------------------------------------------------------- the runs and their scores

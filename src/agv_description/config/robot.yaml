@@ -47,6 +47,7 @@ servo:                      # Dynamixel AX-12A (SPEC Sec. 2)
   steps: 1024               # raw positions over the range
   range_deg: 300.0
   center_raw: 512           # raw value of theta_p = 0 (looking forward)
+  zero_offset_rad: 0.0      # measured zero error (calibrate_device): platform angle = reported angle + this
   min_angle_deg: -150.0
   max_angle_deg: 150.0
   max_speed_rad_s: 3.0      # speed the firmware commands (Moving Speed); no-load max is 6.2

@@ -32,3 +32,14 @@ def test_recovers_injected_mount_and_servo_zero_from_a_bag(tmp_path):
     assert np.linalg.norm(got[:3, 3] - truth[:3, 3]) < POSITION_BOUND_M
     assert _rotation_angle(got[:3, :3].T @ truth[:3, :3]) < ROTATION_BOUND_RAD
     assert calibrated.camera.fx_px == HW.camera.fx_px and SCENARIO.landmarks.items
+    # the fitted sum split by a known zero (calibrate_device measures it): the mount alone
+    import dataclasses
+    from agv_bringup.calibration import mount
+    xyz, rpy = mount.without_servo_zero(calibrated.camera.mount_xyz_m, calibrated.camera.mount_rpy_rad,
+                                        robot.truth.servo_zero_rad)
+    alone = device.T_platform_camera(dataclasses.replace(calibrated, camera=dataclasses.replace(
+        calibrated.camera, mount_xyz_m=xyz, mount_rpy_rad=rpy)))
+    true_mount = device.T_platform_camera(robot.truth.hardware)
+    assert np.linalg.norm(alone[:3, 3] - true_mount[:3, 3]) < POSITION_BOUND_M
+    assert _rotation_angle(alone[:3, :3].T @ true_mount[:3, :3]) < ROTATION_BOUND_RAD
+    assert _rotation_angle(got[:3, :3].T @ true_mount[:3, :3]) > 5 * ROTATION_BOUND_RAD     # the zero was in it

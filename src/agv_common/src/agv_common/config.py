@@ -284,6 +284,9 @@ class Servo:
     min_angle_deg: float
     max_angle_deg: float
     max_speed_rad_s: float
+    # measured servo zero offset (calibrate_device): the platform's angle = the angle the servo
+    # reports + this (rad); 0 = the zero at center_raw exactly
+    zero_offset_rad: float = 0.0
 
     @property
     def rad_per_step(self):
@@ -330,6 +333,17 @@ def _mount_rpy(cam):
     return rpy
 
 
+def _servo_zero(srv):
+    """``servo.zero_offset_rad``: optional finite number (rad), 0 when absent."""
+    try:
+        zero = float(srv.get("zero_offset_rad") or 0.0)
+    except (TypeError, ValueError) as err:
+        raise ConfigError("parameter 'servo.zero_offset_rad' must be a number") from err
+    if not math.isfinite(zero) or abs(zero) > 0.5:
+        raise ConfigError("parameter 'servo.zero_offset_rad' must be finite and within +-0.5 rad (got %r)" % zero)
+    return zero
+
+
 def _marker_offsets(d):
     """``device.marker_offsets``: {marker_id: [dx, dy, dz, roll, pitch, yaw]} (m, rad), optional."""
     raw = d.get("marker_offsets") or {}
@@ -363,7 +377,8 @@ def robot_from_dict(d):
                     distortion, _positive(cam, "rate_hz", "camera"), _mount_rpy(cam))
     servo = Servo(int(_positive(srv, "steps", "servo")), _positive(srv, "range_deg", "servo"),
                   int(_get(srv, "center_raw", "servo", float)), _get(srv, "min_angle_deg", "servo", float),
-                  _get(srv, "max_angle_deg", "servo", float), _positive(srv, "max_speed_rad_s", "servo"))
+                  _get(srv, "max_angle_deg", "servo", float), _positive(srv, "max_speed_rad_s", "servo"),
+                  _servo_zero(srv))
     if not servo.min_angle_deg < 0.0 < servo.max_angle_deg:
         raise ConfigError("servo limits must bracket 0 (look forward)")
     axis = tuple(float(v) for v in _get(dev, "axis_xy_m", "device"))

@@ -111,9 +111,10 @@ def marker_corners_local(marker_size_m):
 
 
 def T_base_platform(theta_p_rad, hardware):
-    """``platform_link`` in ``base_link`` for platform angle theta_p (rad, CCW positive)."""
+    """``platform_link`` in ``base_link`` for the platform angle theta_p the servo reports (rad, CCW
+    positive): turned by theta_p + ``servo.zero_offset_rad`` (the measured zero error, 0 as designed)."""
     ax, ay = hardware.axis_xy_m
-    return make_T(rot_z(theta_p_rad), (ax, ay, hardware.platform_z_m))
+    return make_T(rot_z(theta_p_rad + hardware.servo.zero_offset_rad), (ax, ay, hardware.platform_z_m))
 
 
 def T_platform_camera(hardware):

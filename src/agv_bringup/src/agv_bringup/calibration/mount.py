@@ -7,7 +7,10 @@ q = (mount x, y, z in platform_link, roll, pitch, yaw about its axes). A servo z
 delta turns the platform by delta about its own z before the mount, which is exactly a mount
 rotated by delta about that axis (position and yaw): from the robot's own camera the two are one
 camera yaw, so q's yaw is servo zero + mount yaw, and q's position the mount position turned by
-the servo zero. q minimises the reprojection error over all views (Gauss-Newton from robot.yaml's
+the servo zero, when the platform chain is at the reported angle (``servo.zero_offset_rad`` 0).
+With robot.yaml's zero measured (calibrate_device: the cube's common rotation), T_base_platform
+turns by reported + zero and q is the mount alone; ``without_servo_zero`` splits a fitted sum.
+q minimises the reprojection error over all views (Gauss-Newton from robot.yaml's
 mount), which makes the robot's own camera chain exact; it is written to robot.yaml as
 ``camera.mount_xyz_m`` and ``camera.mount_rpy_rad``.
 """
@@ -62,3 +65,14 @@ def calibrate_mount(views, landmark_set, hardware, K, D, min_observations=6):
     cam = hardware.camera
     q, rms, std = lsq.gauss_newton(residual, np.r_[cam.mount_xyz_m, cam.mount_rpy_rad])
     return MountCalibration(tuple(float(v) for v in q[:3]), tuple(float(v) for v in q[3:]), len(obs), rms, std)
+
+
+def without_servo_zero(mount_xyz_m, mount_rpy_rad, zero_rad):
+    """The mount (xyz, rpy) once the platform is known to turn ``zero_rad`` more than reported
+    (servo.zero_offset_rad): T_platform_camera = R_z(-zero) T_platform_camera_fitted, which keeps
+    the robot's own camera chain T_base_platform(theta + zero) T_platform_camera as it was: the
+    yaw loses the zero, the position turns back by it (rot_rpy is R_z(yaw) R_y R_x)."""
+    c, s = np.cos(zero_rad), np.sin(zero_rad)
+    x, y, z = mount_xyz_m
+    roll, pitch, yaw = mount_rpy_rad
+    return (float(c * x + s * y), float(-s * x + c * y), float(z)), (float(roll), float(pitch), float(yaw - zero_rad))
