@@ -6,9 +6,12 @@ few lab seeds: medians and p90 of each tool's worst error per seed. Writes one f
 Keys (calib.*): odometry radius / separation error (fraction), intrinsics focal error
 (fraction) and model error (px, the largest ray displacement over the image), landmark position
 (m) and yaw (rad) error, camera mount position (m) and rotation (rad) error, marker position
-error (m). Not in make test (about a minute per seed).
+error (m), the hexagon markers' heading-relevant rotation error (rad, about the face's vertical:
+what Eq. 18 reads), the servo zero measured from the cube against the truth (rad) and, for
+comparison, the zero itself (the error of assuming none). Not in make test (about a minute per seed).
 """
 import argparse
+import dataclasses
 import json
 import math
 import os
@@ -94,6 +97,30 @@ def marker_errors(seed):
     return [float(np.linalg.norm(np.subtract(m.offset[:3], truth[m.marker_id][:3]))) for m in cal]
 
 
+def servo_zero_errors(seed):
+    """(|servo zero measured - true|, |true zero|, [hexagon markers' error about their vertical]) of
+    robot 2 with the default zero (0.02 rad) and placement spreads, the observer's chain exact."""
+    block = sim.lab(seed=seed, mount_xyz_std_m=0.0, mount_rpy_std_rad=0.0, **CAMERA_ONLY)
+    views, others, observer = sim.device_views(block, 2, (2.0, 1.5, 0.3), (0.45, 0.6),
+                                               np.radians(np.arange(0.0, 360.0, 30.0)), (-0.9, 0.0, 0.9),
+                                               servo_zero=True)
+    K, D = device.camera_matrix(sim.HW.camera)
+    zero_observer = observer.truth.servo_zero_rad
+    seen = [(survey.camera_pose(p, zero_observer, sim.HW), img, others[t][0][2], others[t][0][1])
+            for t, img, _, p in views]
+    cal = device_markers.calibrate_markers(seen, 2, sim.HW, K, D)
+    zero = device_markers.servo_zero(cal, 2, sim.HW)
+    truth = sim.imperfections.draw_robot(block, 2, sim.HW)
+    true_faces = {f.marker_id: f for f in device.device_faces(2, truth.hardware)}
+    hw = dataclasses.replace(sim.HW, marker_offsets=tuple((m.marker_id, m.offset) for m in cal))
+    heading = []
+    for face in device.device_faces(2, hw):
+        if face.part == device.HEXAGON and face.T_face_marker is not None:
+            d = np.linalg.inv(true_faces[face.marker_id].T_part_face) @ face.T_part_face
+            heading.append(abs(math.atan2(d[0, 2], d[2, 2])))
+    return abs(zero.zero_offset_rad - truth.servo_zero_rad), abs(truth.servo_zero_rad), heading
+
+
 def _stats(prefix, values, out):
     out[prefix + "_median"] = float(np.median(values))
     out[prefix + "_p90"] = float(np.percentile(values, 90))
@@ -120,6 +147,10 @@ def main(argv=None):
     _stats("calib.mount_pos_err_m", mnt[:, 0], out)
     _stats("calib.mount_rot_err_rad", mnt[:, 1], out)
     _stats("calib.marker_pos_err_m", np.concatenate([marker_errors(s) for s in seeds]), out)
+    zero = [servo_zero_errors(s) for s in seeds]
+    _stats("calib.servo_zero_err_rad", [z[0] for z in zero], out)
+    _stats("calib.servo_zero_uncalibrated_err_rad", [z[1] for z in zero], out)
+    _stats("calib.marker_heading_err_rad", np.concatenate([z[2] for z in zero]), out)
     out["calib.seeds"] = args.seeds
     with open(args.out, "w") as stream:
         json.dump(out, stream, indent=1, sort_keys=True)
