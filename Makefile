@@ -14,7 +14,7 @@ CATKIN := catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCATKIN_ENABLE_TESTI
 help:
 	@echo "make experiment   set up, build, run the paper's experiment in the simulator, write the report"
 	@echo "                  (SCENARIO=NAME|PATH: any scenario; its file decides the team)"
-	@echo "make suite        every scenario of src/agv_bringup/config/scenarios/ for SEEDS seeds (default 1),"
+	@echo "make suite        every scenario of src/agv_description/config/scenarios/ for SEEDS seeds (default 1),"
 	@echo "                  summarised in results/suite-<time>/summary.{json,md} and results/suite/"
 	@echo "make test         set up, build, run every test (what CI runs)"
 	@echo "make setup | build | lint | bench | firmware | clean"
@@ -38,12 +38,12 @@ test: build
 	@bash scripts/run_tests.sh
 
 experiment: build
-	@if [ -x src/agv_bringup/scripts/run_experiment ]; then \
-	  $(ENV) && src/agv_bringup/scripts/run_experiment --scenario $(SCENARIO); \
+	@if [ -x src/agv_lab/scripts/run_experiment ]; then \
+	  $(ENV) && src/agv_lab/scripts/run_experiment --scenario $(SCENARIO); \
 	else echo "experiment: not built yet (the bringup issue delivers it)"; exit 1; fi
 
 suite: build
-	@$(ENV) && src/agv_bringup/scripts/run_suite --seeds $(SEEDS)
+	@$(ENV) && src/agv_lab/scripts/run_suite --seeds $(SEEDS)
 
 bench: build
 	@$(ENV) && python3 scripts/bench.py

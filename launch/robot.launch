@@ -3,7 +3,7 @@
        with ROS_MASTER_URI at the lab PC. roslaunch launch/robot.launch robot_id:=1 moving:=true -->
   <arg name="robot_id" doc="robot number N"/>
   <arg name="moving" default="true" doc="run the tracking controller"/>
-  <arg name="scenario" default="paper_experiment" doc="agv_bringup/config/SCENARIO.yaml"/>
+  <arg name="scenario" default="paper_experiment" doc="agv_description/config/SCENARIO.yaml"/>
   <arg name="serial_port" default="/dev/ttyACM0" doc="the platform's Arduino"/>
   <arg name="bridge" default="auto" doc="platform bridge: auto (rosserial_python if installed), ours, rosserial_python"/>
   <arg name="camera" default="realsense" doc="camera driver: realsense | usb_cam | none"/>

@@ -2,7 +2,7 @@
 rewrite the generated tables of docs/BENCHMARKS.md (text outside the markers is kept).
 
 Each ``src/<pkg>/bench/run_bench.py --out FILE`` writes one flat JSON object of named figures, and so
-does the whole system's ``src/agv_bringup/bench/run_system_bench.py`` (name ``system``; issue 18).
+does the whole system's ``src/agv_lab/bench/run_system_bench.py`` (name ``system``; issue 18).
 Benchmarks run one after another so they do not compete for the two cores.
 """
 import argparse
@@ -88,12 +88,12 @@ def write_markdown(figures, failures, command):
 
 def benches():
     """(name, script) of every benchmark: each package's bench/run_bench.py, then the whole system's
-    (agv_bringup/bench/run_system_bench.py, named ``system``: it runs the simulated team) and the
-    calibration end to end (agv_bringup/bench/run_calibration_e2e.py, named ``calibration_e2e``:
+    (agv_lab/bench/run_system_bench.py, named ``system``: it runs the simulated team) and the
+    calibration end to end (agv_lab/bench/run_calibration_e2e.py, named ``calibration_e2e``:
     three simulated runs and a calibration session, issue 17)."""
     found = [(s.parent.parent.name, s) for s in sorted(ROOT.glob("src/*/bench/run_bench.py"))]
-    return found + [("system", ROOT / "src" / "agv_bringup" / "bench" / "run_system_bench.py"),
-                    ("calibration_e2e", ROOT / "src" / "agv_bringup" / "bench" / "run_calibration_e2e.py")]
+    return found + [("system", ROOT / "src" / "agv_lab" / "bench" / "run_system_bench.py"),
+                    ("calibration_e2e", ROOT / "src" / "agv_lab" / "bench" / "run_calibration_e2e.py")]
 
 
 def main():

@@ -23,6 +23,6 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-filterpy-pip</exec_depend>
   <test_depend>rostest</test_depend>
-  <test_depend>agv_description</test_depend>   <!-- robot.yaml in the rostests -->
+  <test_depend>agv_description</test_depend>   <!-- robot.yaml and the scenarios in the rostests -->
   <test_depend>python3-pytest</test_depend>
 </package>

@@ -19,7 +19,7 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend version_gte="4.7">agv_ws_opencv_pip</exec_depend>   <!-- cv2.aruco ArucoDetector API; rosdep/agv_ws.yaml -->
   <test_depend>rostest</test_depend>
-  <test_depend>agv_description</test_depend>   <!-- robot.yaml in the rostests -->
+  <test_depend>agv_description</test_depend>   <!-- robot.yaml and the scenarios in the rostests -->
   <test_depend>python3-pytest</test_depend>
   <test_depend>agv_sim</test_depend>
 </package>

@@ -5,14 +5,10 @@ find_package(catkin REQUIRED)
 catkin_python_setup()
 catkin_package()
 
+# the robot's nodes and the operator's start/stop tools: rosrun agv_bringup NODE also from an install space
 file(GLOB NODE_SCRIPTS ${CMAKE_CURRENT_SOURCE_DIR}/nodes/*)
-if(NODE_SCRIPTS)
-  catkin_install_python(PROGRAMS ${NODE_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-endif()
-install(DIRECTORY config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION} OPTIONAL)
-# the tools (evaluate, run_experiment, calibration, ...): rosrun agv_bringup TOOL also from an install space
-file(GLOB TOOL_SCRIPTS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*)
-catkin_install_python(PROGRAMS ${TOOL_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+catkin_install_python(PROGRAMS ${NODE_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
@@ -21,5 +17,3 @@ if(CATKIN_ENABLE_TESTING)
     add_rostest(${T})
   endforeach()
 endif()
-
-install(DIRECTORY launch rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -2,4 +2,4 @@
 from catkin_pkg.python_setup import generate_distutils_setup
 from setuptools import setup
 
-setup(**generate_distutils_setup(packages=["agv_bringup", "agv_bringup.calibration"], package_dir={"": "src"}))
+setup(**generate_distutils_setup(packages=["agv_bringup"], package_dir={"": "src"}))

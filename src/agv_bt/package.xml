@@ -24,6 +24,6 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend version_gte="2.2.3">agv_ws_py_trees_pip</exec_depend>   <!-- py_trees 2.x API; rosdep/agv_ws.yaml -->
   <test_depend>rostest</test_depend>
-  <test_depend>agv_description</test_depend>   <!-- robot.yaml in the rostests -->
+  <test_depend>agv_description</test_depend>   <!-- robot.yaml and the scenarios in the rostests -->
   <test_depend>python3-pytest</test_depend>
 </package>

@@ -10,7 +10,7 @@
   <build_depend>python3-setuptools</build_depend>
   <exec_depend>agv_common</exec_depend>
   <exec_depend>agv_msgs</exec_depend>
-  <exec_depend>agv_description</exec_depend>   <!-- hardware.launch loads its robot.yaml -->
+  <exec_depend>agv_description</exec_depend>   <!-- hardware.launch loads its robot.yaml; the rostests its scenarios -->
   <exec_depend>rospy</exec_depend>
   <exec_depend>diagnostic_updater</exec_depend>
   <exec_depend>std_msgs</exec_depend>

@@ -32,7 +32,7 @@ import pytest
 
 import faults_analysis as fa
 import local_master
-from agv_bringup.runner import free_port, stop_process_group
+from agv_lab.runner import free_port, stop_process_group
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 WS = os.path.normpath(os.path.join(HERE, "..", ".."))
@@ -76,7 +76,7 @@ def run():
     launch = probe = None
     t0 = time.monotonic()
     try:
-        launch = subprocess.Popen(["roslaunch", "-p", str(port), "agv_bringup", "sim_experiment.launch",
+        launch = subprocess.Popen(["roslaunch", "-p", str(port), "agv_lab", "sim_experiment.launch",
                                    "duration:=%.1f" % LAUNCH_DURATION_S, "record:=false"], env=env,
                                   stdout=logs[1], stderr=subprocess.STDOUT, start_new_session=True)
         probe = subprocess.Popen([sys.executable, os.path.join(HERE, "fault_probe.py"), "--out", out,

@@ -36,7 +36,7 @@ import xmlrpc.client
 import pytest
 import yaml
 
-from agv_bringup.runner import free_port
+from agv_lab.runner import free_port
 
 import local_master
 
@@ -56,7 +56,7 @@ NODES = {
     "ekf": ("agv_ekf", "ekf_node", "ekf", "/robot1", "agv_ekf/config/ekf.yaml"),
     "bt": ("agv_bt", "bt_node", "bt", "/robot1", "agv_bt/config/bt.yaml"),
     "control": ("agv_apf_control", "control_node", "control", "/robot1", "agv_apf_control/config/control.yaml"),
-    "markers": ("agv_bringup", "markers_node", "markers", "/", "agv_bringup/config/markers.yaml"),
+    "markers": ("agv_lab", "markers_node", "markers", "/", "agv_lab/config/markers.yaml"),
     "serial": ("rotating_platform_arduino", "serial_node", "serial_node", "/robot1",
                "rotating_platform_arduino/config/platform.yaml"),
 }
@@ -91,7 +91,7 @@ def master(tmp_path_factory):
                 raise RuntimeError("roscore did not come up on port %d" % port) from None
             time.sleep(0.1)
     proxy.setParam("/fuzz", "/use_sim_time", False)
-    proxy.setParam("/fuzz", "/scenario", _load("agv_bringup/config/paper_experiment.yaml"))
+    proxy.setParam("/fuzz", "/scenario", _load("agv_description/config/paper_experiment.yaml"))
     robot = _load("agv_description/config/robot.yaml")
     with open(os.path.join(SRC, "agv_description", "urdf", "agv.urdf")) as f:
         urdf = f.read()
@@ -227,7 +227,7 @@ ERROR_FLOOR_M, ERROR_FLOOR_RAD = 0.005, math.radians(0.5)
 
 @pytest.fixture(scope="module")
 def team_run(tmp_path_factory):
-    from agv_bringup.runner import stop_process_group
+    from agv_lab.runner import stop_process_group
     tmp = str(tmp_path_factory.mktemp("fuzz_team"))
     port = free_port()
     env = local_master.master_env(port, tmp)
@@ -236,7 +236,7 @@ def team_run(tmp_path_factory):
     master = local_master.start_master(port, env, logs[0])
     launch = attack = None
     try:
-        launch = subprocess.Popen(["roslaunch", "-p", str(port), "agv_bringup", "sim_experiment.launch",
+        launch = subprocess.Popen(["roslaunch", "-p", str(port), "agv_lab", "sim_experiment.launch",
                                    "duration:=%.1f" % TEAM["launch_s"], "record:=false"], env=env,
                                   stdout=logs[1], stderr=subprocess.STDOUT, start_new_session=True)
         attack = subprocess.Popen([sys.executable, os.path.join(HERE, "fuzz_attack.py"), "--out", out,

@@ -117,7 +117,7 @@ def _local_rows(path):
     and the bag receive times of its ekf/odom (s)."""
     import rosbag
 
-    from agv_bringup import bag_io
+    from agv_lab import bag_io
     with rosbag.Bag(path) as bag:
         rows, _, _, _ = bag_io.read_rows(bag)
         truth = []
@@ -163,7 +163,7 @@ def _merged_run(master_bag, local_robot, scenario):
     """RunData of the master's bag with robot 1's series replaced by its own recording."""
     import rosbag
 
-    from agv_bringup import bag_io
+    from agv_lab import bag_io
     with rosbag.Bag(master_bag) as bag:
         rows, start, first, last = bag_io.read_rows(bag)
     rows[CUT_ROBOT] = local_robot
@@ -185,7 +185,7 @@ def cut_figures(run, cmd_t, frame_t, master_ekf, t_cut, t_restore):
     """Localization / tracking error before, during and after the cut, the loop rates and the rejoin delay.
     ``master_ekf``: (receive times, header stamps) of robot 1's ekf/odom in the master's bag."""
     master_ekf_t, master_ekf_stamp = master_ekf
-    from agv_bringup import evaluation
+    from agv_lab import evaluation
     robot = run.robots[CUT_ROBOT]
     t_e, e_xy, _ = evaluation.ekf_errors(robot.truth, robot.ekf)
     t_v, e_tr = evaluation.tracking_errors(robot.truth, robot.virtual)
@@ -229,7 +229,7 @@ def encounter_figures(run, active, R_m, contact_m, t_cut, t_restore, rejoin_dela
     """Robot 1 and its partner: closest approach (true centre distance) inside the cut's window (the cut
     until RECOVERY_S after robot 1's topics rejoined) and outside it, contacts in the window, and how
     long each one's controller had the other within R but not as an obstacle."""
-    from agv_bringup import evaluation
+    from agv_lab import evaluation
     t_d, d = evaluation.pairwise_distance(run.robots[CUT_ROBOT].truth, run.robots[PARTNER].truth,
                                           run.start_time_s, run.end_time_s, dt_s)
     rejoin = rejoin_delay_s if math.isfinite(rejoin_delay_s) else REJOIN_MAX_S
@@ -256,7 +256,7 @@ def _start_system(lab, out, scenario):
     """roscore + recorder on master, the robots, robot 1's own recorder, the world; waits until all publish."""
     master_bag, local_bag = os.path.join(out, "master.bag"), os.path.join(out, "robot%d.bag" % CUT_ROBOT)
     master = lab.hosts["master"]
-    master.popen(netns_lab.shell("roslaunch -p 11311 agv_bringup master.launch rviz:=false markers:=false "
+    master.popen(netns_lab.shell("roslaunch -p 11311 agv_lab master.launch rviz:=false markers:=false "
                                  "start:=false record:=true bag:=%s" % master_bag), "master", MASTER_IP)
     _wait(lambda: _cmd(lab, "master", "rosparam get /scenario/scenario").returncode == 0, 60.0, "the master")
     assert _cmd(lab, "master", "rosparam set /use_sim_time false").returncode == 0
@@ -284,7 +284,7 @@ def _run_with_cut(lab, duration_s):
     Returns (start stamp, t_cut, t_restore, wall s, robot 1's processes alive at the end of the cut)."""
     master = lab.hosts["master"]
     t0 = time.monotonic()
-    experiment = master.popen(netns_lab.shell("roslaunch agv_bringup master.launch rviz:=false markers:=false "
+    experiment = master.popen(netns_lab.shell("roslaunch agv_lab master.launch rviz:=false markers:=false "
                                               "record:=false start:=true timed:=true duration:=%.1f" % duration_s),
                               "experiment", MASTER_IP)
     echo = _cmd(lab, "master", "rostopic echo -n 1 /experiment/start", timeout=90.0)
@@ -364,7 +364,7 @@ def test_link_cut_leaves_only_the_physical_world(tmp_path):
 @pytest.mark.skipif(not _have_netns(), reason="needs root and `ip netns` (network namespaces)")
 def test_multihost_run_with_link_cut():
     from agv_common import config
-    scenario_path = os.path.join(WS, "src", "agv_bringup", "config", "paper_experiment.yaml")
+    scenario_path = os.path.join(WS, "src", "agv_description", "config", "paper_experiment.yaml")
     scenario = config.load_scenario(scenario_path)
     assert tuple(sorted(s.id for s in scenario.robots)) == ROBOTS
     out = os.path.join(WS, "results", "multihost-%s" % time.strftime("%Y%m%d-%H%M%S", time.gmtime()))
@@ -391,7 +391,7 @@ def judge(out, master_bag, local_bag, scenario, start, t_cut, t_restore, extra, 
     """Figures (results/faults/link_cut.json) and the assertions of one run, from its two bags."""
     from agv_common import config
 
-    from agv_bringup import evaluation, report
+    from agv_lab import evaluation, report
     hardware = config.load_robot(config.default_paths()["robot"])
     cfg = report.load_evaluation_config()
     local_robot, cmd_t, frame_t = _local_rows(local_bag)

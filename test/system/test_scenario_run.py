@@ -11,7 +11,7 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 WS = os.path.normpath(os.path.join(HERE, "..", ".."))
-RUN_EXPERIMENT = os.path.join(WS, "src", "agv_bringup", "scripts", "run_experiment")
+RUN_EXPERIMENT = os.path.join(WS, "src", "agv_lab", "scripts", "run_experiment")
 SIM_S = 20.0
 
 

@@ -13,8 +13,8 @@
        topic that stays silent (config/watchdog.yaml). sim has no default: a forgotten argument must not drive a
        real robot on simulated hardware. A real robot never writes /scenario (master.launch loads it). -->
   <arg name="robot_id" doc="robot number N (namespace robotN, TF prefix robotN/, marker ids of SPEC Sec. 2)"/>
-  <arg name="scenario" default="paper_experiment" doc="scenario name: agv_bringup/config/SCENARIO.yaml"/>
-  <arg name="scenario_file" default="$(find agv_bringup)/config/$(arg scenario).yaml" doc="scenario YAML path"/>
+  <arg name="scenario" default="paper_experiment" doc="scenario name: agv_description/config/SCENARIO.yaml"/>
+  <arg name="scenario_file" default="$(find agv_description)/config/$(arg scenario).yaml" doc="scenario YAML path"/>
   <arg name="load_scenario" default="false" doc="with sim:=true only: load the scenario into /scenario (a robot simulated alone; master.launch loads it otherwise)"/>
   <arg name="robot_config" default="$(find agv_description)/config/robot.yaml" doc="hardware YAML loaded into robotN/robot (the robot's own files: nominal or calibrated)"/>
   <arg name="sim_robot_config" default="$(arg robot_config)" doc="sim: the robot.yaml the simulator draws this robot's truth from (nominal numbers + the scenario's imperfections; run_experiment --calibration keeps it nominal while robot_config is calibrated)"/>

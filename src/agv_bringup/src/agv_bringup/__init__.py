@@ -1,1 +1,1 @@
-"""agv_bringup core: robot description helpers, evaluation of recorded runs and the report."""
+"""agv_bringup core (ROS-free): the readiness of a real team (start tool) and the base adapter."""

@@ -166,4 +166,4 @@ class RealRunTools(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    rostest.rosrun("agv_bringup", "real_run_tools", RealRunTools)
+    rostest.rosrun("agv_lab", "real_run_tools", RealRunTools)

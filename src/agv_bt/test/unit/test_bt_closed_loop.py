@@ -9,11 +9,11 @@ import yaml
 from agv_apf_control.params import params_from_dict
 from agv_bt.closed_loop import simulate_paper
 from agv_bt.params import BtParams
-from agv_common.config import default_paths, load_robot, load_scenario
+from agv_common.config import default_paths, load_robot, load_scenario, scenario_dir
 
 HW = load_robot(default_paths()["robot"])
-BRINGUP = os.path.dirname(os.path.dirname(default_paths()["scenario"]))
-CROSSING = load_scenario(os.path.join(BRINGUP, "config", "scenarios", "crossing_90.yaml"))
+SCENARIOS = os.path.join(scenario_dir(), "scenarios")
+CROSSING = load_scenario(os.path.join(SCENARIOS, "crossing_90.yaml"))
 CONTROL_YAML = os.path.join(os.path.dirname(__file__), "..", "..", "..", "agv_apf_control", "config", "control.yaml")
 
 

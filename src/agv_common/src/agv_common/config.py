@@ -1,9 +1,10 @@
 """The scenario and robot YAML files as validated plain dataclasses (no ROS).
 
-The scenario file (``agv_bringup/config/<scenario>.yaml``) is the one source of truth for the
-world; ``agv_description/config/robot.yaml`` for the robot's hardware. Nodes get the same dicts from
-the parameter server (``rospy.get_param``) and pass them to ``scenario_from_dict`` /
-``robot_from_dict``; tests and tools read files with ``load_scenario`` / ``load_robot``.
+The scenario file (``agv_description/config/<scenario>.yaml``, the suite's in
+``agv_description/config/scenarios/``) is the one source of truth for the world;
+``agv_description/config/robot.yaml`` for the robot's hardware. Nodes get the same dicts from the
+parameter server (``rospy.get_param``) and pass them to ``scenario_from_dict`` / ``robot_from_dict``;
+tests and tools read files with ``load_scenario`` / ``load_robot``.
 A missing or wrong key raises ``ConfigError`` naming the key.
 """
 import math
@@ -415,7 +416,7 @@ def package_dir(package, source_dir):
         raise ConfigError("package %s not found (source the workspace's setup.bash)" % package) from err
 
 
-def _config_dir_of(package):
+def config_dir_of(package):
     """``<package>/config``: the source tree's (a sibling of agv_common), or the installed package's."""
     import os
     here = os.path.dirname(os.path.abspath(__file__))
@@ -423,16 +424,17 @@ def _config_dir_of(package):
     return os.path.join(package_dir(package, source), "config")
 
 
-def default_config_dir():
-    """``agv_bringup/config``: the scenarios' folder (source tree or install space)."""
-    return _config_dir_of("agv_bringup")
+def scenario_dir():
+    """``agv_description/config``: the scenarios' folder (source tree or install space): the paper's
+    ``paper_experiment.yaml`` and the suite's ``scenarios/NAME.yaml``, beside the robot's ``robot.yaml``."""
+    return config_dir_of("agv_description")
 
 
 def default_paths() -> Dict[str, str]:
-    """The paper's scenario (agv_bringup) and the robot's hardware file (agv_description)."""
+    """The paper's scenario and the robot's hardware file (both agv_description's)."""
     import os
-    return {"scenario": os.path.join(default_config_dir(), "paper_experiment.yaml"),
-            "robot": os.path.join(_config_dir_of("agv_description"), "robot.yaml")}
+    return {"scenario": os.path.join(scenario_dir(), "paper_experiment.yaml"),
+            "robot": os.path.join(config_dir_of("agv_description"), "robot.yaml")}
 
 
 

@@ -1,2 +1,0 @@
-"""Calibration tools of a lab (docs/CALIBRATION.md): ROS-free cores; the scripts in
-agv_bringup/scripts read bags and write the calibrated robot.yaml / scenario blocks."""
