@@ -150,7 +150,7 @@ def test_landmark_fix_at_the_start_pose_is_consistent_and_correlated(params, har
     assert nees_p90_ratio(nees, 3) < 1.5
 
 
-# Robot 3's true pose in make_experiment's bag (2026-12-13, placement noise included): static, it sees
+# Robot 3's true pose in a make_experiment bag (placement noise included): static, it sees
 # landmark 4 head-on from 0.9 m and landmarks 2/3 obliquely while its platform sweeps.
 ROBOT3_TRUE_POSE = (2.72905, 2.12264, math.radians(-177.2697))
 
