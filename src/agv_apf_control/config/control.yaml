@@ -67,11 +67,17 @@ approach_rate_per_s: 1.0 # every avoidance: the speed towards any obstacle insid
 yield_start_m: 0.1       # *_yield only: the virtual robot's clock slows once its robot is this far from it, m
 yield_full_m: 0.4        # ... linearly down to yield_min_rate at this distance and beyond (> yield_start_m), m
 yield_min_rate: 0.2      # ... its slowest rate, (0, 1]; never 0: v_d = 0 cannot correct a lateral error (Eq. 61)
+yield_max_rate: 2.0      # ... catch-up, >= 1 (1 = none): while its clock is behind the common clock (it yielded) and
+                         # its robot is less than yield_start_m behind it, the clock runs faster, up to this rate
+                         # with the robot on or ahead of it (never past the common clock, never v_d > max_v)
 goal_release_m: 0.3      # every avoidance but paper, once the virtual robot has ended: the APF of every obstacle
                          # fades linearly to 0 within this distance of the goal (Ge & Cui 2000; the goal is
                          # clear, else the field's equilibrium sits beside it; the approach limit keeps r), m
-posture_k_alpha: 0.5     # ... and the ended leader's pose is reached with posture_law (Aicardi et al. 1995: it
-                         # corrects a lateral error, Eq. 61 with v_d = 0 cannot): gain on alpha, 1/s (gamma = k1)
+posture_gamma: 0.5       # ... and the ended leader's pose is reached with posture_law (Aicardi et al. 1995: it
+                         # corrects a lateral error, Eq. 61 with v_d = 0 cannot): gain on the distance e, 1/s
+                         # (v = gamma e cos(alpha): e decays at least as fast as exp(-gamma t cos^2(alpha)); at
+                         # k1 = 0.25 a robot 0.3 m past its goal needed > 7 s to come within 5 cm)
+posture_k_alpha: 0.5     # ... its gain on alpha, 1/s
 posture_h: 1.0           # ... posture_law's weight of theta (approach along the goal heading), dimensionless
 posture_hold_m: 0.02     # ... within this of the goal Eqs. 60-61 hold the pose (left again beyond twice this), m
 lateral_speed_floor_m_s: 0.03  # every avoidance but paper: Eq. 61's lateral term k2 v_d E_y uses at least this speed

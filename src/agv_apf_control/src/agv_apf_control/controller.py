@@ -48,7 +48,11 @@ def approach_limited(robot_pose, v_m_s, obstacles, rate_per_s):
     times its clearance l - r: v cos(phi) <= rate (l - r), phi the angle from the heading to the
     obstacle. Beyond the paper (issue 15): while every robot keeps it, a pair's clearance can at most
     decay exponentially (rate 2 x rate_per_s), so it never reaches 0; inside r it drives the robot
-    out. ``rate_per_s`` 0 (or inf) switches it off. omega is left alone (turning away stays free).
+    out. r is the obstacle's grown r (``Obstacle.margin_m``: where an unseen robot may be); inside
+    that margin but outside the nominal r the robot only may not approach (v cos(phi) <= 0): it is
+    not driven out of a region that grows while the other robot is unseen (a robot that stopped at
+    its goal, unseen 1.5 s, had grown past another robot 0.9 m away, which fled at full speed).
+    ``rate_per_s`` 0 (or inf) switches it off. omega is left alone (turning away stays free).
     """
     if not 0.0 < rate_per_s < math.inf:
         return v_m_s
@@ -59,20 +63,30 @@ def approach_limited(robot_pose, v_m_s, obstacles, rate_per_s):
             continue
         toward = (math.cos(robot_pose[2]) * dx + math.sin(robot_pose[2]) * dy) / l_m    # cos(phi)
         bound = rate_per_s * (l_m - o.r_m - _LIMIT_MARGIN_M)
+        if bound < 0.0 and o.margin_m > 0.0:
+            bound = min(0.0, rate_per_s * (l_m - (o.r_m - o.margin_m) - _LIMIT_MARGIN_M))
         if v_m_s * toward > bound:
             v_m_s = bound / toward
     return v_m_s
 
 
-def yield_rate(lag_m, params):
+def yield_rate(lag_m, params, late=False):
     """Leader-aware yielding: the virtual robot's clock rate, 1 while the robot is less than
     ``yield_start_m`` behind it, falling linearly to ``yield_min_rate`` at ``yield_full_m`` and beyond.
 
     Never 0: the tracking law (Eq. 61) turns the robot towards a lateral error only through v_d, so
     a leader that stopped would leave a robot that was pushed aside standing there for good.
+
+    ``late``: the clock is behind the common clock (the leader yielded). Then, once the conflict is
+    over (the robot less than ``yield_start_m`` behind), the clock catches up: the rate rises
+    linearly from 1 at ``yield_start_m`` behind to ``yield_max_rate`` with the robot on the leader
+    or ahead of it. Without it a leader that waited 5 s ended 5 s late, the robot still on its way
+    when the scenario was over (or, pushed ahead of it by the field, waiting for it).
     """
     fraction = (lag_m - params.yield_start_m) / (params.yield_full_m - params.yield_start_m)
-    return 1.0 - (1.0 - params.yield_min_rate) * min(1.0, max(0.0, fraction))
+    if fraction >= 0.0 or not late:
+        return 1.0 - (1.0 - params.yield_min_rate) * min(1.0, max(0.0, fraction))
+    return 1.0 + (params.yield_max_rate - 1.0) * min(1.0, (params.yield_start_m - lag_m) / params.yield_start_m)
 
 
 class Controller:
@@ -201,7 +215,11 @@ class Controller:
         here = self.virtual_robot.reference(self._leader_s)
         behind_m = (math.cos(here.theta_rad) * (here.x_m - robot_pose[0])
                     + math.sin(here.theta_rad) * (here.y_m - robot_pose[1]))
-        rate = yield_rate(behind_m, self.params)
+        rate = yield_rate(behind_m, self.params, self._leader_s < t_s)
+        if rate > 1.0:
+            # catching up: never past the common clock, never faster than the robot may drive
+            rate = min(rate, max(1.0, (t_s - self._leader_s) / dt_s) if dt_s > 0.0 else 1.0,
+                       max(1.0, self.params.max_v_m_s / max(abs(here.v_m_s), 1e-9)))
         self._leader_s += rate * dt_s
         self._ended = self._leader_s >= self.virtual_robot.duration_s
         r = self.virtual_robot.reference(self._leader_s)
@@ -268,12 +286,17 @@ class Controller:
         reference = self._reference(robot_pose, t_s)
         self._last_reference = reference
         obstacles = list(self.fixed_obstacles) + list(moving_obstacles)
-        self._update_sides(robot_pose, obstacles)
+        beyond = p.avoidance != "paper"
+        # beyond the paper the field steers about where each robot is predicted to be (nominal r, R);
+        # the uncertainty margin bounds the approach (approach_limited) instead of pushing the robot
+        # away: inside a grown r the saturated push, larger than any tracking error, drove a robot off
+        # its goal at full speed from a robot that had stopped (whole stack, crossing_45_static)
+        field = [o.nominal() for o in obstacles] if beyond else obstacles
+        self._update_sides(robot_pose, field)
         lag_m = math.hypot(reference.x_m - robot_pose[0], reference.y_m - robot_pose[1])
         sides = self._sides if self._rotating() and lag_m > _HELD_BACK_M else None
-        gx, gy, active = total_gradient(robot_pose[:2], obstacles, p.max_slope_per_m, p.apf_gain,
-                                        sides, p.vortex_ratio * self._fade(robot_pose, obstacles))
-        beyond = p.avoidance != "paper"
+        gx, gy, active = total_gradient(robot_pose[:2], field, p.max_slope_per_m, p.apf_gain,
+                                        sides, p.vortex_ratio * self._fade(robot_pose, field))
         walls = self._wall_obstacles(robot_pose) if beyond else []
         if walls:
             push_x, push_y = self._off_walls(robot_pose, -gx, -gy, walls)
@@ -281,9 +304,11 @@ class Controller:
         terminal = beyond and self._ended
         if terminal:
             # the goal is clear of every obstacle; its repulsion fades within goal_release_m of it
-            # (Ge & Cui 2000), else the field's equilibrium sits beside the goal; the approach limit
-            # below still keeps the robot outside r
-            release = min(1.0, lag_m / p.goal_release_m)
+            # (Ge & Cui 2000, with their n = 2: the repulsion x (distance to goal)^2, so near the goal
+            # the pull wins by more and more; with n = 1 a push g left k1 (1 - g / goal_release_m) of
+            # the pull at any distance), else the field's equilibrium sits beside the goal; the
+            # approach limit below still keeps the robot outside r
+            release = min(1.0, lag_m / p.goal_release_m) ** 2
             gx, gy = release * gx, release * gy
         error = tracking_error(reference.pose, robot_pose, (gx, gy), p.max_position_error_m)
         if t_s is None:
@@ -327,9 +352,10 @@ class Controller:
         if self._reverse is None:      # latched until the hold: a goal behind the robot is backed into
             self._reverse = abs(wrap_angle(math.atan2(py, px) - robot_pose[2])) > math.pi / 2
         if not self._reverse:
-            return posture_law(px, py, robot_pose[2], reference.theta_rad, p.k1, p.posture_k_alpha, p.posture_h)
+            return posture_law(px, py, robot_pose[2], reference.theta_rad, p.posture_gamma, p.posture_k_alpha,
+                               p.posture_h)
         # the same law for the robot turned round (heading + pi), arriving with its back to the goal
         # heading's direction of travel reversed: the real heading still ends on the goal heading
-        v, omega = posture_law(px, py, robot_pose[2] + math.pi, reference.theta_rad + math.pi, p.k1,
+        v, omega = posture_law(px, py, robot_pose[2] + math.pi, reference.theta_rad + math.pi, p.posture_gamma,
                                p.posture_k_alpha, p.posture_h)
         return -v, omega

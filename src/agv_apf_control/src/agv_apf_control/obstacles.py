@@ -135,14 +135,14 @@ def robot_obstacles(positions: Dict[int, Tuple[float, ...]], r_m, R_m, growth: S
     for robot_id, report in sorted(positions.items()):
         margin = growth.margin_m(report[2]) if len(report) > 2 and robot_id not in static else 0.0
         v = (velocities or {}).get(robot_id, (0.0, 0.0)) if robot_id not in static else (0.0, 0.0)
-        obstacles.append(Obstacle(robot_id, report[0], report[1], r_m + margin, R_m + margin, v[0], v[1]))
+        obstacles.append(Obstacle(robot_id, report[0], report[1], r_m + margin, R_m + margin, v[0], v[1], margin))
     return obstacles
 
 
 def tracked_obstacles(estimates, r_m, R_m):
     """Tracked robots (robot_tracker.TargetEstimate by id) as APF obstacles at their predicted
     position, r and R of Eq. 50 both grown by the estimate's ``margin_m`` (position uncertainty)."""
-    return [Obstacle(robot_id, e.x_m, e.y_m, r_m + e.margin_m, R_m + e.margin_m, e.vx_m_s, e.vy_m_s)
+    return [Obstacle(robot_id, e.x_m, e.y_m, r_m + e.margin_m, R_m + e.margin_m, e.vx_m_s, e.vy_m_s, e.margin_m)
             for robot_id, e in sorted(estimates.items())]
 
 

@@ -58,7 +58,9 @@ class ControlParams:
     yield_start_m: float = 0.1      # yield: the leader slows once its robot is this far from it, m
     yield_full_m: float = 0.4       # ... down to yield_min_rate at this distance and beyond (> yield_start_m), m
     yield_min_rate: float = 0.2     # ... slowest clock rate of the leader, (0, 1]
+    yield_max_rate: float = 1.0     # ... catch-up: fastest clock rate while behind the common clock, >= 1
     goal_release_m: float = 0.3     # ended leader: the APF fades to 0 within this of the goal (Ge & Cui), m
+    posture_gamma: float = 0.5      # ended leader: posture_law's gain on the distance e (v = gamma e cos(alpha)), 1/s
     posture_k_alpha: float = 0.5    # ended leader: posture_law's gain on alpha, 1/s
     posture_h: float = 1.0          # ended leader: posture_law's weight of theta, dimensionless
     posture_hold_m: float = 0.02    # ended leader: Eqs. 60-61 hold the pose within this of the goal, m
@@ -77,8 +79,8 @@ _REQUIRED_POSITIVE = ("k1", "k2", "k3", "r_m", "R_m", "apf_gain", "max_slope_per
 _REQUIRED_NON_NEGATIVE = ("stale_growth_m_s", "stale_grace_s", "stale_growth_max_m")
 
 _AVOIDANCE_POSITIVE = ("vortex_ratio", "vortex_fade_m", "yield_start_m", "yield_full_m", "yield_min_rate",
-                       "stall_speed_m_s", "stall_time_s", "goal_release_m", "posture_k_alpha", "posture_h",
-                       "posture_hold_m", "wall_clearance_m", "wall_range_m", "roundabout_bias_m",
+                       "stall_speed_m_s", "stall_time_s", "goal_release_m", "posture_gamma", "posture_k_alpha",
+                       "posture_h", "posture_hold_m", "wall_clearance_m", "wall_range_m", "roundabout_bias_m",
                        "lateral_speed_floor_m_s")
 
 
@@ -124,6 +126,9 @@ def params_from_dict(d, hardware):
     if avoidance not in AVOIDANCE_MODES:
         raise ParamError("parameter '~avoidance' must be one of %s, got %r" % ("|".join(AVOIDANCE_MODES), avoidance))
     values.update({key: _number(d, key) for key in _AVOIDANCE_POSITIVE})
+    values["yield_max_rate"] = _number(d, "yield_max_rate")
+    if values["yield_max_rate"] < 1.0:
+        raise ParamError("parameter '~yield_max_rate' must be at least 1, got %r" % (d["yield_max_rate"],))
     if values["yield_full_m"] <= values["yield_start_m"] or values["yield_min_rate"] > 1.0:
         raise ParamError("parameters '~yield_full_m' (%g) must exceed '~yield_start_m' (%g) and '~yield_min_rate' "
                          "(%g) be at most 1"
