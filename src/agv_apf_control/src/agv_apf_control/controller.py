@@ -112,6 +112,8 @@ class Controller:
         self._reverse: Optional[bool] = None  # terminal: posture law driven backwards (goal was behind)
         self._last_v = 0.0                    # last commanded v, m/s
         self._last_reference: Optional[Reference] = None
+        self._inside: Dict[int, Obstacle] = {}    # moving robots inside their (grown) R at the last step
+        self._vanished: Dict[int, Tuple[Obstacle, float]] = {}   # ... no longer reported: (last obstacle, since)
 
     def _passing_side(self, robot_pose, obstacle):
         """Another robot that may move: ``_pair_sense``, the same for both robots, so the two terms are
@@ -292,6 +294,7 @@ class Controller:
         # away: inside a grown r the saturated push, larger than any tracking error, drove a robot off
         # its goal at full speed from a robot that had stopped (whole stack, crossing_45_static)
         field = [o.nominal() for o in obstacles] if beyond else obstacles
+        vanished = self._update_vanished(robot_pose, t_s, moving_obstacles) if beyond else []
         self._update_sides(robot_pose, field)
         lag_m = math.hypot(reference.x_m - robot_pose[0], reference.y_m - robot_pose[1])
         sides = self._sides if self._rotating() and lag_m > _HELD_BACK_M else None
@@ -325,7 +328,7 @@ class Controller:
                 omega += p.k2 * extra * sinc(error.e_theta_rad) * error.e_y_m
         v, omega = scale_velocity(v, omega, p.max_v_m_s, p.max_omega_rad_s, p.max_wheel_speed_m_s,
                                   p.wheel_separation_m)
-        v = approach_limited(robot_pose, v, obstacles + walls, p.approach_rate_per_s)
+        v = approach_limited(robot_pose, v, obstacles + walls + vanished, p.approach_rate_per_s)
         # inside r (bound < 0) at a grazing angle the limit asks for a large reverse speed: limits again
         v, omega = scale_velocity(v, omega, p.max_v_m_s, p.max_omega_rad_s, p.max_wheel_speed_m_s,
                                   p.wheel_separation_m)
@@ -333,6 +336,29 @@ class Controller:
         if beyond and p.avoidance != "yield":
             self._update_stall(t_s, robot_pose, lag_m > _HELD_BACK_M)
         return ControlOutput(reference, error, (gx, gy), v, omega, active)
+
+    def _update_vanished(self, robot_pose, t_s, moving_obstacles):
+        """Robots that were inside their R and are no longer reported (the tracker forgot a robot
+        unseen for ``obstacle_memory_s``): their last obstacle (predicted position, grown r and R)
+        still bounds the approach limit for another ``obstacle_memory_s``, or until the robot is
+        outside its R or it is reported again; not the field. (Whole stack, crossing_45_static: robot
+        2, held 0.55 m from robot 1 it had not seen for 6 s, forgot it and was pushed by a static
+        robot straight back into it, 0.438 m.) Returns the ones still in force."""
+        t = 0.0 if t_s is None else t_s
+        now = {o.key: o for o in moving_obstacles if o.key not in self.static_keys}
+        for key, o in self._inside.items():
+            if key not in now:
+                self._vanished[key] = (o, t)
+        kept = []
+        for key, (o, since) in list(self._vanished.items()):
+            if key in now or t - since > self.params.obstacle_memory_s or \
+                    math.hypot(robot_pose[0] - o.x_m, robot_pose[1] - o.y_m) >= o.R_m:
+                del self._vanished[key]
+            else:
+                kept.append(o)
+        self._inside = {key: o for key, o in now.items()
+                        if math.hypot(robot_pose[0] - o.x_m, robot_pose[1] - o.y_m) < o.R_m}
+        return kept
 
     def _terminal_command(self, reference, robot_pose, error):
         """The ended leader's pose with ``posture_law`` (Eq. 56's P as the goal vector): it corrects

@@ -115,3 +115,18 @@ def test_yielded_leader_catches_up_with_the_common_clock(params):
             caught_s = t
     # at rate 2 the late seconds are made up in as many seconds (plus the ramp from rate 1)
     assert caught_s is not None and caught_s - 10.0 < late_s + 2.0
+
+
+def test_a_forgotten_robot_inside_R_still_bounds_the_approach(params):
+    """The tracker forgets a robot unseen for obstacle_memory_s; if it was inside R its last obstacle
+    (grown r) keeps bounding the approach for another obstacle_memory_s: a robot pushed towards it
+    (here: its leader straight behind the forgotten one) does not drive into it."""
+    p = beyond(params)
+    line = [{"type": "line", "start": pose(0.0, 0.0, 0.0), "end": pose(3.0, 0.0, 0.0), "v_m_s": 0.05}]
+    controller = Controller(p, VirtualRobot(one_robot_scenario((0, 0, 0), line, 1.0).robot(1).trajectory))
+    near = tracked_obstacles({2: target(0.6, 0.0, 0.3)}, p.r_m, p.R_m)
+    controller.step((0.0, 0.0, 0.0), 20.0, near)               # inside its R (0.6 < 1.3)
+    out = controller.step((0.0, 0.0, 0.0), 20.05, [])          # forgotten: no obstacle reported
+    assert out.v_m_s <= 1e-12                                  # 0.6 m < grown r 0.75 m: no approach
+    out = controller.step((0.0, 0.0, 0.0), 20.05 + p.obstacle_memory_s + 0.1, [])
+    assert out.v_m_s > 0.0                                     # after another memory span: free again
