@@ -289,11 +289,11 @@ class Controller:
         self._last_reference = reference
         obstacles = list(self.fixed_obstacles) + list(moving_obstacles)
         beyond = p.avoidance != "paper"
-        # beyond the paper the field steers about where each robot is predicted to be (nominal r, R);
-        # the uncertainty margin bounds the approach (approach_limited) instead of pushing the robot
-        # away: inside a grown r the saturated push, larger than any tracking error, drove a robot off
-        # its goal at full speed from a robot that had stopped (whole stack, crossing_45_static)
-        field = [o.nominal() for o in obstacles] if beyond else obstacles
+        # beyond the paper the field's r is the nominal one (Obstacle.for_field; R keeps the margin):
+        # the uncertainty margin of r bounds the approach (approach_limited) instead of pushing the
+        # robot away: inside a grown r the saturated push, larger than any tracking error, drove a
+        # robot off its goal at full speed from a robot that had stopped (whole stack, crossing_45_static)
+        field = [o.for_field() for o in obstacles] if beyond else obstacles
         vanished = self._update_vanished(robot_pose, t_s, moving_obstacles) if beyond else []
         self._update_sides(robot_pose, field)
         lag_m = math.hypot(reference.x_m - robot_pose[0], reference.y_m - robot_pose[1])

@@ -21,7 +21,7 @@ class Obstacle:
     """A robot (``key`` = its id > 0) or static obstacle (``key`` = -k) at (x_m, y_m) in map, with
     its estimated velocity (m/s, map; 0 when unknown or static). ``margin_m`` (>= 0): how much of
     ``r_m`` and ``R_m`` is growth by the position's uncertainty (a tracked or stale robot), 0 for a
-    robot seen now or a static one; ``nominal`` is the obstacle without it."""
+    robot seen now or a static one; ``for_field`` is the obstacle the field steers about."""
     key: int
     x_m: float
     y_m: float
@@ -31,12 +31,13 @@ class Obstacle:
     vy_m_s: float = 0.0
     margin_m: float = 0.0
 
-    def nominal(self):
-        """The same obstacle with r and R of Eq. 50 as they are without the uncertainty margin."""
+    def for_field(self):
+        """The obstacle of the field (beyond the paper): r of Eq. 50 without the uncertainty margin (the
+        saturated push, larger than any tracking error by design, only near the bodies), R with it (an
+        uncertain robot is steered round from farther out). The grown r bounds the approach limit."""
         if self.margin_m <= 0.0:
             return self
-        return Obstacle(self.key, self.x_m, self.y_m, self.r_m - self.margin_m, self.R_m - self.margin_m,
-                        self.vx_m_s, self.vy_m_s)
+        return Obstacle(self.key, self.x_m, self.y_m, self.r_m - self.margin_m, self.R_m, self.vx_m_s, self.vy_m_s)
 
 
 def bump(l_m, r_m, R_m):

@@ -55,7 +55,8 @@ def test_uncertainty_margin_stops_the_approach_but_drives_no_one_out(params):
     <= 0) but is not driven out (that is kept for the nominal r, where the bodies are close)."""
     grown = tracked_obstacles({2: target(1.0, 0.0, 0.7)}, params.r_m, params.R_m)[0]
     assert grown.r_m == pytest.approx(params.r_m + 0.7) and grown.margin_m == pytest.approx(0.7)
-    assert grown.nominal().r_m == pytest.approx(params.r_m) and grown.nominal().R_m == pytest.approx(params.R_m)
+    field = grown.for_field()             # the field: nominal r, R with the margin
+    assert field.r_m == pytest.approx(params.r_m) and field.R_m == pytest.approx(params.R_m + 0.7)
     assert approach_limited((0.1, 0.0, 0.0), 0.2, [grown], 1.0) == pytest.approx(0.0, abs=1e-12)
     assert approach_limited((0.1, 0.0, math.pi), 0.2, [grown], 1.0) == 0.2          # driving away: free
     assert approach_limited((0.1, 0.0, 0.0), -0.05, [grown], 1.0) == -0.05          # no forced retreat
