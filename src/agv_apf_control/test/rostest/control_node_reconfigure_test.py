@@ -3,9 +3,10 @@
 command as Eq. 60 predicts, an invalid combination is refused whole and the old values stay.
 
 The start signal lies far in the past, so the virtual robot has ended (v_d = 0, omega_d = 0) and
-holds its end pose; the test's fake EKF holds the robot still 0.2 m behind that pose on its
-heading. Then v = k1 E_x exactly (Eq. 60; posture_law's gamma = k1 gives the same), far below
-the velocity limits, and control/state carries both E_x and v.
+holds its end pose; the test's fake EKF holds the robot still 1.5 cm behind that pose on its
+heading, inside posture_hold_m (2 cm), where Eqs. 60-61 hold the pose: v = k1 E_x exactly (Eq. 60;
+farther away the posture law drives with its own gain posture_gamma), far below the velocity
+limits, and control/state carries both E_x and v.
 """
 import math
 import threading
@@ -22,7 +23,7 @@ from std_msgs.msg import Time as TimeMsg
 from agv_common.transforms import quaternion_from_yaw, yaw_from_quaternion
 from agv_msgs.msg import ControlState
 
-BEHIND_M = 0.2          # the robot's distance behind the ended virtual robot, m
+BEHIND_M = 0.015        # the robot's distance behind the ended virtual robot (< posture_hold_m), m
 ODOM_PERIOD_S = 0.02
 
 
@@ -102,7 +103,7 @@ class ControlReconfigureTest(unittest.TestCase):
         self.assertEqual(rospy.get_param("control/k1"), 0.5)
         after = self.states_after(rospy.Time.now() + rospy.Duration(0.1))
         self.assert_law(0.5, after)
-        self.assertGreater(after[-1].v, 0.09)      # 0.5 x 0.2 m: twice the start-up command
+        self.assertGreater(after[-1].v, 0.007)     # 0.5 x 1.5 cm: twice the start-up command
 
         # R_m below r_m with a new k1: refused whole, the answer and the parameter server keep the old values
         result = client.update_configuration({"k1": 1.0, "R_m": 0.3})
