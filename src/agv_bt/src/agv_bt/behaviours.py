@@ -257,12 +257,16 @@ def sector_scores(bb, params, limits_rad):
 
 
 def sectors_due(bb, params, limits_rad):
-    """The sectors that matter more than any remembered robot: score >= ``risk_yield_m`` and above the highest
-    remembered robot's score (sector -> m)."""
+    """The sectors to sweep (sector -> score, m): score >= ``risk_yield_m`` and either above the highest
+    remembered robot's score or never swept. A sector never swept may hold a robot right here, and one
+    sweep costs a slew and ``search.dwell_s``; without this, a robot tracked nearby from the start (its
+    score stays high: it can reach this one within the horizon) kept the camera off the rest, and a
+    static robot on the path was first seen at 0.5 m (crossing_45_static)."""
     robots = remembered_scores(bb, params)
     robot_best = max(robots.values()) if robots else -math.inf
+    coverage = bb.get(inputs.COVERAGE)
     return {k: v for k, v in sector_scores(bb, params, limits_rad).items()
-            if v >= params.risk_yield_m and v > robot_best}
+            if v >= params.risk_yield_m and (v > robot_best or coverage.swept_s[k] is None)}
 
 
 class UnseenSectorAtRisk(py_trees.behaviour.Behaviour):

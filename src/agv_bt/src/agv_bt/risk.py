@@ -5,12 +5,18 @@ come close to next: for each other robot tracked from this robot's own camera
 (agv_apf_control.robot_tracker, a constant-velocity Kalman filter per robot), over a horizon
 tau in [0, ``horizon_s``] sampled every ``step_s``:
 
-    clearance(tau) = |p_own(tau) - p_j(tau)| - n_sigma sigma_j(tau)
+    clearance(tau) = max(|p_own(tau) - p_j(tau)| - n_sigma sigma_j(tau),
+                         |p_own(tau) - p_j,last| - v_max (age_j + tau) - n_sigma sigma_j,last)
 
 p_own: this robot's pose moved by its virtual leader's planned displacement (``OwnMotion``:
 reference(t + tau) - reference(t), SPEC Sec. 10), or by its EKF velocity when no plan is known
 (before the start, a static robot); p_j, sigma_j: the target's predicted position and largest
-position std at now + tau (its uncertainty grows while unseen). Then
+position std at now + tau (its uncertainty grows while unseen). Both distances are lower bounds of
+the clearance and the larger one holds: the Kalman prediction's, and the reachable set's (the
+target was at p_j,last, std sigma_j,last, when last seen ``age_j`` s ago and drives at most v_max,
+the tracker's speed bound; 0 for a robot the scenario declares static). Without the second, the
+white-noise acceleration's position std over an 8 s horizon (about 4 m at 0.3 m/s^2) made every
+moving robot ever seen score 10-30 m. Then
 
     score_j = (reach_m - min_tau clearance(tau)) + staleness_m_per_s x age_j
 
@@ -66,16 +72,22 @@ class OwnMotion:
 
 def min_clearance_m(pose, own_motion, tracker, robot_id, now_s, params):
     """min over the horizon of clearance(tau) (module doc) for ``robot_id``, or None if not tracked."""
-    if tracker.predict(robot_id, now_s) is None:
+    now = tracker.predict(robot_id, now_s)
+    if now is None:
         return None
+    last = tracker.predict(robot_id, now_s - now.age_s)        # the filtered position at its last sighting
+    speed = 0.0 if now.static else tracker.params.max_speed_m_s
+    last_margin = params.n_sigma * largest_sigma_m(last.covariance_xy)
     best = math.inf
     steps = int(math.floor(params.horizon_s / params.step_s + 1e-9))
     for k in range(steps + 1):
         tau = k * params.step_s
         e = tracker.predict(robot_id, now_s + tau)
         dx, dy = own_motion.displacement(now_s, tau)
-        distance = math.hypot(pose[0] + dx - e.x_m, pose[1] + dy - e.y_m)
-        best = min(best, distance - params.n_sigma * largest_sigma_m(e.covariance_xy))
+        x, y = pose[0] + dx, pose[1] + dy
+        predicted = math.hypot(x - e.x_m, y - e.y_m) - params.n_sigma * largest_sigma_m(e.covariance_xy)
+        reachable = math.hypot(x - last.x_m, y - last.y_m) - speed * (now.age_s + tau) - last_margin
+        best = min(best, max(predicted, reachable))
     return best
 
 

@@ -1,5 +1,5 @@
 """agv_bt.closed_loop: the kinematic paper mode (controllers, trackers, trees, cameras) on the suite's
-crossing at 90 degrees, up to just after the robots first come within R (about 15 s of 47)."""
+crossing at 90 degrees, over its first 30 s of 47 (the crossing happens at about 20 s)."""
 import os
 
 import py_trees
@@ -31,12 +31,13 @@ def clean_blackboard():
 
 
 def test_robots_know_each_other_only_from_their_cameras(control):
-    run = simulate_paper(CROSSING, control, BtParams(), HW, seed=1, noise_xy_m=0.01, duration_s=17.0)
-    assert run.distance(2, 5).min() < control.R_m                   # the encounter has begun
+    run = simulate_paper(CROSSING, control, BtParams(), HW, seed=1, noise_xy_m=0.01, duration_s=30.0)
+    assert set(run.first_seen_s[2]) == {5} and set(run.first_seen_s[5]) == {2}   # each found the other
     assert run.seen_before_R(2, 5, control.R_m) and run.seen_before_R(5, 2, control.R_m)
     assert run.min_distance_m() > control.r_m
     py_trees.blackboard.Blackboard.clear()
-    blind = simulate_paper(CROSSING, control, BtParams(), HW, seed=1, noise_xy_m=0.01, duration_s=17.0,
+    blind = simulate_paper(CROSSING, control, BtParams(), HW, seed=1, noise_xy_m=0.01, duration_s=30.0,
                            camera_range_m=0.01)                      # a camera that sees nobody
     assert blind.first_seen_s == {2: {}, 5: {}}
+    assert blind.distance(2, 5).min() < control.R_m                 # unseen, they drive into each other's R
     assert not blind.seen_before_R(2, 5, control.R_m)

@@ -59,6 +59,22 @@ def test_staleness_and_uncertainty_raise_the_score():
     assert later > fresh + 0.1 * 3.0          # staleness term plus its grown sigma
 
 
+def test_a_robot_seen_once_far_away_is_bounded_by_its_reachable_set():
+    """A new track's velocity std is the speed bound and its white-noise acceleration grows the
+    position std by metres over the 8 s horizon: alone, that predicted a robot seen once 3.5 m away
+    nearer than contact. It cannot have driven farther than v_max (age + tau)."""
+    tr = tracker()
+    tr.update(2, 3.5, 0.0, np.asarray(SMALL), 1.0)
+    risk = PARAMS.risk
+    end = tr.predict(2, 1.0 + risk.horizon_s)
+    assert 3.5 - risk.n_sigma * end.sigma_m < 0.0                           # the Gaussian bound alone
+    speed = PARAMS.tracker(HW).max_speed_m_s
+    bound = 3.5 - speed * risk.horizon_s - risk.n_sigma * 0.02 * math.sqrt(2.0)   # floored sigma
+    assert min_clearance_m(OWN, OwnMotion(), tr, 2, 1.0, risk) == pytest.approx(bound, abs=0.02)
+    later = min_clearance_m(OWN, OwnMotion(), tr, 2, 4.0, risk)               # 3 s unseen: 0.75 m less
+    assert later == pytest.approx(bound - 3.0 * speed, abs=0.02)
+
+
 def test_own_motion_follows_the_virtual_leader_plan():
     plan = VirtualRobot([Segment(type="line", start=(0.0, 0.0, 0.0), end=(1.0, 0.0, 0.0), v_m_s=0.1)])
     motion = OwnMotion(plan, start_s=10.0, velocity_xy=(5.0, 5.0))
@@ -143,10 +159,26 @@ def test_landmark_minimum_counts_from_the_platform_on_the_landmark():
 
 
 def test_landmark_phase_yields_to_a_robot_at_risk():
-    tree = tree_with("risk")
+    tree = tree_with("risk", search=False)          # with it, the unswept sectors ahead come first (below)
     tree.inputs.set_pose_sigma(0.05)                         # the EKF would like the full 5 s
     target, t = target_after_landmarks(tree, lambda t: {2: (1.0, 0.1)} if t < 0.5 else {})
     assert target == 2 and t == pytest.approx(2.0, abs=0.11)
+
+
+def test_the_search_sweeps_the_sectors_ahead_before_a_tracked_robot_nearby():
+    """crossing_45_static: robot 2 started 0.92 m from moving robot 1, which it tracked, and a static
+    robot stood unseen on its path 1.5 m ahead. The tracked robot outranked every sector for 20 s,
+    so the static robot was first seen at 0.5 m. A sector never swept is due whatever the robots'
+    scores (behaviours.sectors_due), so the search sweeps them first."""
+    tree = tree_with("risk")
+    tree.inputs.set_pose_sigma(0.05)
+    actives = []
+    for k in range(120):
+        t = 0.1 * k
+        sight(tree, 2, (0.35 + 0.05 * t, -0.85 + 0.05 * t), t)    # beside us, converging slowly
+        actives.append(servo_tick(tree, t)[1])
+    after = [a for a in actives if a != b.LOOK_LANDMARKS]
+    assert after and after[0] == b.LOOK_UNSEEN
 
 
 def test_target_policy_is_validated():
