@@ -17,8 +17,7 @@ PERCEPTION_MODES = ("paper", "network", "both")
 AVOIDANCE_MODES = ("paper", "vortex", "stall", "yield", "vortex_yield", "stall_yield")
 
 
-class ParamError(schema.ParamError):
-    """A controller parameter is missing or invalid; the message names the key."""
+ParamError = schema.ParamError     # agv_common's one error class (a bad parameter; the message names the key)
 
 
 @dataclass(frozen=True)

@@ -15,8 +15,7 @@ from agv_common import schema
 METHODS = ("paper", "rigid")
 
 
-class ParamError(schema.ParamError):
-    """A parameter of agv_aruco is missing or invalid; the message names it."""
+ParamError = schema.ParamError     # agv_common's one error class (a bad parameter; the message names the key)
 
 
 @dataclass(frozen=True)

@@ -5,6 +5,7 @@ import pytest
 
 from agv_bt.params import BtParams, PidGains, default_params_path, load_params
 from agv_common.config import ConfigError, load_yaml
+from agv_common.schema import ParamError
 
 
 def test_yaml_has_every_key_and_equals_the_defaults():
@@ -43,7 +44,7 @@ def test_bad_values_fail_naming_the_key(d, key):
     ({"pid": {"k_p": 0.5}}, "'~pid.k_p' (did you mean '~pid.kp'?)"),
 ])
 def test_typo_refused_with_suggestion(d, text):
-    with pytest.raises(ConfigError) as err:
+    with pytest.raises(ParamError) as err:
         BtParams.from_dict(d)
     assert text in str(err.value)
 

@@ -1,4 +1,5 @@
 """agv_common.schema: undeclared keys are refused with the nearest declared name."""
+import math
 from dataclasses import dataclass, field
 
 import pytest
@@ -115,3 +116,61 @@ def test_a_vector_field_is_one_entry_per_component():
         schema.reconfigure_entries(Noisy, {"q": [0.1]})
     with pytest.raises(ParamError, match="within"):
         schema.check_ranges({"q": (0.1, 2.0)}, Noisy)
+
+
+@dataclass(frozen=True)
+class Inner:
+    kp: float = schema.ranged("rad/rad", 0.0, 1.0, "gain", min_open=True, default=0.8)
+
+
+@dataclass(frozen=True)
+class Declared:
+    rate_hz: float = schema.ranged("Hz", 0.0, math.inf, "rate", min_open=True, default=10.0)
+    count: int = schema.integer("1", 2, math.inf, "count", default=8)
+    std: tuple = schema.ranged("m", 0.0, math.inf, "std", components=("x", "y"), min_open=True, default=(0.1, 0.1))
+    on: bool = schema.flag("switch", default=True)
+    mode: str = schema.choice(("a", "b"), "mode", default="a")
+    port: str = schema.text("device", default="/dev/x")
+    senders: tuple = schema.names("publishers", default=())
+    pid: Inner = field(default_factory=Inner)
+
+
+def test_read_keeps_defaults_converts_and_recurses():
+    p = schema.read(Declared, {"rate_hz": "20", "count": 3.0, "std": [0.2, 0.3], "mode": "b", "senders": ["hw"],
+                               "pid": {"kp": 1}})
+    assert (p.rate_hz, p.count, p.std, p.mode, p.senders, p.pid.kp) == (20.0, 3, (0.2, 0.3), "b", ("hw",), 1.0)
+    assert isinstance(p.count, int) and p.on is True and p.port == "/dev/x"
+    assert schema.read(Declared, None) == Declared()
+    assert set(schema.declarations(Declared)) == {"rate_hz", "count", "std", "on", "mode", "port", "senders"}
+
+
+@pytest.mark.parametrize("d, words", [
+    ({"rate_hz": 0}, r"'~rate_hz' must be > 0 Hz, got 0"),
+    ({"rate_hz": True}, r"'~rate_hz' must be a number"),
+    ({"rate_hz": float("inf")}, r"'~rate_hz' must be a finite number"),
+    ({"count": 2.5}, r"'~count' must be an integer"),
+    ({"count": 1}, r"'~count' must be >= 2, got 1"),
+    ({"std": [0.1]}, r"'~std' must be a list of 2 numbers \(x, y\)"),
+    ({"std": [0.1, -1.0]}, r"'~std' element 'y' must be > 0 m"),
+    ({"on": 1}, r"'~on' must be true or false"),
+    ({"mode": "c"}, r"'~mode' must be one of a \| b"),
+    ({"port": ""}, r"'~port' must be a non-empty string"),
+    ({"senders": "hw"}, r"'~senders' must be a list of node names"),
+    ({"pid": {"kp": 0.0}}, r"'~pid.kp' must be within \(0, 1\] rad/rad, got 0.0"),
+    ({"pid": 3}, r"'~pid' must be a mapping"),
+    ({"pid": {"k_p": 0.5}}, r"unknown parameter '~pid.k_p' \(did you mean '~pid.kp'\?\)"),
+])
+def test_read_refuses_by_name(d, words):
+    with pytest.raises(ParamError, match=words):
+        schema.read(Declared, d)
+
+
+def test_read_require_all_and_undeclared_fields():
+    with pytest.raises(ParamError, match="missing parameter '~count'"):
+        schema.read(Declared, {"rate_hz": 1.0}, require_all=True)
+
+    @dataclass(frozen=True)
+    class Loose:
+        x: float = 1.0
+    with pytest.raises(TypeError, match="no declaration"):
+        schema.read(Loose, {"x": 2.0})

@@ -1,22 +1,27 @@
-"""Parameters of the EKF (config/ekf.yaml) and of the drive it needs, validated (no ROS).
+"""Parameters of the EKF (config/ekf.yaml) as their schema, and the drive geometry it needs (no ROS).
 
-``ekf_params_from_dict`` takes the node's private parameters (the YAML's top-level keys) and
-fails with ``ParamsError`` naming the key; ``drive_from_robot`` extracts the wheel geometry from
-the robot hardware (``agv_common.config.RobotHardware``).
+``ekf_params_from_dict`` takes the node's private parameters (the YAML's top-level keys, every one
+required) and fails with ``agv_common.schema.ParamError`` (``ParamsError`` here) naming the key; each
+key is declared with its unit, range and default (the YAML's value) in ``EkfParams``. ``drive_from_robot``
+extracts the wheel geometry from the robot hardware (``agv_common.config.RobotHardware``).
 """
 import math
 from dataclasses import dataclass
 from typing import Tuple
 
 from agv_common import schema
-from agv_common.schema import ParamError, key_tree, reject_unknown
+from agv_common.schema import ParamError, choice, flag, integer, names, ranged
 
 INIT_SOURCES = ("scenario", "landmark")
 LANDMARK_COVARIANCE_SOURCES = ("message", "param")
+INF = math.inf
+STATE = ("x", "y", "theta", "v", "omega")
+
+ParamsError = ParamError     # agv_common's one error class, under this module's historical name
 
 
-class ParamsError(ParamError):
-    """An EKF parameter is unknown, missing or invalid; the message names the key."""
+def _positive(unit, doc, default, **kwargs):
+    return ranged(unit, 0.0, INF, doc, min_open=True, default=default, **kwargs)
 
 
 @dataclass(frozen=True)
@@ -31,134 +36,56 @@ class DriveGeometry:
 
 @dataclass(frozen=True)
 class EkfParams:
-    """Validated contents of config/ekf.yaml (meanings and units are documented there)."""
-    init_from: str
-    initial_std: Tuple[float, float, float, float, float]
-    process_noise_density: Tuple[float, float, float, float, float] = schema.ranged(
+    """Validated contents of config/ekf.yaml (meanings in its comments); defaults = the YAML's values."""
+    init_from: str = choice(INIT_SOURCES, "where the filter starts", default="scenario")
+    initial_std: Tuple[float, float, float, float, float] = _positive(
+        "m, m, rad, m/s, rad/s", "initial state std", (0.1, 0.1, 0.1, 0.1, 0.1), components=STATE)
+    # live-tunable (dynamic_reconfigure, cfg/Ekf.cfg), one entry per element
+    process_noise_density: Tuple[float, float, float, float, float] = ranged(
         "m^2/s, m^2/s, rad^2/s, (m/s)^2/s, (rad/s)^2/s", 0.0, 10.0, "process noise density (Q = diag * dt)",
-        tunable=True, components=("x", "y", "theta", "v", "omega"))     # live-tunable, one entry per element
-    encoder_std: Tuple[float, float]
-    landmark_covariance: str
-    landmark_std: Tuple[float, float, float]
-    # live-tunable (dynamic_reconfigure, cfg/Ekf.cfg): range checked at start and on every change
-    landmark_covariance_scale: float = schema.ranged("1", 0.0, 100.0, "scale of each fix's covariance", tunable=True)
-    gate_chi2: float = schema.ranged("1", 0.0, 1000.0, "Mahalanobis gate of a landmark update (chi-square, 3 DOF)",
-                                     tunable=True)
-    recovery_min_fixes: int
-    recovery_min_landmarks: int
-    recovery_window_s: float
-    recovery_min_span_s: float
-    recovery_consensus_chi2: float
-    recovery_servo_confirmed: bool
-    recovery_max_heading_spread_rad: float
-    servo_confirm_window_s: float
-    servo_confirm_tolerance_rad: float
-    wheel_ticks_publishers: Tuple[str, ...]
-    joint_states_publishers: Tuple[str, ...]
-    landmarks_publishers: Tuple[str, ...]
-    history_s: float
-    tick_jump_margin: float
-    tick_jump_slack_ticks: int
-    tick_stamp_jitter_s: float
-    min_variance: float
-    unobserved_variance: float
-    diagnostics_period_s: float
-    log_throttle_s: float
-
-
-def _require(d, key):
-    if not isinstance(d, dict) or key not in d:
-        raise ParamsError("missing EKF parameter '~%s' (config/ekf.yaml)" % key)
-    return d[key]
-
-
-def _number(d, key, positive=True):
-    value = _require(d, key)
-    try:
-        value = float(value)
-    except (TypeError, ValueError) as err:
-        raise ParamsError("EKF parameter '~%s' must be a number, got %r" % (key, value)) from err
-    if not math.isfinite(value) or (positive and value <= 0.0):
-        raise ParamsError("EKF parameter '~%s' must be a finite number > 0, got %r" % (key, value))
-    return value
-
-
-def _vector(d, key, length):
-    value = _require(d, key)
-    if not isinstance(value, (list, tuple)) or len(value) != length:
-        raise ParamsError("EKF parameter '~%s' must be a list of %d numbers, got %r" % (key, length, value))
-    return tuple(_number({key: v}, key) for v in value)
-
-
-def _choice(d, key, choices):
-    value = _require(d, key)
-    if value not in choices:
-        raise ParamsError("EKF parameter '~%s' must be one of %s, got %r" % (key, ", ".join(choices), value))
-    return value
-
-
-def _bool(d, key):
-    value = _require(d, key)
-    if not isinstance(value, bool):
-        raise ParamsError("EKF parameter '~%s' must be true or false, got %r" % (key, value))
-    return value
-
-
-def _names(d, key):
-    value = _require(d, key)
-    if not isinstance(value, (list, tuple)) or not all(isinstance(n, str) and n for n in value):
-        raise ParamsError("EKF parameter '~%s' must be a list of node names ([] = any), got %r" % (key, value))
-    return tuple(value)
+        tunable=True, components=STATE, min_open=True, default=(1.0e-5, 1.0e-5, 4.0e-5, 0.05, 0.5))
+    encoder_std: Tuple[float, float] = _positive("m/s, rad/s", "std of the encoder speeds", (0.001, 0.005),
+                                                 components=("v", "omega"))
+    landmark_covariance: str = choice(LANDMARK_COVARIANCE_SOURCES, "R of a fix: the message's or landmark_std",
+                                      default="message")
+    landmark_std: Tuple[float, float, float] = _positive("m, m, rad", "R of a fix with landmark_covariance param",
+                                                         (0.02, 0.02, 0.02), components=("x", "y", "theta"))
+    # live-tunable (dynamic_reconfigure, cfg/Ekf.cfg)
+    landmark_covariance_scale: float = ranged("1", 0.0, 100.0, "scale of each fix's covariance", tunable=True,
+                                              min_open=True, default=1.0)
+    gate_chi2: float = ranged("1", 0.0, 1000.0, "Mahalanobis gate of a landmark update (chi-square, 3 DOF)",
+                              tunable=True, min_open=True, default=16.266)
+    recovery_min_fixes: int = integer("1", 2, INF, "lock-out recovery: agreeing gated-out fixes needed", default=8)
+    recovery_min_landmarks: int = integer("1", 1, INF, "lock-out recovery: from this many landmarks", default=2)
+    recovery_window_s: float = _positive("s", "lock-out recovery: gated-out fixes kept this long", 3.0)
+    recovery_min_span_s: float = ranged("s", 0.0, INF, "lock-out recovery: agreeing fixes spread over this",
+                                        default=0.5)
+    recovery_consensus_chi2: float = _positive("1", "lock-out recovery: agreement gate", 48.8)
+    recovery_servo_confirmed: bool = flag("lock-out recovery: one landmark suffices when servo-confirmed",
+                                          default=True)
+    recovery_max_heading_spread_rad: float = _positive("rad", "lock-out recovery: agreeing headings within", 0.1)
+    servo_confirm_window_s: float = _positive("s", "servo readings on both sides of the image stamp within", 0.1)
+    servo_confirm_tolerance_rad: float = _positive("rad", "servo readings agree within", 0.006)
+    wheel_ticks_publishers: Tuple[str, ...] = names("nodes trusted on wheel_ticks", default=())
+    joint_states_publishers: Tuple[str, ...] = names("nodes trusted on platform/joint_states", default=())
+    landmarks_publishers: Tuple[str, ...] = names("nodes trusted on aruco/landmarks", default=())
+    history_s: float = _positive("s", "measurement history kept for late measurements", 1.0)
+    tick_jump_margin: float = _positive("1", "a tick step beyond this times the wheel's reach is a jump", 1.5)
+    tick_jump_slack_ticks: int = integer("ticks", 0, INF, "ticks always allowed beyond the reach", default=4)
+    tick_stamp_jitter_s: float = ranged("s", 0.0, INF, "stamp jitter allowed on wheel_ticks", default=0.01)
+    min_variance: float = _positive("1", "eigenvalue floor of P", 1.0e-12)
+    unobserved_variance: float = _positive("1", "variance of a state the fixes do not observe", 1.0e6)
+    diagnostics_period_s: float = _positive("s", "/diagnostics period", 1.0)
+    log_throttle_s: float = _positive("s", "period of repeated warnings", 5.0)
 
 
 def ekf_params_from_dict(d):
-    """Validate the private parameter dict of ekf_node; raises ParamsError naming a bad key."""
-    reject_unknown(d, key_tree(EkfParams), "~", ParamsError)
-    slack = _number(d, "tick_jump_slack_ticks", positive=False)
-    if slack < 0 or slack != int(slack):
-        raise ParamsError("EKF parameter '~tick_jump_slack_ticks' must be an integer >= 0, got %r" % slack)
-    min_fixes = _number(d, "recovery_min_fixes")
-    if min_fixes < 2 or min_fixes != int(min_fixes):
-        raise ParamsError("EKF parameter '~recovery_min_fixes' must be an integer >= 2, got %r" % min_fixes)
-    min_landmarks = _number(d, "recovery_min_landmarks")
-    if min_landmarks != int(min_landmarks):
-        raise ParamsError("EKF parameter '~recovery_min_landmarks' must be an integer >= 1, got %r" % min_landmarks)
-    window_s = _number(d, "recovery_window_s")
-    min_span_s = _number(d, "recovery_min_span_s", positive=False)
-    if not 0.0 <= min_span_s < window_s:
-        raise ParamsError("EKF parameter '~recovery_min_span_s' must be >= 0 and < recovery_window_s (%g), got %r"
-                          % (window_s, min_span_s))
-    params = EkfParams(
-        init_from=_choice(d, "init_from", INIT_SOURCES),
-        initial_std=_vector(d, "initial_std", 5),
-        process_noise_density=_vector(d, "process_noise_density", 5),
-        encoder_std=_vector(d, "encoder_std", 2),
-        landmark_covariance=_choice(d, "landmark_covariance", LANDMARK_COVARIANCE_SOURCES),
-        landmark_std=_vector(d, "landmark_std", 3),
-        landmark_covariance_scale=_number(d, "landmark_covariance_scale"),
-        gate_chi2=_number(d, "gate_chi2"),
-        recovery_min_fixes=int(min_fixes),
-        recovery_min_landmarks=int(min_landmarks),
-        recovery_window_s=window_s,
-        recovery_min_span_s=min_span_s,
-        recovery_consensus_chi2=_number(d, "recovery_consensus_chi2"),
-        recovery_servo_confirmed=_bool(d, "recovery_servo_confirmed"),
-        recovery_max_heading_spread_rad=_number(d, "recovery_max_heading_spread_rad"),
-        servo_confirm_window_s=_number(d, "servo_confirm_window_s"),
-        servo_confirm_tolerance_rad=_number(d, "servo_confirm_tolerance_rad"),
-        wheel_ticks_publishers=_names(d, "wheel_ticks_publishers"),
-        joint_states_publishers=_names(d, "joint_states_publishers"),
-        landmarks_publishers=_names(d, "landmarks_publishers"),
-        history_s=_number(d, "history_s"),
-        tick_jump_margin=_number(d, "tick_jump_margin"),
-        tick_jump_slack_ticks=int(slack),
-        tick_stamp_jitter_s=_number(d, "tick_stamp_jitter_s", positive=False),
-        min_variance=_number(d, "min_variance"),
-        unobserved_variance=_number(d, "unobserved_variance"),
-        diagnostics_period_s=_number(d, "diagnostics_period_s"),
-        log_throttle_s=_number(d, "log_throttle_s"),
-    )
-    schema.check_ranges({key: getattr(params, key) for key in schema.ranges(EkfParams)}, EkfParams, "~", ParamsError)
+    """Validate the private parameter dict of ekf_node (every key of config/ekf.yaml); raises ParamError
+    naming a bad key."""
+    params = schema.read(EkfParams, d, require_all=True)
+    if not params.recovery_min_span_s < params.recovery_window_s:
+        raise ParamError("parameter '~recovery_min_span_s' must be >= 0 and < recovery_window_s (%g), got %r"
+                         % (params.recovery_window_s, params.recovery_min_span_s))
     return params
 
 

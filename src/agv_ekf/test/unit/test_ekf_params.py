@@ -9,6 +9,11 @@ def defaults():
     return load_yaml(default_params_path())
 
 
+def test_the_schema_defaults_are_the_yaml_values():
+    from agv_ekf.params import EkfParams
+    assert load_default_params() == EkfParams()
+
+
 def test_defaults_load():
     p = load_default_params()
     assert p.init_from == "scenario"
@@ -53,6 +58,11 @@ def test_bad_values_named(key, value):
         ekf_params_from_dict(d)
 
 
+def test_the_error_is_agv_commons_one_class():
+    from agv_common.schema import ParamError
+    assert ParamsError is ParamError
+
+
 def test_typo_refused_with_suggestion():
     d = dict(load_yaml(default_params_path()))
     d["gate_chi"] = d.pop("gate_chi2")
@@ -84,7 +94,8 @@ def test_process_noise_is_one_entry_per_element_and_one_list_again():
     assert list(changed) == ["process_noise_density"]
 
 
-@pytest.mark.parametrize("changes, words", [({"gate_chi2": 0.0}, "~gate_chi2"), ({"gate_chi2": 2000.0}, r"\[0, 1000\]"),
+@pytest.mark.parametrize("changes, words", [({"gate_chi2": 0.0}, "~gate_chi2"),
+                                            ({"gate_chi2": 2000.0}, r"within \(0, 1000\], got 2000"),
                                             ({"process_noise_density": [0.0, 1e-5, 4e-5, 0.05, 0.5]},
                                              "~process_noise_density"),
                                             ({"history_s": 2.0}, "'~history_s' is not live-tunable")])
