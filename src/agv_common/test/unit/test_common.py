@@ -126,6 +126,27 @@ def test_marker_offsets_from_robot_yaml_move_only_their_faces():
         config.robot_from_dict(d)
 
 
+def test_servo_zero_offset_turns_the_platform_chain():
+    """robot.yaml's servo.zero_offset_rad: the platform (camera, cube) turns by reported + zero; the
+    hexagon (fixed to the body) does not move; absent = 0; out of range or not a number refused."""
+    d = config.load_yaml(config.default_paths()["robot"])
+    nominal = config.robot_from_dict(d)
+    assert nominal.servo.zero_offset_rad == 0.0
+    d["servo"]["zero_offset_rad"] = 0.02
+    zeroed = config.robot_from_dict(d)
+    assert np.allclose(device.T_base_camera(0.3, zeroed), device.T_base_camera(0.32, nominal))
+    faces = zip(device.device_faces(1, nominal), device.device_faces(1, zeroed))
+    for a, b in faces:
+        ta, tb = device.T_base_face(a, 0.3, nominal), device.T_base_face(b, 0.3, zeroed)
+        assert np.allclose(tb, ta) == (a.part == device.HEXAGON)
+    del d["servo"]["zero_offset_rad"]
+    assert config.robot_from_dict(d).servo.zero_offset_rad == 0.0
+    for bad in (0.6, float("nan"), "left"):
+        d["servo"]["zero_offset_rad"] = bad
+        with pytest.raises(config.ConfigError, match="zero_offset_rad"):
+            config.robot_from_dict(d)
+
+
 def test_rpy_round_trip():
     R = transforms.rot_rpy(0.1, -0.2, 0.3)
     assert transforms.rpy_of(R) == pytest.approx((0.1, -0.2, 0.3))
