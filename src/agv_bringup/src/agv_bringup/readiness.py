@@ -7,20 +7,12 @@ limits. The start tool publishes ``/experiment/start`` only once every scenario 
 import math
 from dataclasses import dataclass
 
-from agv_common import config
-
 
 @dataclass(frozen=True)
 class ReadinessParams:
     max_age_s: float            # ekf/odom older than this (clock time) is not alive
     max_position_std_m: float   # localized: sqrt(var x) and sqrt(var y) at most this
     max_yaw_std_rad: float      # localized: sqrt(var yaw) at most this
-
-    @staticmethod
-    def from_dict(d, where="start"):
-        return ReadinessParams(config._positive(d, "max_age_s", where),
-                               config._positive(d, "max_position_std_m", where),
-                               config._positive(d, "max_yaw_std_rad", where))
 
 
 def pose_std(cov36):

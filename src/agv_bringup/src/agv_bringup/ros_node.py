@@ -30,7 +30,7 @@ from std_msgs.msg import Time as TimeMsg
 
 from agv_common import config, diagnostics
 
-from agv_bringup import base_adapter, readiness
+from agv_bringup import base_adapter, params, readiness
 
 from agv_msgs.msg import WheelTicks
 
@@ -76,11 +76,9 @@ class StartTool:
     """``rosrun agv_bringup start``: the start signal of a real run, once the whole team is localized."""
 
     def __init__(self):
-        p = private_params("start_tool")
-        self.params = readiness.ReadinessParams.from_dict(p, "start")
-        self.lead_s = config._get(p, "lead_s", "start", float)
-        self.timeout_s = config._get(p, "timeout_s", "start", float)
-        self.status_period_s = config._positive(p, "status_period_s", "start")
+        p = params.read_params(params.StartParams, private_params("start_tool"))
+        self.params = readiness.ReadinessParams(p.max_age_s, p.max_position_std_m, p.max_yaw_std_rad)
+        self.lead_s, self.timeout_s, self.status_period_s = p.lead_s, p.timeout_s, p.status_period_s
         self.scenario = config.scenario_from_dict(required_param("/scenario", "scenario YAML (master.launch)"))
         self.robot_ids = [r.id for r in self.scenario.robots]
         self.latest = {}                  # robot id -> (stamp_s, (sigma_x, sigma_y, sigma_yaw))
@@ -167,12 +165,8 @@ class WatchdogNode:
     (and again every ``~repeat_s`` while it stays silent); info when it comes (back)."""
 
     def __init__(self):
-        p = private_params("driver_watchdog")
-        self.timeout_s = config._positive(p, "timeout_s", "watchdog")
-        self.repeat_s = config._positive(p, "repeat_s", "watchdog")
-        topics = config._get(p, "topics", "watchdog")
-        if not isinstance(topics, list) or not topics or not all(isinstance(t, str) for t in topics):
-            raise config.ConfigError("watchdog.topics must be a non-empty list of topic names, got %r" % (topics,))
+        p = params.read_params(params.WatchdogParams, private_params("driver_watchdog"))
+        self.timeout_s, self.repeat_s, topics = p.timeout_s, p.repeat_s, p.topics
         self.last = {rospy.resolve_name(t): None for t in topics}     # topic -> wall time of its last message
         self.names = dict(zip(self.last, topics))                    # resolved -> as configured (relative)
         self.reported = {t: None for t in self.last}
@@ -224,26 +218,25 @@ class BaseAdapterNode:
     """A lab base driver's output -> ``wheel_ticks`` for the EKF (agv_bringup.base_adapter)."""
 
     def __init__(self):
-        p = private_params("base_adapter")
+        p = params.read_params(params.BaseAdapterParams, private_params("base_adapter"))
         hardware = config.robot_from_dict(required_param("robot", "robot.yaml"))
         self.ticks_per_rev = hardware.drive.ticks_per_revolution
-        self.throttle_s = config._positive(p, "log_throttle_s", "base_adapter")
-        self.input = str(config._get(p, "input", "base_adapter"))
+        self.throttle_s = p.log_throttle_s
+        self.input = p.input
         self.rejected = 0
         self.reasons = collections.Counter()       # rejected inputs by kind, for /diagnostics
         self.pub = rospy.Publisher("wheel_ticks", WheelTicks, queue_size=10)
         self.in_topic = {"joint_state": "base/joint_states", "odometry": "base/odom"}.get(self.input)
         if self.in_topic is not None:
             self.health = diagnostics.NodeHealth(rospy.get_time, {
-                self.in_topic: config._positive(p, "max_gap_s", "base_adapter")})
+                self.in_topic: p.max_gap_s})
         if self.input == "joint_state":
-            self.joints = (str(config._get(p, "left_joint", "base_adapter")),
-                           str(config._get(p, "right_joint", "base_adapter")))
+            self.joints = (p.left_joint, p.right_joint)
             self.sub = rospy.Subscriber("base/joint_states", JointState, self.on_joint_state, queue_size=10)
         elif self.input == "odometry":
             self.integrator = base_adapter.TwistIntegrator(hardware.drive.wheel_radius_m,
                                                            hardware.drive.wheel_separation_m,
-                                                           config._positive(p, "max_gap_s", "base_adapter"))
+                                                           p.max_gap_s)
             self.sub = rospy.Subscriber("base/odom", Odometry, self.on_odometry, queue_size=10)
         else:
             raise config.ConfigError("base_adapter.input must be joint_state or odometry, got %r" % self.input)

@@ -1,9 +1,14 @@
-"""ROS-free cores of the real-robot tools: readiness of the team (start tool), base adapter."""
+"""ROS-free cores of the real-robot tools: readiness of the team (start tool), base adapter, the nodes' schemas."""
 import math
+import os
 
 import pytest
 
-from agv_bringup import base_adapter, readiness
+from agv_bringup import base_adapter, params, readiness
+from agv_common import config
+from agv_common.schema import ParamError
+
+CONFIG = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "config")
 
 PARAMS = readiness.ReadinessParams(max_age_s=1.0, max_position_std_m=0.05, max_yaw_std_rad=0.05)
 
@@ -38,9 +43,40 @@ def test_team_problems_lists_every_robot_not_ready():
     assert readiness.team_problems(latest, [1], 10.1, PARAMS) == {}
 
 
-def test_readiness_params_are_validated():
-    with pytest.raises(ValueError, match="max_yaw_std_rad"):
-        readiness.ReadinessParams.from_dict({"max_age_s": 1.0, "max_position_std_m": 0.05, "max_yaw_std_rad": 0.0})
+def _yaml(name):
+    return config.load_yaml(os.path.join(CONFIG, name))
+
+
+@pytest.mark.parametrize("cls, name", [(params.StartParams, "start.yaml"), (params.WatchdogParams, "watchdog.yaml"),
+                                       (params.BaseAdapterParams, "base_adapter.yaml")])
+def test_each_yaml_is_its_schema_with_the_same_defaults(cls, name):
+    assert params.read_params(cls, _yaml(name)) == cls()
+
+
+@pytest.mark.parametrize("cls, name, key, typo", [
+    (params.StartParams, "start.yaml", "max_yaw_std_rad", "max_yaw_std"),
+    (params.WatchdogParams, "watchdog.yaml", "timeout_s", "timeout"),
+    (params.BaseAdapterParams, "base_adapter.yaml", "max_gap_s", "max_gap")])
+def test_a_typo_is_refused_with_the_suggestion(cls, name, key, typo):
+    d = _yaml(name)
+    d[typo] = d.pop(key)
+    with pytest.raises(ParamError, match=r"unknown parameter '~%s' \(did you mean '~%s'\?\)" % (typo, key)):
+        params.read_params(cls, d)
+
+
+@pytest.mark.parametrize("cls, name, key, value", [
+    (params.StartParams, "start.yaml", "max_yaw_std_rad", 0.0), (params.StartParams, "start.yaml", "timeout_s", -1),
+    (params.WatchdogParams, "watchdog.yaml", "topics", []), (params.WatchdogParams, "watchdog.yaml", "topics", "x"),
+    (params.BaseAdapterParams, "base_adapter.yaml", "input", "twist"),
+    (params.BaseAdapterParams, "base_adapter.yaml", "left_joint", "")])
+def test_bad_values_are_refused_naming_the_key(cls, name, key, value):
+    d = _yaml(name)
+    d[key] = value
+    with pytest.raises(ParamError, match="'~%s'" % key):
+        params.read_params(cls, d)
+    del d[key]
+    with pytest.raises(ParamError, match="missing parameter '~%s'" % key):
+        params.read_params(cls, d)
 
 
 def test_ticks_from_angle_inverts_eq37_and_wraps_like_int32():

@@ -1,5 +1,26 @@
-"""The experiment node's stdout lines and their parser (the contract between ros_node and runner; no ROS)."""
+"""The experiment node's parameters, its stdout lines and their parser (the contract between ros_node and
+runner; no ROS)."""
+import math
 import re
+from dataclasses import dataclass
+
+from agv_common import schema
+from agv_common.schema import flag, ranged
+
+
+@dataclass(frozen=True)
+class ExperimentParams:
+    """config/experiment.yaml as its schema (every key required; the file has the meanings)."""
+    duration_s: float = ranged("s", 0.0, math.inf, "run length in (simulated) s; 0 = the scenario's", default=0.0)
+    shutdown_at_end: bool = flag("leave after duration_s (the node is required: roslaunch ends)", default=True)
+    progress_period_s: float = ranged("s", 0.0, math.inf, "a progress line every this many wall-clock s",
+                                      min_open=True, default=5.0)
+    clock_timeout_s: float = ranged("s", 0.0, math.inf, "with use_sim_time, give up without /clock after this",
+                                    min_open=True, default=60.0)
+
+    @staticmethod
+    def from_dict(d):
+        return schema.read(ExperimentParams, d, require_all=True)
 
 PREFIX = "[experiment] "
 _DONE = re.compile(r"\[experiment\] done sim_s=([\d.]+) wall_s=([\d.]+) rtf=([\d.]+)")

@@ -38,18 +38,16 @@ class ExperimentNode:
     """Start signal and timekeeper of a run (DEVELOPING.md, 'Experiment start signal')."""
 
     def __init__(self):
-        p = private_params("experiment_node")
+        p = progress.ExperimentParams.from_dict(private_params("experiment_node"))
         self.scenario = config.scenario_from_dict(required_param("/scenario", "scenario YAML"))
         if rospy.has_param("/team/robots"):       # set by a generated team launch (agv_lab.launch_gen)
             wrong = launch_gen.team_mismatch(self.scenario, rospy.get_param("/team/robots"),
                                              rospy.get_param("/team/moving", []))
             if wrong:
                 raise config.ConfigError(wrong)
-        duration = config._get(p, "duration_s", "experiment", float)
-        self.duration_s = duration if duration > 0.0 else self.scenario.duration_s
-        self.shutdown_at_end = bool(config._get(p, "shutdown_at_end", "experiment"))
-        self.progress_period_s = config._positive(p, "progress_period_s", "experiment")
-        self.clock_timeout_s = config._positive(p, "clock_timeout_s", "experiment")
+        self.duration_s = p.duration_s if p.duration_s > 0.0 else self.scenario.duration_s
+        self.shutdown_at_end = p.shutdown_at_end
+        self.progress_period_s, self.clock_timeout_s = p.progress_period_s, p.clock_timeout_s
         self.sim_time = bool(rospy.get_param("/use_sim_time", False))
         self.pub = rospy.Publisher("/experiment/start", TimeMsg, queue_size=1, latch=True)
         self.state = {"phase": "waiting for the clock", "t_s": 0.0, "real_time_factor": 0.0}

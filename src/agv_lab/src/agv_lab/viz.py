@@ -7,32 +7,33 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from agv_common import config
+from agv_common import schema
+from agv_common.schema import integer, ranged, text
+
+INF = math.inf
 
 
 @dataclass(frozen=True)
 class MarkerParams:
-    """config/markers.yaml, validated (see the file for meanings and units)."""
-    rate_hz: float
-    frame_id: str
-    path_min_step_m: float
-    path_max_points: int
-    circle_segments: int
-    detection_lifetime_s: float
-    apf_r_param: str
-    apf_R_param: str
-    z_m: float
-    log_throttle_s: float
+    """config/markers.yaml as its schema (agv_common.schema; the file has meanings and units). Every key
+    is required; an unknown one is refused with the nearest declared name."""
+    rate_hz: float = ranged("Hz", 0.0, INF, "MarkerArray publishing rate", min_open=True, default=5.0)
+    frame_id: str = text("frame of every marker", default="map")
+    path_min_step_m: float = ranged("m", 0.0, INF, "a path keeps a point this far from the last", min_open=True,
+                                    default=0.01)
+    path_max_points: int = integer("points", 1, INF, "longest path kept per robot and kind", default=3000)
+    circle_segments: int = integer("1", 3, INF, "polygon segments of an activation circle", default=72)
+    detection_lifetime_s: float = ranged("s", 0.0, INF, "a detection's marker lives this long", min_open=True,
+                                         default=0.5)
+    apf_r_param: str = text("where r (Eq. 50) is found, relative to a moving robot's namespace",
+                            default="control/r_m")
+    apf_R_param: str = text("where R (Eq. 50) is found, same", default="control/R_m")
+    z_m: float = ranged("m", -INF, INF, "height of circles and paths above the floor", default=0.01)
+    log_throttle_s: float = ranged("s", 0.0, INF, "period of repeated warnings", min_open=True, default=5.0)
 
     @staticmethod
     def from_dict(d):
-        w = "markers"
-        pos = config._positive
-        return MarkerParams(pos(d, "rate_hz", w), str(config._get(d, "frame_id", w)), pos(d, "path_min_step_m", w),
-                            int(pos(d, "path_max_points", w)), int(pos(d, "circle_segments", w)),
-                            pos(d, "detection_lifetime_s", w), str(config._get(d, "apf_r_param", w)),
-                            str(config._get(d, "apf_R_param", w)), config._get(d, "z_m", w, float),
-                            pos(d, "log_throttle_s", w))
+        return schema.read(MarkerParams, d, require_all=True)
 
 
 def circle_points(x_m, y_m, radius_m, segments):
