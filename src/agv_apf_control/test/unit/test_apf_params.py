@@ -75,7 +75,7 @@ def test_generated_config_matches_the_schema(control_dict):
 
 
 def test_out_of_range_start_value_is_refused(control_dict, hardware):
-    with pytest.raises(ParamError, match=r"'~k1' must be within \[0, 5\] 1/s"):
+    with pytest.raises(ParamError, match=r"'~k1' must be within \(0, 5\] 1/s"):
         params_from_dict(dict(control_dict, k1=6.0), hardware)
 
 
@@ -89,7 +89,7 @@ def test_retune_swaps_valid_values_and_reports_the_change(control_dict, hardware
 
 @pytest.mark.parametrize("changes, words", [
     ({"R_m": 0.4}, "must exceed '~r_m'"), ({"k1": 0.0}, "~k1"), ({"max_position_error_m": 1.5}, "below"),
-    ({"rate_hz": 5.0}, "'~rate_hz' is not live-tunable"), ({"k3": 11.0}, r"within \[0, 10\]")])
+    ({"rate_hz": 5.0}, "'~rate_hz' is not live-tunable"), ({"k3": 11.0}, r"within \(0, 10\]")])
 def test_retune_refuses_invalid_changes(control_dict, hardware, changes, words):
     from agv_apf_control.params import retune
     with pytest.raises(ParamError, match=words):

@@ -163,7 +163,7 @@ def convert(f, value, where="~", error=ParamError):
         return value
     if s.kind == "choice":
         if value not in s.choices:
-            raise error("parameter '%s' must be one of %s, got %r" % (key, " | ".join(s.choices), value))
+            raise error("parameter '%s' must be one of %s, got %r" % (key, "|".join(s.choices), value))
         return value
     if s.kind == "text":
         if not isinstance(value, str) or not value:

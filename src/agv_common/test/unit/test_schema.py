@@ -153,7 +153,7 @@ def test_read_keeps_defaults_converts_and_recurses():
     ({"std": [0.1]}, r"'~std' must be a list of 2 numbers \(x, y\)"),
     ({"std": [0.1, -1.0]}, r"'~std' element 'y' must be > 0 m"),
     ({"on": 1}, r"'~on' must be true or false"),
-    ({"mode": "c"}, r"'~mode' must be one of a \| b"),
+    ({"mode": "c"}, r"'~mode' must be one of a\|b"),
     ({"port": ""}, r"'~port' must be a non-empty string"),
     ({"senders": "hw"}, r"'~senders' must be a list of node names"),
     ({"pid": {"kp": 0.0}}, r"'~pid.kp' must be within \(0, 1\] rad/rad, got 0.0"),
