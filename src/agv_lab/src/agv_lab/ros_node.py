@@ -38,8 +38,8 @@ class ExperimentNode:
     """Start signal and timekeeper of a run (DEVELOPING.md, 'Experiment start signal')."""
 
     def __init__(self):
-        p = progress.ExperimentParams.from_dict(private_params("experiment_node"))
         self.scenario = config.scenario_from_dict(required_param("/scenario", "scenario YAML"))
+        p = progress.ExperimentParams.from_dict(private_params("experiment_node"))
         if rospy.has_param("/team/robots"):       # set by a generated team launch (agv_lab.launch_gen)
             wrong = launch_gen.team_mismatch(self.scenario, rospy.get_param("/team/robots"),
                                              rospy.get_param("/team/moving", []))
