@@ -77,6 +77,9 @@ def test_lab_rviz_fits_wifi_and_changes_nothing_on_the_robots():
     topics = [str(v) for d in displays for k, v in d.items() if "Topic" in k]
     assert topics and not any("debug_image" in t for t in topics)
     assert not any(d["Class"] in ("rviz/InteractiveMarkers",) for d in displays)   # nothing that publishes
+    fixes = sorted(d["Topic"] for d in displays if d["Class"] == "rviz/PoseWithCovariance" and d["Enabled"])
+    paper = config.load_scenario(config.default_paths()["scenario"])
+    assert fixes == sorted("/%s/aruco/landmark_poses" % r.name for r in paper.robots)   # landmark fixes, every robot
 
 
 def test_master_launch_does_not_start_by_itself():
