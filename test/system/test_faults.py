@@ -252,7 +252,8 @@ def test_master_restart_local_loops_keep_running(run):
     bt_deaths = len([ln for ln in run["launch_log"].splitlines() if "[%s-" % bt_name in ln and "has died" in ln])
     dead = sorted(n for n, alive in run["alive_end"].items() if not alive and n not in killed)
     figures = {"restart_t_s": t_r, "cmd_vel_hz_after": len(cmd_after) / span, "odom_hz_after": len(odom_after) / span,
-               "aruco_frames_after": len(frames_after), "landmark_fixes_after": len(lm_after), "moving_after": max([abs(v) for _, v, _ in cmd_after] or [0.0]),
+               "aruco_frames_after": len(frames_after), "landmark_fixes_after": len(lm_after),
+               "moving_after": max([abs(v) for _, v, _ in cmd_after] or [0.0]),
                "err_max_after_m": fa.max_error(run["odom"][rid], run["truth"][rid], t_r, t_bt),
                "err_max_after_bt_kill_m": fa.max_error(run["odom"][rid], run["truth"][rid], t_bt, t_end),
                "new_master_has_scenario": after.get("scenario_param_present"),
