@@ -30,14 +30,24 @@ detector:
   edge_refine_side_fraction: [0.2, 0.8]   # part of each side (from corner i to i+1) sampled for its edge line
   edge_refine_points_per_side: 8    # intensity profiles across each side per pass
   edge_refine_min_contrast_gray: 20.0     # a profile whose max - min is below this (gray levels) is not used
+  pattern_refine_max_side_px: 24.0  # device markers whose side sqrt(area) is at most this (px) are then refined on
+                                    # their known bit pattern (agv_aruco.pattern: every module edge, one homography;
+                                    # the edge lines leave 12-20 px markers ~0.4 px small); 0 = off
 
 min_marker_area_px: 40.0      # Shoelace area (Eq. 13) below which a marker is ignored and counted
 max_reprojection_error_px: 2.0   # a marker or diamond pose whose RMS reprojection error exceeds this is rejected
 ambiguity_ratio: 0.6          # IPPE: flag ambiguous when best_error / second_error > this (0..1; 1 = never)
+ambiguous_below_px: 0.1       # method paper: the heading face's other IPPE branch fitting within this RMS (px) also
+                              # widens the heading variance to the branches' gap (both explain the corners to within
+                              # their noise, the ratio above compares noise); 0 = the ratio only. 0.1: far paper
+                              # headings calibrated (README "Ambiguity") without widening those at 1-1.5 m
 sqpnp_above_rms_px: 0.3       # per marker, SQPnP's global optimum backs up IPPE_SQUARE (OpenCV 4.10's is inexact on
                               # oblique views) only when IPPE's best RMS reprojection error exceeds this; 0 = always
 rigid_planar_fit: true        # method rigid: after the 6-DOF solvePnP, fit only (x, y, theta) of the observed
                               # robot (it stands on the floor; tried from both IPPE branches of its largest face)
+rigid_yaw_seeds: 12           # method rigid: the planar fit is also started from this many headings spread over the
+                              # circle (a far one-face view has a mirrored minimum the other starts can miss); of
+                              # the fits showing every face from the front the lowest RMS over all corners wins; 0 = none
 planar_fit_iterations: 5      # Gauss-Newton steps of the planar fits (rigid devices, landmark refinement)
 planar_fit_tolerance: 1.0e-3  # stop when a step changes x, y (m) and theta (rad) by less than this (Gauss-Newton
                               # converges quadratically here: a 0.45 mm step is followed by a 0.14 um one, so the

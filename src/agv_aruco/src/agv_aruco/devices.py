@@ -147,14 +147,17 @@ def _estimate(robot_id, method, centre_camera, heading, faces, theta_p_rad, hard
 def estimate_paper(robot_id, faces, theta_p_rad, hardware, params):
     """SPEC Secs. 4-5 (paper): area-weighted centre (Eqs. 14-16), heading of the largest hexagon face
     (Eq. 18 closed form, equal to the region table: markers.heading_paper). When that face is
-    ambiguous, the heading variance is at least the squared gap to the other IPPE branch's heading."""
+    ambiguous, or its other IPPE branch fits within ``ambiguous_below_px`` RMS, the heading
+    variance is at least the squared gap to the other IPPE branch's heading."""
     centre = area_weighted_centre([f.centre_camera for f in faces], [f.pose.area_px for f in faces])
     best = heading_face(faces, params.ambiguous_heading)
     heading = None if best is None else heading_closed_form(best.pose.R, best.face.normal_yaw, theta_p_rad)
     reproj = sum(f.pose.reprojection_error_px * f.pose.area_px for f in faces) / sum(f.pose.area_px for f in faces)
     est = _estimate(robot_id, "paper", centre, heading, faces, theta_p_rad, hardware, params, reproj)
-    if best is not None and best.pose.ambiguous and best.pose.R_second is not None:
-        # the other IPPE branch explains the corners as well: its heading is as likely as ours
+    if best is not None and best.pose.R_second is not None and (
+            best.pose.ambiguous or best.pose.second_error_px <= params.ambiguous_below_px):
+        # the other IPPE branch explains the corners as well (or within ambiguous_below_px RMS, where the
+        # error ratio compares two noise levels): its heading is as likely as ours
         other = heading_closed_form(best.pose.R_second, best.face.normal_yaw, theta_p_rad)
         est.covariance[2, 2] = max(est.covariance[2, 2], float(angle_diff(other, heading)) ** 2)
     return est
@@ -188,40 +191,95 @@ def rigid_part_pose(faces, K, D):
     return make_T(R, np.asarray(tvec, dtype=float).reshape(3)), rms
 
 
-def planar_candidates(faces, T_cam_part, theta_p_rad, hardware):
+def planar_candidates(faces, T_cam_part, theta_p_rad, hardware, yaw_seeds=0):
     """Start poses (x, y, theta) of the observed base_link in the observer's base_link for the planar
-    fit: the 6-DOF rigid pose and both IPPE branches of the largest hexagon face."""
+    fit: the 6-DOF rigid pose, both IPPE branches of the largest hexagon face, and ``yaw_seeds``
+    headings spread evenly over the circle at the 6-DOF pose's position (the body turns about its
+    axis, so a heading seed keeps the position: far, one-face views have a mirrored minimum that
+    none of the first three starts may lie in)."""
     T_base_cam = base_camera(theta_p_rad, hardware)
-    starts = [pose2d_from_T(T_base_cam @ T_cam_part)]
+    first = pose2d_from_T(T_base_cam @ T_cam_part)
+    starts = [first]
     best = max(faces, key=lambda f: f.pose.area_px)
     for R, t in ((best.pose.R, best.pose.t), (best.pose.R_second, best.pose.t_second)):
         if R is not None:
             starts.append(pose2d_from_T(T_base_cam @ make_T(R, t) @ inv_T(nominal_T_part_face(best.face))))
+    step = 2.0 * math.pi / yaw_seeds if yaw_seeds > 0 else 0.0
+    starts.extend((first[0], first[1], wrap_angle(first[2] + k * step)) for k in range(1, yaw_seeds))
     return starts
 
 
-def fit_rigid_planar(faces, T_cam_part, theta_p_rad, hardware, K, D, iterations, tolerance):
-    """Beyond the paper: fit only (x, y, theta) of the observed robot (on the floor) to all hexagon
-    corners, from each start of ``planar_candidates``; the lowest RMS wins. Returns (T_cam_part, rms)."""
+def faces_towards_camera(faces, pose, T_base_cam):
+    """True when every face's outward normal points towards the camera with the observed base_link
+    at ``pose`` (x, y, theta) in the observer's base_link (a fit that shows a face from behind
+    explains mirrored corners, not the device)."""
+    T_cam_body = inv_T(T_base_cam) @ T_from_pose2d(pose)
+    for f in faces:
+        T = T_cam_body @ f.face.T_part_face
+        if float(T[:3, 2] @ T[:3, 3]) >= 0.0:
+            return False
+    return True
+
+
+@dataclass
+class PlanarFit:
+    """The chosen planar fit of ``fit_rigid_planar`` and the best other local minimum."""
+    T_cam_part: np.ndarray
+    rms_px: float
+    pose: tuple
+    second_rms_px: float = float("inf")   # best minimum whose heading differs by > distinct_rad
+    second_heading: Optional[float] = None
+
+
+def fit_rigid_planar(faces, T_cam_part, theta_p_rad, hardware, K, D, iterations, tolerance, yaw_seeds=0,
+                     clear_ratio=0.6, distinct_rad=math.radians(3.0)):
+    """Beyond the paper: fit only (x, y, theta) of the observed robot (on the floor: height, roll and
+    pitch known) to all hexagon corners, from each start of ``planar_candidates``; only fits that show
+    every face from its front count. The lowest RMS over all faces' corners of the fits from the 6-DOF
+    and IPPE starts wins; a fit from a heading seed replaces it only when its RMS is below
+    ``clear_ratio`` x the winner's (a clearly better minimum the first starts missed). On a far face
+    seen nearly head-on the RMS barely depends on the heading, and taking the lowest of all minima
+    then follows the corner noise: measured worse than the IPPE-started fit (README "Ambiguity").
+
+    Returns a PlanarFit; its ``second_*`` is the best fit whose heading differs from the winner's by
+    more than ``distinct_rad``: the other side of a pose ambiguity, for the heading variance."""
     obj, img = _part_model(faces)
     T_base_cam = base_camera(theta_p_rad, hardware)
-    fits = [fit_planar(OBJECT_POINTS, obj, T_base_cam, img, K, D, start, iterations, tolerance)
-            for start in planar_candidates(faces, T_cam_part, theta_p_rad, hardware)]
-    pose, rms = min(fits, key=lambda f: f[1])
-    return inv_T(T_base_cam) @ T_from_pose2d(pose), rms
+    starts = planar_candidates(faces, T_cam_part, theta_p_rad, hardware, yaw_seeds)
+    n_first = len(starts) - max(yaw_seeds - 1, 0)
+    fits = [fit_planar(OBJECT_POINTS, obj, T_base_cam, img, K, D, start, iterations, tolerance) for start in starts]
+    ok = [math.isfinite(f[1]) and faces_towards_camera(faces, f[0], T_base_cam) for f in fits]
+    first = [f for f, good in zip(fits[:n_first], ok[:n_first]) if good] or fits[:n_first]
+    pose, rms = min(first, key=lambda f: f[1])
+    seeded = [f for f, good in zip(fits[n_first:], ok[n_first:]) if good]
+    if seeded:
+        best_seeded = min(seeded, key=lambda f: f[1])
+        if best_seeded[1] < clear_ratio * rms:
+            pose, rms = best_seeded
+    fit = PlanarFit(inv_T(T_base_cam) @ T_from_pose2d(pose), rms, pose)
+    others = [f for f, good in zip(fits, ok) if good and abs(angle_diff(f[0][2], pose[2])) > distinct_rad]
+    if others:
+        second = min(others, key=lambda f: f[1])
+        fit.second_rms_px, fit.second_heading = second[1], second[0][2]
+    return fit
 
 
 def estimate_rigid(robot_id, faces, theta_p_rad, hardware, K, D, params):
     """Beyond the paper: the hexagon faces (if any, fixed to the observed body) or else the cube faces
     as one rigid board; centre = the part's axis point at its face-centre height, heading = yaw of
     the observed base_link in the observer's base_link (exact chain, hexagon only). With
-    ``rigid_planar_fit`` the hexagon pose is then fitted in (x, y, theta) only."""
+    ``rigid_planar_fit`` the hexagon pose is then fitted in (x, y, theta) only, from
+    ``rigid_yaw_seeds`` headings besides the 6-DOF and IPPE starts; when another local minimum with
+    a different heading fits about as well (RMS ratio > ``ambiguity_ratio``), the heading variance is
+    at least the squared heading gap."""
     hexagon = [f for f in faces if f.face.part == HEXAGON]
     part_faces = hexagon if hexagon else faces
     T_cam_part, rms = rigid_part_pose(part_faces, K, D)
+    fit = None
     if hexagon and params.rigid_planar_fit:
-        T_cam_part, rms = fit_rigid_planar(hexagon, T_cam_part, theta_p_rad, hardware, K, D,
-                                           params.planar_fit_iterations, params.planar_fit_tolerance)
+        fit = fit_rigid_planar(hexagon, T_cam_part, theta_p_rad, hardware, K, D, params.planar_fit_iterations,
+                               params.planar_fit_tolerance, params.rigid_yaw_seeds, params.ambiguity_ratio)
+        T_cam_part, rms = fit.T_cam_part, fit.rms_px
     part = hardware.hexagon if hexagon else hardware.cube
     if hexagon:
         axis = np.array([hardware.axis_xy_m[0], hardware.axis_xy_m[1], part.center_z_m, 1.0])
@@ -231,4 +289,8 @@ def estimate_rigid(robot_id, faces, theta_p_rad, hardware, K, D, params):
     heading = None
     if hexagon:
         heading = wrap_angle(yaw_of((base_camera(theta_p_rad, hardware) @ T_cam_part)[:3, :3]))
-    return _estimate(robot_id, "rigid", centre, heading, faces, theta_p_rad, hardware, params, rms)
+    est = _estimate(robot_id, "rigid", centre, heading, faces, theta_p_rad, hardware, params, rms)
+    if fit is not None and fit.second_heading is not None and fit.rms_px > params.ambiguity_ratio * fit.second_rms_px:
+        # another heading explains all corners about as well (a far one-face view): as likely as ours
+        est.covariance[2, 2] = max(est.covariance[2, 2], float(angle_diff(fit.second_heading, heading)) ** 2)
+    return est

@@ -29,6 +29,7 @@ class DetectorParams:
     edge_refine_points_per_side: int
     edge_refine_min_contrast_gray: float
     edge_refine_profile: tuple          # (start modules, end modules, samples)
+    pattern_refine_max_side_px: float = 0.0   # device markers up to this side: agv_aruco.pattern (0: off)
 
 
 @dataclass(frozen=True)
@@ -98,6 +99,8 @@ class ArucoParams:
     timing: TimingParams
     opencv_threads: int = 1     # cv2.setNumThreads of aruco_node (0: OpenCV's default)
     joint_states_publishers: Tuple[str, ...] = ()   # caller ids allowed on platform/joint_states (): any
+    rigid_yaw_seeds: int = 12   # method rigid: heading starts of the planar fit over the circle (0: none)
+    ambiguous_below_px: float = 0.0   # method paper: the heading face's other IPPE branch within this RMS: ambiguous
 
 
 def _get(d, key, where):
@@ -187,7 +190,8 @@ def params_from_dict(d):
                               _fraction_range(det, "edge_refine_side_fraction", "detector."),
                               int(_number(det, "edge_refine_points_per_side", "detector.", 3, 100)),
                               _nonneg(det, "edge_refine_min_contrast_gray", "detector."),
-                              _profile(det, "edge_refine_profile_modules", "edge_refine_profile_samples", "detector."))
+                              _profile(det, "edge_refine_profile_modules", "edge_refine_profile_samples", "detector."),
+                              _nonneg(det, "pattern_refine_max_side_px", "detector."))
     lm = _get(d, "landmark", "")
     landmark = LandmarkParams(_flag(lm, "use_marker_corners", "landmark."),
                               int(_number(lm, "inner_corner_win_px", "landmark.", 0, 50)),
@@ -218,7 +222,8 @@ def params_from_dict(d):
                        int(_number(d, "planar_fit_iterations", "", 1, 100)), _positive(d, "planar_fit_tolerance", ""),
                        landmark, covariance, timing,
                        int(_number(d, "opencv_threads", "", 0, 64)) if "opencv_threads" in d else 1,
-                       _names(d.get("joint_states_publishers", []), "joint_states_publishers"))
+                       _names(d.get("joint_states_publishers", []), "joint_states_publishers"),
+                       int(_number(d, "rigid_yaw_seeds", "", 0, 72)), _nonneg(d, "ambiguous_below_px", ""))
 
 
 def _names(value, key):

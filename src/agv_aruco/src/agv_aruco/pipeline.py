@@ -20,6 +20,7 @@ from agv_common.transforms import compose2d
 from agv_aruco.devices import estimate_paper, estimate_rigid, observe_face
 from agv_aruco.landmarks import AMBIGUOUS, diamond_marker_corners_local, estimate_landmark
 from agv_aruco.markers import all_finite, marker_pose, shoelace_areas
+from agv_aruco.pattern import marker_bits, refine_pattern
 from agv_aruco.refine import refine_array
 
 # Numerical failures of one detection (degenerate or NaN corners reaching OpenCV / numpy): that
@@ -164,9 +165,18 @@ class VisionPipeline:
                                det.edge_refine_side_fraction, det.edge_refine_points_per_side,
                                det.edge_refine_min_contrast_gray, det.edge_refine_profile)
         finite = np.isfinite(refined).all(axis=(1, 2)).tolist()   # refine_pass keeps a failed marker's corners
-        for (rid, i), c, ok in zip(keys, refined, finite):
+        small = det.pattern_refine_max_side_px ** 2
+        for (rid, i), raw, c, ok in zip(keys, corners, refined, finite):
+            marker_id = device_markers[rid][i][0]
+            if small > 0.0 and shoelace_areas(raw[None])[0] <= small:
+                # small device markers: the model fit on their bit pattern, from OpenCV's corners
+                fitted = refine_pattern(gray, raw, marker_bits(self.params.dictionary, marker_id, self.modules))
+                if fitted is not None:
+                    c, ok = fitted, True
+                else:
+                    self.counters["pattern_refine_failed"] += 1
             if ok:
-                device_markers[rid][i] = (device_markers[rid][i][0], c)
+                device_markers[rid][i] = (marker_id, c)
         for m, c, ok in zip(ids, refined[len(keys):], finite[len(keys):]):
             if ok:
                 landmark_markers[m] = c
