@@ -94,12 +94,16 @@ covariance:
                               # of the errors to lie in the 2-sigma region in every range bin under every
                               # unseen rendering condition (README "Covariance check")
   device_rigid:               # method rigid (planar fit over all hexagon corners)
-    depth_gain: 0.174
-    lateral_gain: 0.058
+    depth_gain: 0.174         # depth/lateral/heading gains: only without the planar fit (cube faces alone, or
+    lateral_gain: 0.058       # rigid_planar_fit false, or information_gain 0)
     heading_gain: 3.08
-    position_floor_m: 0.00058
-    heading_floor_rad: 0.0308
-    inflation: 2.1            # as device_paper.inflation; measured 1.94, 2.08 (blur 0.8 px at 2-2.5 m)
+    position_floor_m: 0.0001  # added to every position sigma (0.00058 when the gains above were the model)
+    heading_floor_rad: 0.003  # added to the heading sigma (0.0308 when the gains above were the model)
+    inflation: 1.0            # as device_paper.inflation (2.1 with the gains and the edge-line corners)
+    information_gain: 1.0     # > 0: with the planar fit, cov = (inflation gain sigma_px)^2 inv(J'J) + floors^2 (J: the
+                              # fit's Jacobian at its solution, px per m, m, rad) + g g' towards an equally good other
+                              # minimum (g = its pose - ours; README "Covariance"); 0 = the gains above
+    information_floor_px: 0.1 # sigma_px = max(RMS of the planar fit, this) in the information model (px)
   landmark:                   # landmark fixes (covariance.landmark_covariance): the diamond's rotation phi moves
                               # the robot on a circle around it, so heading and lateral position are correlated
                               # (cov += sigma_phi^2 g g', g = [-ly, lx, 1], l = base - landmark), and

@@ -20,7 +20,7 @@ from agv_common.transforms import T_from_pose2d, inv_T, make_T, pose2d_from_T, y
 
 from agv_aruco.covariance import planar_covariance
 from agv_aruco.markers import device_centre, face_pitch, heading_closed_form
-from agv_aruco.planar import OBJECT_POINTS, base_camera, fit_planar
+from agv_aruco.planar import OBJECT_POINTS, base_camera, fit_planar, planar_information
 
 
 @dataclass
@@ -229,10 +229,14 @@ class PlanarFit:
     pose: tuple
     second_rms_px: float = float("inf")   # best minimum whose heading differs by > distinct_rad
     second_heading: Optional[float] = None
+    second_pose: Optional[tuple] = None
+
+
+DISTINCT_MINIMUM_RAD = math.radians(3.0)   # planar-fit minima closer in heading than this are one
 
 
 def fit_rigid_planar(faces, T_cam_part, theta_p_rad, hardware, K, D, iterations, tolerance, yaw_seeds=0,
-                     clear_ratio=0.6, distinct_rad=math.radians(3.0)):
+                     clear_ratio=0.6, distinct_rad=DISTINCT_MINIMUM_RAD):
     """Beyond the paper: fit only (x, y, theta) of the observed robot (on the floor: height, roll and
     pitch known) to all hexagon corners, from each start of ``planar_candidates``; only fits that show
     every face from its front count. The lowest RMS over all faces' corners of the fits from the 6-DOF
@@ -260,8 +264,28 @@ def fit_rigid_planar(faces, T_cam_part, theta_p_rad, hardware, K, D, iterations,
     others = [f for f, good in zip(fits, ok) if good and abs(angle_diff(f[0][2], pose[2])) > distinct_rad]
     if others:
         second = min(others, key=lambda f: f[1])
-        fit.second_rms_px, fit.second_heading = second[1], second[0][2]
+        fit.second_rms_px, fit.second_heading, fit.second_pose = second[1], second[0][2], second[0]
     return fit
+
+
+def rigid_information_covariance(faces, fit, theta_p_rad, hardware, K, D, model, cov_params):
+    """Covariance (3, 3) of the planar fit's (x, y, theta) from its Gauss-Newton information:
+    (inflation x information_gain x sigma_px)^2 inv(J'J), sigma_px = max(RMS, information_floor_px).
+    It knows what the corners constrain (one far face: depth and heading poorly; several faces: well),
+    which the distance/area model of ``planar_covariance`` does not. None when J'J is singular."""
+    obj, img = _part_model(faces)
+    info = planar_information(OBJECT_POINTS, obj, base_camera(theta_p_rad, hardware), img, K, D, fit.pose)
+    sigma = model.inflation * model.information_gain * max(fit.rms_px, model.information_floor_px)
+    try:
+        cov = sigma * sigma * np.linalg.inv(info)
+    except np.linalg.LinAlgError:
+        return None
+    if not np.isfinite(cov).all():
+        return None
+    cov = 0.5 * (cov + cov.T)
+    cov[:2, :2] += np.eye(2) * (model.inflation * model.position_floor_m) ** 2
+    cov[2, 2] = min(cov[2, 2] + (model.inflation * model.heading_floor_rad) ** 2, cov_params.max_sigma_rad ** 2)
+    return cov
 
 
 def estimate_rigid(robot_id, faces, theta_p_rad, hardware, K, D, params):
@@ -290,7 +314,17 @@ def estimate_rigid(robot_id, faces, theta_p_rad, hardware, K, D, params):
     if hexagon:
         heading = wrap_angle(yaw_of((base_camera(theta_p_rad, hardware) @ T_cam_part)[:3, :3]))
     est = _estimate(robot_id, "rigid", centre, heading, faces, theta_p_rad, hardware, params, rms)
+    model = params.covariance.device_rigid
+    if fit is not None and model.information_gain > 0.0:
+        cov = rigid_information_covariance(hexagon, fit, theta_p_rad, hardware, K, D, model, params.covariance)
+        if cov is not None:
+            est.covariance = cov
     if fit is not None and fit.second_heading is not None and fit.rms_px > params.ambiguity_ratio * fit.second_rms_px:
-        # another heading explains all corners about as well (a far one-face view): as likely as ours
-        est.covariance[2, 2] = max(est.covariance[2, 2], float(angle_diff(fit.second_heading, heading)) ** 2)
+        # another pose explains all corners about as well (a far one-face view): as likely as ours
+        if model.information_gain > 0.0:
+            gap = np.array([fit.second_pose[0] - fit.pose[0], fit.second_pose[1] - fit.pose[1],
+                            angle_diff(fit.second_pose[2], fit.pose[2])])
+            est.covariance = est.covariance + np.outer(gap, gap)      # along the line between the two minima
+        else:
+            est.covariance[2, 2] = max(est.covariance[2, 2], float(angle_diff(fit.second_heading, heading)) ** 2)
     return est

@@ -52,6 +52,8 @@ class SigmaModel:
     position_floor_m: float
     heading_floor_rad: float
     inflation: float = 1.0      # every sigma of the model x this (measured on unseen conditions, README)
+    information_gain: float = 0.0   # > 0 (rigid planar fit only): cov = (gain sigma_px)^2 inv(J'J) instead
+    information_floor_px: float = 0.0   # sigma_px = max(RMS, this) of the information model
 
 
 @dataclass(frozen=True)
@@ -164,7 +166,9 @@ def _profile(d, key, samples_key, where):
 def _sigma_model(d, where):
     return SigmaModel(*(_nonneg(d, k, where) for k in ("depth_gain", "lateral_gain", "heading_gain")),
                       _positive(d, "position_floor_m", where), _positive(d, "heading_floor_rad", where),
-                      _number(d, "inflation", where, 1.0, 100.0))
+                      _number(d, "inflation", where, 1.0, 100.0),
+                      _nonneg(d, "information_gain", where) if "information_gain" in d else 0.0,
+                      _nonneg(d, "information_floor_px", where) if "information_floor_px" in d else 0.0)
 
 
 def _declared_keys():

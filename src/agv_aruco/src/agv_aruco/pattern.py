@@ -148,7 +148,7 @@ def coarse_sides(gray, H, bits_bytes, n, offsets, rounds=2):
     return _apply(H, outline)
 
 
-def fine_fit(gray, H, bits_bytes, n, passes, samples, span):
+def fine_fit(gray, H, bits_bytes, n, passes, samples, span, outlier_modules=0.25):
     """``passes`` linear updates of ``H`` on the crossings of every pattern edge (module docstring,
     step 2). Returns the new H, or None when the fit is degenerate (too few edges, no contrast)."""
     m, axis, pol = _edges(bits_bytes, n)
@@ -158,7 +158,6 @@ def fine_fit(gray, H, bits_bytes, n, passes, samples, span):
     normal = np.zeros((len(m), 2))
     normal[axis == 0, 0] = 1.0
     normal[axis == 1, 1] = 1.0
-    iu = axis == 0
     centred = n / 2.0
     T = np.array([[1.0, 0.0, -centred], [0.0, 1.0, -centred], [0.0, 0.0, 1.0]])
     T_inv = np.array([[1.0, 0.0, centred], [0.0, 1.0, centred], [0.0, 0.0, 1.0]])
@@ -179,24 +178,40 @@ def fine_fit(gray, H, bits_bytes, n, passes, samples, span):
         p0, p1 = flipped[first - 1, index], flipped[first, index]
         frac = np.clip((level - p0) / np.where(p1 != p0, p1 - p0, 1.0), 0.0, 1.0)
         crossing = s[first - 1] + (s[1] - s[0]) * frac                 # modules along the normal
-        c = m + crossing[:, None] * normal - centred
-        u, v = c[:, 0], c[:, 1]
-        A = np.zeros((len(m), 9))
-        # the corrected homography H' = H T^-1 G T; to first order the crossing's coordinate along its
-        # normal under G^-1 = I - D is  x_axis - (D row) . [u, v, 1] + x_axis (d6 u + d7 v)
-        A[iu, 0], A[iu, 1], A[iu, 2] = u[iu], v[iu], 1.0
-        A[iu, 6], A[iu, 7] = -u[iu] * u[iu], -u[iu] * v[iu]
-        iv = ~iu
-        A[iv, 3], A[iv, 4], A[iv, 5] = u[iv], v[iv], 1.0
-        A[iv, 6], A[iv, 7] = -v[iv] * u[iv], -v[iv] * v[iv]
-        A[:, 8] = pol / px_per_module                          # erosion e px towards the dark side
+        # only profiles that cross the level from below inside their span (not all bright or all dark)
+        valid = (p0 < level) & (p1 >= level)
+        if int(valid.sum()) < 12:
+            return None
+        A, crossing = _design(m[valid], axis[valid], pol[valid], px_per_module[valid], crossing[valid], centred)
         ok, x = cv2.solve(A, crossing.reshape(-1, 1), flags=cv2.DECOMP_SVD)
+        if ok:          # one refit without the crossings the fit does not explain (another edge's)
+            keep = np.abs((A * x.reshape(1, -1)).sum(axis=1) - crossing) <= outlier_modules
+            if int(keep.sum()) >= 12 and not keep.all():
+                ok, x = cv2.solve(A[keep], crossing[keep].reshape(-1, 1), flags=cv2.DECOMP_SVD)
         x = x.ravel()
         if not ok or not np.isfinite(x).all():
             return None
         G_inv = np.array([[1.0 - x[0], -x[1], -x[2]], [-x[3], 1.0 - x[4], -x[5]], [-x[6], -x[7], 1.0]])
         H = _mul3(_mul3(_mul3(H, T_inv), _inv3(G_inv)), T)
     return H
+
+
+def _design(m, axis, pol, px_per_module, crossing, centred):
+    """Linear system (E, 9) of ``fine_fit``'s update for edge samples at marker coords ``m`` whose
+    crossings lie ``crossing`` modules along their normals; returns (A, crossing)."""
+    iu = axis == 0
+    iv = ~iu
+    u = m[:, 0] + np.where(iu, crossing, 0.0) - centred
+    v = m[:, 1] + np.where(iu, 0.0, crossing) - centred
+    A = np.zeros((len(m), 9))
+    # the corrected homography H' = H T^-1 G T; to first order the crossing's coordinate along its
+    # normal under G^-1 = I - D is  x_axis - (D row) . [u, v, 1] + x_axis (d6 u + d7 v)
+    A[iu, 0], A[iu, 1], A[iu, 2] = u[iu], v[iu], 1.0
+    A[iu, 6], A[iu, 7] = -u[iu] * u[iu], -u[iu] * v[iu]
+    A[iv, 3], A[iv, 4], A[iv, 5] = u[iv], v[iv], 1.0
+    A[iv, 6], A[iv, 7] = -v[iv] * u[iv], -v[iv] * v[iv]
+    A[:, 8] = pol / px_per_module                          # erosion e px towards the dark side
+    return A, crossing
 
 
 def refine_pattern(gray, corners, bits, offsets=(-1.0, -0.75, -0.5, -0.25, 0.0, 0.25, 0.5, 0.75, 1.0), passes=3,

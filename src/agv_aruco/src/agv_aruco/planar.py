@@ -127,6 +127,17 @@ def fit_planar(kind, pts, T_base_camera, img_px, K, D, pose0, iterations, tolera
     return (float(x[0]), float(x[1]), wrap_angle(float(x[2]))), rms_px(r)
 
 
+def planar_information(kind, pts, T_base_camera, img_px, K, D, pose):
+    """J'J (3, 3) [px^2 / (m, m, rad)^2] of the reprojection residuals of ``fit_planar`` at ``pose``:
+    sigma_px^2 inv(J'J) is the covariance of (x, y, theta) for independent corner errors of sigma_px."""
+    obs = normalized_points(img_px, K, D)
+    pts = np.asarray(pts, dtype=float).reshape(-1, 3)
+    R_cb = T_base_camera[:3, :3].T
+    t_cb = -(R_cb @ T_base_camera[:3, 3])
+    _, J = _residual_and_jacobian(kind, pts, np.asarray(pose, dtype=float), R_cb, t_cb, obs, 0.5 * (K[0, 0] + K[1, 1]))
+    return J.T @ J
+
+
 def _gauss_newton_step(J, r):
     """delta = -(J'J)^-1 J' r (3,), or None when the system is singular or not finite (cv2.solve's
     LU on the 3x3 normal equations: np.linalg.solve costs twice as much on so small a system)."""

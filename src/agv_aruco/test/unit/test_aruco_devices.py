@@ -94,3 +94,48 @@ def test_heading_face_prefers_largest_unambiguous(hardware, camera, params):
     hexagon_sorted = sorted(hexagon, key=lambda f: -f.pose.area_px)
     hexagon_sorted[0].pose.ambiguous = True
     assert devices.heading_face(faces, ambiguous_heading=False) is hexagon_sorted[1]
+
+
+@pytest.mark.parametrize("dist,turn", [(2.0, 0.35), (2.8, 0.35), (2.8, 0.5)])
+def test_rigid_fit_leaves_a_flipped_start(dist, turn, hardware, camera, params):
+    """One far hexagon face turned by ``turn`` from the camera; every start the old fit had (6-DOF pose,
+    the face's IPPE branch) is the mirrored pose (heading -turn), a local minimum of the planar fit. With
+    no heading seeds the fit stays there (the flip); with ``rigid_yaw_seeds`` the true heading is found and
+    any other minimum fits clearly worse (no widening)."""
+    K, D = camera
+    rel = (dist, 0.05, turn)
+    faces = [f for f in visible_faces(rel, 0.0, 0.0, hardware, K, D, 0.0, 1) if f.face.part == "hexagon"]
+    face = max(faces, key=lambda f: f.pose.area_px)
+    T_cam_mirror = inv_T(T_base_camera(0.0, hardware)) @ T_from_pose2d((dist, 0.05, -turn))
+    T_face = T_cam_mirror @ face.face.T_part_face
+    flipped = dataclasses.replace(face, pose=dataclasses.replace(face.pose, R=T_face[:3, :3], t=T_face[:3, 3],
+                                                                 R_second=None, t_second=None))
+    old = devices.fit_rigid_planar([flipped], T_cam_mirror, 0.0, hardware, K, D, 5, 1e-3, 0, params.ambiguity_ratio)
+    assert abs(angle_diff(old.pose[2], turn)) > 0.3              # the fixture is a flip for the old starts
+    new = devices.fit_rigid_planar([flipped], T_cam_mirror, 0.0, hardware, K, D, 5, 1e-3, params.rigid_yaw_seeds,
+                                   params.ambiguity_ratio)
+    assert math.degrees(abs(angle_diff(new.pose[2], turn))) < 0.5
+    assert math.hypot(new.pose[0] - dist, new.pose[1] - 0.05) < 1e-3
+    assert new.second_heading is not None and new.rms_px < params.ambiguity_ratio * new.second_rms_px
+    est = devices.estimate_rigid(2, [flipped], 0.0, hardware, K, D, params)
+    assert math.degrees(abs(angle_diff(est.relative[2], turn))) < 0.5
+
+
+def test_rigid_ambiguous_minimum_widens_the_covariance(hardware, camera, params):
+    """A far, nearly head-on face with noisy corners: the mirrored minimum fits about as well, so the
+    covariance holds the step to it (heading variance at least the squared heading gap)."""
+    K, D = camera
+    widened = 0
+    for seed in range(8):
+        faces = [f for f in visible_faces((2.8, 0.0, 0.1), 0.0, 0.0, hardware, K, D, 0.4, seed)
+                 if f.face.part == "hexagon"]
+        faces = [max(faces, key=lambda f: f.pose.area_px)]
+        T0, _ = devices.rigid_part_pose(faces, K, D)
+        fit = devices.fit_rigid_planar(faces, T0, 0.0, hardware, K, D, 5, 1e-3, params.rigid_yaw_seeds,
+                                       params.ambiguity_ratio)
+        est = devices.estimate_rigid(2, faces, 0.0, hardware, K, D, params)
+        if fit.second_heading is not None and fit.rms_px > params.ambiguity_ratio * fit.second_rms_px:
+            widened += 1
+            gap = angle_diff(fit.second_heading, fit.pose[2])
+            assert est.covariance[2, 2] >= gap * gap
+    assert widened >= 4
