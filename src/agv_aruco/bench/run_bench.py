@@ -24,7 +24,8 @@ Corner bias: noise-free ``default`` frames; each refined corner of a device mark
 true projection, signed along the direction from the marker's centre (negative = inside the true
 outline); ``small``: marker side (sqrt area) <= 20 px. False detections: frames of the arena with
 landmarks but no other robot; any device estimate counts. Speed: one frame with 2 devices and 2
-diamonds in view, bare marker detection vs. the whole pipeline, medians.
+diamonds in view, bare marker detection vs. the whole pipeline, medians; ``pipeline_over_detect.far``:
+the same on a frame with 2 devices 2.4-2.7 m away (small markers: the pattern refinement's cost).
 
 Turning platform (``turning.py``; ``--only turning`` runs this part alone): landmark fix and device
 errors while the platform turns, with the firmware's stamped joint states against stamping on arrival
@@ -221,8 +222,16 @@ def timing_scene(renderer):
     return image, obs, theta_p
 
 
-def bench_speed(pipe, renderer, repeats):
-    image, obs, theta_p = timing_scene(renderer)
+def far_timing_scene(renderer):
+    """2 devices 2.4-2.7 m away (12-20 px markers: the pattern refinement's case), no diamond."""
+    obs, theta_p = (0.6, 1.5, 0.0), 0.0
+    robots = [(2, (3.0, 1.2, 2.8), 0.0), (3, (3.2, 1.75, -2.7), 0.3)]
+    image = renderer.render_from_pose(obs, theta_p, robots, rng=np.random.default_rng(7))
+    return image, obs, theta_p
+
+
+def bench_speed(pipe, renderer, repeats, scene=timing_scene):
+    image, obs, theta_p = scene(renderer)
     result = pipe.process(image, renderer.K, renderer.D, theta_p, obs)
     seen = (len(result.devices), len(result.landmarks))
     detect, pipeline = [], []
@@ -325,12 +334,14 @@ def main():
     detect_ms, pipeline_ms, ratio, seen = bench_speed(pipe, renderer, args.repeats)
     out = {"vision.detect_ms_median": detect_ms, "vision.pipeline_ms_median": pipeline_ms,
            "vision.pipeline_over_detect": ratio}
+    _, _, out["vision.pipeline_over_detect.far"], seen_far = bench_speed(pipe, renderer, args.repeats,
+                                                                         far_timing_scene)
     bias = bench_corner_bias(pipe, renderer, hw, rng, args.bias_frames)
     out["vision.corner_bias_px.small"] = float(np.mean(bias["small"])) if bias["small"] else float("nan")
     out["vision.corner_bias_px.large"] = float(np.mean(bias["large"])) if bias["large"] else float("nan")
     out["vision.false_detections_per_1000_frames"] = 1000.0 * bench_false_detections(pipe, renderer, rng,
                                                                                      args.empty_frames)
-    worst, needed, info = {}, {}, {"timing_scene_devices_landmarks": seen,
+    worst, needed, info = {}, {}, {"timing_scene_devices_landmarks": seen, "far_timing_scene_devices": seen_far,
                        "corner_markers": {k: len(v) // 4 for k, v in bias.items()}}
     for condition in args.conditions.split(","):
         cond_renderer, cond_hw, post = make_condition(condition, hw, scenario)

@@ -68,170 +68,239 @@ def _edges(bits_bytes, n):
     return out
 
 
-@functools.lru_cache(maxsize=256)
-def _coarse_points(bits_bytes, n):
-    """Marker coords (P, 2) of the coarse score's samples (4 per module, a ring 0.2 module outside)
-    and the pattern there, mean-free (P,)."""
-    bits = np.frombuffer(bits_bytes, dtype=np.int8).reshape(n, n)
+@functools.lru_cache(maxsize=8)
+def _coarse_points(n):
+    """Marker coords (P, 2) of the coarse score's samples: 4 per module, then a ring 0.2 module outside."""
     sub = np.array([[-0.25, -0.25], [0.25, -0.25], [0.25, 0.25], [-0.25, 0.25]])
     jj, ii = np.mgrid[0:n, 0:n]
     centres = np.column_stack([ii.ravel() + 0.5, jj.ravel() + 0.5])
     pts = (centres[:, None, :] + sub[None, :, :]).reshape(-1, 2)
-    val = np.repeat(bits.ravel().astype(float), 4)
     t = np.arange(n) + 0.5
     ring = np.vstack([np.column_stack([t, np.full(n, -0.2)]), np.column_stack([t, np.full(n, n + 0.2)]),
                       np.column_stack([np.full(n, -0.2), t]), np.column_stack([np.full(n, n + 0.2), t])])
     pts = np.vstack([pts, ring])
-    val = np.concatenate([val, np.ones(len(ring))])
-    val = val - val.mean()
     pts.setflags(write=False)
+    return pts
+
+
+@functools.lru_cache(maxsize=256)
+def _coarse_values(bits_bytes, n):
+    """The pattern at ``_coarse_points(n)`` (white 1, the ring white), mean-free (P,)."""
+    bits = np.frombuffer(bits_bytes, dtype=np.int8).reshape(n, n)
+    val = np.concatenate([np.repeat(bits.ravel().astype(float), 4), np.ones(4 * n)])
+    val = val - val.mean()
     val.setflags(write=False)
-    return pts, val
+    return val
 
 
 def _apply(H, m):
-    """Points (N, 2) mapped by the homography H (element-wise: BLAS calls on such small products cost
-    more than the arithmetic, milliseconds with a busy thread pool)."""
-    u, v = m[:, 0], m[:, 1]
-    w = H[2, 0] * u + H[2, 1] * v + H[2, 2]
-    return np.column_stack([(H[0, 0] * u + H[0, 1] * v + H[0, 2]) / w, (H[1, 0] * u + H[1, 1] * v + H[1, 2]) / w])
+    """Points (..., N, 2) mapped by homographies H (..., 3, 3) (element-wise: BLAS calls on such small
+    products cost more than the arithmetic, milliseconds with a busy thread pool)."""
+    H = H[..., None, :, :]
+    u, v = m[..., 0], m[..., 1]
+    w = H[..., 2, 0] * u + H[..., 2, 1] * v + H[..., 2, 2]
+    return np.stack([(H[..., 0, 0] * u + H[..., 0, 1] * v + H[..., 0, 2]) / w,
+                     (H[..., 1, 0] * u + H[..., 1, 1] * v + H[..., 1, 2]) / w], axis=-1)
 
 
-def _mul3(a, b):
-    """3x3 matrix product on Python floats (see ``_apply``)."""
-    a, b = a.tolist(), b.tolist()
-    return np.array([[sum(a[i][k] * b[k][j] for k in range(3)) for j in range(3)] for i in range(3)])
-
-
-def _inv3(a):
-    """3x3 inverse by the adjugate (see ``_apply``); raises ZeroDivisionError when singular."""
-    (p, q, r), (s, t, u), (v, w, x) = a.tolist()
-    cof = [[t * x - u * w, r * w - q * x, q * u - r * t], [u * v - s * x, p * x - r * v, r * s - p * u],
-           [s * w - t * v, q * v - p * w, p * t - q * s]]
-    det = p * cof[0][0] + q * cof[1][0] + r * cof[2][0]
-    return np.array(cof) / det
+def _matmul3(a, b):
+    """Stacked 3x3 products (..., 3, 3) without BLAS."""
+    return (a[..., :, :, None] * b[..., None, :, :]).sum(axis=-2)
 
 
 def _sample(gray, px):
-    """Bilinear samples of ``gray`` at points (N, 2) px (float64)."""
-    px = np.asarray(px, dtype=np.float32).reshape(-1, 1, 2)
-    return cv2.remap(gray, px, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE).reshape(-1).astype(float)
+    """Bilinear samples of ``gray`` at points (..., 2) px, float64 of shape (...)."""
+    shape = px.shape[:-1]
+    flat = np.asarray(px, dtype=np.float32).reshape(-1, 1, 2)
+    return cv2.remap(gray, flat, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE).reshape(shape).astype(float)
 
 
-def _homography(corners, n):
+def _homographies(corners, n):
+    """Homographies (M, 3, 3) from marker coords (modules) to the corners (M, 4, 2); NaN where degenerate."""
     src = (MARKER_CORNERS * n).astype(np.float32)
-    return cv2.getPerspectiveTransform(src, np.asarray(corners, dtype=np.float32)).astype(float)
+    out = np.full((len(corners), 3, 3), np.nan)
+    for i, c in enumerate(corners):
+        if np.isfinite(c).all():
+            try:
+                out[i] = cv2.getPerspectiveTransform(src, np.asarray(c, dtype=np.float32))
+            except cv2.error:
+                pass
+    return out
 
 
-def coarse_sides(gray, H, bits_bytes, n, offsets, rounds=2):
-    """Outward shifts (left, top, right, bottom) in modules of the marker's sides under ``H`` that
-    maximise the correlation of the image with the pattern (module docstring, step 1): each round
-    scores every offset of every side with the other sides kept (one batch), then moves each side to
-    its best; returns the shifted outline's corners (4, 2) px."""
-    pts, val = _coarse_points(bits_bytes, n)
-    o = np.zeros(4)
+def coarse_sides(gray, H, val, n, offsets, rounds=1):
+    """Outward shifts (left, top, right, bottom) in modules of the markers' sides under ``H`` (M, 3, 3)
+    that maximise the correlation of the image with each pattern ``val`` (M, P) at ``_coarse_points``
+    (module docstring, step 1): each round scores every offset of every side with the other sides
+    kept, then moves each side to its best. Returns the shifted outlines' corners (M, 4, 2) px."""
+    pts = _coarse_points(n)
+    M, k = len(H), len(offsets)
     offsets = np.asarray(offsets, dtype=float)
-    k = len(offsets)
+    o = np.zeros((M, 4))
+    step = np.zeros((4 * k, 4))
+    for side in range(4):
+        step[side * k:(side + 1) * k, side] = offsets
     for _ in range(rounds):
-        cand = np.repeat(o[None, :], 4 * k, axis=0)
-        for side in range(4):
-            cand[side * k:(side + 1) * k, side] += offsets
-        su = (n + cand[:, 0] + cand[:, 2]) / n
-        sv = (n + cand[:, 1] + cand[:, 3]) / n
-        mu = su[:, None] * pts[None, :, 0] - cand[:, 0:1]
-        mv = sv[:, None] * pts[None, :, 1] - cand[:, 1:2]
-        s = _sample(gray, _apply(H, np.column_stack([mu.ravel(), mv.ravel()]))).reshape(4 * k, -1)
-        s -= s.mean(axis=1, keepdims=True)
-        score = ((s * val).sum(axis=1) / np.maximum(np.sqrt((s * s).sum(axis=1)), 1e-9)).reshape(4, k)
-        o = o + offsets[np.argmax(score, axis=1)]
-    outline = np.array([[-o[0], -o[1]], [n + o[2], -o[1]], [n + o[2], n + o[3]], [-o[0], n + o[3]]])
+        cand = o[:, None, :] + step[None, :, :]                                   # (M, 4k, 4)
+        su = (n + cand[..., 0] + cand[..., 2]) / n
+        sv = (n + cand[..., 1] + cand[..., 3]) / n
+        mm = np.stack([su[..., None] * pts[:, 0] - cand[..., 0:1], sv[..., None] * pts[:, 1] - cand[..., 1:2]],
+                      axis=-1)                                                     # (M, 4k, P, 2)
+        s = _sample(gray, _apply(H[:, None], mm))                                 # (M, 4k, P)
+        s -= s.mean(axis=-1, keepdims=True)
+        score = (s * val[:, None, :]).sum(axis=-1) / np.maximum(np.sqrt((s * s).sum(axis=-1)), 1e-9)
+        o = o + offsets[np.argmax(score.reshape(M, 4, k), axis=-1)]
+    outline = np.stack([np.stack([-o[:, 0], -o[:, 1]], -1), np.stack([n + o[:, 2], -o[:, 1]], -1),
+                        np.stack([n + o[:, 2], n + o[:, 3]], -1), np.stack([-o[:, 0], n + o[:, 3]], -1)], axis=1)
     return _apply(H, outline)
 
 
-def fine_fit(gray, H, bits_bytes, n, passes, samples, span, outlier_modules=0.25):
-    """``passes`` linear updates of ``H`` on the crossings of every pattern edge (module docstring,
-    step 2). Returns the new H, or None when the fit is degenerate (too few edges, no contrast)."""
-    m, axis, pol = _edges(bits_bytes, n)
-    if len(m) < 12:
-        return None
+def fine_fit(gray, H, m, axis, pol, mask, n, passes, samples, span, outlier_modules=0.25, min_edges=12):
+    """``passes`` linear updates of the homographies H (M, 3, 3) on the crossings of every pattern edge
+    (module docstring, step 2); edges (M, E) padded, ``mask`` marks the real ones. Returns (H, ok (M,))."""
+    M, E = mask.shape
     s = np.linspace(-span, span, samples)
-    normal = np.zeros((len(m), 2))
-    normal[axis == 0, 0] = 1.0
-    normal[axis == 1, 1] = 1.0
-    centred = n / 2.0
-    T = np.array([[1.0, 0.0, -centred], [0.0, 1.0, -centred], [0.0, 0.0, 1.0]])
-    T_inv = np.array([[1.0, 0.0, centred], [0.0, 1.0, centred], [0.0, 0.0, 1.0]])
-    index = np.arange(len(m))
-    for _ in range(passes):
-        ends = _apply(H, np.vstack([m - 0.5 * normal, m + 0.5 * normal]))
-        px_per_module = np.sqrt(((ends[len(m):] - ends[:len(m)]) ** 2).sum(axis=1))
-        grid = (m[None, :, :] + s[:, None, None] * normal[None, :, :]).reshape(-1, 2)
-        prof = _sample(gray, _apply(H, grid)).reshape(len(s), len(m))
-        lo_raw, hi_raw = prof.min(axis=0), prof.max(axis=0)
-        if float(np.median(hi_raw) - np.median(lo_raw)) <= 1.0:
-            return None
-        mid = 0.5 * (np.median(lo_raw) + np.median(hi_raw))
-        flipped = prof * pol[None, :]                    # dark to bright along +s
-        level = pol * mid
-        above = flipped >= level[None, :]
-        first = np.clip(np.argmax(above, axis=0), 1, len(s) - 1)
-        p0, p1 = flipped[first - 1, index], flipped[first, index]
-        frac = np.clip((level - p0) / np.where(p1 != p0, p1 - p0, 1.0), 0.0, 1.0)
-        crossing = s[first - 1] + (s[1] - s[0]) * frac                 # modules along the normal
-        # only profiles that cross the level from below inside their span (not all bright or all dark)
-        valid = (p0 < level) & (p1 >= level)
-        if int(valid.sum()) < 12:
-            return None
-        A, crossing = _design(m[valid], axis[valid], pol[valid], px_per_module[valid], crossing[valid], centred)
-        ok, x = cv2.solve(A, crossing.reshape(-1, 1), flags=cv2.DECOMP_SVD)
-        if ok:          # one refit without the crossings the fit does not explain (another edge's)
-            keep = np.abs((A * x.reshape(1, -1)).sum(axis=1) - crossing) <= outlier_modules
-            if int(keep.sum()) >= 12 and not keep.all():
-                ok, x = cv2.solve(A[keep], crossing[keep].reshape(-1, 1), flags=cv2.DECOMP_SVD)
-        x = x.ravel()
-        if not ok or not np.isfinite(x).all():
-            return None
-        G_inv = np.array([[1.0 - x[0], -x[1], -x[2]], [-x[3], 1.0 - x[4], -x[5]], [-x[6], -x[7], 1.0]])
-        H = _mul3(_mul3(_mul3(H, T_inv), _inv3(G_inv)), T)
-    return H
-
-
-def _design(m, axis, pol, px_per_module, crossing, centred):
-    """Linear system (E, 9) of ``fine_fit``'s update for edge samples at marker coords ``m`` whose
-    crossings lie ``crossing`` modules along their normals; returns (A, crossing)."""
+    normal = np.stack([(axis == 0).astype(float), (axis == 1).astype(float)], axis=-1)      # (M, E, 2)
+    c = n / 2.0
+    T = np.array([[1.0, 0.0, -c], [0.0, 1.0, -c], [0.0, 0.0, 1.0]])
+    T_inv = np.array([[1.0, 0.0, c], [0.0, 1.0, c], [0.0, 0.0, 1.0]])
+    ok = np.ones(M, dtype=bool)
     iu = axis == 0
-    iv = ~iu
-    u = m[:, 0] + np.where(iu, crossing, 0.0) - centred
-    v = m[:, 1] + np.where(iu, 0.0, crossing) - centred
-    A = np.zeros((len(m), 9))
-    # the corrected homography H' = H T^-1 G T; to first order the crossing's coordinate along its
-    # normal under G^-1 = I - D is  x_axis - (D row) . [u, v, 1] + x_axis (d6 u + d7 v)
-    A[iu, 0], A[iu, 1], A[iu, 2] = u[iu], v[iu], 1.0
-    A[iu, 6], A[iu, 7] = -u[iu] * u[iu], -u[iu] * v[iu]
-    A[iv, 3], A[iv, 4], A[iv, 5] = u[iv], v[iv], 1.0
-    A[iv, 6], A[iv, 7] = -v[iv] * u[iv], -v[iv] * v[iv]
-    A[:, 8] = pol / px_per_module                          # erosion e px towards the dark side
-    return A, crossing
+    for _ in range(passes):
+        ends = _apply(H, np.concatenate([m - 0.5 * normal, m + 0.5 * normal], axis=1))
+        px_per_module = np.sqrt(((ends[:, E:] - ends[:, :E]) ** 2).sum(axis=-1))          # (M, E)
+        grid = m[:, None] + s[None, :, None, None] * normal[:, None]                      # (M, S, E, 2)
+        prof = _sample(gray, _apply(H, grid.reshape(M, -1, 2))).reshape(M, samples, E)
+        lo_med, hi_med = _masked_median(prof.min(axis=1), mask), _masked_median(prof.max(axis=1), mask)
+        ok &= (hi_med - lo_med) > 1.0
+        level = pol * (0.5 * (lo_med + hi_med))[:, None]                                  # (M, E)
+        flipped = prof * pol[:, None, :]                                                  # dark to bright along +s
+        first = np.clip(np.argmax(flipped >= level[:, None, :], axis=1), 1, samples - 1)  # (M, E)
+        p0 = np.take_along_axis(flipped, (first - 1)[:, None, :], axis=1)[:, 0]
+        p1 = np.take_along_axis(flipped, first[:, None, :], axis=1)[:, 0]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            frac = np.clip((level - p0) / np.where(p1 != p0, p1 - p0, 1.0), 0.0, 1.0)
+            valid = mask & (p0 < level) & (p1 >= level)                                   # crossing inside the span
+        crossing = s[first - 1] + (s[1] - s[0]) * frac                                     # modules along the normal
+        u = m[..., 0] + np.where(iu, crossing, 0.0) - c
+        v = m[..., 1] + np.where(iu, 0.0, crossing) - c
+        A = np.zeros((M, E, 9))
+        # the corrected homography H' = H T^-1 G T; to first order the crossing's coordinate along its normal
+        # under G^-1 = I - D is  x_axis - (D row) . [u, v, 1] + x_axis (d6 u + d7 v)
+        A[..., 0], A[..., 1], A[..., 2] = np.where(iu, u, 0.0), np.where(iu, v, 0.0), iu
+        A[..., 3], A[..., 4], A[..., 5] = np.where(iu, 0.0, u), np.where(iu, 0.0, v), ~iu
+        x_axis = np.where(iu, u, v)
+        A[..., 6], A[..., 7] = -x_axis * u, -x_axis * v
+        A[..., 8] = pol / np.maximum(px_per_module, 1e-9)           # erosion e px towards the dark side
+        A = np.where(np.isfinite(A), A, 0.0)
+        crossing = np.where(np.isfinite(crossing), crossing, 0.0)
+        x = _weighted_solve(A, crossing, valid)
+        resid = np.abs((A * x[:, None, :]).sum(axis=-1) - crossing)
+        keep = valid & (resid <= outlier_modules)                  # one refit without another edge's crossings
+        refit = keep.sum(axis=1) >= min_edges
+        x = np.where(refit[:, None], _weighted_solve(A, crossing, np.where(refit[:, None], keep, valid)), x)
+        ok &= (valid.sum(axis=1) >= min_edges) & np.isfinite(x).all(axis=1)
+        x = np.where(ok[:, None], x, 0.0)
+        G_inv = np.empty((M, 3, 3))
+        G_inv[:, 0] = np.stack([1.0 - x[:, 0], -x[:, 1], -x[:, 2]], -1)
+        G_inv[:, 1] = np.stack([-x[:, 3], 1.0 - x[:, 4], -x[:, 5]], -1)
+        G_inv[:, 2] = np.stack([-x[:, 6], -x[:, 7], np.ones(M)], -1)
+        G = _inv3(G_inv)
+        H = _matmul3(_matmul3(_matmul3(H, T_inv), G), T)
+    return H, ok & np.isfinite(H).all(axis=(1, 2))
 
 
-def refine_pattern(gray, corners, bits, offsets=(-1.0, -0.75, -0.5, -0.25, 0.0, 0.25, 0.5, 0.75, 1.0), passes=3,
-                   samples=9, span=0.5, max_move_modules=1.0):
-    """Corners (4, 2) px of one marker refined on its known ``bits`` pattern (module docstring), started
-    from ``corners`` (OpenCV's: the edge lines of refine.py can skew a small marker's quad by a module,
-    which the coarse step's parallel side shifts do not undo); None when the fit fails or its corners
-    end more than ``max_move_modules`` from the coarse step's outline (the fine fit did not converge)."""
-    corners = np.asarray(corners, dtype=float).reshape(4, 2)
-    n = int(bits.shape[0])
-    key = np.ascontiguousarray(bits, dtype=np.int8).tobytes()
+def _masked_median(values, mask):
+    """Median per row (M,) of ``values`` (M, E) over the entries where ``mask`` (NaN for none)."""
+    counts = mask.sum(axis=1)
+    ordered = np.sort(np.where(mask, values, np.inf), axis=1)
+    lo = np.take_along_axis(ordered, np.maximum((counts - 1) // 2, 0)[:, None], axis=1)[:, 0]
+    hi = np.take_along_axis(ordered, np.maximum(counts // 2, 0)[:, None], axis=1)[:, 0]
+    return np.where(counts > 0, 0.5 * (lo + hi), np.nan)
+
+
+def _inv3(a):
+    """Stacked 3x3 inverses (..., 3, 3) by the adjugate (np.linalg.inv costs milliseconds here with a busy
+    thread pool); NaN where singular."""
+    cof = np.empty_like(a)
+    for i in range(3):
+        for j in range(3):
+            r = [k for k in range(3) if k != j]
+            c = [k for k in range(3) if k != i]
+            minor = a[..., r[0], c[0]] * a[..., r[1], c[1]] - a[..., r[0], c[1]] * a[..., r[1], c[0]]
+            cof[..., i, j] = minor if (i + j) % 2 == 0 else -minor
+    det = (a[..., 0, :] * cof[..., :, 0]).sum(axis=-1)
+    with np.errstate(all="ignore"):
+        return cof / np.where(det != 0.0, det, np.nan)[..., None, None]
+
+
+def _weighted_solve(A, b, w):
+    """Least squares per marker over the rows where ``w``: (M, 9), NaN where singular."""
+    Aw = A * w[..., None]
+    AtA = (Aw[..., :, None] * A[..., None, :]).sum(axis=1) + 1e-9 * np.eye(A.shape[-1])
+    Atb = (Aw * b[..., None]).sum(axis=1)
+    x = np.full(Atb.shape, np.nan)
     try:
-        outline = coarse_sides(gray, _homography(corners, n), key, n, tuple(offsets))
-        H = fine_fit(gray, _homography(outline, n), key, n, passes, samples, span)
-    except (cv2.error, ZeroDivisionError):
-        return None
-    if H is None:
-        return None
-    new = _apply(H, MARKER_CORNERS * n)
-    module = np.sqrt(((outline - outline[[1, 2, 3, 0]]) ** 2).sum(axis=1)).mean() / n
-    if not np.isfinite(new).all() or np.abs(new - outline).max() > max_move_modules * module:
-        return None
-    return new
+        return np.linalg.solve(AtA, Atb[..., None])[..., 0]
+    except np.linalg.LinAlgError:          # one singular system: solve them one by one
+        for i in range(len(A)):
+            try:
+                x[i] = np.linalg.solve(AtA[i], Atb[i])
+            except np.linalg.LinAlgError:
+                pass
+        return x
+
+
+def _stacked_edges(bits_list, n):
+    """Edges of several markers, padded: (m (M, E, 2), axis (M, E), pol (M, E), mask (M, E))."""
+    edges = [_edges(np.ascontiguousarray(b, dtype=np.int8).tobytes(), n) for b in bits_list]
+    E = max(len(e[0]) for e in edges)
+    M = len(edges)
+    m, axis, pol, mask = np.zeros((M, E, 2)), np.zeros((M, E), int), np.ones((M, E)), np.zeros((M, E), bool)
+    for i, (mi, ai, pi) in enumerate(edges):
+        m[i, :len(mi)], axis[i, :len(mi)], pol[i, :len(mi)], mask[i, :len(mi)] = mi, ai, pi, True
+    return m, axis, pol, mask
+
+
+COARSE_OFFSETS = (-1.0, -0.75, -0.5, -0.25, 0.0, 0.25, 0.5, 0.75, 1.0)
+
+
+def refine_patterns(gray, corners, bits_list, offsets=COARSE_OFFSETS, passes=2, samples=9, span=0.5,
+                    max_move_modules=1.0):
+    """Corners of markers (M, 4, 2) px refined on their known patterns ``bits_list`` (module docstring),
+    all in one batch, started from ``corners`` (OpenCV's: the edge lines of refine.py can skew a small
+    marker's quad by a module, which the coarse step's parallel side shifts do not undo). Returns
+    (corners (M, 4, 2), ok (M,)); a marker whose fit failed or ended more than ``max_move_modules``
+    from its coarse outline (not converged) keeps its input corners and ok False."""
+    corners = np.asarray(corners, dtype=float).reshape(-1, 4, 2)
+    M = len(corners)
+    if M == 0:
+        return corners, np.zeros(0, dtype=bool)
+    n = int(bits_list[0].shape[0])
+    val = np.stack([_coarse_values(np.ascontiguousarray(b, dtype=np.int8).tobytes(), n) for b in bits_list])
+    H0 = _homographies(corners, n)
+    good = np.isfinite(H0).all(axis=(1, 2))
+    out, ok = corners.copy(), np.zeros(M, dtype=bool)
+    if not good.any():
+        return out, ok
+    idx = np.flatnonzero(good)
+    outline = coarse_sides(gray, H0[idx], val[idx], n, tuple(offsets))
+    m, axis, pol, mask = _stacked_edges([bits_list[i] for i in idx], n)
+    H1 = _homographies(outline, n)
+    fine_ok = np.isfinite(H1).all(axis=(1, 2))
+    H1 = np.where(fine_ok[:, None, None], H1, np.eye(3))
+    H, fitted = fine_fit(gray, H1, m, axis, pol, mask, n, passes, samples, span)
+    new = _apply(H, np.broadcast_to(MARKER_CORNERS * n, (len(idx), 4, 2)))
+    module = np.sqrt(((outline - outline[:, [1, 2, 3, 0]]) ** 2).sum(axis=-1)).mean(axis=1) / n
+    with np.errstate(invalid="ignore"):
+        converged = fine_ok & fitted & np.isfinite(new).all(axis=(1, 2)) & (
+            np.abs(new - outline).max(axis=(1, 2)) <= max_move_modules * module)
+    out[idx[converged]] = new[converged]
+    ok[idx[converged]] = True
+    return out, ok
+
+
+def refine_pattern(gray, corners, bits, **kwargs):
+    """``refine_patterns`` of one marker: its corners (4, 2), or None when the fit failed."""
+    out, ok = refine_patterns(gray, np.asarray(corners, dtype=float).reshape(1, 4, 2), [bits], **kwargs)
+    return out[0] if ok[0] else None

@@ -20,7 +20,7 @@ from agv_common.transforms import compose2d
 from agv_aruco.devices import estimate_paper, estimate_rigid, observe_face
 from agv_aruco.landmarks import AMBIGUOUS, diamond_marker_corners_local, estimate_landmark
 from agv_aruco.markers import all_finite, marker_pose, shoelace_areas
-from agv_aruco.pattern import marker_bits, refine_pattern
+from agv_aruco.pattern import marker_bits, refine_patterns
 from agv_aruco.refine import refine_array
 
 # Numerical failures of one detection (degenerate or NaN corners reaching OpenCV / numpy): that
@@ -166,17 +166,23 @@ class VisionPipeline:
                                det.edge_refine_min_contrast_gray, det.edge_refine_profile)
         finite = np.isfinite(refined).all(axis=(1, 2)).tolist()   # refine_pass keeps a failed marker's corners
         small = det.pattern_refine_max_side_px ** 2
-        for (rid, i), raw, c, ok in zip(keys, corners, refined, finite):
-            marker_id = device_markers[rid][i][0]
-            if small > 0.0 and shoelace_areas(raw[None])[0] <= small:
-                # small device markers: the model fit on their bit pattern, from OpenCV's corners
-                fitted = refine_pattern(gray, raw, marker_bits(self.params.dictionary, marker_id, self.modules))
-                if fitted is not None:
-                    c, ok = fitted, True
-                else:
-                    self.counters["pattern_refine_failed"] += 1
+        fit = {}
+        if small > 0.0 and keys:
+            raw = np.asarray(corners[:len(keys)], dtype=float)
+            with np.errstate(invalid="ignore"):
+                chosen = np.flatnonzero(shoelace_areas(raw) <= small)
+            if len(chosen):
+                # small device markers: the model fit on their bit patterns, from OpenCV's corners
+                bits = [marker_bits(self.params.dictionary, device_markers[keys[j][0]][keys[j][1]][0], self.modules)
+                        for j in chosen]
+                fitted, fitted_ok = refine_patterns(gray, raw[chosen], bits)
+                self.counters["pattern_refine_failed"] += int((~fitted_ok).sum())
+                fit = {int(j): c for j, c, good in zip(chosen, fitted, fitted_ok) if good}
+        for j, ((rid, i), c, ok) in enumerate(zip(keys, refined, finite)):
+            if j in fit:
+                c, ok = fit[j], True
             if ok:
-                device_markers[rid][i] = (marker_id, c)
+                device_markers[rid][i] = (device_markers[rid][i][0], c)
         for m, c, ok in zip(ids, refined[len(keys):], finite[len(keys):]):
             if ok:
                 landmark_markers[m] = c
