@@ -108,11 +108,19 @@ def _matmul3(a, b):
     return (a[..., :, :, None] * b[..., None, :, :]).sum(axis=-2)
 
 
+SAMPLE_ROW = 1024     # cv2.remap wants maps below 32767 rows and columns: points go in rows of this many
+
+
 def _sample(gray, px):
     """Bilinear samples of ``gray`` at points (..., 2) px, float64 of shape (...)."""
     shape = px.shape[:-1]
-    flat = np.asarray(px, dtype=np.float32).reshape(-1, 1, 2)
-    return cv2.remap(gray, flat, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE).reshape(shape).astype(float)
+    flat = np.asarray(px, dtype=np.float32).reshape(-1, 2)
+    count = len(flat)
+    rows = -(-count // SAMPLE_ROW)
+    grid = np.zeros((rows * SAMPLE_ROW, 2), dtype=np.float32)
+    grid[:count] = flat
+    out = cv2.remap(gray, grid.reshape(rows, SAMPLE_ROW, 2), None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+    return out.reshape(-1)[:count].reshape(shape).astype(float)
 
 
 def _homographies(corners, n):

@@ -175,7 +175,10 @@ class VisionPipeline:
                 # small device markers: the model fit on their bit patterns, from OpenCV's corners
                 bits = [marker_bits(self.params.dictionary, device_markers[keys[j][0]][keys[j][1]][0], self.modules)
                         for j in chosen]
-                fitted, fitted_ok = refine_patterns(gray, raw[chosen], bits)
+                try:
+                    fitted, fitted_ok = refine_patterns(gray, raw[chosen], bits)
+                except NUMERICAL_ERRORS:       # keep the edge-line corners of this frame's markers
+                    fitted, fitted_ok = raw[chosen], np.zeros(len(chosen), dtype=bool)
                 self.counters["pattern_refine_failed"] += int((~fitted_ok).sum())
                 fit = {int(j): c for j, c, good in zip(chosen, fitted, fitted_ok) if good}
         for j, ((rid, i), c, ok) in enumerate(zip(keys, refined, finite)):

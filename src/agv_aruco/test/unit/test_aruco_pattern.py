@@ -96,3 +96,22 @@ def test_recovers_a_drawn_marker(shift, surround, bound):
     fitted = refine_pattern(image, start, bits)
     assert fitted is not None
     assert np.abs(fitted - truth).max() < bound
+
+
+def test_many_markers_in_one_batch():
+    """A frame's worth of small markers in one call (the samples exceed one cv2.remap map's 32767 rows):
+    the same corners as one by one."""
+    from agv_aruco.pattern import refine_patterns
+    rng = np.random.default_rng(3)
+    image = rng.integers(0, 255, (120, 160)).astype(np.uint8)
+    image = cv2.GaussianBlur(image, (0, 0), 1.0)
+    corners = np.array([[[x, y], [x + 14.0, y], [x + 14.0, y + 14.0], [x, y + 14.0]]
+                        for x in (10.0, 40.0, 70.0, 100.0) for y in (10.0, 50.0, 90.0)])
+    bits = [marker_bits("DICT_5X5_1000", 11 + i, 7) for i in range(len(corners))]
+    batch, ok = refine_patterns(image, corners, bits)
+    assert batch.shape == corners.shape and np.isfinite(batch).all()
+    for i in range(len(corners)):
+        one = refine_pattern(image, corners[i], bits[i])
+        assert (one is None) == (not ok[i])
+        if one is not None:
+            assert np.allclose(one, batch[i], atol=1e-6)
