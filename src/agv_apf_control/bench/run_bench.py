@@ -1,6 +1,6 @@
 """Safety, accuracy and speed of agv_apf_control in the closed-loop kinematic paper experiment.
 
-    python3 src/agv_apf_control/bench/run_bench.py --out FILE.json [--seeds 10]
+    python3 src/agv_apf_control/bench/run_bench.py --out FILE.json [--seeds 10] [--candidates vortex_yield]
 
 Robots 1 and 2 of paper_experiment.yaml drive the unicycle (Eq. 53) under this controller at
 20 Hz, with the static robots 3, 4 and each other as APF obstacles (agv_apf_control.simulation).
@@ -116,12 +116,13 @@ def random_figures(params, seed, cases):
     return successes / cases, worst, wall, ratios, kinds, failed
 
 
-def random_benchmark(control, hardware, seed, cases, compare_cases):
+def random_benchmark(control, hardware, seed, cases, compare_cases, candidates=None):
+    """``candidates``: names of CANDIDATES to run (None: all); the default avoidance always runs."""
     default = control["avoidance"]
     figures = {}
     for name, overrides in CANDIDATES.items():
         n = cases if name in (default, "paper") else compare_cases
-        if n <= 0:
+        if n <= 0 or (candidates is not None and name not in candidates and name != default):
             continue
         rate, worst, wall, ratios, kinds, failed = random_figures(
             params_from_dict(dict(control, **overrides), hardware), seed, n)
@@ -138,8 +139,9 @@ def random_benchmark(control, hardware, seed, cases, compare_cases):
                     "control.random.min_wall_distance_m": figures[mine + "min_wall_distance_m"],
                     "control.random.median_time_ratio": figures[mine + "median_time_ratio"],
                     "control.random.p90_time_ratio": figures[mine + "p90_time_ratio"],
-                    "control.random.paper_success_rate": figures["control.random.paper.success_rate"],
                     "control.random.cases": cases})
+    if "control.random.paper.success_rate" in figures:
+        figures["control.random.paper_success_rate"] = figures["control.random.paper.success_rate"]
     return figures
 
 
@@ -162,7 +164,14 @@ def main():
     parser.add_argument("--seed", type=int, default=1, help="random benchmark seed")
     parser.add_argument("--cases", type=int, default=300, help="random cases of the default and the paper field")
     parser.add_argument("--compare-cases", type=int, default=60, help="random cases of the other candidates")
+    parser.add_argument("--candidates", default=None,
+                        help="comma-separated candidates of the random benchmark to run (default: all of %s; "
+                             "the default avoidance always runs)" % ", ".join(CANDIDATES))
     args = parser.parse_args()
+    candidates = None if args.candidates is None else set(args.candidates.split(","))
+    unknown = sorted((candidates or set()) - set(CANDIDATES))
+    if unknown:
+        parser.error("unknown candidates %s (known: %s)" % (", ".join(unknown), ", ".join(CANDIDATES)))
     paths = config.default_paths()
     scenario, hardware = config.load_scenario(paths["scenario"]), config.load_robot(paths["robot"])
     with open(os.path.join(HERE, "..", "config", "control.yaml")) as stream:
@@ -184,7 +193,7 @@ def main():
         "control.linkcut_nogrowth_pair_min_distance_min_m": cd0, "control.linkcut_nogrowth_final_pos_err_max_m": ce0,
         "control.step_us_median": step_time_us(scenario, params),
     }
-    figures.update(random_benchmark(control, hardware, args.seed, args.cases, args.compare_cases))
+    figures.update(random_benchmark(control, hardware, args.seed, args.cases, args.compare_cases, candidates))
     with open(args.out, "w") as stream:
         json.dump(figures, stream, indent=1, sort_keys=True)
     print(json.dumps(figures, indent=1, sort_keys=True))
