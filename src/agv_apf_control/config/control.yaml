@@ -75,7 +75,7 @@ goal_release_m: 0.3      # every avoidance but paper, once the virtual robot has
                          # clear, else the field's equilibrium sits beside it; the approach limit keeps r), m
 posture_gamma: 0.5       # ... and the ended leader's pose is reached with posture_law (Aicardi et al. 1995: it
                          # corrects a lateral error, Eq. 61 with v_d = 0 cannot): gain on the distance e, 1/s
-                         # (v = gamma e cos(alpha): e decays at least as fast as exp(-gamma t cos^2(alpha)); at
+                         # (v = gamma e cos(alpha), de/dt = -gamma e cos^2(alpha); at
                          # k1 = 0.25 a robot 0.3 m past its goal needed > 7 s to come within 5 cm)
 posture_k_alpha: 0.5     # ... its gain on alpha, 1/s
 posture_h: 1.0           # ... posture_law's weight of theta (approach along the goal heading), dimensionless

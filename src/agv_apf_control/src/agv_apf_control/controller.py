@@ -11,9 +11,12 @@ back, until R is clear. ``yield`` runs the virtual robot on its own clock, slowe
 is behind it. ``vortex_yield`` and ``stall_yield`` combine them. Every mode but ``paper`` also:
 keeps the APF from pushing the robot into a wall of the arena; gives Eq. 61's lateral term at
 least ``lateral_speed_floor_m_s``; once the leader has ended, releases the APF near the goal and
-reaches the end pose with ``tracking.posture_law``. In every mode ``approach_limited`` (unless its
-rate is 0) keeps the approach speed to each obstacle and wall below a rate times the clearance.
-Each robot decides alone, with no communication.
+reaches the end pose with ``tracking.posture_law``; steers with the field about an uncertain
+robot's nominal r (``Obstacle.for_field``) and bounds the approach by its grown r; keeps a robot
+forgotten inside R in the approach limit (``_update_vanished``); ``*_yield`` lets a leader that
+yielded catch up (``yield_rate``). In every mode ``approach_limited`` (unless its rate is 0) keeps
+the approach speed to each obstacle and wall below a rate times the clearance. Each robot decides
+alone, with no communication.
 """
 import math
 from dataclasses import dataclass
