@@ -99,7 +99,7 @@ covariance:
     heading_gain: 3.08
     position_floor_m: 0.0001  # added to every position sigma (0.00058 when the gains above were the model)
     heading_floor_rad: 0.003  # added to the heading sigma (0.0308 when the gains above were the model)
-    inflation: 1.45           # as device_paper.inflation: the bench (seed 1, 2026-12-22) measured 1.43 (noise 7 grey at
+    inflation: 1.45           # as device_paper.inflation: the bench (seed 1, BENCHMARKS "vision") measured 1.43 (noise 7 grey at
                               # 2.5-3 m) for the information model; 2.1 with the gains and the edge-line corners
     information_gain: 1.0     # > 0: with the planar fit, cov = (inflation gain sigma_px)^2 inv(J'J) + floors^2 (J: the
                               # fit's Jacobian at its solution, px per m, m, rad) + g g' towards an equally good other

@@ -10,11 +10,10 @@ Here the marker's decoded id gives its whole 7 x 7 module pattern (dictionary bi
 so every module boundary with different colours on its two sides is an edge at a known place of
 the marker plane (u = k or v = k, in modules). The fit, per marker:
 
-1. coarse: the four sides are moved outwards/inwards in quarter modules (left/right and top/bottom
-   pairs, two rounds) to maximise the correlation of the image at 4 points per module (and a ring
-   just outside, in the quiet zone) with the known pattern: recovers sides that the edge lines put
-   a module off;
-2. fine (``passes`` times): one profile across the middle of every edge segment, its half-way
+1. coarse: the four sides are moved outwards/inwards in quarter modules (up to one module, each side
+   scored with the others kept) to maximise the correlation of the image at 4 points per module
+   (and a ring just outside, in the quiet zone) with the known pattern, from OpenCV's corners;
+2. fine (``passes`` times, 2): one profile across the middle of every edge segment, its half-way
    crossing at one grey level for the whole marker (the medians of the profiles' darkest and
    brightest samples), and a linear least-squares update of the homography (8 parameters) that
    puts every crossing on its model line, plus one "erosion" parameter in px that shifts every
