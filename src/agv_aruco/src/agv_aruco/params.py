@@ -1,7 +1,11 @@
-"""Parameters of agv_aruco (``config/aruco.yaml``) as a validated dataclass, no ROS.
+"""Parameters of agv_aruco (``config/aruco.yaml``) as their schema, no ROS.
 
-``params_from_dict`` takes the node's private parameters (or the parsed YAML) and raises
-``ParamError`` naming the key when a value is missing or out of range.
+Each key is declared with its unit and range in the dataclasses below (agv_common.schema); a key
+declared without a default is required (config/aruco.yaml supplies it: one sigma-model class serves
+three sections with different values), the few optional ones carry their default.
+``params_from_dict`` takes the node's private parameters (or the parsed YAML) and raises ``ParamError``
+(agv_common's) naming the key on an unknown (with the nearest declared name), missing or invalid value;
+only the checks relating two values are written here.
 """
 import math
 import os
@@ -11,71 +15,92 @@ from typing import Tuple
 import yaml
 
 from agv_common import schema
+from agv_common.schema import choice, flag, integer, names, ranged, text
 
 METHODS = ("paper", "rigid")
+INF = math.inf
 
 
 ParamError = schema.ParamError     # agv_common's one error class (a bad parameter; the message names the key)
 
 
+def _pos(unit, doc, **kw):
+    return ranged(unit, 0.0, INF, doc, min_open=True, **kw)
+
+
+def _nonneg(unit, doc, **kw):
+    return ranged(unit, 0.0, INF, doc, **kw)
+
+
 @dataclass(frozen=True)
 class DetectorParams:
-    corner_refine_win_size_px: int
-    corner_refine_max_iterations: int
-    corner_refine_min_accuracy_px: float
-    min_marker_perimeter_rate: float
-    edge_refine_passes: int
-    edge_refine_side_fraction: tuple
-    edge_refine_points_per_side: int
-    edge_refine_min_contrast_gray: float
-    edge_refine_profile: tuple          # (start modules, end modules, samples)
-    pattern_refine_max_side_px: float = 0.0   # device markers up to this side: agv_aruco.pattern (0: off)
+    corner_refine_win_size_px: int = integer("px", 1, 50, "half window of the sub-pixel corner refinement")
+    corner_refine_max_iterations: int = integer("1", 1, 1000, "iterations of the sub-pixel refinement")
+    corner_refine_min_accuracy_px: float = _pos("px", "the refinement stops when a corner moves less")
+    min_marker_perimeter_rate: float = ranged("1", 0.0, 4.0, "smallest marker perimeter / the image's larger side",
+                                              min_open=True)
+    edge_refine_passes: int = integer("1", 0, 10, "passes of agv_aruco.refine (border edge lines); 0: OpenCV's")
+    edge_refine_side_fraction: Tuple[float, float] = ranged("1", 0.0, 1.0, "part of each side sampled (start < end)",
+                                                            components=("start", "end"))
+    edge_refine_points_per_side: int = integer("1", 3, 100, "intensity profiles across each side per pass")
+    edge_refine_min_contrast_gray: float = _nonneg("gray", "a profile with less max - min is not used")
+    edge_refine_profile_modules: Tuple[float, float] = ranged(
+        "modules", -10.0, 10.0, "profile across a side, from inside (< 0) to outside (> 0) the side line",
+        components=("start", "end"))
+    edge_refine_profile_samples: int = integer("1", 3, 101, "samples per profile")
+    pattern_refine_max_side_px: float = _nonneg("px", "device markers up to this side: agv_aruco.pattern (0: off)")
+
+    @property
+    def edge_refine_profile(self):
+        """(start modules, end modules, samples) of each intensity profile (agv_aruco.refine)."""
+        return self.edge_refine_profile_modules + (self.edge_refine_profile_samples,)
 
 
 @dataclass(frozen=True)
 class LandmarkParams:
-    use_marker_corners: bool
-    inner_corner_win_px: int
-    inner_corner_iterations: int
-    inner_corner_eps_px: float
-    duplicate_solution_rad: float
-    planar_refine: bool
-    max_ambiguous_heading_gap_rad: float
+    use_marker_corners: bool = flag("solvePnP also on the diamond's 16 marker corners")
+    inner_corner_win_px: int = integer("px", 0, 50, "cornerSubPix half window on the inner corners (0: prediction)")
+    inner_corner_iterations: int = integer("1", 1, 1000, "cornerSubPix iterations")
+    inner_corner_eps_px: float = _pos("px", "cornerSubPix stops when a corner moves less")
+    duplicate_solution_rad: float = _pos("rad", "pose candidates closer than this are one")
+    planar_refine: bool = flag("refine (x, y, theta) with the camera's known height and tilt")
+    max_ambiguous_heading_gap_rad: float = _pos("rad", "ambiguous branches further apart: the diamond is dropped")
 
 
 @dataclass(frozen=True)
 class SigmaModel:
     """sigma = gain * distance * s + floor (position), gain * s + floor (heading); SPEC Secs. 4, 6."""
-    depth_gain: float
-    lateral_gain: float
-    heading_gain: float
-    position_floor_m: float
-    heading_floor_rad: float
-    inflation: float = 1.0      # every sigma of the model x this (measured on unseen conditions, README)
-    information_gain: float = 0.0   # > 0 (rigid planar fit only): cov = (gain sigma_px)^2 inv(J'J) instead
-    information_floor_px: float = 0.0   # sigma_px = max(RMS, this) of the information model
+    depth_gain: float = _nonneg("1", "position sigma along the camera ray per distance x s")
+    lateral_gain: float = _nonneg("1", "position sigma across the ray per distance x s")
+    heading_gain: float = _nonneg("rad", "heading sigma per s")
+    position_floor_m: float = _pos("m", "added to every position sigma")
+    heading_floor_rad: float = _pos("rad", "added to the heading sigma")
+    inflation: float = ranged("1", 1.0, 100.0, "every sigma of the model x this (measured on unseen conditions)")
+    information_gain: float = _nonneg("1", "> 0 (rigid planar fit only): cov = (gain sigma_px)^2 inv(J'J) instead",
+                                      default=0.0)
+    information_floor_px: float = _nonneg("px", "sigma_px = max(RMS, this) of the information model", default=0.0)
 
 
 @dataclass(frozen=True)
 class CovarianceParams:
-    pixel_noise_floor_px: float
+    pixel_noise_floor_px: float = _pos("px", "floor of sigma_px")
     device_paper: SigmaModel
     device_rigid: SigmaModel
     landmark: SigmaModel
-    max_sigma_m: float
-    max_sigma_rad: float
+    max_sigma_m: float = _pos("m", "cap of a position sigma")
+    max_sigma_rad: float = _pos("rad", "cap of a heading sigma")
 
 
 @dataclass(frozen=True)
 class TimingParams:
-    angle_history_s: float
-    angle_max_gap_s: float
-    odom_max_age_s: float
-    log_throttle_s: float
-    stats_period_s: float
-    angle_latency_s: float
-    angle_rate_window_s: float
-    angle_stamp_sigma_s: float = 0.0
+    angle_history_s: float = _pos("s", "platform/joint_states history kept to interpolate to the image stamp")
+    angle_max_gap_s: float = _pos("s", "an image further from any angle sample is skipped, counted")
+    odom_max_age_s: float = _pos("s", "older ekf/odom: the `global` fields are not filled")
+    log_throttle_s: float = _pos("s", "minimum time between two log lines of one kind")
+    stats_period_s: float = _pos("s", "period of the info line with the counters")
+    angle_latency_s: float = _nonneg("s", "time std of an unstamped angle sample (stamped on arrival)")
+    angle_rate_window_s: float = _pos("s", "the platform rate is the larger |mean rate| over this before/after")
+    angle_stamp_sigma_s: float = _nonneg("s", "time std of a stamped angle sample (rosserial's time sync)")
 
     def angle_time_sigma_s(self, unstamped):
         """Std (s) of the time of a platform angle sample: ``angle_latency_s`` for samples stamped on
@@ -85,155 +110,42 @@ class TimingParams:
 
 @dataclass(frozen=True)
 class ArucoParams:
-    dictionary: str
-    method: str
+    """config/aruco.yaml as its schema (meanings in its comments)."""
+    dictionary: str = text("OpenCV ArUco dictionary of every marker")
+    method: str = choice(METHODS, "paper: per-marker centres (Eqs. 8-18); rigid: one fit over a device's faces")
     detector: DetectorParams
-    min_marker_area_px: float
-    max_reprojection_error_px: float
-    ambiguity_ratio: float
-    sqpnp_above_rms_px: float
-    ambiguous_heading: bool
-    rigid_planar_fit: bool
-    planar_fit_iterations: int
-    planar_fit_tolerance: float
+    min_marker_area_px: float = _nonneg("px^2", "a smaller marker (Eq. 13 area) is ignored and counted")
+    max_reprojection_error_px: float = _pos("px", "a marker or diamond pose with a larger RMS error is rejected")
+    ambiguity_ratio: float = ranged("1", 0.0, 1.0, "IPPE: ambiguous when best / second error > this",
+                                    min_open=True)
+    sqpnp_above_rms_px: float = _nonneg("px", "SQPnP backs up IPPE_SQUARE above this RMS (0: always)")
+    ambiguous_heading: bool = flag("an ambiguous hexagon marker may set the heading when another face does")
+    rigid_planar_fit: bool = flag("method rigid: fit (x, y, theta) after the 6-DOF solvePnP")
+    planar_fit_iterations: int = integer("1", 1, 100, "Gauss-Newton steps of the planar fits")
+    planar_fit_tolerance: float = _pos("m, rad", "the fits stop on a smaller step")
     landmark: LandmarkParams
     covariance: CovarianceParams
     timing: TimingParams
-    opencv_threads: int = 1     # cv2.setNumThreads of aruco_node (0: OpenCV's default)
-    joint_states_publishers: Tuple[str, ...] = ()   # caller ids allowed on platform/joint_states (): any
-    rigid_yaw_seeds: int = 12   # method rigid: heading starts of the planar fit over the circle (0: none)
-    ambiguous_below_px: float = 0.0   # method paper: the heading face's other IPPE branch within this RMS: ambiguous
-
-
-def _get(d, key, where):
-    if not isinstance(d, dict) or key not in d:
-        raise ParamError("missing parameter '%s%s'" % (where, key))
-    return d[key]
-
-
-def _number(d, key, where, low=None, high=None, low_open=False):
-    value = _get(d, key, where)
-    if isinstance(value, bool):
-        raise ParamError("parameter '%s%s' must be a number, got %r" % (where, key, value))
-    try:
-        value = float(value)
-    except (TypeError, ValueError) as err:
-        raise ParamError("parameter '%s%s' must be a number, got %r" % (where, key, value)) from err
-    bad_low = low is not None and (value <= low if low_open else value < low)
-    if not math.isfinite(value) or bad_low or (high is not None and value > high):
-        raise ParamError("parameter '%s%s' = %r is out of range [%s, %s]%s" % (
-            where, key, value, low, high, " (lower bound excluded)" if low_open else ""))
-    return value
-
-
-def _positive(d, key, where):
-    return _number(d, key, where, 0.0, None, low_open=True)
-
-
-def _nonneg(d, key, where):
-    return _number(d, key, where, 0.0)
-
-
-def _flag(d, key, where):
-    value = _get(d, key, where)
-    if not isinstance(value, bool):
-        raise ParamError("parameter '%s%s' must be true or false, got %r" % (where, key, value))
-    return value
-
-
-def _fraction_range(d, key, where):
-    value = _get(d, key, where)
-    if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise ParamError("parameter '%s%s' must be [start, end], got %r" % (where, key, value))
-    lo, hi = (_number({"v": v}, "v", where + key + ".", 0.0, 1.0) for v in value)
-    if not lo < hi:
-        raise ParamError("parameter '%s%s' must have start < end, got %r" % (where, key, value))
-    return (lo, hi)
-
-
-def _profile(d, key, samples_key, where):
-    """(start, end, samples): a profile from ``start`` < 0 modules (inside the border) to ``end`` > 0
-    modules (outside), in at least 3 samples."""
-    value = _get(d, key, where)
-    if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise ParamError("parameter '%s%s' must be [start, end], got %r" % (where, key, value))
-    lo, hi = (_number({"v": v}, "v", where + key + ".", -10.0, 10.0) for v in value)
-    if not lo < 0.0 < hi:
-        raise ParamError("parameter '%s%s' must have start < 0 < end, got %r" % (where, key, value))
-    return (lo, hi, int(_number(d, samples_key, where, 3, 101)))
-
-
-def _sigma_model(d, where):
-    return SigmaModel(*(_nonneg(d, k, where) for k in ("depth_gain", "lateral_gain", "heading_gain")),
-                      _positive(d, "position_floor_m", where), _positive(d, "heading_floor_rad", where),
-                      _number(d, "inflation", where, 1.0, 100.0),
-                      _nonneg(d, "information_gain", where) if "information_gain" in d else 0.0,
-                      _nonneg(d, "information_floor_px", where) if "information_floor_px" in d else 0.0)
-
-
-def _declared_keys():
-    """The keys of config/aruco.yaml: the dataclass fields, with the edge profile as its two keys."""
-    tree = schema.key_tree(ArucoParams)
-    del tree["detector"]["edge_refine_profile"]
-    tree["detector"].update(edge_refine_profile_modules=None, edge_refine_profile_samples=None)
-    return tree
+    rigid_yaw_seeds: int = integer("1", 0, 72, "method rigid: heading starts of the planar fit (0: none)")
+    ambiguous_below_px: float = _nonneg("px", "method paper: the other IPPE branch within this RMS: ambiguous")
+    opencv_threads: int = integer("1", 0, 64, "cv2.setNumThreads of aruco_node (0: OpenCV's default)", default=1)
+    joint_states_publishers: Tuple[str, ...] = names("caller ids allowed on platform/joint_states ([]: any)",
+                                                     default=())
 
 
 def params_from_dict(d):
     """Validate the private parameters of ``aruco_node`` (the keys of config/aruco.yaml)."""
-    schema.reject_unknown(d, _declared_keys(), "~", ParamError)
-    method = _get(d, "method", "")
-    if method not in METHODS:
-        raise ParamError("parameter 'method' must be one of %s, got %r" % (METHODS, method))
-    det = _get(d, "detector", "")
-    detector = DetectorParams(int(_number(det, "corner_refine_win_size_px", "detector.", 1, 50)),
-                              int(_number(det, "corner_refine_max_iterations", "detector.", 1, 1000)),
-                              _positive(det, "corner_refine_min_accuracy_px", "detector."),
-                              _number(det, "min_marker_perimeter_rate", "detector.", 0.0, 4.0, low_open=True),
-                              int(_number(det, "edge_refine_passes", "detector.", 0, 10)),
-                              _fraction_range(det, "edge_refine_side_fraction", "detector."),
-                              int(_number(det, "edge_refine_points_per_side", "detector.", 3, 100)),
-                              _nonneg(det, "edge_refine_min_contrast_gray", "detector."),
-                              _profile(det, "edge_refine_profile_modules", "edge_refine_profile_samples", "detector."),
-                              _nonneg(det, "pattern_refine_max_side_px", "detector."))
-    lm = _get(d, "landmark", "")
-    landmark = LandmarkParams(_flag(lm, "use_marker_corners", "landmark."),
-                              int(_number(lm, "inner_corner_win_px", "landmark.", 0, 50)),
-                              int(_number(lm, "inner_corner_iterations", "landmark.", 1, 1000)),
-                              _positive(lm, "inner_corner_eps_px", "landmark."),
-                              _positive(lm, "duplicate_solution_rad", "landmark."),
-                              _flag(lm, "planar_refine", "landmark."),
-                              _positive(lm, "max_ambiguous_heading_gap_rad", "landmark."))
-    cov = _get(d, "covariance", "")
-    covariance = CovarianceParams(_positive(cov, "pixel_noise_floor_px", "covariance."),
-                                  _sigma_model(_get(cov, "device_paper", "covariance."), "covariance.device_paper."),
-                                  _sigma_model(_get(cov, "device_rigid", "covariance."), "covariance.device_rigid."),
-                                  _sigma_model(_get(cov, "landmark", "covariance."), "covariance.landmark."),
-                                  _positive(cov, "max_sigma_m", "covariance."),
-                                  _positive(cov, "max_sigma_rad", "covariance."))
-    tim = _get(d, "timing", "")
-    timing = TimingParams(*(_positive(tim, k, "timing.") for k in
-                            ("angle_history_s", "angle_max_gap_s", "odom_max_age_s", "log_throttle_s",
-                             "stats_period_s")),
-                          _nonneg(tim, "angle_latency_s", "timing."), _positive(tim, "angle_rate_window_s", "timing."),
-                          _nonneg(tim, "angle_stamp_sigma_s", "timing."))
-    dictionary = str(_get(d, "dictionary", ""))
-    return ArucoParams(dictionary, method, detector, _nonneg(d, "min_marker_area_px", ""),
-                       _positive(d, "max_reprojection_error_px", ""),
-                       _number(d, "ambiguity_ratio", "", 0.0, 1.0, low_open=True),
-                       _nonneg(d, "sqpnp_above_rms_px", ""),
-                       _flag(d, "ambiguous_heading", ""), _flag(d, "rigid_planar_fit", ""),
-                       int(_number(d, "planar_fit_iterations", "", 1, 100)), _positive(d, "planar_fit_tolerance", ""),
-                       landmark, covariance, timing,
-                       int(_number(d, "opencv_threads", "", 0, 64)) if "opencv_threads" in d else 1,
-                       _names(d.get("joint_states_publishers", []), "joint_states_publishers"),
-                       int(_number(d, "rigid_yaw_seeds", "", 0, 72)), _nonneg(d, "ambiguous_below_px", ""))
-
-
-def _names(value, key):
-    if not isinstance(value, (list, tuple)) or not all(isinstance(n, str) and n for n in value):
-        raise ParamError("parameter '%s' must be a list of node names ([] = any), got %r" % (key, value))
-    return tuple(value)
+    p = schema.read(ArucoParams, d)
+    det = p.detector
+    lo, hi = det.edge_refine_side_fraction
+    if not lo < hi:
+        raise ParamError("parameter '~detector.edge_refine_side_fraction' must have start < end, got %r"
+                         % (list(det.edge_refine_side_fraction),))
+    lo, hi = det.edge_refine_profile_modules
+    if not lo < 0.0 < hi:
+        raise ParamError("parameter '~detector.edge_refine_profile_modules' must have start < 0 < end, got %r"
+                         % (list(det.edge_refine_profile_modules),))
+    return p
 
 
 def default_params_path():

@@ -32,6 +32,12 @@ def test_defaults_load():
     (("detector", "edge_refine_side_fraction"), 0.5, "detector.edge_refine_side_fraction"),
     (("planar_fit_tolerance",), 0.0, "planar_fit_tolerance"),
     (("sqpnp_above_rms_px",), -0.1, "sqpnp_above_rms_px"),
+    (("detector", "edge_refine_profile_modules"), [0.1, 0.5], "detector.edge_refine_profile_modules"),
+    (("detector", "edge_refine_profile_modules"), [-0.5, 0.5, 1.0], "detector.edge_refine_profile_modules"),
+    (("detector", "edge_refine_profile_samples"), 2, "detector.edge_refine_profile_samples"),
+    (("planar_fit_iterations",), 2.5, "planar_fit_iterations"),
+    (("covariance", "device_rigid", "inflation"), 0.9, "covariance.device_rigid.inflation"),
+    (("dictionary",), "", "dictionary"),
 ])
 def test_bad_values_name_the_key(raw, path, value, text):
     d = copy.deepcopy(raw)
@@ -49,6 +55,16 @@ def test_missing_key(raw):
         params_from_dict(raw)
 
 
+def test_optional_keys_keep_their_defaults(raw):
+    """opencv_threads, joint_states_publishers and a sigma model's information keys may be left out."""
+    del raw["opencv_threads"], raw["joint_states_publishers"]
+    del raw["covariance"]["device_rigid"]["information_gain"], raw["covariance"]["device_rigid"]["information_floor_px"]
+    p = params_from_dict(raw)
+    assert (p.opencv_threads, p.joint_states_publishers) == (1, ())
+    assert (p.covariance.device_rigid.information_gain, p.covariance.device_rigid.information_floor_px) == (0.0, 0.0)
+    assert p.detector.edge_refine_profile == (-0.5, 0.5, 9)     # the two YAML keys as refine's one argument
+
+
 def test_typo_refused_with_suggestion(raw):
     bad = copy.deepcopy(raw)
     bad["methd"] = bad.pop("method")
@@ -58,6 +74,11 @@ def test_typo_refused_with_suggestion(raw):
     bad["detector"]["edge_refine_profile_module"] = bad["detector"].pop("edge_refine_profile_modules")
     with pytest.raises(ParamError, match=r"'~detector.edge_refine_profile_module' \(did you mean "
                                          r"'~detector.edge_refine_profile_modules'\?\)"):
+        params_from_dict(bad)
+    bad = copy.deepcopy(raw)
+    bad["covariance"]["landmark"]["inflaton"] = 2.0
+    with pytest.raises(ParamError, match=r"'~covariance.landmark.inflaton' \(did you mean "
+                                         r"'~covariance.landmark.inflation'\?\)"):
         params_from_dict(bad)
 
 
