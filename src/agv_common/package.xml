@@ -11,6 +11,7 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend version_gte="4.7">agv_ws_opencv_pip</exec_depend>   <!-- cv2.aruco ArucoDetector API; rosdep/agv_ws.yaml -->
+  <test_depend>roslaunch</test_depend>   <!-- launch_check and its test run the roslaunch command line -->
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
 </package>

@@ -1,13 +1,15 @@
 """The robot-side launch files: robot.launch resolves to the fixed node names in the robot's namespace with the right
 parameters, and its driver includes pass the documented arguments (roslaunch loader, no master)."""
 import os
-import subprocess
 import xml.etree.ElementTree as ET
 
 import pytest
 import yaml
 
 from agv_common import config
+from agv_common.launch_check import fake_package
+from agv_common.launch_check import output as _roslaunch
+from agv_common.launch_check import run as _run
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 LAUNCH = os.path.normpath(os.path.join(HERE, "..", "..", "launch"))
@@ -16,20 +18,6 @@ WS_LAUNCH = os.path.normpath(os.path.join(HERE, "..", "..", "..", "..", "launch"
 
 def _args(include):
     return {a.get("name"): a.get("value") for a in include.findall("arg")}
-
-
-def _run(*argv, package_path=None):
-    env = dict(os.environ)
-    if package_path is not None:
-        env["ROS_PACKAGE_PATH"] = package_path + os.pathsep + env.get("ROS_PACKAGE_PATH", "")
-    return subprocess.run(["roslaunch"] + list(argv), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                          universal_newlines=True, timeout=60, env=env)
-
-
-def _roslaunch(*argv, package_path=None):
-    out = _run(*argv, package_path=package_path)
-    assert out.returncode == 0, out.stdout
-    return out.stdout
 
 
 def test_real_robot_launch_has_the_fixed_node_names():
@@ -132,20 +120,9 @@ def test_a_missing_driver_package_is_named(launch_file, argv, package, apt):
     assert "not found" in out.stdout and package in out.stdout and "apt install " + apt in out.stdout
 
 
-def _fake_package(tmp_path, name, launch_text=None):
-    """A package ``name`` standing in for a driver on the returned ROS_PACKAGE_PATH entry; for realsense2_camera
-    its launch/rs_camera.launch declares the arguments of the documented interface that the workspace passes
-    (an argument it does not declare fails the include) and echoes them as parameters."""
-    pkg = tmp_path / name
-    (pkg / "launch").mkdir(parents=True)
-    (pkg / "package.xml").write_text('<?xml version="1.0"?><package format="2"><name>%s</name><version>0.0.0'
-                                     '</version><description>fake</description><maintainer email="a@b.c">t'
-                                     '</maintainer><license>BSD</license></package>' % name)
-    if launch_text is not None:
-        (pkg / "launch" / "rs_camera.launch").write_text(launch_text)
-    return str(tmp_path)
-
-
+# realsense2_camera's stand-in: its launch/rs_camera.launch declares the arguments of the documented interface that
+# the workspace passes (an argument it does not declare fails the include) and echoes them as parameters
+RS_LAUNCH = "launch/rs_camera.launch"
 RS_ARGS = ("camera", "tf_prefix", "publish_tf", "serial_no", "enable_color", "color_width", "color_height",
            "color_fps", "enable_depth", "enable_infra1", "enable_infra2", "enable_pointcloud")
 
@@ -156,7 +133,7 @@ def test_realsense_driver_arguments(tmp_path):
         "".join('<param name="seen/%s" value="$(arg %s)"/>' % (a, a) for a in RS_ARGS))
     drivers = os.path.join(LAUNCH, "drivers", "camera_realsense.launch")
     params = yaml.safe_load(_roslaunch("--dump-params", drivers, "robot_id:=3",
-                                       package_path=_fake_package(tmp_path, "realsense2_camera", fake)))
+                                       package_path=fake_package(tmp_path, "realsense2_camera", {RS_LAUNCH: fake})))
     seen = {k.split("/")[-1]: v for k, v in params.items() if "/seen/" in k}
     hw = config.load_robot(config.default_paths()["robot"])
     assert seen["camera"] == "camera" and seen["tf_prefix"] == "robot3/camera" and seen["publish_tf"] is False
@@ -168,7 +145,7 @@ def test_realsense_driver_arguments(tmp_path):
 def test_usb_cam_driver_topics_and_size(tmp_path):
     drivers = os.path.join(LAUNCH, "drivers", "camera_usb_cam.launch")
     params = yaml.safe_load(_roslaunch("--dump-params", drivers, "robot_id:=2",
-                                       package_path=_fake_package(tmp_path, "usb_cam")))
+                                       package_path=fake_package(tmp_path, "usb_cam")))
     hw = config.load_robot(config.default_paths()["robot"])
     assert (params["/usb_cam/image_width"], params["/usb_cam/image_height"], params["/usb_cam/framerate"]) == (
         hw.camera.width_px, hw.camera.height_px, hw.camera.rate_hz)

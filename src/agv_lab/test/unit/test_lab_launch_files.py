@@ -9,6 +9,9 @@ import pytest
 import yaml
 
 from agv_common import config
+from agv_common.launch_check import fake_package
+from agv_common.launch_check import output as _roslaunch
+from agv_common.launch_check import run as _run
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 LAUNCH = os.path.normpath(os.path.join(HERE, "..", "..", "launch"))
@@ -31,20 +34,6 @@ def test_rostests_of_the_experiment_use_the_generated_team():
     for name in ("short_experiment.test", "rviz_screenshot.test"):
         root = ET.parse(os.path.join(LAUNCH, "..", "test", "rostest", name)).getroot()
         assert not [i for i in root.iter("include") if i.get("file").endswith("/robot.launch")], name
-
-
-def _run(*argv, package_path=None):
-    env = dict(os.environ)
-    if package_path is not None:
-        env["ROS_PACKAGE_PATH"] = package_path + os.pathsep + env.get("ROS_PACKAGE_PATH", "")
-    return subprocess.run(["roslaunch"] + list(argv), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                          universal_newlines=True, timeout=60, env=env)
-
-
-def _roslaunch(*argv, package_path=None):
-    out = _run(*argv, package_path=package_path)
-    assert out.returncode == 0, out.stdout
-    return out.stdout
 
 
 def test_master_launch_finds_rviz_config_in_the_package():
@@ -102,23 +91,9 @@ def test_a_missing_driver_package_is_named(launch_file, argv, package, apt):
     assert "not found" in out.stdout and package in out.stdout and "apt install " + apt in out.stdout
 
 
-def _fake_package(tmp_path, name, launch_text=None):
-    """A package ``name`` standing in for a driver on the returned ROS_PACKAGE_PATH entry; for realsense2_camera
-    its launch/rs_camera.launch declares the arguments of the documented interface that the workspace passes
-    (an argument it does not declare fails the include) and echoes them as parameters."""
-    pkg = tmp_path / name
-    (pkg / "launch").mkdir(parents=True)
-    (pkg / "package.xml").write_text('<?xml version="1.0"?><package format="2"><name>%s</name><version>0.0.0'
-                                     '</version><description>fake</description><maintainer email="a@b.c">t'
-                                     '</maintainer><license>BSD</license></package>' % name)
-    if launch_text is not None:
-        (pkg / "launch" / "rs_camera.launch").write_text(launch_text)
-    return str(tmp_path)
-
-
 def test_vrpn_driver_parameters(tmp_path):
     params = yaml.safe_load(_roslaunch("--dump-params", os.path.join(LAUNCH, "drivers", "mocap_vrpn.launch"),
-                                       "server:=10.0.0.9", package_path=_fake_package(tmp_path, "vrpn_client_ros")))
+                                       "server:=10.0.0.9", package_path=fake_package(tmp_path, "vrpn_client_ros")))
     assert params["/vrpn_client_node/frame_id"] == "map" and params["/vrpn_client_node/broadcast_tf"] is False
     assert params["/vrpn_client_node/server"] == "10.0.0.9"
     assert params["/vrpn_client_node/trackers"] == ["robot1", "robot2", "robot3", "robot4"]
