@@ -1,10 +1,10 @@
 # Suite: OVERTAKING. Robot 4's leader (0.09 m/s) starts 0.8 m behind robot 2's (0.04 m/s) on the same
 # line y = 1.5 m and must pass it: the gap closes about 16 s after the start, robot 4's leader ends
-# 0.4 m beyond robot 2's end. Stresses a same-direction conflict (the APF pushes the follower back
+# 0.6 m beyond robot 2's end (at least r + 2 x 5 cm: both can reach their goals; run_experiment --check). Stresses a same-direction conflict (the APF pushes the follower back
 # along its path: it must go round), a target ahead that moves away slowly, ids 2 and 4 swapped in speed.
 # Frames: map (REP 105); lengths m, angles rad, speeds m/s (agv_common.config; run_experiment --check).
 scenario: overtaking
-duration_s: 55.0          # start delay + 40 s of the slower leader + 10 s to settle
+duration_s: 55.0          # start delay + 35 s of the slower leader + 15 s to settle
 start_time_s: 5.0
 
 arena:                    # 4 x 3 m, the paper lab
@@ -35,6 +35,6 @@ robots:
     moving: true
     initial_pose: {x: 1.4, y: 1.5, theta: 0.0}
     trajectory:
-      - {type: line, start: {x: 1.4, y: 1.5, theta: 0.0}, end: {x: 3.0, y: 1.5, theta: 0.0}, v_m_s: 0.04}
+      - {type: line, start: {x: 1.4, y: 1.5, theta: 0.0}, end: {x: 2.8, y: 1.5, theta: 0.0}, v_m_s: 0.04}
 
 static_obstacles: []

@@ -81,7 +81,8 @@ def check_file(path):
     hardware = config.load_robot(config.default_paths()["robot"])
     evaluation_d = config.load_yaml(report.default_evaluation_path())
     limits = scenario_check.CheckLimits.from_dict(config._get(evaluation_d, "scenario_check", "evaluation"))
-    problems = scenario_check.check_scenario(d, hardware, limits, set(evaluation_d["done_criteria"]))
+    problems = scenario_check.check_scenario(d, hardware, limits, set(evaluation_d["done_criteria"]),
+                                             evaluation_d["done_criteria"])
     return (None if problems else config.scenario_from_dict(d)), problems
 
 

@@ -10,6 +10,10 @@ each naming the scenario key at fault (e.g. ``robots[2].initial_pose``). Rules:
   dictionary (``landmarks.dictionary``); landmark marker ids inside it too, and distinct;
 - marker-id clash: a landmark marker id owned by a robot's device;
 - start overlap: two robots' start positions closer than two body radii plus ``start_margin_m``;
+- end overlap (with ``bounds``, the acceptance bounds of config/evaluation.yaml's done_criteria,
+  the scenario's own overrides applied): two robots' end positions (a moving robot's last leader
+  pose, a static robot's pose) closer than ``min_distance_m`` + 2 ``track_final_m``, so that no run
+  can pass both checks (one robot on its goal keeps the other off its own);
 - arena: a start pose, or any point of a leader path (the virtual robot of agv_apf_control,
   sampled every ``path_step_s``), closer than one body radius to the arena's edge or outside it;
 - landmarks: the centre on one of the arena's four edges (within ``wall_tolerance_m``) and its
@@ -57,9 +61,10 @@ class CheckLimits:
                            config._positive(d, "path_step_s", w))
 
 
-def check_scenario(d, hardware, limits, bound_keys=()):
+def check_scenario(d, hardware, limits, bound_keys=(), bounds=None):
     """Every problem of scenario dict ``d`` (an empty list: the scenario can run). bound_keys: the
-    acceptance bounds a scenario's ``done_criteria`` may override (config/evaluation.yaml's)."""
+    acceptance bounds a scenario's ``done_criteria`` may override (config/evaluation.yaml's); bounds:
+    their values (name -> number) for the end-overlap rule, or None to skip it."""
     if not isinstance(d, dict):
         return [Problem("scenario", "the file is not a YAML mapping")]
     problems = _unknown_keys(d) + _overrides(d.get("done_criteria"), bound_keys)
@@ -71,6 +76,9 @@ def check_scenario(d, hardware, limits, bound_keys=()):
     problems += _team_size(scenario, limits)
     problems += _marker_ids(scenario, hardware)
     problems += _start_overlaps(scenario, 2.0 * radius + limits.start_margin_m)
+    if bounds is not None and not any(p.key.startswith("done_criteria") for p in problems):
+        effective = dict(bounds, **(d.get("done_criteria") or {}))
+        problems += _end_overlaps(scenario, effective["min_distance_m"] + 2.0 * effective["track_final_m"])
     problems += _inside_arena(scenario, radius, limits.path_step_s)
     problems += _landmarks_on_walls(scenario, limits)
     if scenario.start_time_s < 0.0 or scenario.start_time_s >= scenario.duration_s:
@@ -166,6 +174,29 @@ def _start_overlaps(scenario, min_gap_m):
                 problems.append(Problem("robots[%d].initial_pose" % j, "robot %d starts %.3f m from robot %d, closer "
                                         "than two body radii plus the margin (%.3f m)" % (
                                             robots[j].id, d, robots[i].id, min_gap_m)))
+    return problems
+
+
+def _end_position(robot):
+    """Where ``robot`` ends: its leader's last pose (moving) or where it stands (x, y), m."""
+    if robot.moving:
+        x, y, _ = VirtualRobot(robot.trajectory).end_pose
+        return x, y
+    return robot.initial_pose[0], robot.initial_pose[1]
+
+
+def _end_overlaps(scenario, min_gap_m):
+    problems = []
+    robots = scenario.robots
+    ends = [_end_position(r) for r in robots]
+    for j in range(len(robots)):
+        for i in range(j):
+            d = math.hypot(ends[i][0] - ends[j][0], ends[i][1] - ends[j][1])
+            if d < min_gap_m and (robots[i].moving or robots[j].moving):
+                key = "robots[%d].trajectory" % (j if robots[j].moving else i)
+                problems.append(Problem(key, "robots %d and %d end %.3f m apart, closer than min_distance_m + 2 "
+                                        "track_final_m (%.3f m): one of them cannot reach its goal and keep the "
+                                        "distance" % (robots[i].id, robots[j].id, d, min_gap_m)))
     return problems
 
 

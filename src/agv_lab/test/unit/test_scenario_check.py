@@ -34,8 +34,11 @@ def limits():
     return scenario_check.CheckLimits.from_dict(d)
 
 
+BOUNDS = config.load_yaml(report.default_evaluation_path())["done_criteria"]
+
+
 def problems_of(d, hardware, limits):
-    return scenario_check.check_scenario(d, hardware, limits)
+    return scenario_check.check_scenario(d, hardware, limits, set(BOUNDS), BOUNDS)
 
 
 def assert_rejected(d, hardware, limits, key, text=""):
@@ -111,6 +114,23 @@ def test_robots_overlapping_at_the_start(base, hardware, limits):
     x, y = d["robots"][0]["initial_pose"]["x"], d["robots"][0]["initial_pose"]["y"]
     d["robots"][3]["initial_pose"].update(x=x + 0.9 * gap, y=y)
     assert_rejected(d, hardware, limits, "robots[3].initial_pose", "closer than two body radii")
+
+
+def test_robots_ending_too_close_to_keep_apart(base, hardware, limits):
+    """Robots 2 and 4 of the first overtaking scenario ended 0.40 m apart (r = 0.45 m): whichever
+    arrived second could not get within 5 cm of its goal without entering r."""
+    from agv_apf_control.virtual_robot import VirtualRobot
+    d = copy.deepcopy(base)
+    scenario = config.scenario_from_dict(d)
+    index = next(i for i, r in enumerate(scenario.robots) if r.moving)
+    static = next(i for i, r in enumerate(scenario.robots) if not r.moving)
+    x, y, _ = VirtualRobot(scenario.robots[index].trajectory).end_pose
+    gap = BOUNDS["min_distance_m"] + 2.0 * BOUNDS["track_final_m"]
+    d["robots"][static]["initial_pose"].update(x=x + (-0.9 if x > 2.0 else 0.9) * gap, y=y)
+    assert_rejected(d, hardware, limits, "robots[%d].trajectory" % index, "cannot reach its goal")
+    d["done_criteria"] = {"track_final_m": 0.0}          # its own bound, with a reason in a real file
+    d["robots"][static]["initial_pose"].update(x=x + (-1.0 if x > 2.0 else 1.0) * 0.95 * gap, y=y)
+    assert not [p for p in problems_of(d, hardware, limits) if "cannot reach" in p.text]
 
 
 def test_start_pose_outside_the_arena(base, hardware, limits):
