@@ -258,15 +258,19 @@ def sector_scores(bb, params, limits_rad):
 
 def sectors_due(bb, params, limits_rad):
     """The sectors to sweep (sector -> score, m): score >= ``risk_yield_m`` and either above the highest
-    remembered robot's score or never swept. A sector never swept may hold a robot right here, and one
-    sweep costs a slew and ``search.dwell_s``; without this, a robot tracked nearby from the start (its
-    score stays high: it can reach this one within the horizon) kept the camera off the rest, and a
-    static robot on the path was first seen at 0.5 m (crossing_45_static)."""
+    remembered robot's score, or never swept with this robot's own plan driving towards it within the
+    horizon (its score above ``risk_reach_m`` - contact, agv_bt.risk.unseen_sector_scores). Such a sector
+    may hold a robot right on the path, and one sweep costs a slew and ``search.dwell_s``; without this,
+    a robot tracked nearby from the start (its score stays high: it can reach this one within the
+    horizon) kept the camera off the rest, and a static robot on the path was first seen at 0.5 m
+    (crossing_45_static). Sectors beside or behind the plan, and all of a static robot's, wait their
+    turn by score (their first sweeps would only delay the tracking)."""
     robots = remembered_scores(bb, params)
     robot_best = max(robots.values()) if robots else -math.inf
     coverage = bb.get(inputs.COVERAGE)
+    ahead = params.risk_reach_m - coverage.params.contact_m + 1e-9      # score of an unswept sector, own motion 0
     return {k: v for k, v in sector_scores(bb, params, limits_rad).items()
-            if v >= params.risk_yield_m and (v > robot_best or coverage.swept_s[k] is None)}
+            if v >= params.risk_yield_m and (v > robot_best or (coverage.swept_s[k] is None and v > ahead))}
 
 
 class UnseenSectorAtRisk(py_trees.behaviour.Behaviour):

@@ -168,8 +168,8 @@ def test_landmark_phase_yields_to_a_robot_at_risk():
 def test_the_search_sweeps_the_sectors_ahead_before_a_tracked_robot_nearby():
     """crossing_45_static: robot 2 started 0.92 m from moving robot 1, which it tracked, and a static
     robot stood unseen on its path 1.5 m ahead. The tracked robot outranked every sector for 20 s,
-    so the static robot was first seen at 0.5 m. A sector never swept is due whatever the robots'
-    scores (behaviours.sectors_due), so the search sweeps them first."""
+    so the static robot was first seen at 0.5 m. A sector never swept that this robot drives towards
+    is due whatever the robots' scores (behaviours.sectors_due), so the search sweeps them first."""
     tree = tree_with("risk")
     tree.inputs.set_pose_sigma(0.05)
     actives = []
@@ -179,6 +179,22 @@ def test_the_search_sweeps_the_sectors_ahead_before_a_tracked_robot_nearby():
         actives.append(servo_tick(tree, t)[1])
     after = [a for a in actives if a != b.LOOK_LANDMARKS]
     assert after and after[0] == b.LOOK_UNSEEN
+
+
+def test_a_static_robot_tracks_its_neighbour_before_any_first_sweep():
+    """A static robot drives into nothing: no first-sweep priority, its sectors wait their turn by score."""
+    params = BtParams(target_policy="risk", search=SearchParams(enabled=True))
+    tree = PerceptionTree(params, LANDMARKS, HW, robot_id=4, static_ids=[4])
+    tree.inputs.set_pose(*OWN)
+    tree.inputs.set_platform_angle(0.0)
+    tree.inputs.set_pose_sigma(0.05)
+    actives = []
+    for k in range(120):
+        t = 0.1 * k
+        sight(tree, 2, (0.35 + 0.05 * t, -0.85 + 0.05 * t), t)
+        actives.append(servo_tick(tree, t)[1])
+    after = [a for a in actives if a != b.LOOK_LANDMARKS]
+    assert after and after[0] == b.LOOK_CLOSEST_ROBOT
 
 
 def test_target_policy_is_validated():
