@@ -24,7 +24,7 @@ detector:
                                     # 0 = OpenCV's corners only (biased ~5 % small on 12 px markers)
   edge_refine_profile_modules: [-0.5, 0.5]  # each intensity profile across a side runs from 0.5 module inside
                                     # (black border) to 0.5 module outside (quiet zone) of the current side line.
-                                    # 1 pass of [-0.5, 1.0] (13 samples) is faster and more accurate (README "Speed")
+                                    # 1 pass of [-0.5, 1.0] (13 samples) is faster and more accurate (BENCHMARKS "vision")
                                     # but leaves the paper heading's covariance over-confident: not the default
   edge_refine_profile_samples: 9    # samples per profile (1/8 module apart)
   edge_refine_side_fraction: [0.2, 0.8]   # part of each side (from corner i to i+1) sampled for its edge line
