@@ -14,7 +14,7 @@ from agv_common.angles import angle_diff
 from agv_bt import inputs
 from agv_bt.aiming import aim_angle, candidate_aims, landmark_aim, point_in_base
 from agv_bt.pid import PlatformPid, clamp
-from agv_bt.risk import risk_scores, unseen_sector_scores
+from agv_bt.risk import risk_scores, unseen_sector_scores, unswept_score_at_rest_m
 
 LOOK_LANDMARKS = "Look towards Landmarks"
 LOOK_CLOSEST_ROBOT = "Look towards Closest Robot"
@@ -259,7 +259,7 @@ def sector_scores(bb, params, limits_rad):
 def sectors_due(bb, params, limits_rad):
     """The sectors to sweep (sector -> score, m): score >= ``risk_yield_m`` and either above the highest
     remembered robot's score, or never swept with this robot's own plan driving towards it within the
-    horizon (its score above ``risk_reach_m`` - contact, agv_bt.risk.unseen_sector_scores). Such a sector
+    horizon (its score above agv_bt.risk.unswept_score_at_rest_m). Such a sector
     may hold a robot right on the path, and one sweep costs a slew and ``search.dwell_s``; without this,
     a robot tracked nearby from the start (its score stays high: it can reach this one within the
     horizon) kept the camera off the rest, and a static robot on the path was first seen at 0.5 m
@@ -268,7 +268,7 @@ def sectors_due(bb, params, limits_rad):
     robots = remembered_scores(bb, params)
     robot_best = max(robots.values()) if robots else -math.inf
     coverage = bb.get(inputs.COVERAGE)
-    ahead = params.risk_reach_m - coverage.params.contact_m + 1e-9      # score of an unswept sector, own motion 0
+    ahead = unswept_score_at_rest_m(params.risk, coverage) + 1e-9      # float noise of the own motion 0
     return {k: v for k, v in sector_scores(bb, params, limits_rad).items()
             if v >= params.risk_yield_m and (v > robot_best or (coverage.swept_s[k] is None and v > ahead))}
 

@@ -119,3 +119,9 @@ def unseen_sector_scores(pose, own_motion, coverage, now_s, params, limits_rad) 
                         for tau, (dx, dy) in moves)
         scores[k] = params.reach_m - clearance
     return scores
+
+
+def unswept_score_at_rest_m(params, coverage):
+    """score_k of a sector never swept (c_k = contact) while this robot's own motion is 0: a higher score
+    means its plan drives towards the sector within the horizon (``unseen_sector_scores``), m."""
+    return params.reach_m - coverage.params.contact_m
