@@ -7,22 +7,14 @@ import rospy
 import rostest
 from nav_msgs.msg import Odometry
 
-from agv_common.transforms import quaternion_from_yaw
+from control_fixture import odometry, wait_for   # this directory
+
 from agv_msgs.msg import ControlState, DeviceDetection, DeviceDetectionArray
 
 PERIOD_S = 0.02
+VARIANCE = 1e-4                              # x, y, yaw variances: 1 cm, 1 cm, 0.01 rad
 
 
-def odometry(x, y, yaw):
-    msg = Odometry()
-    msg.header.stamp = rospy.Time.now()
-    msg.header.frame_id = "map"
-    msg.pose.pose.position.x, msg.pose.pose.position.y = x, y
-    o = msg.pose.pose.orientation
-    o.x, o.y, o.z, o.w = quaternion_from_yaw(yaw)
-    for k in (0, 7, 35):                     # x, y, yaw variances: 1 cm, 1 cm, 0.01 rad
-        msg.pose.covariance[k] = 1e-4
-    return msg
 
 
 class NetworkObstacleTest(unittest.TestCase):
@@ -37,20 +29,12 @@ class NetworkObstacleTest(unittest.TestCase):
         rospy.Timer(rospy.Duration(PERIOD_S), self.tick)
 
     def tick(self, _event):
-        self.own.publish(odometry(3.5, 1.9, 3.14159))            # robot 2 at its start pose
+        self.own.publish(odometry(3.5, 1.9, 3.14159, VARIANCE))   # robot 2 at its start pose
         if self.robot1_on:
-            self.robot1.publish(odometry(2.7, 2.1, 3.14159))    # moving robot 1, 0.82 m away
-
-    def wait_for(self, condition, timeout_s):
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
-            if self.states and condition(self.states[-1]):
-                return True
-            time.sleep(0.05)
-        return False
+            self.robot1.publish(odometry(2.7, 2.1, 3.14159, VARIANCE))   # moving robot 1, 0.82 m away
 
     def test_network_obstacles(self):
-        self.assertTrue(self.wait_for(lambda s: list(s.active_obstacles) == [1], 10.0),
+        self.assertTrue(wait_for(lambda: self.states and list(self.states[-1].active_obstacles) == [1], 10.0),
                         "robot 1 from /robot1/ekf/odom never became an obstacle")
         state = self.states[-1]
         self.assertLess(state.apf_x, 0.0)                        # robot 1 lies towards -x, +y
@@ -67,7 +51,7 @@ class NetworkObstacleTest(unittest.TestCase):
         # robot 1 falls silent: forgotten after obstacle_memory_s = 1 s (a static robot would be kept)
         self.robot1_on = False
         silent = time.monotonic()
-        self.assertTrue(self.wait_for(lambda s: list(s.active_obstacles) == [], 3.0))
+        self.assertTrue(wait_for(lambda: self.states and list(self.states[-1].active_obstacles) == [], 3.0))
         self.assertGreater(time.monotonic() - silent, 0.8)
 
 

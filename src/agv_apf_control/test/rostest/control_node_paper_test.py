@@ -11,7 +11,7 @@ import rostest
 from nav_msgs.msg import Odometry
 
 from agv_msgs.msg import ControlState, DeviceDetection, DeviceDetectionArray
-from control_node_network_test import odometry   # the sibling test's fixture (same directory)
+from control_fixture import odometry, wait_for   # this directory
 
 PERIOD_S = 0.02
 NODE = "/robot2/control"
@@ -33,17 +33,9 @@ class PaperModeTest(unittest.TestCase):
         rospy.Timer(rospy.Duration(PERIOD_S), self.tick)
 
     def tick(self, _event):
-        self.own.publish(odometry(3.5, 1.9, 3.14159))            # robot 2 at its start pose
+        self.own.publish(odometry(3.5, 1.9, 3.14159, 1e-4))       # robot 2 at its start pose
         for pub in self.network:                                 # every other robot claims to be 0.6 m ahead
-            pub.publish(odometry(2.9, 1.9, 0.0))
-
-    def wait_for(self, condition, timeout_s):
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
-            if condition():
-                return True
-            time.sleep(0.05)
-        return False
+            pub.publish(odometry(2.9, 1.9, 0.0, 1e-4))
 
     def node_subscriptions(self):
         """Topics the node subscribes, from the master's system state and from the node's bus info."""
@@ -57,7 +49,7 @@ class PaperModeTest(unittest.TestCase):
         return at_master, inbound
 
     def test_no_network_pose_reaches_the_controller(self):
-        self.assertTrue(self.wait_for(lambda: len(self.states) > 20, 20.0), "no control/state")
+        self.assertTrue(wait_for(lambda: len(self.states) > 20, 20.0), "no control/state")
         time.sleep(1.0)                                          # publishers known, connections settled
         at_master, inbound = self.node_subscriptions()
         self.assertIn("/robot2/ekf/odom", at_master)
@@ -78,7 +70,7 @@ class PaperModeTest(unittest.TestCase):
         d.covariance[0] = d.covariance[4] = 0.02 ** 2
         msg.detections.append(d)
         self.devices.publish(msg)
-        self.assertTrue(self.wait_for(lambda: list(self.states[-1].active_obstacles) == [1], 3.0))
+        self.assertTrue(wait_for(lambda: list(self.states[-1].active_obstacles) == [1], 3.0))
         fresh = self.states[-1].apf_x
         self.assertLess(fresh, 0.0)                              # robot 1 lies towards -x: the gradient points at it
         time.sleep(2.0)                                          # unseen for 2 s: its r and R have grown

@@ -10,7 +10,6 @@ limits, and control/state carries both E_x and v.
 """
 import math
 import threading
-import time
 import unittest
 
 import rospy
@@ -20,8 +19,9 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Time as TimeMsg
 
-from agv_common.transforms import quaternion_from_yaw, yaw_from_quaternion
+from agv_common.transforms import yaw_from_quaternion
 from agv_msgs.msg import ControlState
+from control_fixture import odometry, wait_for   # this directory
 
 BEHIND_M = 0.015        # the robot's distance behind the ended virtual robot (< posture_hold_m), m
 ODOM_PERIOD_S = 0.02
@@ -53,28 +53,15 @@ class ControlReconfigureTest(unittest.TestCase):
         if cls.pose is None:
             return
         x, y, theta = cls.pose
-        msg = Odometry()
-        msg.header.stamp = rospy.Time.now()
-        msg.header.frame_id = "map"
-        msg.pose.pose.position.x, msg.pose.pose.position.y = x, y
-        o = msg.pose.pose.orientation
-        o.x, o.y, o.z, o.w = quaternion_from_yaw(theta)
+        msg = odometry(x, y, theta)
         cls.odom_pub.publish(msg)
-
-    def wait_for(self, condition, timeout_s):
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline and not rospy.is_shutdown():
-            if condition():
-                return True
-            time.sleep(0.05)
-        return False
 
     def states_after(self, t, n=10):
         """``n`` control/state messages stamped after ``t`` (rospy.Time), waiting up to 10 s."""
         def fresh():
             with self.lock:
                 return [s for s in self.states if s.header.stamp > t]
-        self.assertTrue(self.wait_for(lambda: len(fresh()) >= n, 10.0), "no control/state after the change")
+        self.assertTrue(wait_for(lambda: len(fresh()) >= n, 10.0), "no control/state after the change")
         return fresh()[:n]
 
     def assert_law(self, k1, states):
@@ -86,7 +73,7 @@ class ControlReconfigureTest(unittest.TestCase):
     def test_live_gain_change_and_refusal(self):
         self.start_pub.publish(TimeMsg(rospy.Time.now() - rospy.Duration(10000.0)))
         t0 = rospy.Time.now()
-        self.assertTrue(self.wait_for(lambda: any(m.header.stamp > t0 for m in self.virtual), 15.0),
+        self.assertTrue(wait_for(lambda: any(m.header.stamp > t0 for m in self.virtual), 15.0),
                         "no virtual_robot/pose")
         end = self.virtual[-1].pose
         heading = yaw_from_quaternion(end.orientation.x, end.orientation.y, end.orientation.z, end.orientation.w)

@@ -13,7 +13,7 @@ from nav_msgs.msg import Odometry
 from std_msgs.msg import Time as TimeMsg
 
 from agv_apf_control.virtual_robot import unicycle_motion
-from agv_common.transforms import quaternion_from_yaw
+from control_fixture import odometry, wait_for   # this directory
 from agv_msgs.msg import ControlState, DeviceDetection, DeviceDetectionArray
 
 ODOM_PERIOD_S = 0.02
@@ -49,30 +49,15 @@ class ControlNodeTest(unittest.TestCase):
             x, y, theta = cls.pose
         if cls.mode == "silent":
             return
-        msg = Odometry()
-        msg.header.stamp = rospy.Time.now()
-        msg.header.frame_id = "map"
-        msg.pose.pose.position.x = math.nan if cls.mode == "nan" else x
-        msg.pose.pose.position.y = y
-        q = quaternion_from_yaw(theta)
-        o = msg.pose.pose.orientation
-        o.x, o.y, o.z, o.w = q
+        msg = odometry(math.nan if cls.mode == "nan" else x, y, theta)
         cls.odom_pub.publish(msg)
-
-    def wait_for(self, condition, timeout_s):
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline and not rospy.is_shutdown():
-            if condition():
-                return True
-            time.sleep(0.05)
-        return False
 
     def last_cmd_after(self, t):
         return [c for c in self.cmds if c[0] > t]
 
     def test_whole_sequence(self):
         # before the start signal: zero commands, virtual robot waiting at its start pose
-        self.assertTrue(self.wait_for(lambda: len(self.states) > 10, 10.0), "no control/state")
+        self.assertTrue(wait_for(lambda: len(self.states) > 10, 10.0), "no control/state")
         self.assertTrue(all(c[1] == 0.0 and c[2] == 0.0 for c in self.cmds))
         self.assertAlmostEqual(self.virtual[-1].pose.position.x, 0.5, places=6)
 
@@ -100,7 +85,7 @@ class ControlNodeTest(unittest.TestCase):
             d.global_.x, d.global_.y = gx, gy
             msg.detections.append(d)
         self.devices_pub.publish(msg)
-        self.assertTrue(self.wait_for(lambda: list(self.states[-1].active_obstacles) == [4], 2.0))
+        self.assertTrue(wait_for(lambda: list(self.states[-1].active_obstacles) == [4], 2.0))
         self.assertGreater(self.states[-1].apf_x, 0.0)            # robot 4 ahead-right: the gradient points at it
         self.assertLess(self.states[-1].apf_y, 0.0)
         self.assertTrue(math.isfinite(self.states[-1].v))
@@ -116,7 +101,7 @@ class ControlNodeTest(unittest.TestCase):
         d.global_.x, d.global_.y = x + 0.1, y
         phantom.detections.append(d)
         self.devices_pub.publish(phantom)
-        self.assertFalse(self.wait_for(lambda: 2 in list(self.states[-1].active_obstacles), 1.0),
+        self.assertFalse(wait_for(lambda: 2 in list(self.states[-1].active_obstacles), 1.0),
                          "a detection stamped 1e5 s ahead became an obstacle")
 
         # NaN estimate -> zero velocity at the next control period
@@ -127,7 +112,7 @@ class ControlNodeTest(unittest.TestCase):
         self.assertTrue(late and all(c[1] == 0.0 and c[2] == 0.0 for c in late))
         type(self).mode = "good"
         t_ok = rospy.get_time()
-        self.assertTrue(self.wait_for(lambda: any(c[1] != 0.0 for c in self.last_cmd_after(t_ok)), 2.0))
+        self.assertTrue(wait_for(lambda: any(c[1] != 0.0 for c in self.last_cmd_after(t_ok)), 2.0))
 
         # silent EKF -> zero once ekf/odom is older than odom_timeout_s (0.5 s)
         type(self).mode = "silent"
@@ -140,7 +125,7 @@ class ControlNodeTest(unittest.TestCase):
         # when the start signal comes again
         type(self).mode = "good"
         t_ok = rospy.get_time()
-        self.assertTrue(self.wait_for(lambda: any(c[1] != 0.0 for c in self.last_cmd_after(t_ok)), 2.0))
+        self.assertTrue(wait_for(lambda: any(c[1] != 0.0 for c in self.last_cmd_after(t_ok)), 2.0))
         stop_pub = rospy.Publisher("/experiment/stop", TimeMsg, queue_size=1, latch=True)
         stop_pub.publish(TimeMsg(rospy.Time.now()))
         t_stop = rospy.get_time()
