@@ -3,7 +3,6 @@
 pose), one late landmark fix 3 cm to the left, one with an unknown id, and the implausible input of
 issue 20 (a reading stamped 0.5 s ahead, set_pose 1000 km away, set_pose with a zero quaternion), which
 must be refused and counted; asserts ekf/odom, TF, diagnostics."""
-import math
 import threading
 import unittest
 
@@ -11,12 +10,12 @@ import rospy
 import rostest
 import tf2_ros
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import Pose2D, PoseWithCovarianceStamped
+from geometry_msgs.msg import PoseWithCovarianceStamped
 from nav_msgs.msg import Odometry
 
-from agv_common.config import robot_from_dict, scenario_from_dict
 from agv_common.transforms import yaw_from_quaternion
-from agv_msgs.msg import LandmarkObservation, LandmarkObservationArray, WheelTicks
+from agv_msgs.msg import LandmarkObservationArray, WheelTicks
+from ekf_fixture import fix_msg, start_pose, straight_ticks, wait_connected   # this directory
 
 RATE_HZ, SECONDS, SPEED = 50.0, 2.0, 0.1
 
@@ -32,17 +31,9 @@ class EkfNodeIO(unittest.TestCase):
         self.set_pose = rospy.Publisher("set_pose", PoseWithCovarianceStamped, queue_size=10)
         self.buffer = tf2_ros.Buffer()
         self.listener = tf2_ros.TransformListener(self.buffer)
-        drive = robot_from_dict(rospy.get_param("robot")).drive
-        self.start = scenario_from_dict(rospy.get_param("/scenario")).robot(1).initial_pose
-        self.step = int(round(SPEED / RATE_HZ / (2 * math.pi * drive.wheel_radius_m) * drive.ticks_per_revolution))
-        self.step_m = self.step * 2 * math.pi * drive.wheel_radius_m / drive.ticks_per_revolution
-        deadline = rospy.Time.now() + rospy.Duration(30.0)   # 10 s was not enough at load average 60
-        # both directions connected before the first reading: on a loaded machine the odom link can
-        # come up after the first few readings, which would lose their odom messages
-        while (self.ticks.get_num_connections() == 0 or self.landmarks.get_num_connections() == 0
-               or self.odom_sub.get_num_connections() == 0 or self.set_pose.get_num_connections() == 0):
-            self.assertLess(rospy.Time.now(), deadline, "ekf_node and the test did not connect")
-            rospy.sleep(0.05)
+        self.start = start_pose()
+        self.step, self.step_m = straight_ticks(SPEED, RATE_HZ)
+        wait_connected(self, [self.ticks, self.landmarks, self.odom_sub, self.set_pose])
 
     def _keep(self, store):
         def callback(msg):
@@ -51,11 +42,7 @@ class EkfNodeIO(unittest.TestCase):
         return callback
 
     def fix(self, stamp, landmark_id, pose):
-        msg = LandmarkObservationArray()
-        msg.header.stamp, msg.header.frame_id = stamp, "map"
-        msg.observations = [LandmarkObservation(landmark_id=landmark_id, robot_pose=Pose2D(*pose),
-                                                covariance=[1e-4, 0, 0, 0, 1e-4, 0, 0, 0, 1e-4])]
-        self.landmarks.publish(msg)
+        self.landmarks.publish(fix_msg(stamp, landmark_id, pose))
 
     def absurd_set_pose(self, x, y, quaternion):
         msg = PoseWithCovarianceStamped()

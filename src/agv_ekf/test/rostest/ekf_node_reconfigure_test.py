@@ -5,7 +5,6 @@ gate_chi2 set to 0.5 live (an invalid 0 is refused, 0.5 kept), the process noise
 set through its own entry (the parameter server keeps one list); 1 s more ticks, the count going on,
 with a fix again 3 cm left of the estimate. The estimate goes on from where it was (no restart: x
 = start + all the ticks, y keeps the first fix's pull) and the second fix is gated out."""
-import math
 import threading
 import unittest
 
@@ -13,11 +12,10 @@ import rospy
 import rostest
 from diagnostic_msgs.msg import DiagnosticArray
 from dynamic_reconfigure.client import Client
-from geometry_msgs.msg import Pose2D
 from nav_msgs.msg import Odometry
 
-from agv_common.config import robot_from_dict, scenario_from_dict
-from agv_msgs.msg import LandmarkObservation, LandmarkObservationArray, WheelTicks
+from agv_msgs.msg import LandmarkObservationArray, WheelTicks
+from ekf_fixture import fix_msg, start_pose, straight_ticks, wait_connected   # this directory
 
 RATE_HZ, READINGS, SPEED = 50.0, 50, 0.1
 
@@ -30,15 +28,9 @@ class EkfNodeReconfigure(unittest.TestCase):
         rospy.Subscriber("/diagnostics", DiagnosticArray, self._keep(self.diag))
         self.ticks = rospy.Publisher("wheel_ticks", WheelTicks, queue_size=100)
         self.landmarks = rospy.Publisher("aruco/landmarks", LandmarkObservationArray, queue_size=10)
-        drive = robot_from_dict(rospy.get_param("robot")).drive
-        self.start = scenario_from_dict(rospy.get_param("/scenario")).robot(1).initial_pose
-        self.step = int(round(SPEED / RATE_HZ / (2 * math.pi * drive.wheel_radius_m) * drive.ticks_per_revolution))
-        self.step_m = self.step * 2 * math.pi * drive.wheel_radius_m / drive.ticks_per_revolution
-        deadline = rospy.Time.now() + rospy.Duration(30.0)
-        while (self.ticks.get_num_connections() == 0 or self.landmarks.get_num_connections() == 0
-               or self.odom_sub.get_num_connections() == 0):
-            self.assertLess(rospy.Time.now(), deadline, "ekf_node and the test did not connect")
-            rospy.sleep(0.05)
+        self.start = start_pose()
+        self.step, self.step_m = straight_ticks(SPEED, RATE_HZ)
+        wait_connected(self, [self.ticks, self.landmarks, self.odom_sub])
 
     def _keep(self, store):
         def callback(msg):
@@ -47,11 +39,7 @@ class EkfNodeReconfigure(unittest.TestCase):
         return callback
 
     def fix(self, stamp, pose):
-        msg = LandmarkObservationArray()
-        msg.header.stamp, msg.header.frame_id = stamp, "map"
-        msg.observations = [LandmarkObservation(landmark_id=3, robot_pose=Pose2D(*pose),
-                                                covariance=[1e-4, 0, 0, 0, 1e-4, 0, 0, 0, 1e-4])]
-        self.landmarks.publish(msg)
+        self.landmarks.publish(fix_msg(stamp, 3, pose))
 
     def drive(self, k0, fix_y):
         """READINGS ticks k0+1 .. k0+READINGS (k0 = 0: from reading 0) on a regular schedule from now; a
