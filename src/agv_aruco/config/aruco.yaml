@@ -33,6 +33,11 @@ detector:
   pattern_refine_max_side_px: 24.0  # device markers whose side sqrt(area) is at most this (px) are then refined on
                                     # their known bit pattern (agv_aruco.pattern: every module edge, one homography;
                                     # the edge lines leave 12-20 px markers ~0.4 px small); 0 = off
+  pattern_refine_passes: 2          # linear updates of each marker's homography on its module edges; default 2
+  pattern_refine_profile_samples: 9 # samples across each module edge per profile; default 9
+  pattern_refine_profile_span_modules: 0.5   # each profile runs this far either side of the edge, modules; default 0.5
+  pattern_refine_max_move_modules: 1.0       # a fit ending farther than this from its coarse outline has not
+                                             # converged: the marker keeps its edge-line corners, modules; default 1
 
 min_marker_area_px: 40.0      # Shoelace area (Eq. 13) below which a marker is ignored and counted
 max_reprojection_error_px: 2.0   # a marker or diamond pose whose RMS reprojection error exceeds this is rejected

@@ -49,6 +49,13 @@ class DetectorParams:
         components=("start", "end"))
     edge_refine_profile_samples: int = integer("1", 3, 101, "samples per profile")
     pattern_refine_max_side_px: float = _nonneg("px", "device markers up to this side: agv_aruco.pattern (0: off)")
+    pattern_refine_passes: int = integer("1", 1, 20, "agv_aruco.pattern: linear homography updates", default=2)
+    pattern_refine_profile_samples: int = integer("1", 3, 101, "agv_aruco.pattern: samples across each module edge",
+                                                  default=9)
+    pattern_refine_profile_span_modules: float = ranged("modules", 0.0, 1.0, "agv_aruco.pattern: half length of "
+                                                        "each edge profile", min_open=True, default=0.5)
+    pattern_refine_max_move_modules: float = _pos("modules", "agv_aruco.pattern: a fit ending farther from its "
+                                                  "coarse outline is not converged (corners kept)", default=1.0)
 
     @property
     def edge_refine_profile(self):

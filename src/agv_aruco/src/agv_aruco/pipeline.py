@@ -176,7 +176,10 @@ class VisionPipeline:
                 bits = [marker_bits(self.params.dictionary, device_markers[keys[j][0]][keys[j][1]][0], self.modules)
                         for j in chosen]
                 try:
-                    fitted, fitted_ok = refine_patterns(gray, raw[chosen], bits)
+                    fitted, fitted_ok = refine_patterns(gray, raw[chosen], bits, passes=det.pattern_refine_passes,
+                                                        samples=det.pattern_refine_profile_samples,
+                                                        span=det.pattern_refine_profile_span_modules,
+                                                        max_move_modules=det.pattern_refine_max_move_modules)
                 except NUMERICAL_ERRORS:       # keep the edge-line corners of this frame's markers
                     fitted, fitted_ok = raw[chosen], np.zeros(len(chosen), dtype=bool)
                 self.counters["pattern_refine_failed"] += int((~fitted_ok).sum())

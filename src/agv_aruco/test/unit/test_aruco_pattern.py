@@ -1,5 +1,8 @@
 """Pattern (model-based) refinement of small device markers (agv_aruco.pattern)."""
+import dataclasses
 import math
+import os
+import sys
 
 import cv2
 import numpy as np
@@ -9,6 +12,9 @@ from agv_common.transforms import relative2d
 
 from agv_aruco.pattern import marker_bits, refine_pattern
 from agv_aruco.pipeline import VisionPipeline, estimate_for
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "bench"))
+import run_bench  # noqa: E402  (the vision bench's device cases and true corners)
 
 OTHER = 2
 
@@ -31,12 +37,7 @@ def test_small_device_markers_are_unbiased(params, hardware, scenario, renderer)
     """Noise-free rendered devices 2-3 m away (12-20 px hexagon markers, on faces with a 0.39-module
     quiet zone): the edge lines leave the corners ~0.4 px inside on average; the pattern fit within
     0.1 px, and fewer corners more than 1 px off."""
-    import dataclasses
-    from agv_sim.render import camera_pose_in_map  # noqa: F401  (the renderer's conventions)
-    sys_path_bench = __import__("os").path.join(__import__("os").path.dirname(__file__), "..", "..", "bench")
-    __import__("sys").path.insert(0, sys_path_bench)
-    import run_bench
-    off = dataclasses.replace(params, detector=dataclasses.replace(params.detector, pattern_refine_max_side_px=0.0))
+    off = _detector(params, pattern_refine_max_side_px=0.0)
     assert params.detector.pattern_refine_max_side_px >= 20.0
     signed = {"edge": [], "pattern": []}
     rng = np.random.default_rng(5)
@@ -59,6 +60,34 @@ def test_small_device_markers_are_unbiased(params, hardware, scenario, renderer)
     assert edge.mean() < -0.25                           # the bias this module removes
     assert abs(pattern.mean()) < 0.1
     assert np.mean(np.abs(pattern) > 1.0) < np.mean(np.abs(edge) > 1.0)
+
+
+def _detector(params, **changes):
+    return dataclasses.replace(params, detector=dataclasses.replace(params.detector, **changes))
+
+
+def _far_device_frame(renderer, rng):
+    """A noise-free frame of the other robot's device 2-3 m away (small hexagon markers)."""
+    while True:
+        obs, theta_p, other, other_tp = run_bench.device_case(rng)
+        if math.hypot(*relative2d(obs, other)[:2]) >= 2.0:
+            return obs, theta_p, renderer.render_from_pose(obs, theta_p, [(OTHER, other, other_tp)], rng=None)
+
+
+def test_the_fit_parameters_reach_the_pipeline(params, hardware, scenario, renderer):
+    """aruco.yaml's pattern_refine_* keys drive the fit: with a convergence bound no fit can meet, every
+    small marker keeps its edge-line corners (counted as pattern_refine_failed), as with the fit off."""
+    obs, theta_p, image = _far_device_frame(renderer, np.random.default_rng(7))
+    corners = {}
+    for name, p in (("off", _detector(params, pattern_refine_max_side_px=0.0)),
+                    ("unmet", _detector(params, pattern_refine_max_move_modules=1e-9)), ("on", params)):
+        pipe = VisionPipeline(p, 1, hardware, scenario)
+        est = estimate_for(pipe.process(image, renderer.K, renderer.D, theta_p, obs, method="paper"), OTHER)
+        assert est is not None
+        corners[name] = (np.concatenate([f.pose.corners_px for f in est.faces]), pipe.counters["pattern_refine_failed"])
+    assert corners["unmet"][1] > 0 and corners["on"][1] < corners["unmet"][1]
+    np.testing.assert_array_equal(corners["unmet"][0], corners["off"][0])
+    assert not np.array_equal(corners["on"][0], corners["off"][0])
 
 
 def test_failures_give_none():
