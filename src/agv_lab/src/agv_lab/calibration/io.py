@@ -10,6 +10,7 @@ import datetime
 import numpy as np
 import yaml
 
+from agv_aruco.imaging import decode_gray
 from agv_common.transforms import yaw_from_quaternion
 
 
@@ -70,11 +71,10 @@ def write_yaml(path, d, tool, note):
 
 
 def gray_image(msg):
-    """A sensor_msgs/Image (mono8, bgr8 or rgb8) as a gray uint8 array."""
-    data = np.frombuffer(msg.data, dtype=np.uint8)
-    if msg.encoding == "mono8":
-        return data.reshape(msg.height, msg.width)
-    return data.reshape(msg.height, msg.width, 3).mean(axis=2).astype(np.uint8)
+    """A sensor_msgs/Image (mono8, bgr8 or rgb8) as a gray uint8 array: aruco_node's own decoding
+    (agv_aruco.imaging.decode_gray: row step, colour weights, size checks), so the tools see the
+    images the detector sees."""
+    return decode_gray(msg.encoding, msg.height, msg.width, msg.step, msg.data)
 
 
 def read_angle_and_pose(path, robot_id):
