@@ -12,6 +12,8 @@ import math
 from dataclasses import dataclass
 from typing import Iterable, List, Mapping, Tuple
 
+from agv_common.angles import angle_diff
+
 #: Below this centre distance (m) the repulsion direction is undefined; +x of map is used.
 _COINCIDENT_M = 1e-9
 
@@ -125,8 +127,8 @@ def passing_side(robot_pose, obstacle, prefer_right_rad):
     The bias makes both robots of a near head-on encounter (each sees the other almost dead
     ahead) choose the same sense, so their vortex terms turn the pair about its midpoint.
     """
-    bearing = math.atan2(obstacle.y_m - robot_pose[1], obstacle.x_m - robot_pose[0]) - robot_pose[2]
-    bearing = math.atan2(math.sin(bearing), math.cos(bearing))    # wrapped, + = left of the heading
+    bearing = angle_diff(math.atan2(obstacle.y_m - robot_pose[1], obstacle.x_m - robot_pose[0]),
+                         robot_pose[2])                           # + = left of the heading
     return 1 if bearing >= -prefer_right_rad else -1
 
 
