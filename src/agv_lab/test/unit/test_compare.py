@@ -31,7 +31,8 @@ def _suites():
               ("robot3 saw robot1 before R", True)]),
         _run("six_robots", 1, {}, [], code=3)]}
     closest = {"runs": [
-        _run("head_on", 1, {"robot1": _robot(True, 0.40, {"robot3": 0.40}, contacts=2, final=0.3, seen={"robot3": None}),
+        _run("head_on", 1, {"robot1": _robot(True, 0.40, {"robot3": 0.40}, contacts=2, final=0.3,
+                                             seen={"robot3": None}),
                             "robot3": _robot(True, 0.40, {"robot1": 0.40}, contacts=2, final=0.04,
                                              seen={"robot1": 1.5})},
              [("robot1 min distance", False), ("robot1 saw robot3 before R", False),
