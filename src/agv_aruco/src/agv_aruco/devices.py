@@ -19,7 +19,7 @@ from agv_common.device import HEXAGON, marker_corners_local
 from agv_common.transforms import T_from_pose2d, inv_T, make_T, pose2d_from_T, yaw_of
 
 from agv_aruco.covariance import planar_covariance
-from agv_aruco.markers import device_centre, face_pitch, heading_closed_form
+from agv_aruco.markers import device_centre, face_pitch, heading_in_base
 from agv_aruco.planar import OBJECT_POINTS, base_camera, fit_planar, planar_information
 
 
@@ -146,19 +146,22 @@ def _estimate(robot_id, method, centre_camera, heading, faces, theta_p_rad, hard
 
 def estimate_paper(robot_id, faces, theta_p_rad, hardware, params):
     """SPEC Secs. 4-5 (paper): area-weighted centre (Eqs. 14-16), heading of the largest hexagon face
-    (Eq. 18 closed form, equal to the region table: markers.heading_paper). When that face is
+    (Eq. 18 on the exact camera chain, markers.heading_in_base: the closed form and the region table
+    of markers.heading_paper for the designed camera, plus a calibrated mount yaw and servo zero,
+    which turn the camera and so every heading it measures). When that face is
     ambiguous, or its other IPPE branch fits within ``ambiguous_below_px`` RMS, the heading
     variance is at least the squared gap to the other IPPE branch's heading."""
     centre = area_weighted_centre([f.centre_camera for f in faces], [f.pose.area_px for f in faces])
     best = heading_face(faces, params.ambiguous_heading)
-    heading = None if best is None else heading_closed_form(best.pose.R, best.face.normal_yaw, theta_p_rad)
+    R_base_cam = base_camera(theta_p_rad, hardware)[:3, :3]
+    heading = None if best is None else heading_in_base(best.pose.R, best.face.normal_yaw, R_base_cam)
     reproj = sum(f.pose.reprojection_error_px * f.pose.area_px for f in faces) / sum(f.pose.area_px for f in faces)
     est = _estimate(robot_id, "paper", centre, heading, faces, theta_p_rad, hardware, params, reproj)
     if best is not None and best.pose.R_second is not None and (
             best.pose.ambiguous or best.pose.second_error_px <= params.ambiguous_below_px):
         # the other IPPE branch explains the corners as well (or within ambiguous_below_px RMS, where the
         # error ratio compares two noise levels): its heading is as likely as ours
-        other = heading_closed_form(best.pose.R_second, best.face.normal_yaw, theta_p_rad)
+        other = heading_in_base(best.pose.R_second, best.face.normal_yaw, R_base_cam)
         est.covariance[2, 2] = max(est.covariance[2, 2], float(angle_diff(other, heading)) ** 2)
     return est
 

@@ -214,3 +214,16 @@ def heading_closed_form(R, normal_yaw_rad, theta_p_rad):
     """
     n = np.asarray(R, dtype=float)[:, 2]
     return wrap_angle(math.atan2(-n[0], n[2]) - normal_yaw_rad + theta_p_rad)
+
+
+def heading_in_base(R, normal_yaw_rad, R_base_camera):
+    """Eq. 18 on the exact camera chain: heading = wrap(atan2(n_y, n_x) - alpha_k) of the face normal
+    n = R_base_camera R[:, 2] in the observer's base_link.
+
+    ``R_base_camera`` is the rotation of T_base_camera(theta_p) (agv_common.device): the platform
+    angle with the servo's calibrated zero and the camera's calibrated mount rotation in it. For the
+    designed camera (level, turned by theta_p alone) it equals ``heading_closed_form``; a calibrated
+    mount yaw or servo zero of delta turns the heading by delta, which the closed form leaves out.
+    """
+    n = np.asarray(R_base_camera, dtype=float) @ np.asarray(R, dtype=float)[:, 2]
+    return wrap_angle(math.atan2(n[1], n[0]) - normal_yaw_rad)

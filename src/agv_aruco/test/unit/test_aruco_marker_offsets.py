@@ -19,9 +19,12 @@ OFFSETS = {11: (0.002, -0.001, 0.0, 0.01, 0.05, 0.02), 12: (-0.002, 0.0, 0.0, -0
            15: (-0.001, 0.001, 0.0, 0.0, 0.04, 0.0), 16: (0.0, -0.002, 0.0, -0.02, -0.045, 0.01)}
 
 
-def _heading_errors(params, hardware, scenario, truth_hw, detector_hw):
+def _heading_errors(params, hardware, scenario, truth_hw, detector_hw, observer_hw=None):
+    """Paper-method heading errors of robot 2 (markers as in ``truth_hw``) seen by robot 1 from 36
+    bearings; robot 1's camera is ``observer_hw``'s (its mount and servo zero; default
+    ``detector_hw``), its detector knows ``detector_hw``."""
     from agv_sim.render import CameraRenderer
-    renderer = CameraRenderer(detector_hw, scenario, hardware_by_robot={2: truth_hw})
+    renderer = CameraRenderer(observer_hw or detector_hw, scenario, hardware_by_robot={2: truth_hw})
     pipeline = VisionPipeline(params, 1, detector_hw, scenario)
     rng = np.random.default_rng(5)
     errors = []
@@ -62,3 +65,20 @@ def test_nominal_face_pose_undoes_the_placement():
     got = nominal_face_pose(pose, face)
     assert np.allclose(got.R, T_cam_face[:3, :3]) and np.allclose(got.t, T_cam_face[:3, 3])
     assert got.R_second is None
+
+
+def test_paper_heading_uses_the_calibrated_camera_chain(params, hardware, scenario):
+    """The observer's camera turned on its platform by a mount yaw and a servo zero (both calibrated,
+    in robot.yaml): the heading of Eq. 18 is read in the camera, so it must be turned into base_link
+    by the calibrated chain (T_base_camera), as the centre is; the closed form's "+ theta_p" alone
+    leaves the whole camera yaw in every heading."""
+    chain = dataclasses.replace(hardware, camera=dataclasses.replace(hardware.camera, mount_rpy_rad=(0.0, 0.0, 0.02)),
+                                servo=dataclasses.replace(hardware.servo, zero_offset_rad=0.015))
+    calibrated = _heading_errors(params, hardware, scenario, hardware, chain)
+    nominal = _heading_errors(params, hardware, scenario, hardware, hardware, observer_hw=chain)
+    perfect = _heading_errors(params, hardware, scenario, hardware, hardware)
+    print("heading error median nominal %.4f calibrated chain %.4f perfect %.4f rad" % (
+        np.median(nominal), np.median(calibrated), np.median(perfect)))
+    assert len(calibrated) >= 30 and len(nominal) >= 30
+    assert np.median(nominal) > 0.025                        # the camera's yaw (0.035 rad) is real
+    assert np.median(calibrated) < max(1.5 * np.median(perfect), 0.01)

@@ -130,6 +130,25 @@ def test_region_table_equals_closed_form_for_every_face(index, hardware):
             assert abs(angle_diff(closed, device_heading + theta_p)) < 1e-9
 
 
+@pytest.mark.parametrize("index", (1, 3, 6))
+def test_heading_in_base_is_the_closed_form_on_the_designed_camera_and_turns_with_the_chain(index, hardware):
+    """Eq. 18 on the exact chain: for the designed camera (T_base_camera = the platform turned by
+    theta_p, level) the face normal in base_link gives the closed form's heading; a camera turned by
+    a further delta about the vertical (a calibrated mount yaw or servo zero) turns it by delta."""
+    face = device_faces(1, hardware)[index - 1]
+    for device_heading in np.linspace(-2.5, 2.5, 11):
+        normal_yaw = device_heading + face.normal_yaw
+        if abs(angle_diff(normal_yaw, math.pi)) >= math.radians(85.0):
+            continue
+        R = R_WORLD_CAM.T @ upright_face_rotation(normal_yaw)
+        for theta_p in (0.0, 0.7, -1.2):
+            R_base_cam = rot_z(theta_p) @ R_WORLD_CAM
+            closed = markers.heading_closed_form(R, face.normal_yaw, theta_p)
+            assert abs(angle_diff(markers.heading_in_base(R, face.normal_yaw, R_base_cam), closed)) < 1e-9
+            turned = (make_T(rot_z(0.03), np.zeros(3)) @ make_T(R_base_cam, np.zeros(3)))[:3, :3]
+            assert abs(angle_diff(markers.heading_in_base(R, face.normal_yaw, turned), closed + 0.03)) < 1e-9
+
+
 def test_region_offsets_of_the_paper():
     assert markers.region_offset(1, 0.3) == 0.0
     assert markers.region_offset(2, 0.0) == pytest.approx(math.radians(-60.0))
