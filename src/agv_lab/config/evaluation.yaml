@@ -26,6 +26,10 @@ stall:                     # issue 14: a moving robot is stalled while, over any
   window_s: 10.0           # s
   min_motion_m: 0.02       # m
   leader_distance_m: 0.3   # m
+leader_end:                # a virtual robot that yielded may still be on its way when the run ends: the final
+                           # tracking error's check then says so (metrics leader_final_speed_m_s, leader_ended)
+  window_s: 1.0            # its mean speed over the run's last this-many s, s
+  min_speed_m_s: 0.002     # above this it counts as still moving (its path speeds are 0.05-0.2 m/s), m/s
 done_criteria:             # "Done when" of issues 8 (moving robots) and 7 (every robot), printed in report.md
   ekf_rmse_xy_m: 0.03      # EKF position RMSE against ground truth at most this, m
   track_final_m: 0.05      # final distance to the virtual robot at most this, m

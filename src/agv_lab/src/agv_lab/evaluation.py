@@ -179,6 +179,20 @@ class StallParams:
 
 
 @dataclass(frozen=True)
+class LeaderEndParams:
+    """When the virtual robot counts as still on its way at the end of a run (the final tracking error's
+    check then says so): mean speed above ``min_speed_m_s`` over the run's last ``window_s``."""
+    window_s: float
+    min_speed_m_s: float
+
+    def __post_init__(self):
+        if not (math.isfinite(self.window_s) and self.window_s > 0.0):
+            raise ValueError("leader_end.window_s must be > 0, got %r" % (self.window_s,))
+        if not (math.isfinite(self.min_speed_m_s) and self.min_speed_m_s >= 0.0):
+            raise ValueError("leader_end.min_speed_m_s must be >= 0, got %r" % (self.min_speed_m_s,))
+
+
+@dataclass(frozen=True)
 class EvalParams:
     """Thresholds of the evaluation, from the robot and scenario files (no defaults in code).
 
@@ -186,12 +200,14 @@ class EvalParams:
     sample_dt_s: grid step for pairwise distances.
     perception: how the BT phases are judged; None leaves the phase metrics out.
     stall: when a moving robot counts as stalled (StallParams).
+    leader_end: when a virtual robot counts as still moving at the end (LeaderEndParams).
     """
     body_radius_m: float
     sample_dt_s: float
     perception: Optional[PerceptionParams] = None
     encounters: Optional[EncounterParams] = None
     stall: Optional[StallParams] = None           # None leaves stall_s out
+    leader_end: Optional[LeaderEndParams] = None  # None leaves leader_final_speed_m_s, leader_ended out
 
     def __post_init__(self):
         for name in ("body_radius_m", "sample_dt_s"):
@@ -233,6 +249,19 @@ def tracking_errors(truth, virtual):
     x, y, _ = truth.at(virtual.t)
     ok = np.isfinite(x)
     return virtual.t[ok], np.hypot(virtual.x[ok] - x[ok], virtual.y[ok] - y[ok])
+
+
+def leader_final_speed(virtual, window_s):
+    """The virtual robot's mean speed (m/s) over the last ``window_s`` of the run (NaN: fewer than two
+    samples there): above 0, the run ended before the leader did (it yielded and is still on its way), and
+    the final tracking error measures a robot behind a moving leader, not one at its goal."""
+    if len(virtual) < 2:
+        return float("nan")
+    last = virtual.window(float(virtual.t[-1]) - window_s, float(virtual.t[-1]))
+    if len(last) < 2 or last.t[-1] <= last.t[0]:
+        return float("nan")
+    path = np.sum(np.hypot(np.diff(last.x), np.diff(last.y)))
+    return float(path / (last.t[-1] - last.t[0]))
 
 
 def pairwise_distance(a, b, t0, t1, dt):
@@ -302,6 +331,10 @@ def robot_metrics(run, robot, params):
         m["track_rmse_m"] = _rms(e_tr)
         m["track_final_m"] = float(e_tr[-1]) if len(e_tr) else float("nan")
         m["track_max_m"] = _max(e_tr)
+        if params.leader_end is not None:
+            speed = leader_final_speed(robot.virtual.window(t0, t1), params.leader_end.window_s)
+            m["leader_final_speed_m_s"] = speed
+            m["leader_ended"] = None if not math.isfinite(speed) else bool(speed <= params.leader_end.min_speed_m_s)
         if params.stall is not None:
             intervals = stall_intervals(robot.truth, robot.virtual, t0, t1, params.stall, params.sample_dt_s)
             m["stall_s"] = float(sum(b - a for a, b in intervals))
@@ -515,8 +548,11 @@ def check_done_criteria(metrics, bounds):
             continue
         checks.append((name + " EKF RMSE", m["ekf_rmse_xy_m"] <= bounds["ekf_rmse_xy_m"],
                        "%.3f m <= %.3f m" % (m["ekf_rmse_xy_m"], bounds["ekf_rmse_xy_m"])))
+        moving_leader = m.get("leader_ended") is False
         checks.append((name + " final tracking error", m["track_final_m"] <= bounds["track_final_m"],
-                       "%.3f m <= %.3f m" % (m["track_final_m"], bounds["track_final_m"])))
+                       "%.3f m <= %.3f m%s" % (m["track_final_m"], bounds["track_final_m"], (
+                           " (its virtual robot still moving at %.3f m/s at the end: the run ended before the "
+                           "leader, which had yielded)" % m["leader_final_speed_m_s"]) if moving_leader else "")))
         checks.append((name + " contacts", m["contacts"] == 0, "%d == 0" % m["contacts"]))
         if len(metrics["robots"]) > 1:         # a lone robot has no distance to check
             checks.append((name + " min distance", m["min_distance_m"] >= bounds["min_distance_m"],

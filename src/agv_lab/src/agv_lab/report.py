@@ -27,6 +27,7 @@ class EvaluationConfig:
     bounds: Dict[str, float]
     perception: evaluation.PerceptionParams
     stall: evaluation.StallParams
+    leader_end: evaluation.LeaderEndParams
 
     @staticmethod
     def from_dict(d, base_dir):
@@ -42,7 +43,8 @@ class EvaluationConfig:
                                 str(config._get(d, "apf_R_key", where)), str(config._get(d, "apf_memory_key", where)),
                                 {k: float(v) for k, v in bounds.items()},
                                 perception_params(config._get(d, "perception", where), base_dir),
-                                stall_params(config._get(d, "stall", where)))
+                                stall_params(config._get(d, "stall", where)),
+                                leader_end_params(config._get(d, "leader_end", where)))
 
 
 def default_evaluation_path():
@@ -73,6 +75,12 @@ def scenario_bounds(bounds, scenario_dict):
     out = dict(bounds)
     out.update({k: float(v) for k, v in (scenario_dict.get("done_criteria") or {}).items()})
     return out
+
+
+def leader_end_params(d):
+    where = "evaluation.leader_end"
+    return evaluation.LeaderEndParams(config._positive(d, "window_s", where),
+                                      float(config._get(d, "min_speed_m_s", where, float)))
 
 
 def stall_params(d):
@@ -152,7 +160,7 @@ def evaluate_bag(bag_path, out_dir, scenario_path, robot_path, cfg=None, real_ti
     scenario, hardware = config.load_scenario(scenario_path), config.load_robot(robot_path)
     run = bag_io.read_bag(bag_path, scenario)
     params = evaluation.EvalParams(hardware.body_radius_m, cfg.sample_dt_s, cfg.perception, encounter_params(cfg),
-                                   cfg.stall)
+                                   cfg.stall, cfg.leader_end)
     metrics = evaluation.evaluate(run, params, real_time_factor, extra)
     checks = evaluation.check_done_criteria(metrics, scenario_bounds(cfg.bounds, config.load_yaml(scenario_path)))
     os.makedirs(out_dir, exist_ok=True)

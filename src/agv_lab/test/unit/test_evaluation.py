@@ -308,3 +308,21 @@ def test_a_lone_robot_has_no_distance_check():
     m = evaluation.evaluate(run, PARAMS)
     names = [name for name, _, _ in evaluation.check_done_criteria(m, BOUNDS)]
     assert "robot1 min distance" not in names and "robot1 contacts" in names
+
+
+def test_a_leader_still_on_its_way_at_the_end_is_named_in_the_final_error_check():
+    t = np.arange(0.0, 20.0, 0.1)
+    ended = PoseSeries(t, np.minimum(0.05 * t, 0.5), np.zeros_like(t), np.zeros_like(t))   # stops at 10 s
+    moving = PoseSeries(t, 0.05 * t, np.zeros_like(t), np.zeros_like(t))                   # 0.05 m/s to the end
+    assert evaluation.leader_final_speed(ended, 1.0) == pytest.approx(0.0)
+    assert evaluation.leader_final_speed(moving, 1.0) == pytest.approx(0.05)
+    assert math.isnan(evaluation.leader_final_speed(PoseSeries.from_rows([(0.0, 0.0, 0.0, 0.0)]), 1.0))
+    with pytest.raises(ValueError):
+        evaluation.LeaderEndParams(0.0, 0.002)
+    base = {"moving": True, "ekf_rmse_xy_m": 0.001, "track_final_m": 0.08, "contacts": 0}
+    bounds = {"ekf_rmse_xy_m": 0.03, "track_final_m": 0.05, "min_distance_m": 0.45}
+    for ended_flag, says in ((False, True), (True, False), (None, False)):
+        checks = evaluation.check_done_criteria({"robots": {"robot1": dict(base, leader_ended=ended_flag,
+                                                                                leader_final_speed_m_s=0.04)}}, bounds)
+        text = [c[2] for c in checks if c[0] == "robot1 final tracking error"][0]
+        assert ("still moving" in text) == says
