@@ -56,12 +56,15 @@ search:                       # risk: looking for robots not seen yet (agv_bt.se
                               # returns to the landmarks), s; > 0; default 3
 
 # Choosing the landmark to look at (SPEC Sec. 11: reachable inside the servo range, best visible).
-# A landmark is a candidate when all three hold; the candidate seen most squarely (least view
+# A landmark is a candidate when all four hold; the candidate seen most squarely (least view
 # angle) is chosen at the start of the phase and kept while it stays a candidate.
 landmark_max_distance_m: 5.0        # camera-to-diamond distance at most this (the diamond stays detectable); default 5
 landmark_max_view_angle_rad: 1.05   # angle between the diamond's normal and the line to the camera at most this
                                     # (about 60 deg: flatter views are not detected reliably); in (0, pi/2)
 servo_margin_rad: 0.05              # the needed platform angle lies this far inside the servo limits; >= 0
+landmark_fit_margin_px: 4.0         # the whole diamond (3 x the scenario's square_length_m) projects at least this far
+                                    # inside the image at the aimed angle (robot.yaml's intrinsics): a diamond closer
+                                    # than about 0.5 m is cut by the image border and gives no fix; px, >= 0
 
 platform_history_s: 2.0       # how much platform/joint_states history the node keeps to look up theta_p at an image's
                               # stamp (the PID adds its correction to the angle the image was taken at); > 0

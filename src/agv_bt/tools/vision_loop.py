@@ -29,6 +29,7 @@ import numpy as np
 from agv_aruco.params import load_params as load_aruco_params
 from agv_aruco.pipeline import FrameResult, VisionPipeline
 from agv_bt import behaviours
+from agv_bt.aiming import diamond_side_m
 from agv_bt.inputs import DeviceSighting
 from agv_bt.params import load_params
 from agv_bt.tree import PerceptionTree
@@ -59,7 +60,7 @@ def run(observer, duration_s, seed=1):
     paths = default_paths()
     scenario, hardware = load_scenario(paths["scenario"]), load_robot(paths["robot"])
     params = load_params()
-    tree = PerceptionTree(params, scenario.landmarks.items, hardware)
+    tree = PerceptionTree(params, scenario.landmarks.items, hardware, diamond_side_m=diamond_side_m(scenario.landmarks))
     pipeline = VisionPipeline(load_aruco_params(), observer, hardware, scenario)
     renderer = CameraRenderer(hardware, scenario)
     K, D = camera_matrix(hardware.camera)

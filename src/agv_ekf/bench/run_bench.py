@@ -32,7 +32,7 @@ from agv_apf_control.params import params_from_dict as control_params_from_dict 
 from agv_apf_control.virtual_robot import VirtualRobot  # noqa: E402
 from agv_aruco.params import load_params as load_aruco_params  # noqa: E402
 from agv_aruco.pipeline import VisionPipeline  # noqa: E402
-from agv_bt.aiming import candidate_aims  # noqa: E402
+from agv_bt.aiming import candidate_aims, diamond_side_m  # noqa: E402
 from agv_bt.params import load_params as load_bt_params  # noqa: E402
 from agv_common.angles import angle_diff  # noqa: E402
 from agv_common.config import default_paths, load_robot, load_scenario, load_yaml  # noqa: E402
@@ -88,7 +88,8 @@ def aim(world, pose):
     margin = world.bt.servo_margin_rad
     limits = (math.radians(servo.min_angle_deg) + margin, math.radians(servo.max_angle_deg) - margin)
     aims = candidate_aims(pose, world.scenario.landmarks.items, world.hw, limits, world.bt.landmark_max_distance_m,
-                          world.bt.landmark_max_view_angle_rad)
+                          world.bt.landmark_max_view_angle_rad, diamond_side_m(world.scenario.landmarks),
+                          world.bt.landmark_fit_margin_px)
     return aims[0].theta_p_rad if aims else 0.0
 
 

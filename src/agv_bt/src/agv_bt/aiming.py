@@ -4,8 +4,11 @@ From the EKF pose of the robot (x, y, theta in map) and the landmark map of the 
 landmark gets the platform angle theta_p that puts its diamond centre on the camera's optical
 axis (using the exact camera chain ``agv_common.device.T_base_camera``, so a camera mounted off
 the rotation axis is handled). A landmark is a candidate when that angle lies inside the servo
-range, the diamond is close enough and is not seen too flat; among the candidates the best placed
-is the one seen most squarely (the optical axis closest to the diamond's normal).
+range, the diamond is close enough, is not seen too flat and, when its size is given, fits the
+image whole at that angle (all four outer corners of its 3 x 3 squares project at least a margin
+inside the pinhole image: a diamond too close to the camera is cut by the image border and gives no
+fix); among the candidates the best placed is the one seen most squarely (the optical axis closest
+to the diamond's normal).
 """
 import math
 from dataclasses import dataclass
@@ -17,6 +20,7 @@ from agv_common.device import T_base_camera
 from agv_common.transforms import T_from_pose2d, inv_T
 
 AIM_ITERATIONS = 6  # fixed-point steps of aim_angle; the mount offset is centimetres, 3 already reach 1e-6 rad
+DIAMOND_SQUARES = 3  # a ChArUco diamond is 3 x 3 squares of the scenario's square_length_m (agv_common.textures)
 
 
 @dataclass(frozen=True)
@@ -67,15 +71,51 @@ def landmark_aim(pose, landmark, hardware):
     return LandmarkAim(landmark.id, theta_p, float(np.linalg.norm(to_camera)), view)
 
 
-def candidate_aims(pose, landmarks, hardware, limits_rad, max_distance_m, max_view_angle_rad):
+def diamond_side_m(landmark_set):
+    """The side (m) of the diamonds of an ``agv_common.config.LandmarkSet``."""
+    return DIAMOND_SQUARES * landmark_set.square_length_m
+
+
+def diamond_corners_map(landmark, side_m):
+    """The four outer corners (4, 3) of a diamond of side ``side_m`` (m) centred on ``landmark`` in its wall
+    plane (the wall runs perpendicular to ``normal_yaw``; the diamond's edges are horizontal and vertical)."""
+    along = np.array([-math.sin(landmark.normal_yaw), math.cos(landmark.normal_yaw), 0.0])
+    up = np.array([0.0, 0.0, 1.0])
+    centre = np.array([landmark.x, landmark.y, landmark.z])
+    h = 0.5 * side_m
+    return np.array([centre + a * h * along + b * h * up for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))])
+
+
+def diamond_fits(pose, landmark, theta_p_rad, hardware, side_m, margin_px):
+    """Whether the whole diamond (side ``side_m``, m) projects at least ``margin_px`` inside the image of the
+    camera at platform angle ``theta_p_rad`` from robot ``pose`` (pinhole of robot.yaml's intrinsics; the
+    lens distortion moves a corner by a few px at most at the margins this is used with)."""
+    cam = hardware.camera
+    camera_map = T_from_pose2d(pose) @ T_base_camera(theta_p_rad, hardware)
+    corners = inv_T(camera_map) @ np.vstack([diamond_corners_map(landmark, side_m).T, np.ones(4)])
+    z = corners[2]
+    if np.any(z <= 1e-6):
+        return False
+    u = cam.fx_px * corners[0] / z + cam.cx_px
+    v = cam.fy_px * corners[1] / z + cam.cy_px
+    return bool(np.all((u >= margin_px) & (u <= cam.width_px - 1 - margin_px)
+                       & (v >= margin_px) & (v <= cam.height_px - 1 - margin_px)))
+
+
+def candidate_aims(pose, landmarks, hardware, limits_rad, max_distance_m, max_view_angle_rad, diamond_side_m=None,
+                   fit_margin_px=0.0):
     """``LandmarkAim`` of every landmark the camera can look at from ``pose``, best first.
 
     Candidates: needed angle inside ``limits_rad`` (min, max), distance <= ``max_distance_m``,
-    view angle <= ``max_view_angle_rad``. Best: the optical axis closest to the diamond's normal
-    (least view angle: the diamond is seen most squarely), then the nearest.
+    view angle <= ``max_view_angle_rad`` and, when ``diamond_side_m`` (m) is given, the whole diamond in
+    the image with ``fit_margin_px`` to spare (``diamond_fits``). Best: the optical axis closest to the
+    diamond's normal (least view angle: the diamond is seen most squarely), then the nearest.
     """
     lo, hi = limits_rad
+    by_id = {landmark.id: landmark for landmark in landmarks}
     aims = [landmark_aim(pose, landmark, hardware) for landmark in landmarks]
     aims = [a for a in aims
-            if lo <= a.theta_p_rad <= hi and a.distance_m <= max_distance_m and a.view_angle_rad <= max_view_angle_rad]
+            if lo <= a.theta_p_rad <= hi and a.distance_m <= max_distance_m and a.view_angle_rad <= max_view_angle_rad
+            and (diamond_side_m is None
+                 or diamond_fits(pose, by_id[a.landmark_id], a.theta_p_rad, hardware, diamond_side_m, fit_margin_px))]
     return sorted(aims, key=lambda a: (a.view_angle_rad, a.distance_m))

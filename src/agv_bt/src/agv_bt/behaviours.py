@@ -73,15 +73,19 @@ class LookTowardsLandmarks(_Action):
     as the EKF position std is at most
     ``landmark_sigma_m`` (the need is met) or a remembered robot's risk score reaches
     ``risk_yield_m`` (a robot matters more now), with the search (``search.enabled``) also an
-    unseen sector's score (agv_bt.risk.unseen_sector_scores), at the latest after ``landmarks_duration_s``.
+    unseen sector's score (agv_bt.risk.unseen_sector_scores), at the latest after ``landmarks_duration_s``;
+    it ends at once when no landmark is a candidate (none reachable inside the servo range, near and square
+    enough, and fitting the image whole: there is nothing to gain), where ``closest`` turns the platform
+    towards the nearest landmark, clamped to the servo range, for its whole length.
     """
 
     duration_key = "landmarks_duration_s"
 
-    def __init__(self, params, landmarks, hardware, limits_rad, namespace=inputs.NAMESPACE):
+    def __init__(self, params, landmarks, hardware, limits_rad, namespace=inputs.NAMESPACE, diamond_side_m=None):
         super().__init__(LOOK_LANDMARKS, params.landmarks_duration_s, namespace)
         self.params = params
         self.landmarks = tuple(landmarks)
+        self.diamond_side_m = diamond_side_m      # None: no check that the diamond fits the image
         self.hardware = hardware
         self.limits_rad = limits_rad
         self.landmark_id = None
@@ -99,6 +103,8 @@ class LookTowardsLandmarks(_Action):
             self.feedback_message = "no pose or no landmark: holding the platform"
         else:
             goal = self._goal(pose)
+            if goal is None:
+                return Status.SUCCESS
             self.publish(goal)
             if self.on_target_s is None and theta_now is not None \
                     and abs(theta_now - goal) <= self.params.landmark_on_target_rad:
@@ -128,15 +134,19 @@ class LookTowardsLandmarks(_Action):
     def _goal(self, pose):
         p = self.params
         aims = candidate_aims(pose, self.landmarks, self.hardware, self.limits_rad,
-                              p.landmark_max_distance_m, p.landmark_max_view_angle_rad)
+                              p.landmark_max_distance_m, p.landmark_max_view_angle_rad, self.diamond_side_m,
+                              p.landmark_fit_margin_px)
         if aims:
             kept = [a for a in aims if a.landmark_id == self.landmark_id]
             aim = kept[0] if kept else aims[0]
             self.landmark_id = aim.landmark_id
             self.feedback_message = "landmark %d at theta_p %.3f rad" % (aim.landmark_id, aim.theta_p_rad)
             return aim.theta_p_rad
-        nearest = min((landmark_aim(pose, lm, self.hardware) for lm in self.landmarks), key=lambda a: a.distance_m)
         self.landmark_id = None
+        if p.target_policy == "risk":
+            self.feedback_message = "no landmark can be seen whole from here: nothing to gain, the phase ends"
+            return None
+        nearest = min((landmark_aim(pose, lm, self.hardware) for lm in self.landmarks), key=lambda a: a.distance_m)
         self.feedback_message = "no landmark in view: nearest (%d) clamped" % nearest.landmark_id
         return clamp(nearest.theta_p_rad, *self.limits_rad)
 

@@ -29,7 +29,7 @@ from agv_apf_control.controller import Controller
 from agv_apf_control.obstacles import static_obstacles, tracked_obstacles
 from agv_apf_control.robot_tracker import RobotTracker, tracker_params
 from agv_apf_control.virtual_robot import VirtualRobot, unicycle_motion
-from agv_bt.aiming import camera_bearing, point_in_base
+from agv_bt.aiming import camera_bearing, diamond_side_m, point_in_base
 from agv_bt.inputs import DeviceSighting
 from agv_bt.risk import OwnMotion
 from agv_bt.search import half_fov_rad
@@ -78,7 +78,8 @@ class _Robot:
         ids = [r.id for r in scenario.robots]
         self.tracker = RobotTracker(spec.id, ids, statics, tracker_params(control))
         self.tree = PerceptionTree(bt_params, scenario.landmarks.items, hardware, spec.id, statics, scenario.arena,
-                                   namespace="/bt/robot%d" % spec.id)     # one blackboard namespace per tree
+                                   namespace="/bt/robot%d" % spec.id,     # one blackboard namespace per tree
+                                   diamond_side_m=diamond_side_m(scenario.landmarks))
         self.pose = tuple(float(a + b) for a, b in zip(spec.initial_pose, offset))
         self.theta_p = 0.0
         self.goal = 0.0

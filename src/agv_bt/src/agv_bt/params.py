@@ -88,6 +88,8 @@ class BtParams:
     landmark_max_view_angle_rad: float = ranged("rad", 0.0, math.pi / 2.0, "landmark candidates: most oblique",
                                                 min_open=True, max_open=True, default=1.05)
     servo_margin_rad: float = _nonnegative("rad", "landmark candidates: kept inside the servo range", 0.05)
+    landmark_fit_margin_px: float = _nonnegative("px", "landmark candidates: the whole diamond this far inside the "
+                                                 "image", 4.0)
     platform_history_s: float = _positive("s", "platform/joint_states history kept", 2.0)
     landmarks_min_duration_s: float = _positive("s", "risk: landmark phase minimum", 2.0)
     landmark_sigma_m: float = _positive("m", "risk: the fix accuracy that ends the landmark phase early", 0.01)

@@ -36,6 +36,7 @@ from std_msgs.msg import Time as TimeMsg
 
 from agv_common import diagnostics, platform_joint
 
+from agv_bt.aiming import diamond_side_m
 from agv_bt.inputs import AngleHistory, DeviceSighting
 from agv_apf_control.robot_tracker import compose_covariance, largest_sigma_m
 from agv_apf_control.virtual_robot import VirtualRobot
@@ -66,7 +67,8 @@ class BtNode:
         self.robot_id = int(rospy.get_param("robot_id"))
         self.other_ids = {r.id for r in scenario.robots} - {self.robot_id}
         self.tree = PerceptionTree(self.params, scenario.landmarks.items, hardware, self.robot_id,
-                                   [r.id for r in scenario.robots if not r.moving], scenario.arena)
+                                   [r.id for r in scenario.robots if not r.moving], scenario.arena,
+                                   diamond_side_m=diamond_side_m(scenario.landmarks))
         spec = scenario.robot(self.robot_id)
         self.plan = VirtualRobot(spec.trajectory) if spec.moving else None   # this robot's own leader
         self.tree.inputs.set_pose(*spec.initial_pose)   # prior until ekf/odom

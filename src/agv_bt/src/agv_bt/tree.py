@@ -27,8 +27,10 @@ from agv_bt.search import Coverage
 REPEAT_FOREVER = -1  # py_trees.decorators.Repeat: never stop after any number of successes
 
 
-def create_root(params, landmarks, hardware, namespace=inputs.NAMESPACE):
-    """Root behaviour of the tree for ``BtParams``, the scenario's landmarks and ``RobotHardware``.
+def create_root(params, landmarks, hardware, namespace=inputs.NAMESPACE, diamond_side_m=None):
+    """Root behaviour of the tree for ``BtParams``, the scenario's landmarks and ``RobotHardware``;
+    ``diamond_side_m``: the diamonds' side (m; 3 x the scenario's square_length_m), or None to skip the
+    check that a landmark fits the image (agv_bt.aiming.diamond_fits).
 
     Needs no robot and no ROS: ``py_trees.display.ascii_tree(create_root(...))`` renders it.
     """
@@ -47,7 +49,7 @@ def create_root(params, landmarks, hardware, namespace=inputs.NAMESPACE):
             behaviours.LookTowardsUnseenSector(params, limits, hardware, ns)]))
     fallback = py_trees.composites.Selector("Fallback", memory=True, children=branches)
     sequence_1 = py_trees.composites.Sequence("Sequence 1", memory=True, children=[
-        behaviours.LookTowardsLandmarks(params, landmarks, hardware, limits, ns), fallback])
+        behaviours.LookTowardsLandmarks(params, landmarks, hardware, limits, ns, diamond_side_m), fallback])
     return py_trees.decorators.Repeat("Root", child=sequence_1, num_success=REPEAT_FOREVER)
 
 
@@ -58,9 +60,10 @@ class PerceptionTree:
     """
 
     def __init__(self, params, landmarks, hardware, robot_id=-1, static_ids=(), arena=None,
-                 namespace=inputs.NAMESPACE):
+                 namespace=inputs.NAMESPACE, diamond_side_m=None):
         """``robot_id``: this robot (never tracked); ``static_ids``: robots the scenario declares static;
         ``arena``: agv_common.config.Arena (the search's bound on where an unseen robot can be) or None;
+        ``diamond_side_m``: as for create_root;
         ``namespace``: the blackboard namespace of this tree's keys (one per tree when several share a
         process, e.g. agv_bt.closed_loop; py_trees' blackboard is global)."""
         self.params = params
@@ -71,7 +74,7 @@ class PerceptionTree:
             coverage = Coverage(params.search.coverage(hardware), free)
         self.inputs = inputs.InputWriter(RobotTracker(robot_id, None, static_ids, params.tracker(hardware)),
                                          coverage=coverage, namespace=namespace)
-        self.root = create_root(params, landmarks, hardware, namespace)
+        self.root = create_root(params, landmarks, hardware, namespace, diamond_side_m)
         self.cycle = self.root.decorated
         self.tree = py_trees.trees.BehaviourTree(self.root)
         self.tree.setup(timeout=params.tick_period_s)

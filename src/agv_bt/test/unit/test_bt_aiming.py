@@ -73,3 +73,20 @@ def test_out_of_servo_range_and_far_landmarks_are_not_candidates():
     assert aims and all(LIMITS[0] <= a.theta_p_rad <= LIMITS[1] for a in aims)
     near = candidate_aims((0.5, 1.2, 0.0), LANDMARKS, HW, LIMITS, 2.0, 1.05)
     assert [a.landmark_id for a in near] == [1, 2]
+
+
+def test_a_diamond_too_close_to_fit_the_image_is_not_a_candidate():
+    from agv_bt.aiming import diamond_corners_map, diamond_fits, diamond_side_m
+    side = diamond_side_m(load_scenario(default_paths()["scenario"]).landmarks)
+    lm3 = [lm for lm in LANDMARKS if lm.id == 3][0]                    # (2.0, 3.0), facing -y
+    corners = diamond_corners_map(lm3, side)
+    assert np.ptp(corners[:, 0]) == pytest.approx(side) and np.ptp(corners[:, 2]) == pytest.approx(side)
+    assert np.allclose(corners[:, 1], 3.0)                             # in the wall plane
+    near, far = (2.0, 2.63, math.pi / 2), (2.0, 1.5, math.pi / 2)      # 0.37 m and 1.5 m from the wall, facing it
+    assert not diamond_fits(near, lm3, landmark_aim(near, lm3, HW).theta_p_rad, HW, side, 4.0)
+    assert diamond_fits(far, lm3, landmark_aim(far, lm3, HW).theta_p_rad, HW, side, 4.0)
+    without = [a.landmark_id for a in candidate_aims(near, LANDMARKS, HW, LIMITS, 5.0, 1.05)]
+    checked = [a.landmark_id for a in candidate_aims(near, LANDMARKS, HW, LIMITS, 5.0, 1.05, side, 4.0)]
+    assert without[0] == 3 and 3 not in checked                        # the square one is cut by the border
+    assert checked == [i for i in without if i != 3]                    # the oblique ones further away stay
+    assert [a.landmark_id for a in candidate_aims(far, LANDMARKS, HW, LIMITS, 5.0, 1.05, side, 4.0)][0] == 3

@@ -233,13 +233,25 @@ def test_without_pose_the_platform_holds_its_angle():
     assert tree.tick(0.0) == (pytest.approx(0.3), b.LOOK_LANDMARKS)
 
 
-def test_no_landmark_in_range_aims_at_the_nearest_clamped():
-    tree = PerceptionTree(BtParams(), LANDMARKS, HW)
+def test_no_landmark_in_range_aims_at_the_nearest_clamped_in_the_papers_tree():
+    tree = PerceptionTree(BtParams(target_policy="closest"), LANDMARKS, HW)
     tree.inputs.set_pose(2.0, 0.2, -math.pi / 2)          # back to the wall: all landmarks behind
     goal, _ = tree.tick(0.0)
     assert abs(goal) == pytest.approx(math.radians(150.0) - 0.05)
     # landmark 3 (x = 2.0) is nearest, straight behind: the angle is +-pi, clamped either side
     assert "nearest (3)" in tree.root.tip().feedback_message
+
+
+def test_with_the_risk_policy_a_landmark_phase_with_nothing_to_see_ends_at_once():
+    side = 3 * 0.12                                        # the paper scenario's diamonds
+    for pose in ((2.0, 0.2, -math.pi / 2), (2.0, 2.63, math.pi / 2)):   # all behind; facing the wall 0.37 m away
+        tree = PerceptionTree(BtParams(target_policy="risk"), LANDMARKS, HW, diamond_side_m=side)
+        tree.inputs.set_pose(*pose)
+        _, action = tree.tick(0.0)
+        assert action != b.LOOK_LANDMARKS                  # the fallback already acts in the same tick
+    tree = PerceptionTree(BtParams(target_policy="risk"), LANDMARKS, HW, diamond_side_m=side)
+    tree.inputs.set_pose(2.0, 1.5, math.pi / 2)            # 1.5 m from the wall: landmark 3 fits the image
+    assert tree.tick(0.0)[1] == b.LOOK_LANDMARKS
 
 
 def test_bad_inputs_are_rejected_not_stored():
