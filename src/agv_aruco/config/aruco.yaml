@@ -20,6 +20,15 @@ detector:
   corner_refine_min_accuracy_px: 0.01  # stop the refinement when a corner moves less than this
   min_marker_perimeter_rate: 0.02   # smallest marker perimeter as a fraction of the image's larger side
                                     # (OpenCV's minMarkerPerimeterRate; 0.02 x 640 = 12.8 px)
+  bit_margin_per_cell: 0.25         # part of each bit cell left out at each side when OpenCV reads a candidate's bits
+                                    # (perspectiveRemoveIgnoredMarginPerCell; it keeps int(this x bit_pixels_per_cell)
+                                    # px, so 0.25-0.49 all leave 1 of 4 px). OpenCV's 0.13 keeps 0 px: on 10-12 px
+                                    # markers (2.5-3 m, 1.5-1.7 px per module) each bit then averages in its
+                                    # neighbours and the device is missed (README "At range"); default 0.13
+  bit_pixels_per_cell: 4            # px per bit cell of the warped candidate (perspectiveRemovePixelPerCell); default 4
+  error_correction_rate: 0.6        # bits corrected / the dictionary's capacity (DICT_5X5_1000: 2; OpenCV's
+                                    # errorCorrectionRate; 0.6 -> 1 bit). 1.0 (2 bits) finds 95 % instead of 89 % of
+                                    # the devices at 2.5-3 m but read 7 markers with a wrong id in 300 frames; default 0.6
   edge_refine_passes: 2             # passes of agv_aruco.refine (border edge lines) on every kept marker;
                                     # 0 = OpenCV's corners only (biased ~5 % small on 12 px markers)
   edge_refine_profile_modules: [-0.5, 0.5]  # each intensity profile across a side runs from 0.5 module inside

@@ -56,6 +56,12 @@ class DetectorParams:
                                                         "each edge profile", min_open=True, default=0.5)
     pattern_refine_max_move_modules: float = _pos("modules", "agv_aruco.pattern: a fit ending farther from its "
                                                   "coarse outline is not converged (corners kept)", default=1.0)
+    bit_margin_per_cell: float = ranged("cells", 0.0, 0.49, "part of each bit cell left out at each side when OpenCV "
+                                        "reads the bits (perspectiveRemoveIgnoredMarginPerCell)", default=0.13)
+    bit_pixels_per_cell: int = integer("px", 2, 32, "side of a bit cell in OpenCV's warped marker "
+                                       "(perspectiveRemovePixelPerCell)", default=4)
+    error_correction_rate: float = ranged("1", 0.0, 1.0, "bits corrected / the dictionary's correction capacity "
+                                          "(OpenCV's errorCorrectionRate)", default=0.6)
 
     @property
     def edge_refine_profile(self):

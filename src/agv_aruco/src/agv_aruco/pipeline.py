@@ -45,12 +45,24 @@ def make_detector(params, subpix=True):
     """cv2.aruco.ArucoDetector with the detector.* parameters, CORNER_REFINE_SUBPIX when ``subpix``
     (else CORNER_REFINE_NONE: the pipeline's edge-line refinement replaces OpenCV's corners anyway)."""
     det = cv2.aruco.DetectorParameters()
+    set_bit_reading(det, params.detector)
     det.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_SUBPIX if subpix else cv2.aruco.CORNER_REFINE_NONE
     det.cornerRefinementWinSize = params.detector.corner_refine_win_size_px
     det.cornerRefinementMaxIterations = params.detector.corner_refine_max_iterations
     det.cornerRefinementMinAccuracy = params.detector.corner_refine_min_accuracy_px
     det.minMarkerPerimeterRate = params.detector.min_marker_perimeter_rate
     return cv2.aruco.ArucoDetector(aruco_dictionary(params.dictionary), det)
+
+
+def set_bit_reading(det, detector):
+    """How OpenCV reads a candidate's bits (detector.bit_*, error_correction_rate) into the
+    cv2.aruco.DetectorParameters ``det``. The bits are read from the candidate warped to
+    ``bit_pixels_per_cell`` px per cell, each cell without ``int(bit_margin_per_cell x that)`` px at
+    each side: on 10-12 px markers (1.5-1.7 px per module, 2.5-3 m) OpenCV's default (0.13 x 4 = 0
+    px) mixes the neighbouring cells into each bit (README "At range")."""
+    det.perspectiveRemoveIgnoredMarginPerCell = detector.bit_margin_per_cell
+    det.perspectiveRemovePixelPerCell = detector.bit_pixels_per_cell
+    det.errorCorrectionRate = detector.error_correction_rate
 
 
 class VisionPipeline:

@@ -81,8 +81,9 @@ def corner_errors(passes, profile, scales=(0.2, 0.25, 0.3, 0.4, 0.5)):
 
 def test_one_pass_with_an_outward_reaching_profile_beats_two_symmetric_passes():
     """OpenCV's corners lie inside the true border, so a profile of +-0.5 module (the default) around
-    the first side line misses part of the transition: one such pass leaves up to 0.5 px, two still
-    0.28 px. Reaching 1 module outwards, one pass gets every corner within 0.25 px (not the default:
+    the first side line misses part of the transition: one such pass leaves over 0.3 px (0.52 px with
+    OpenCV's bit margin 0.13, whose decoded candidates of the same markers start from other threshold
+    windows' contours), two still 0.28 px. Reaching 1 module outwards, one pass gets every corner within 0.25 px (not the default:
     docs/BENCHMARKS.md "vision", variants tried)."""
     symmetric = (-0.5, 0.5, 9)
     default = load_params().detector
@@ -90,5 +91,5 @@ def test_one_pass_with_an_outward_reaching_profile_beats_two_symmetric_passes():
     one, two = corner_errors(1, symmetric), corner_errors(2, symmetric)
     wide = corner_errors(1, (-0.5, 1.0, 13))
     assert len(wide) == len(two) >= 30
-    assert one.max() > 0.4 and two.max() > 0.25
+    assert one.max() > 0.3 and two.max() > 0.25
     assert wide.max() < 0.25 and np.percentile(wide, 90) < np.percentile(two, 90)

@@ -1,0 +1,56 @@
+"""Detection of devices at 2.5-3 m (10-12 px markers) and the landmark covariance's inflation (issue 19)."""
+import dataclasses
+import math
+import os
+import sys
+
+import numpy as np
+
+from agv_common.device import device_faces
+from agv_common.transforms import relative2d
+
+from agv_aruco.pipeline import VisionPipeline, estimate_for
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "bench"))
+import run_bench  # noqa: E402  (the vision bench's device cases)
+
+OTHER = 2
+
+
+def _with_detector(params, **changes):
+    return dataclasses.replace(params, detector=dataclasses.replace(params.detector, **changes))
+
+
+def test_bit_reading_keys_reach_opencv(params, hardware, scenario):
+    changed = _with_detector(params, bit_margin_per_cell=0.3, bit_pixels_per_cell=6, error_correction_rate=0.2)
+    det = VisionPipeline(changed, 1, hardware, scenario).detector.getDetectorParameters()
+    assert math.isclose(det.perspectiveRemoveIgnoredMarginPerCell, 0.3, abs_tol=1e-6)
+    assert det.perspectiveRemovePixelPerCell == 6
+    assert math.isclose(det.errorCorrectionRate, 0.2, abs_tol=1e-6)
+
+
+def test_far_devices_are_found_with_the_bit_margin(params, hardware, scenario, fresh_renderer):
+    """Devices 2.5-3 m away (bench geometry, agv_sim's default noise): with aruco.yaml's bit margin the
+    device is found in clearly more frames than with OpenCV's 0.13 (which keeps 0 of 4 px per cell),
+    and no marker is read with an id that is not in the frame."""
+    renderer = fresh_renderer
+    assert params.detector.bit_margin_per_cell >= 0.25
+    pipes = {"yaml": VisionPipeline(params, 1, hardware, scenario),
+             "opencv": VisionPipeline(_with_detector(params, bit_margin_per_cell=0.13), 1, hardware, scenario)}
+    own = {f.marker_id for f in device_faces(OTHER, hardware)}
+    landmark_ids = {m for lm in scenario.landmarks.items for m in lm.marker_ids}
+    found = {k: 0 for k in pipes}
+    frames = 0
+    rng = np.random.default_rng(21)
+    while frames < 60:
+        obs, theta_p, other, other_tp = run_bench.device_case(rng)
+        if math.hypot(*relative2d(obs, other)[:2]) < 2.5:
+            continue
+        frames += 1
+        image = renderer.render_from_pose(obs, theta_p, [(OTHER, other, other_tp)], rng=rng)
+        for name, pipe in pipes.items():
+            result = pipe.process(image, renderer.K, renderer.D, theta_p, obs, method="paper")
+            found[name] += estimate_for(result, OTHER) is not None
+            assert set(result.marker_ids) <= own | landmark_ids
+    assert found["yaml"] >= found["opencv"] + 3
+    assert found["yaml"] >= 0.85 * frames
