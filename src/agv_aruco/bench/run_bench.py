@@ -24,8 +24,17 @@ Corner bias: noise-free ``default`` frames; each refined corner of a device mark
 true projection, signed along the direction from the marker's centre (negative = inside the true
 outline); ``small``: marker side (sqrt area) <= 20 px. False detections: frames of the arena with
 landmarks but no other robot; any device estimate counts. Speed: one frame with 2 devices and 2
-diamonds in view, bare marker detection vs. the whole pipeline, medians; ``pipeline_over_detect.far``:
+diamonds in view, bare marker detection vs. the whole pipeline, CPU time of this thread (OpenCV with
+aruco.yaml's ``opencv_threads``, 1: as aruco_node), medians; ``pipeline_over_detect.far``:
 the same on a frame with 2 devices 2.4-2.7 m away (small markers: the pattern refinement's cost).
+
+Region of interest (``sequence.py``; ``--only roi`` runs this part and the speed keys alone): the pipeline
+with ``roi.enabled`` against the full-frame one on the same sequences of consecutive frames (turning
+platform, moving robots), ``vision.roi.*``: detection rates, errors, missed markers, cost over the bare
+detection. The speed keys above run the pipeline as configured (aruco.yaml; on the repeated timing frame the
+region of interest scans crops but every ``roi.full_scan_every``-th frame); ``.roi_off`` the same with
+``roi.enabled: false``. Every other part runs on unrelated random frames and therefore scans whole frames
+(``roi.enabled: false``; crops predicted from an unrelated frame would lose the markers for a frame).
 
 Turning platform (``turning.py``; ``--only turning`` runs this part alone): landmark fix and device
 errors while the platform turns, with the firmware's stamped joint states against stamping on arrival
@@ -58,6 +67,7 @@ from agv_aruco.params import load_params  # noqa: E402
 from agv_aruco.pipeline import VisionPipeline, estimate_for  # noqa: E402
 
 sys.path.insert(0, HERE)
+import sequence  # noqa: E402
 import turning  # noqa: E402
 
 OBSERVER, OTHER = 1, 2
@@ -236,15 +246,39 @@ def bench_speed(pipe, renderer, repeats, scene=timing_scene):
     seen = (len(result.devices), len(result.landmarks))
     detect, pipeline = [], []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = time.thread_time()
         pipe.detect_bare(image)
-        t1 = time.perf_counter()
+        t1 = time.thread_time()
         pipe.process(image, renderer.K, renderer.D, theta_p, obs)
-        t2 = time.perf_counter()
+        t2 = time.thread_time()
         detect.append(t1 - t0)
         pipeline.append(t2 - t1)
     ratio = float(np.median(np.array(pipeline) / np.array(detect)))     # paired: robust to load drift
     return 1e3 * float(np.median(detect)), 1e3 * float(np.median(pipeline)), ratio, seen
+
+
+def speed_keys(pipe, renderer, params, hw, scenario, repeats):
+    """The speed keys: the pipeline as configured, and ``.roi_off`` without the region of interest."""
+    detect_ms, pipeline_ms, ratio, seen = bench_speed(pipe, renderer, repeats)
+    out = {"vision.detect_ms_median": detect_ms, "vision.pipeline_ms_median": pipeline_ms,
+           "vision.pipeline_over_detect": ratio, "seen": seen}
+    _, _, out["vision.pipeline_over_detect.far"], out["seen_far"] = bench_speed(pipe, renderer, repeats,
+                                                                                far_timing_scene)
+    off = VisionPipeline(without_roi(params), OBSERVER, hw, scenario)
+    _, _, out["vision.pipeline_over_detect.roi_off"], _ = bench_speed(off, renderer, repeats)
+    _, _, out["vision.pipeline_over_detect.far.roi_off"], _ = bench_speed(off, renderer, repeats, far_timing_scene)
+    return out
+
+
+def without_roi(params):
+    """``params`` with every frame scanned whole: the parts of the bench on unrelated random frames."""
+    return dataclasses.replace(params, roi=dataclasses.replace(params.roi, enabled=False))
+
+
+def roi_part(out, params, hw, scenario, renderer, pipe, args):
+    res = sequence.bench_roi(params, hw, scenario, renderer, pipe.detect_bare, np.random.default_rng(args.seed + 2000),
+                             args.roi_sequences, args.roi_frames_per_sequence, args.turn_rate)
+    sequence.roi_keys(out, res, median, p90)
 
 
 def median(values):
@@ -304,7 +338,10 @@ def main():
     parser.add_argument("--empty-frames", type=int, default=200)
     parser.add_argument("--repeats", type=int, default=100)
     parser.add_argument("--conditions", default=",".join(CONDITIONS))
-    parser.add_argument("--only", choices=("all", "turning"), default="all", help="turning: that part alone")
+    parser.add_argument("--only", choices=("all", "turning", "roi"), default="all",
+                        help="turning: that part alone; roi: the speed keys and the ROI sequences")
+    parser.add_argument("--roi-sequences", type=int, default=10, help="ROI bench: sequences of consecutive frames")
+    parser.add_argument("--roi-frames-per-sequence", type=int, default=60, help="ROI bench: frames per sequence")
     parser.add_argument("--turning-frames", type=int, default=150, help="landmark and device frames, turning")
     parser.add_argument("--turn-rate", type=float, default=3.0, help="largest |platform rate|, rad/s")
     parser.add_argument("--baud", type=int, default=115200, help="rosserial link (platform.launch)")
@@ -316,12 +353,22 @@ def main():
     paths = default_paths()
     scenario, hw = load_scenario(paths["scenario"]), load_robot(paths["robot"])
     params = load_params()
-    pipe = VisionPipeline(params, OBSERVER, hw, scenario)
+    cv2.setNumThreads(params.opencv_threads)      # as aruco_node (1: the speed keys are single-thread CPU)
+    configured = VisionPipeline(params, OBSERVER, hw, scenario)       # the speed keys: as aruco.yaml says
+    pipe = VisionPipeline(without_roi(params), OBSERVER, hw, scenario)   # unrelated random frames: full frames
     renderer = CameraRenderer(hw, scenario)
     rng = np.random.default_rng(args.seed)
     host_ms = tuple(float(v) for v in args.host_ms.split(","))
     link = turning.LinkModel(args.baud, host_ms, args.clock_ppm, args.image_latency_ms,
                              tuple(float(v) for v in args.delivery_ms.split(",")))
+    if args.only == "roi":
+        out = speed_keys(configured, renderer, params, hw, scenario, args.repeats)
+        out.pop("seen"), out.pop("seen_far")
+        roi_part(out, params, hw, scenario, renderer, pipe, args)
+        with open(args.out, "w") as stream:
+            json.dump(out, stream, indent=2, sort_keys=True)
+        print(json.dumps(out, indent=2, sort_keys=True))
+        return
     res = turning.bench_turning(pipe, renderer, np.random.default_rng(args.seed + 1000), link, params.timing,
                                 args.turning_frames, args.turn_rate, landmark_case, device_case, OTHER)
     turned = {}
@@ -331,11 +378,8 @@ def main():
             json.dump(turned, stream, indent=2, sort_keys=True)
         print(json.dumps(turned, indent=2, sort_keys=True))
         return
-    detect_ms, pipeline_ms, ratio, seen = bench_speed(pipe, renderer, args.repeats)
-    out = {"vision.detect_ms_median": detect_ms, "vision.pipeline_ms_median": pipeline_ms,
-           "vision.pipeline_over_detect": ratio}
-    _, _, out["vision.pipeline_over_detect.far"], seen_far = bench_speed(pipe, renderer, args.repeats,
-                                                                         far_timing_scene)
+    out = speed_keys(configured, renderer, params, hw, scenario, args.repeats)
+    seen, seen_far = out.pop("seen"), out.pop("seen_far")
     bias = bench_corner_bias(pipe, renderer, hw, rng, args.bias_frames)
     out["vision.corner_bias_px.small"] = float(np.mean(bias["small"])) if bias["small"] else float("nan")
     out["vision.corner_bias_px.large"] = float(np.mean(bias["large"])) if bias["large"] else float("nan")
@@ -345,7 +389,8 @@ def main():
                        "corner_markers": {k: len(v) // 4 for k, v in bias.items()}}
     for condition in args.conditions.split(","):
         cond_renderer, cond_hw, post = make_condition(condition, hw, scenario)
-        cond_pipe = pipe if condition != "distortion" else VisionPipeline(params, OBSERVER, cond_hw, scenario)
+        cond_pipe = pipe if condition != "distortion" else VisionPipeline(without_roi(params), OBSERVER, cond_hw,
+                                                                         scenario)
         n_dev = args.frames if condition == "default" else args.condition_frames
         n_lm = args.landmark_frames if condition == "default" else args.condition_frames
         devices = bench_devices(cond_pipe, cond_renderer, post, rng, n_dev)
@@ -376,6 +421,7 @@ def main():
         out["vision.nees_sigma_factor_needed.%s" % name] = needed.get(name, float("nan"))
     info["rejections"] = dict(pipe.counters)
     out.update(turned)
+    roi_part(out, params, hw, scenario, renderer, pipe, args)
     with open(args.out, "w") as stream:
         json.dump(out, stream, indent=2, sort_keys=True)
     print(json.dumps(out, indent=2, sort_keys=True))

@@ -48,6 +48,28 @@ detector:
   pattern_refine_max_move_modules: 1.0       # a fit ending farther than this from its coarse outline has not
                                              # converged: the marker keeps its edge-line corners, modules; default 1
 
+roi:                          # region-of-interest detection (agv_aruco.roi, README "Region of interest"): the markers
+                              # are searched in crops around where the previous frame had them; corners identical to
+                              # a full-frame scan's (refined on the full image)
+  enabled: true               # false: every frame is scanned whole
+  full_scan_every: 5          # a full-frame scan at least every this many frames (new markers are found there;
+                              # frames); also on no prior, a lost expected marker (same frame again) and max_gap_s
+  margin_px: 16.0             # each crop reaches this far beyond its marker's box, each side (px; >= 12: the
+                              # adaptive threshold's 23 px window must see the same pixels as in the full frame)
+  margin_side_fraction: 0.5   # plus this x the marker's side (px/px): robots moving relative to each other move near
+                              # markers more pixels (0.3 m/s over a 15 Hz frame at 0.5 m: ~0.4 side)
+  margin_motion_fraction: 0.5 # plus this x |predicted shift| of the camera's yaw change since the last frame
+                              # (platform angle + EKF heading; the crop is moved by the shift itself) (px/px)
+  entry_strip_px: 64.0        # while the camera yaws (>= 1 px shift at the image edge): a strip this wide plus 1.5 x
+                              # the shift along the side it turns away from is searched too: markers entering the
+                              # view (a 64 px strip holds a 45 px marker and the margin) (px); 0 = off
+  max_gap_s: 0.5              # both frames stamped and further apart than this: full-frame scan (s)
+  lost_scan_same_frame: false # a crop lost a marker it was expected to hold (predicted inside the image): true = the
+                              # same frame is scanned whole at once (the fallback), false = the next frame is. false:
+                              # on the bench's sequences none of those same-frame scans found the marker again (it had
+                              # left the view or fallen below detection) and they made ROI dearer than full frames
+  crops: separate             # separate: one crop per marker, overlapping crops merged; union: one box around all
+
 min_marker_area_px: 40.0      # Shoelace area (Eq. 13) below which a marker is ignored and counted
 max_reprojection_error_px: 2.0   # a marker or diamond pose whose RMS reprojection error exceeds this is rejected
 ambiguity_ratio: 0.6          # IPPE: flag ambiguous when best_error / second_error > this (0..1; 1 = never)

@@ -121,6 +121,26 @@ class TimingParams:
         return self.angle_latency_s if unstamped else self.angle_stamp_sigma_s
 
 
+ROI_CROPS = ("separate", "union")
+
+
+@dataclass(frozen=True)
+class RoiParams:
+    """Region-of-interest detection (agv_aruco.roi): crops around the previous frame's markers."""
+    enabled: bool = flag("detect in crops around the previous frame's markers (false: every frame whole)")
+    full_scan_every: int = integer("frames", 1, 1000, "a full-frame scan at least every this many frames (1: always)")
+    margin_px: float = ranged("px", 12.0, 1000.0, "fixed margin of each crop around its marker's box, each side "
+                              "(>= 12: OpenCV's adaptive threshold window)")
+    margin_side_fraction: float = _nonneg("1", "margin added per px of the marker's side (robots' relative motion)")
+    margin_motion_fraction: float = _nonneg("1", "margin added per px of the predicted shift of the camera's yaw")
+    entry_strip_px: float = _nonneg("px", "while the camera yaws: a strip this wide plus the shift along the image "
+                                    "side it turns away from is searched too (0: off)")
+    max_gap_s: float = _pos("s", "more time than this since the last frame (both stamped): full-frame scan")
+    lost_scan_same_frame: bool = flag("a crop lost an expected marker: the same frame is scanned whole again "
+                                      "(false: the next frame is)")
+    crops: str = choice(ROI_CROPS, "separate: one crop per marker, overlapping ones merged; union: one box")
+
+
 @dataclass(frozen=True)
 class ArucoParams:
     """config/aruco.yaml as its schema (meanings in its comments)."""
@@ -139,6 +159,7 @@ class ArucoParams:
     landmark: LandmarkParams
     covariance: CovarianceParams
     timing: TimingParams
+    roi: RoiParams
     rigid_yaw_seeds: int = integer("1", 0, 72, "method rigid: heading starts of the planar fit (0: none)")
     ambiguous_below_px: float = _nonneg("px", "method paper: the other IPPE branch within this RMS: ambiguous")
     opencv_threads: int = integer("1", 0, 64, "cv2.setNumThreads of aruco_node (0: OpenCV's default)", default=1)

@@ -1,6 +1,7 @@
 """One frame in, devices and landmark poses out (SPEC Secs. 3-6), no ROS.
 
-``VisionPipeline.process`` detects every marker once (ArUco, sub-pixel corners), sorts them into
+``VisionPipeline.process`` detects every marker once (ArUco, sub-pixel corners; with ``roi.enabled`` in
+crops around the previous frame's markers, agv_aruco.roi), sorts them into
 other robots' devices, the landmark diamonds' markers, this robot's own markers and unknown IDs,
 refines their corners on the border edges (agv_aruco.refine), then runs the per-device method
 (``paper`` or ``rigid``) and identifies the map's diamonds from the landmark markers' ids.
@@ -22,6 +23,7 @@ from agv_aruco.landmarks import AMBIGUOUS, diamond_marker_corners_local, estimat
 from agv_aruco.markers import all_finite, marker_pose, shoelace_areas
 from agv_aruco.pattern import marker_bits, refine_patterns
 from agv_aruco.refine import refine_array
+from agv_aruco.roi import FALLBACK, FULL, ROI, RoiTracker, detect_in_crops, subpix_corners
 
 # Numerical failures of one detection (degenerate or NaN corners reaching OpenCV / numpy): that
 # detection is dropped and counted, the frame goes on.
@@ -39,11 +41,17 @@ class FrameResult:
     marker_corners: List[np.ndarray] = field(default_factory=list)
     marker_ids: List[int] = field(default_factory=list)
     rejections: Dict[str, int] = field(default_factory=dict)
+    scan: str = FULL        # how the markers were found: full frame, crops (roi), crops then full (fallback)
 
 
 def make_detector(params, subpix=True):
     """cv2.aruco.ArucoDetector with the detector.* parameters, CORNER_REFINE_SUBPIX when ``subpix``
-    (else CORNER_REFINE_NONE: the pipeline's edge-line refinement replaces OpenCV's corners anyway)."""
+    (else CORNER_REFINE_NONE: the pipeline refines the corners itself, agv_aruco.roi.subpix_corners)."""
+    return cv2.aruco.ArucoDetector(aruco_dictionary(params.dictionary), detector_parameters(params, subpix))
+
+
+def detector_parameters(params, subpix=True):
+    """cv2.aruco.DetectorParameters of the detector.* parameters (``make_detector``)."""
     det = cv2.aruco.DetectorParameters()
     set_bit_reading(det, params.detector)
     det.cornerRefinementMethod = cv2.aruco.CORNER_REFINE_SUBPIX if subpix else cv2.aruco.CORNER_REFINE_NONE
@@ -51,7 +59,7 @@ def make_detector(params, subpix=True):
     det.cornerRefinementMaxIterations = params.detector.corner_refine_max_iterations
     det.cornerRefinementMinAccuracy = params.detector.corner_refine_min_accuracy_px
     det.minMarkerPerimeterRate = params.detector.min_marker_perimeter_rate
-    return cv2.aruco.ArucoDetector(aruco_dictionary(params.dictionary), det)
+    return det
 
 
 def set_bit_reading(det, detector):
@@ -73,11 +81,20 @@ class VisionPipeline:
         self.robot_id = int(robot_id)
         self.hardware = hardware
         self.landmarks = scenario.landmarks
-        # OpenCV's sub-pixel step stays on before the edge-line refinement: starting that from
-        # CORNER_REFINE_NONE corners saves ~0.3 ms but made the paper heading's covariance over-confident.
-        self.detector = make_detector(params)
-        self.bare_detector = self.detector      # the speed floor: the same detector, nothing after it
+        # OpenCV's sub-pixel step stays on before the edge-line refinement (starting that from
+        # CORNER_REFINE_NONE corners saved ~0.3 ms but made the paper heading's covariance over-confident);
+        # it runs here on the full image (roi.subpix_corners, OpenCV's own rule), so that markers found in
+        # a crop get the full frame's corners.
+        self.det_params = detector_parameters(params, subpix=False)
+        self.subpix_params = detector_parameters(params, subpix=True)
+        self.detector = cv2.aruco.ArucoDetector(aruco_dictionary(params.dictionary), self.det_params)
+        self.crop_params = detector_parameters(params, subpix=False)
+        self.crop_detector = cv2.aruco.ArucoDetector(aruco_dictionary(params.dictionary), self.crop_params)
+        self.bare_detector = make_detector(params)     # the speed floor: OpenCV's sub-pixel corners, nothing after
         self.modules = aruco_dictionary(params.dictionary).markerSize + 2
+        self.roi = RoiTracker(params.roi)
+        self.last_crops = None
+        self.scans = collections.Counter()             # frames by how their markers were found (FULL, ROI, FALLBACK)
         self._dlt_cache = {}
         self.faces = {}
         for spec in scenario.robots:
@@ -86,9 +103,33 @@ class VisionPipeline:
         self.landmark_marker_ids = {m for lm in self.landmarks.items for m in lm.marker_ids}
         self.counters = collections.Counter()
 
-    def detect(self, gray):
-        """The pipeline's marker detection: (list of (4, 2) corners, list of ids)."""
-        return self._detect_with(self.detector, gray)
+    def detect(self, gray, K=None, theta_p_rad=None, ekf_pose=None, stamp_s=None):
+        """The pipeline's marker detection: (list of (4, 2) corners, list of ids, scan). With ``roi.enabled``
+        and ``K`` in crops predicted from the previous call's markers (agv_aruco.roi), with the camera's yaw
+        change from ``theta_p_rad`` and ``ekf_pose``'s heading; else, and when a crop lost a marker, the
+        full frame. The corners are OpenCV's sub-pixel ones on the full image either way."""
+        crops, expected = (None, set()) if K is None else self.roi.plan(gray.shape, K, theta_p_rad, ekf_pose,
+                                                                         stamp_s)
+        scan = FULL
+        self.last_crops = crops                     # (x0, y0, x1, y1) px searched last, None: the full frame
+        if crops is not None:
+            corners, ids = detect_in_crops(self.crop_detector, self.crop_params, gray, crops)
+            scan = ROI
+            if not expected <= set(ids):
+                if self.params.roi.lost_scan_same_frame:
+                    scan = FALLBACK
+                else:
+                    self.roi.full_next = True        # the next frame is scanned whole
+                    self.scans["lost"] += 1
+        if scan != ROI:
+            lost = expected - set(ids) if crops is not None else set()
+            corners, ids = self._detect_with(self.detector, gray)
+            if lost & set(ids):
+                self.scans["fallback_recovered"] += 1      # the full scan found a marker the crops had lost
+        corners = subpix_corners(gray, corners, self.subpix_params, self.modules)
+        self.roi.update(gray.shape, corners, ids, theta_p_rad, ekf_pose, stamp_s, full=scan != ROI)
+        self.scans[scan] += 1
+        return corners, ids, scan
 
     def detect_bare(self, gray):
         """Bare OpenCV marker detection with CORNER_REFINE_SUBPIX (the speed floor of the bench)."""
@@ -101,12 +142,13 @@ class VisionPipeline:
             return [], []
         return [np.asarray(c, dtype=float).reshape(4, 2) for c in corners], [int(i) for i in ids.reshape(-1)]
 
-    def process(self, gray, K, D, theta_p_rad, ekf_pose=None, method=None, theta_p_sigma_rad=0.0):
+    def process(self, gray, K, D, theta_p_rad, ekf_pose=None, method=None, theta_p_sigma_rad=0.0, stamp_s=None):
         """Run the whole pipeline on one grey image. ``ekf_pose`` (x, y, theta) in map or None;
-        ``theta_p_sigma_rad``: uncertainty of ``theta_p_rad`` (platform turning), widens the landmark fixes."""
+        ``theta_p_sigma_rad``: uncertainty of ``theta_p_rad`` (platform turning), widens the landmark fixes;
+        ``stamp_s``: the image's time (s) or None (the region-of-interest detection's ``roi.max_gap_s``)."""
         result = FrameResult()
         counts = collections.Counter()
-        corners, ids = self.detect(gray)
+        corners, ids, result.scan = self.detect(gray, K, theta_p_rad, ekf_pose, stamp_s)
         result.marker_corners, result.marker_ids = corners, ids
         device_markers, landmark_markers = self._sort(corners, ids, counts)
         self._refine(gray, device_markers, landmark_markers)

@@ -147,6 +147,8 @@ class ArucoNode:
         for key, value in sorted(self.counts.items()):
             if key not in self.refused and key not in ("processed", "dropped_frames", "platform_angle_held"):
                 report.add("detection/" + key, value)
+        for key, value in sorted(self.pipeline.scans.items()):     # how frames were searched (agv_aruco.roi)
+            report.add("scan/" + key, value)
         report.add("method", self.params.method)
         if self.camera is not None and isinstance(self.camera[1], ImageError):
             report.worse(diagnostics.ERROR, "camera_info unusable: %s" % self.camera[1])
@@ -285,7 +287,8 @@ class ArucoNode:
             return
         latency_s = timing.angle_time_sigma_s(self.angles_unstamped)
         theta_p_sigma = self.angles.timing_sigma(t_image, latency_s, timing.angle_rate_window_s, timing.angle_max_gap_s)
-        result = self.pipeline.process(gray, K, D, theta_p, self.ekf_pose(stamp), theta_p_sigma_rad=theta_p_sigma)
+        result = self.pipeline.process(gray, K, D, theta_p, self.ekf_pose(stamp), theta_p_sigma_rad=theta_p_sigma,
+                                       stamp_s=t_image)
         self.counts.update(result.rejections)
         self.counts["processed"] += 1
         self.publish(msg.header.stamp, result)

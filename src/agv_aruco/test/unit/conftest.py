@@ -1,5 +1,7 @@
 """Shared fixtures of agv_aruco's unit tests: the project's scenario/robot files, the default
 parameters and agv_sim's renderer (test dependency only)."""
+import dataclasses
+
 import pytest
 
 from agv_common import config
@@ -46,4 +48,8 @@ def fresh_renderer(hardware, scenario):
 
 @pytest.fixture()
 def pipeline(params, hardware, scenario):
-    return VisionPipeline(params, 1, hardware, scenario)
+    """The pipeline of the default parameters, but every frame scanned whole: the tests feed it unrelated
+    frames, whose markers a crop predicted from the previous frame would lose for one frame
+    (test_aruco_roi.py tests the region-of-interest detection on related ones)."""
+    p = dataclasses.replace(params, roi=dataclasses.replace(params.roi, enabled=False))
+    return VisionPipeline(p, 1, hardware, scenario)

@@ -75,8 +75,8 @@ def _frame_with(pipeline, renderer, extra):
     obs, theta_p = (1.65, 1.2, math.pi / 2.0), 0.0
     robots = [(2, (1.25, 2.23, 0.4), 0.0), (3, (2.05, 2.23, 2.6), 0.3)]
     image = renderer.render_from_pose(obs, theta_p, robots, rng=np.random.default_rng(3))
-    corners, ids = pipeline.detect(image)
-    detect = lambda gray: (corners + [c for _, c in extra], ids + [i for i, _ in extra])   # noqa: E731
+    corners, ids, _ = pipeline.detect(image)
+    detect = lambda gray, *_a: (corners + [c for _, c in extra], ids + [i for i, _ in extra], "full")   # noqa: E731
     return image, obs, theta_p, detect
 
 
