@@ -15,6 +15,12 @@ detection_memory_s: 10.0      # "Robot Detected = 1" while another robot was see
                               # decision); >= robot_lost_timeout_s
 reacquire_timeout_s: 2.0      # a remembered robot out of view: the tracking first turns to where it was seen (its map
                               # position from the EKF pose) and fails if it is not seen again within this long; > 0
+reacquire:                    # target_policy risk: turn to the tree's tracker's prediction of that robot instead and
+                              # sweep across its uncertainty (a robot that turned while unseen is off its constant-
+                              # velocity prediction: head_on, 0.4 m at 0.7 m after a 3 s landmark phase, out of view)
+  n_sigma: 2.0                # sweep half-width: the angle this many position stds subtend at the predicted distance
+  sweep_max_rad: 1.0          # at most this either side of the prediction, rad, in [0, pi]; 0 = no sweep
+  sweep_rate_rad_s: 2.0       # platform speed along the sweep (0 -> +A -> -A -> 0: 2 s at the largest A), rad/s, > 0
 
 # Where the camera looks when a robot matters (beyond the paper, issue 22; agv_bt.risk, README "Risk").
 target_policy: risk           # risk: "Look towards Closest Robot" tracks the remembered robot of the highest risk score

@@ -176,7 +176,11 @@ class LookTowardsClosestRobot(_Action):
     SUCCESS (``track_duration_s``) or FAILURE. While its last sighting is fresh (at most
     ``robot_lost_timeout_s`` old) the PID follows its bearing. When the action starts with a
     stale sighting (the robot was seen before the camera turned away), the platform first aims
-    at its remembered map position, for up to ``reacquire_timeout_s``. FAILURE when the robot is
+    at its remembered map position, for up to ``reacquire_timeout_s``; ``risk`` aims at the tracker's
+    prediction instead and sweeps across its uncertainty (``reacquire.n_sigma`` position stds as seen
+    from here, at most ``reacquire.sweep_max_rad`` either side, at ``reacquire.sweep_rate_rad_s``): a
+    robot that turned while unseen is off its constant-velocity prediction by up to that uncertainty
+    (head_on: 0.4 m at 0.7 m after a 3 s landmark phase, outside the view). FAILURE when the robot is
     not found in time, or once found, when it is not seen for ``robot_lost_timeout_s``
     (the robot disappeared mid-track). The lost robot is then forgotten
     (blackboard ``lost``), so "Robot Detected" reads 0 unless another robot is remembered.
@@ -193,11 +197,13 @@ class LookTowardsClosestRobot(_Action):
         self.pid = PlatformPid(params.pid, *limits_rad)
         self.target_id = None
         self.acquired = False      # seen (fresh) since this action started: from then on, no reacquiring
+        self.sweep_amplitude_rad = None   # risk: the reacquiring sweep's half-width, set at its first tick
 
     def initialise(self):
         super().initialise()
         self.pid.reset()
         self.acquired = False
+        self.sweep_amplitude_rad = None
         candidates = remembered_robots(self.bb, self.params.detection_memory_s)
         pose = self.bb.get(inputs.POSE)
         scores = remembered_scores(self.bb, self.params) if self.params.target_policy == "risk" else {}
@@ -239,13 +245,45 @@ class LookTowardsClosestRobot(_Action):
         return sighting.position_map is not None and self.bb.get(inputs.POSE) is not None
 
     def _reacquire(self, sighting):
+        pose = self.bb.get(inputs.POSE)
         x, y = sighting.position_map
-        point = point_in_base(self.bb.get(inputs.POSE), (x, y, self.device_height_m))
-        self.feedback_message = "turning to robot %d, last seen at (%.2f, %.2f)" % (self.target_id, x, y)
-        return clamp(aim_angle(point, self.hardware), *self.limits_rad)
+        estimate = None
+        if self.params.target_policy == "risk" and self.bb.get(inputs.TRACKER) is not None:
+            estimate = self.bb.get(inputs.TRACKER).predict(self.target_id, self.bb.get(inputs.NOW))
+        if estimate is None:
+            point = point_in_base(pose, (x, y, self.device_height_m))
+            self.feedback_message = "turning to robot %d, last seen at (%.2f, %.2f)" % (self.target_id, x, y)
+            return clamp(aim_angle(point, self.hardware), *self.limits_rad)
+        point = point_in_base(pose, (estimate.x_m, estimate.y_m, self.device_height_m))
+        if self.sweep_amplitude_rad is None:      # fixed for the phase: a growing one would make the wave jump
+            self.sweep_amplitude_rad = sweep_amplitude_rad(estimate.sigma_m, math.hypot(point[0], point[1]),
+                                                           self.params.reacquire)
+        amplitude = self.sweep_amplitude_rad
+        offset = triangle_wave(self.elapsed_s() * self.params.reacquire.sweep_rate_rad_s, amplitude)
+        self.feedback_message = "turning to robot %d, predicted at (%.2f, %.2f) +- %.2f m: sweep +-%.2f rad" % (
+            self.target_id, estimate.x_m, estimate.y_m, estimate.sigma_m, amplitude)
+        return clamp(aim_angle(point, self.hardware) + offset, *self.limits_rad)
 
     def terminate(self, new_status):
         self.pid.reset()
+
+
+def sweep_amplitude_rad(sigma_m, distance_m, params):
+    """Half-width (rad) of the reacquiring sweep: the angle ``params.n_sigma`` position stds subtend at the
+    predicted distance, at most ``params.sweep_max_rad`` (0 for a well-known target)."""
+    return min(params.sweep_max_rad, math.atan2(params.n_sigma * sigma_m, max(distance_m, 1e-6)))
+
+
+def triangle_wave(travel_rad, amplitude_rad):
+    """Offset (rad) after ``travel_rad`` of platform travel on 0 -> +A -> -A -> 0 -> ... (A = ``amplitude_rad``)."""
+    if amplitude_rad <= 0.0:
+        return 0.0
+    u = math.fmod(travel_rad, 4.0 * amplitude_rad)
+    if u < amplitude_rad:
+        return u
+    if u < 3.0 * amplitude_rad:
+        return 2.0 * amplitude_rad - u
+    return u - 4.0 * amplitude_rad
 
 
 def remembered_robots(bb, memory_s):

@@ -65,6 +65,19 @@ class SearchParams:
                               self.fov_margin_rad, half_fov_rad(hardware.camera), 2.0 * hardware.body_radius_m)
 
 
+@dataclass(frozen=True)
+class ReacquireParams:
+    """The risk policy's sweep while turning back to a remembered robot out of view (agv_bt.behaviours
+    ``LookTowardsClosestRobot``; beyond the paper, issue 22)."""
+    n_sigma: float = _positive("1", "sweep half-width in the prediction's position stds", 2.0)
+    sweep_max_rad: float = ranged("rad", 0.0, math.pi, "largest sweep half-width", default=1.0)
+    sweep_rate_rad_s: float = _positive("rad/s", "platform speed of the sweep", 2.0)
+
+    @classmethod
+    def from_dict(cls, d, where="~reacquire."):
+        return schema.read(cls, d, where)
+
+
 #: Which remembered robot "Look towards Closest Robot" tracks: risk = the highest risk score
 #: (agv_bt.risk, issue 22); closest = the paper's rule (the nearest one).
 TARGET_POLICIES = ("risk", "closest")
@@ -104,6 +117,7 @@ class BtParams:
     target_policy: str = schema.choice(TARGET_POLICIES, "which remembered robot is tracked", default="risk")
     pid: PidGains = field(default_factory=PidGains)
     search: SearchParams = field(default_factory=SearchParams)
+    reacquire: ReacquireParams = field(default_factory=ReacquireParams)
 
     @classmethod
     def from_dict(cls, d):

@@ -204,3 +204,34 @@ def test_target_policy_is_validated():
         BtParams.from_dict({"target_policy": "nearest"})
     with pytest.raises(ConfigError, match="landmarks_min_duration_s"):
         BtParams.from_dict({"landmarks_min_duration_s": 6.0})
+
+
+def reacquire_goals(policy):
+    """Robot 2 seen 1 m ahead driving +y at 0.1 m/s for 0.8 s (in the landmark phase), then never again: the
+    platform goals while the tracking phase turns back to it (reacquiring: 'turning to robot 2')."""
+    tree = tree_with(policy, search=False)
+    goals = []
+    for k in range(150):
+        t = 0.1 * k
+        if t <= 0.8:
+            sight(tree, 2, (1.0, -0.5 + 0.1 * t), t)
+        goal, action = servo_tick(tree, t)
+        if action == b.LOOK_CLOSEST_ROBOT and tree.root.tip().feedback_message.startswith("turning to robot 2"):
+            goals.append(goal)
+    return goals
+
+
+def test_risk_reacquires_by_sweeping_across_the_predictions_uncertainty():
+    swept, fixed = reacquire_goals("risk"), reacquire_goals("closest")
+    assert len(swept) >= 10 and len(fixed) >= 10
+    # closest (the paper + our turn-back): the last seen position, a constant angle from a robot standing still
+    assert max(fixed) - min(fixed) < 1e-6
+    # risk: around the tracker's prediction, back and forth (+-A, A = 2 stds 1.3 s after the last sighting)
+    assert max(swept) - min(swept) > 0.5
+    steps = [b2 - a for a, b2 in zip(swept, swept[1:])]
+    assert sum(1 for a, b2 in zip(steps, steps[1:]) if a * b2 < 0) >= 3        # it turns back at least 3 times
+    assert min(swept) < fixed[0] < max(swept)
+    assert b.triangle_wave(0.5, 1.0) == pytest.approx(0.5) and b.triangle_wave(2.5, 1.0) == pytest.approx(-0.5)
+    assert b.triangle_wave(4.25, 1.0) == pytest.approx(0.25) and b.triangle_wave(3.0, 0.0) == 0.0
+    assert b.sweep_amplitude_rad(10.0, 1.0, PARAMS.reacquire) == PARAMS.reacquire.sweep_max_rad
+    assert b.sweep_amplitude_rad(0.0, 1.0, PARAMS.reacquire) == 0.0
