@@ -80,6 +80,7 @@ class _Robot:
         self.tree = PerceptionTree(bt_params, scenario.landmarks.items, hardware, spec.id, statics, scenario.arena,
                                    namespace="/bt/robot%d" % spec.id,     # one blackboard namespace per tree
                                    diamond_side_m=diamond_side_m(scenario.landmarks))
+        self.tree.inputs.set_own_motion(OwnMotion(self.plan))       # before the start: the plan from its beginning
         self.pose = tuple(float(a + b) for a, b in zip(spec.initial_pose, offset))
         self.theta_p = 0.0
         self.goal = 0.0

@@ -54,7 +54,10 @@ class OwnMotion:
     """This robot's planned displacement over the next tau s (map, m).
 
     ``plan``: agv_apf_control.virtual_robot.VirtualRobot (or None); ``start_s``: the start signal's
-    time (or None). Without both, the robot is assumed to keep its EKF velocity ``velocity_xy``.
+    time (or None). A plan before its start signal counts from its beginning, as if the robot started
+    now (it will drive exactly that once started: before it, the first sweeps and scores look along the
+    path, not all around alike). Without a plan, the robot is assumed to keep its EKF velocity
+    ``velocity_xy``.
     """
 
     def __init__(self, plan=None, start_s: Optional[float] = None, velocity_xy=(0.0, 0.0)):
@@ -63,9 +66,9 @@ class OwnMotion:
         self.velocity_xy = velocity_xy
 
     def displacement(self, now_s, tau_s):
-        if self.plan is None or self.start_s is None:
+        if self.plan is None:
             return (self.velocity_xy[0] * tau_s, self.velocity_xy[1] * tau_s)
-        t = now_s - self.start_s
+        t = 0.0 if self.start_s is None else now_s - self.start_s
         a, b = self.plan.reference(t), self.plan.reference(t + tau_s)
         return (b.x_m - a.x_m, b.y_m - a.y_m)
 

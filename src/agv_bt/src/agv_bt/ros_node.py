@@ -156,8 +156,9 @@ class BtNode:
                 self.pose_cov = cov
                 self.tree.inputs.set_pose_sigma(largest_sigma_m(cov[:2, :2]))
             motion = self.tree.inputs.own_motion()
-            if ok and math.isfinite(v) and motion.start_s is None:      # no plan yet: keep the EKF velocity
-                self.tree.inputs.set_own_motion(OwnMotion(velocity_xy=(v * math.cos(yaw), v * math.sin(yaw))))
+            if ok and math.isfinite(v) and motion.start_s is None:      # before the start: the plan from its
+                self.tree.inputs.set_own_motion(OwnMotion(                # beginning, else the EKF velocity
+                    self.plan, velocity_xy=(v * math.cos(yaw), v * math.sin(yaw))))
         if not ok:
             self.reject("odom_nan", "non-finite pose")
 

@@ -81,6 +81,10 @@ def test_own_motion_follows_the_virtual_leader_plan():
     assert motion.displacement(12.0, 4.0) == pytest.approx((0.4, 0.0))
     assert motion.displacement(18.0, 4.0) == pytest.approx((0.2, 0.0))      # the plan ends at x = 1
     assert OwnMotion(velocity_xy=(0.1, -0.1)).displacement(0.0, 2.0) == pytest.approx((0.2, -0.2))
+    # before the start signal: the plan from its beginning at any time (not the EKF's zero velocity)
+    waiting = OwnMotion(plan, velocity_xy=(0.0, 0.0))
+    assert waiting.displacement(3.0, 4.0) == pytest.approx((0.4, 0.0))
+    assert waiting.displacement(99.0, 4.0) == pytest.approx((0.4, 0.0))
 
 
 def tree_with(policy, search=True, **overrides):
