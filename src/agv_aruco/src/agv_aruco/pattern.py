@@ -98,13 +98,15 @@ def _apply(H, m):
     H = H[..., None, :, :]
     u, v = m[..., 0], m[..., 1]
     w = H[..., 2, 0] * u + H[..., 2, 1] * v + H[..., 2, 2]
-    return np.stack([(H[..., 0, 0] * u + H[..., 0, 1] * v + H[..., 0, 2]) / w,
-                     (H[..., 1, 0] * u + H[..., 1, 1] * v + H[..., 1, 2]) / w], axis=-1)
+    out = np.empty(w.shape + (2,))          # written in place: np.stack's Python wrapper costs more than the sums
+    np.divide(H[..., 0, 0] * u + H[..., 0, 1] * v + H[..., 0, 2], w, out=out[..., 0])
+    np.divide(H[..., 1, 0] * u + H[..., 1, 1] * v + H[..., 1, 2], w, out=out[..., 1])
+    return out
 
 
 def _matmul3(a, b):
     """Stacked 3x3 products (..., 3, 3) without BLAS."""
-    return (a[..., :, :, None] * b[..., None, :, :]).sum(axis=-2)
+    return np.einsum("...ij,...jk->...ik", a, b)
 
 
 SAMPLE_ROW = 1024     # cv2.remap wants maps below 32767 rows and columns: points go in rows of this many
@@ -151,101 +153,112 @@ def coarse_sides(gray, H, val, n, offsets, rounds=1):
         cand = o[:, None, :] + step[None, :, :]                                   # (M, 4k, 4)
         su = (n + cand[..., 0] + cand[..., 2]) / n
         sv = (n + cand[..., 1] + cand[..., 3]) / n
-        mm = np.stack([su[..., None] * pts[:, 0] - cand[..., 0:1], sv[..., None] * pts[:, 1] - cand[..., 1:2]],
-                      axis=-1)                                                     # (M, 4k, P, 2)
+        mm = np.empty(su.shape + pts.shape)                                       # (M, 4k, P, 2)
+        np.subtract(su[..., None] * pts[:, 0], cand[..., 0:1], out=mm[..., 0])
+        np.subtract(sv[..., None] * pts[:, 1], cand[..., 1:2], out=mm[..., 1])
         s = _sample(gray, _apply(H[:, None], mm))                                 # (M, 4k, P)
         s -= s.mean(axis=-1, keepdims=True)
         score = (s * val[:, None, :]).sum(axis=-1) / np.maximum(np.sqrt((s * s).sum(axis=-1)), 1e-9)
         o = o + offsets[np.argmax(score.reshape(M, 4, k), axis=-1)]
-    outline = np.stack([np.stack([-o[:, 0], -o[:, 1]], -1), np.stack([n + o[:, 2], -o[:, 1]], -1),
-                        np.stack([n + o[:, 2], n + o[:, 3]], -1), np.stack([-o[:, 0], n + o[:, 3]], -1)], axis=1)
+    sides = np.concatenate([-o[:, :2], n + o[:, 2:]], axis=1)           # (M, 4): left, top, right, bottom lines
+    outline = sides[:, [[0, 1], [2, 1], [2, 3], [0, 3]]]                 # TL, TR, BR, BL (M, 4, 2)
     return _apply(H, outline)
 
 
 def fine_fit(gray, H, m, axis, pol, mask, n, passes, samples, span, outlier_modules=0.25, min_edges=12):
     """``passes`` linear updates of the homographies H (M, 3, 3) on the crossings of every pattern edge
-    (module docstring, step 2); edges (M, E) padded, ``mask`` marks the real ones. Returns (H, ok (M,))."""
+    (module docstring, step 2); edges (M, E) padded, ``mask`` marks the real ones. Returns (H, ok (M,)).
+
+    Everything that does not change between passes (sample points in marker coordinates, the index
+    grids, the masks of the two edge directions) is built once: the cost of this fit is the number of
+    numpy calls, not their size (a few markers of ~60 edges)."""
     M, E = mask.shape
     s = np.linspace(-span, span, samples)
-    normal = np.stack([(axis == 0).astype(float), (axis == 1).astype(float)], axis=-1)      # (M, E, 2)
+    step = s[1] - s[0]
+    iu = axis == 0
+    fu = iu.astype(float)                                                                  # (M, E) 1 on u = k
+    fv = 1.0 - fu
+    normal = np.stack([fu, fv], axis=-1)                                                   # (M, E, 2)
     c = n / 2.0
     T = np.array([[1.0, 0.0, -c], [0.0, 1.0, -c], [0.0, 0.0, 1.0]])
     T_inv = np.array([[1.0, 0.0, c], [0.0, 1.0, c], [0.0, 0.0, 1.0]])
+    ends_m = np.concatenate([m - 0.5 * normal, m + 0.5 * normal], axis=1)                  # (M, 2E, 2)
+    grid = (m[:, None] + s[None, :, None, None] * normal[:, None]).reshape(M, -1, 2)       # (M, S E, 2)
+    mu, mv = m[..., 0] - c, m[..., 1] - c
+    rows, cols = np.arange(M)[:, None], np.arange(E)[None, :]
     ok = np.ones(M, dtype=bool)
-    iu = axis == 0
+    eye_rows = np.zeros((M, 3, 3))
+    eye_rows[:, 2, 2] = 1.0
     for _ in range(passes):
-        ends = _apply(H, np.concatenate([m - 0.5 * normal, m + 0.5 * normal], axis=1))
-        px_per_module = np.sqrt(((ends[:, E:] - ends[:, :E]) ** 2).sum(axis=-1))          # (M, E)
-        grid = m[:, None] + s[None, :, None, None] * normal[:, None]                      # (M, S, E, 2)
-        prof = _sample(gray, _apply(H, grid.reshape(M, -1, 2))).reshape(M, samples, E)
-        lo_med, hi_med = _masked_median(prof.min(axis=1), mask), _masked_median(prof.max(axis=1), mask)
-        ok &= (hi_med - lo_med) > 1.0
-        level = pol * (0.5 * (lo_med + hi_med))[:, None]                                  # (M, E)
+        ends = _apply(H, ends_m)
+        d = ends[:, E:] - ends[:, :E]
+        px_per_module = np.sqrt((d * d).sum(axis=-1))                                      # (M, E)
+        prof = _sample(gray, _apply(H, grid)).reshape(M, samples, E)
+        med = _masked_median(np.stack([prof.min(axis=1), prof.max(axis=1)]), mask)       # (2, M) lo, hi
+        ok &= (med[1] - med[0]) > 1.0
+        level = pol * (0.5 * (med[0] + med[1]))[:, None]                                  # (M, E)
         flipped = prof * pol[:, None, :]                                                  # dark to bright along +s
-        first = np.clip(np.argmax(flipped >= level[:, None, :], axis=1), 1, samples - 1)  # (M, E)
-        p0 = np.take_along_axis(flipped, (first - 1)[:, None, :], axis=1)[:, 0]
-        p1 = np.take_along_axis(flipped, first[:, None, :], axis=1)[:, 0]
+        first = np.minimum(np.maximum(np.argmax(flipped >= level[:, None, :], axis=1), 1), samples - 1)  # (M, E)
+        p0 = flipped[rows, first - 1, cols]
+        p1 = flipped[rows, first, cols]
         with np.errstate(invalid="ignore", divide="ignore"):
-            frac = np.clip((level - p0) / np.where(p1 != p0, p1 - p0, 1.0), 0.0, 1.0)
+            frac = np.minimum(np.maximum((level - p0) / np.where(p1 != p0, p1 - p0, 1.0), 0.0), 1.0)
             valid = mask & (p0 < level) & (p1 >= level)                                   # crossing inside the span
-        crossing = s[first - 1] + (s[1] - s[0]) * frac                                     # modules along the normal
-        u = m[..., 0] + np.where(iu, crossing, 0.0) - c
-        v = m[..., 1] + np.where(iu, 0.0, crossing) - c
-        A = np.zeros((M, E, 9))
-        # the corrected homography H' = H T^-1 G T; to first order the crossing's coordinate along its normal
-        # under G^-1 = I - D is  x_axis - (D row) . [u, v, 1] + x_axis (d6 u + d7 v)
-        A[..., 0], A[..., 1], A[..., 2] = np.where(iu, u, 0.0), np.where(iu, v, 0.0), iu
-        A[..., 3], A[..., 4], A[..., 5] = np.where(iu, 0.0, u), np.where(iu, 0.0, v), ~iu
-        x_axis = np.where(iu, u, v)
-        A[..., 6], A[..., 7] = -x_axis * u, -x_axis * v
-        A[..., 8] = pol / np.maximum(px_per_module, 1e-9)           # erosion e px towards the dark side
-        A = np.where(np.isfinite(A), A, 0.0)
+            crossing = s[first - 1] + step * frac                                          # modules along the normal
+            u = mu + fu * crossing
+            v = mv + fv * crossing
+            x_axis = fu * u + fv * v
+            # the corrected homography H' = H T^-1 G T; to first order the crossing's coordinate along its
+            # normal under G^-1 = I - D is  x_axis - (D row) . [u, v, 1] + x_axis (d6 u + d7 v)
+            A = np.stack([fu * u, fu * v, fu, fv * u, fv * v, fv, -x_axis * u, -x_axis * v,
+                          pol / np.maximum(px_per_module, 1e-9)], axis=-1)    # last: erosion e px towards the dark
+        A[~np.isfinite(A)] = 0.0
         crossing = np.where(np.isfinite(crossing), crossing, 0.0)
         x = _weighted_solve(A, crossing, valid)
-        resid = np.abs((A * x[:, None, :]).sum(axis=-1) - crossing)
+        resid = np.abs(np.einsum("mei,mi->me", A, x) - crossing)
         keep = valid & (resid <= outlier_modules)                  # one refit without another edge's crossings
         refit = keep.sum(axis=1) >= min_edges
         x = np.where(refit[:, None], _weighted_solve(A, crossing, np.where(refit[:, None], keep, valid)), x)
         ok &= (valid.sum(axis=1) >= min_edges) & np.isfinite(x).all(axis=1)
         x = np.where(ok[:, None], x, 0.0)
-        G_inv = np.empty((M, 3, 3))
-        G_inv[:, 0] = np.stack([1.0 - x[:, 0], -x[:, 1], -x[:, 2]], -1)
-        G_inv[:, 1] = np.stack([-x[:, 3], 1.0 - x[:, 4], -x[:, 5]], -1)
-        G_inv[:, 2] = np.stack([-x[:, 6], -x[:, 7], np.ones(M)], -1)
-        G = _inv3(G_inv)
-        H = _matmul3(_matmul3(_matmul3(H, T_inv), G), T)
+        G_inv = eye_rows.copy()
+        G_inv.reshape(M, 9)[:, :8] = -x[:, :8]
+        G_inv[:, 0, 0] += 1.0
+        G_inv[:, 1, 1] += 1.0
+        H = _matmul3(_matmul3(_matmul3(H, T_inv), _inv3(G_inv)), T)
     return H, ok & np.isfinite(H).all(axis=(1, 2))
 
 
 def _masked_median(values, mask):
-    """Median per row (M,) of ``values`` (M, E) over the entries where ``mask`` (NaN for none)."""
+    """Median per row (..., M) of ``values`` (..., M, E) over the entries where ``mask`` (M, E) (NaN for none)."""
     counts = mask.sum(axis=1)
-    ordered = np.sort(np.where(mask, values, np.inf), axis=1)
-    lo = np.take_along_axis(ordered, np.maximum((counts - 1) // 2, 0)[:, None], axis=1)[:, 0]
-    hi = np.take_along_axis(ordered, np.maximum(counts // 2, 0)[:, None], axis=1)[:, 0]
+    ordered = np.sort(np.where(mask, values, np.inf), axis=-1)
+    rows = np.arange(mask.shape[0])
+    lo = ordered[..., rows, np.maximum((counts - 1) // 2, 0)]
+    hi = ordered[..., rows, np.maximum(counts // 2, 0)]
     return np.where(counts > 0, 0.5 * (lo + hi), np.nan)
 
 
+# inv(a)[i, j] = a[j1, i1] a[j2, i2] - a[j1, i2] a[j2, i1] (k1 = k + 1, k2 = k + 2 mod 3), on a flattened
+_INV_P, _INV_Q, _INV_R, _INV_S = (np.array([[3 * ((j + dj) % 3) + (i + di) % 3 for i in range(3) for j in range(3)]])[0]
+                                  for dj, di in ((1, 1), (2, 2), (1, 2), (2, 1)))
+
+
 def _inv3(a):
-    """Stacked 3x3 inverses (..., 3, 3) by the adjugate (np.linalg.inv costs milliseconds here with a busy
-    thread pool); NaN where singular."""
-    cof = np.empty_like(a)
-    for i in range(3):
-        for j in range(3):
-            r = [k for k in range(3) if k != j]
-            c = [k for k in range(3) if k != i]
-            minor = a[..., r[0], c[0]] * a[..., r[1], c[1]] - a[..., r[0], c[1]] * a[..., r[1], c[0]]
-            cof[..., i, j] = minor if (i + j) % 2 == 0 else -minor
-    det = (a[..., 0, :] * cof[..., :, 0]).sum(axis=-1)
+    """Stacked 3x3 inverses (..., 3, 3) by the adjugate, all nine cofactors in one indexed product
+    (np.linalg.inv costs milliseconds here with a busy thread pool); NaN where singular."""
+    f = a.reshape(a.shape[:-2] + (9,))
+    adj = f[..., _INV_P] * f[..., _INV_Q] - f[..., _INV_R] * f[..., _INV_S]          # (..., 9), row-major
+    det = (f[..., :3] * adj[..., [0, 3, 6]]).sum(axis=-1)
     with np.errstate(all="ignore"):
-        return cof / np.where(det != 0.0, det, np.nan)[..., None, None]
+        return (adj / np.where(det != 0.0, det, np.nan)[..., None]).reshape(a.shape)
 
 
 def _weighted_solve(A, b, w):
     """Least squares per marker over the rows where ``w``: (M, 9), NaN where singular."""
     Aw = A * w[..., None]
-    AtA = (Aw[..., :, None] * A[..., None, :]).sum(axis=1) + 1e-9 * np.eye(A.shape[-1])
-    Atb = (Aw * b[..., None]).sum(axis=1)
+    AtA = np.einsum("mei,mej->mij", Aw, A) + 1e-9 * np.eye(A.shape[-1])
+    Atb = np.einsum("mei,me->mi", Aw, b)
     x = np.full(Atb.shape, np.nan)
     try:
         return np.linalg.solve(AtA, Atb[..., None])[..., 0]

@@ -206,7 +206,9 @@ class VisionPipeline:
         return devices, landmarks
 
     def _refine(self, gray, device_markers, landmark_markers):
-        """Edge-line refinement (agv_aruco.refine) of every kept marker, all in one batch."""
+        """Small device markers: the pattern fit (agv_aruco.pattern); every other kept marker, and those
+        whose pattern fit failed: the edge-line refinement (agv_aruco.refine), in one batch (its markers are
+        independent of each other, so leaving out the pattern-fitted ones changes no corner)."""
         if self.params.detector.edge_refine_passes <= 0:
             return
         keys = [(rid, i) for rid, items in device_markers.items() for i in range(len(items))]
@@ -215,14 +217,11 @@ class VisionPipeline:
         if not corners:
             return
         det = self.params.detector
-        refined = refine_array(gray, np.asarray(corners, dtype=float), self.modules, det.edge_refine_passes,
-                               det.edge_refine_side_fraction, det.edge_refine_points_per_side,
-                               det.edge_refine_min_contrast_gray, det.edge_refine_profile)
-        finite = np.isfinite(refined).all(axis=(1, 2)).tolist()   # refine_pass keeps a failed marker's corners
+        corners = np.asarray(corners, dtype=float)
         small = det.pattern_refine_max_side_px ** 2
         fit = {}
         if small > 0.0 and keys:
-            raw = np.asarray(corners[:len(keys)], dtype=float)
+            raw = corners[:len(keys)]
             with np.errstate(invalid="ignore"):
                 chosen = np.flatnonzero(shoelace_areas(raw) <= small)
             if len(chosen):
@@ -238,14 +237,21 @@ class VisionPipeline:
                     fitted, fitted_ok = raw[chosen], np.zeros(len(chosen), dtype=bool)
                 self.counters["pattern_refine_failed"] += int((~fitted_ok).sum())
                 fit = {int(j): c for j, c, good in zip(chosen, fitted, fitted_ok) if good}
-        for j, ((rid, i), c, ok) in enumerate(zip(keys, refined, finite)):
-            if j in fit:
-                c, ok = fit[j], True
-            if ok:
-                device_markers[rid][i] = (device_markers[rid][i][0], c)
-        for m, c, ok in zip(ids, refined[len(keys):], finite[len(keys):]):
-            if ok:
-                landmark_markers[m] = c
+        rest = [j for j in range(len(corners)) if j not in fit]
+        refined = {}
+        if rest:
+            out = refine_array(gray, corners[rest], self.modules, det.edge_refine_passes,
+                               det.edge_refine_side_fraction, det.edge_refine_points_per_side,
+                               det.edge_refine_min_contrast_gray, det.edge_refine_profile)
+            finite = np.isfinite(out).all(axis=(1, 2)).tolist()   # refine_pass keeps a failed marker's corners
+            refined = {j: c for j, c, ok in zip(rest, out, finite) if ok}
+        refined.update(fit)
+        for j, (rid, i) in enumerate(keys):
+            if j in refined:
+                device_markers[rid][i] = (device_markers[rid][i][0], refined[j])
+        for j, m in enumerate(ids, start=len(keys)):
+            if j in refined:
+                landmark_markers[m] = refined[j]
 
     def _device(self, robot_id, items, K, D, theta_p_rad, method, counts):
         observations = []
