@@ -154,8 +154,11 @@ covariance:
     heading_gain: 0.7
     position_floor_m: 0.0012
     heading_floor_rad: 0.0006
-    inflation: 1.6            # as device_paper.inflation (also scales the rotation term sigma_phi); measured
-                              # 1.56, 1.61 (gamma 1.6 / contrast 0.75 at 2.5-3 m; every other condition <= 1.2)
+    inflation: 1.7            # as device_paper.inflation (also scales the rotation term sigma_phi). 1.6 was measured
+                              # first (1.56, 1.61: gamma 1.6 / contrast 0.75 at 2.5-3 m); with detector.bit_margin_per_cell
+                              # (more far fixes) the bench's gamma bin at 2.5-3 m needed 1.00, 1.05, 0.99 x that
+                              # (seeds 1, 1234, 99; 78-324 fixes): 1.6 x 1.05 rounded up. Every other condition's bins
+                              # need <= 0.87 x 1.6 (README "Inflation")
   max_sigma_m: 5.0
   max_sigma_rad: 3.14
 

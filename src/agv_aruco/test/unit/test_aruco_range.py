@@ -6,6 +6,7 @@ import sys
 
 import numpy as np
 
+from agv_common.angles import angle_diff
 from agv_common.device import device_faces
 from agv_common.transforms import relative2d
 
@@ -54,3 +55,29 @@ def test_far_devices_are_found_with_the_bit_margin(params, hardware, scenario, f
             assert set(result.marker_ids) <= own | landmark_ids
     assert found["yaml"] >= found["opencv"] + 3
     assert found["yaml"] >= 0.85 * frames
+
+
+def test_far_landmark_fixes_under_another_camera_response_are_inside_their_2_sigma(params, hardware, scenario,
+                                                                                   fresh_renderer):
+    """Landmark fixes 2.5-3 m away on frames with gamma 1.6 / contrast 0.75 (a response the model was not
+    fitted on; the bench's worst landmark condition): at least 90 % of the errors lie in the claimed
+    covariance's 2-sigma region (3-DOF NEES below the chi-square 95.45 % point) with aruco.yaml's
+    covariance.landmark.inflation."""
+    renderer = fresh_renderer
+    pipe = VisionPipeline(params, 1, hardware, scenario)
+    rng = np.random.default_rng(19)
+    nees, frames = [], 0
+    while frames < 150:
+        lm, obs, theta_p, dist = run_bench.landmark_case(rng, scenario.landmarks.items)
+        if dist < 2.5:
+            continue
+        frames += 1
+        image = run_bench.gamma_contrast(renderer.render_from_pose(obs, theta_p, [], rng=rng))
+        for est in pipe.process(image, renderer.K, renderer.D, theta_p, None).landmarks:
+            if est.landmark_id == lm.id:
+                e = np.array([est.robot_pose[0] - obs[0], est.robot_pose[1] - obs[1],
+                              angle_diff(est.robot_pose[2], obs[2])])
+                nees.append(float(e @ np.linalg.solve(est.covariance, e)))
+    nees = np.array(nees)
+    assert len(nees) >= 100
+    assert np.mean(nees <= run_bench.CHI2_2SIGMA[3]) >= 0.9

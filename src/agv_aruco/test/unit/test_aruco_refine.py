@@ -83,8 +83,8 @@ def test_one_pass_with_an_outward_reaching_profile_beats_two_symmetric_passes():
     """OpenCV's corners lie inside the true border, so a profile of +-0.5 module (the default) around
     the first side line misses part of the transition: one such pass leaves over 0.3 px (0.52 px with
     OpenCV's bit margin 0.13, whose decoded candidates of the same markers start from other threshold
-    windows' contours), two still 0.28 px. Reaching 1 module outwards, one pass gets every corner within 0.25 px (not the default:
-    docs/BENCHMARKS.md "vision", variants tried)."""
+    windows' contours), two still 0.28 px. Reaching 1 module outwards, one pass gets every corner within
+    0.25 px (not the default: docs/BENCHMARKS.md "vision", variants tried)."""
     symmetric = (-0.5, 0.5, 9)
     default = load_params().detector
     assert default.edge_refine_passes == 2 and default.edge_refine_profile == symmetric
