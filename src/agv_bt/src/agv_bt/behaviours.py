@@ -198,12 +198,11 @@ class LookTowardsClosestRobot(_Action):
         self.target_id = None
         self.acquired = False      # seen (fresh) since this action started: from then on, no reacquiring
         self.sweep_amplitude_rad = None   # risk: the reacquiring sweep's half-width, set at its first tick
+        self.target_since_s = None        # when the current target was chosen (the phase start, or a switch)
 
     def initialise(self):
         super().initialise()
-        self.pid.reset()
-        self.acquired = False
-        self.sweep_amplitude_rad = None
+        self._new_target()
         candidates = remembered_robots(self.bb, self.params.detection_memory_s)
         pose = self.bb.get(inputs.POSE)
         scores = remembered_scores(self.bb, self.params) if self.params.target_policy == "risk" else {}
@@ -214,13 +213,43 @@ class LookTowardsClosestRobot(_Action):
         closest = min(candidates.values(), key=lambda s: robot_distance(pose, s)) if candidates else None
         self.target_id = None if closest is None else closest.robot_id
 
+    def _new_target(self, robot_id=None):
+        """Start following a target: no PID history, not acquired yet, the reacquire time from now."""
+        self.pid.reset()
+        self.acquired = False
+        self.sweep_amplitude_rad = None
+        self.target_since_s = self.bb.get(inputs.NOW)
+        if robot_id is not None:
+            self.target_id = robot_id
+
+    def _switch(self):
+        """Risk policy: after ``track_switch_dwell_s`` on the target, switch to another remembered robot whose
+        risk score is at least ``track_switch_margin_m`` above the target's (a second threat whose prediction
+        grew stale while the camera held the first; the margin and dwell keep two about equal ones from
+        taking turns every tick). Returns the new target's id or None."""
+        p = self.params
+        if p.target_policy != "risk" or not self.acquired \
+                or self.bb.get(inputs.NOW) - self.target_since_s < p.track_switch_dwell_s - TIME_EPSILON_S:
+            return None
+        scores = remembered_scores(self.bb, p)
+        if not scores:
+            return None
+        best = max(scores, key=lambda robot_id: (scores[robot_id], -robot_id))
+        if best == self.target_id or scores[best] < scores.get(self.target_id, -math.inf) + p.track_switch_margin_m:
+            return None
+        return best
+
     def update(self):
         now = self.bb.get(inputs.NOW)
+        switch_to = self._switch()
+        if switch_to is not None:
+            self.feedback_message = "switching from robot %d to robot %d: higher risk" % (self.target_id, switch_to)
+            self._new_target(switch_to)
         sighting = self.bb.get(inputs.SIGHTINGS).get(self.target_id)
         if sighting is not None and now - sighting.stamp_s <= self.params.robot_lost_timeout_s:
             self.acquired = True
             self.publish(self._track(sighting))
-        elif sighting is not None and not self.acquired and self.elapsed_s() <= self.params.reacquire_timeout_s \
+        elif sighting is not None and not self.acquired and now - self.target_since_s <= self.params.reacquire_timeout_s \
                 and self._can_aim(sighting):
             self.pid.reset()
             self.publish(self._reacquire(sighting))
@@ -259,7 +288,8 @@ class LookTowardsClosestRobot(_Action):
             self.sweep_amplitude_rad = sweep_amplitude_rad(estimate.sigma_m, math.hypot(point[0], point[1]),
                                                            self.params.reacquire)
         amplitude = self.sweep_amplitude_rad
-        offset = triangle_wave(self.elapsed_s() * self.params.reacquire.sweep_rate_rad_s, amplitude)
+        offset = triangle_wave((self.bb.get(inputs.NOW) - self.target_since_s) * self.params.reacquire.sweep_rate_rad_s,
+                               amplitude)
         self.feedback_message = "turning to robot %d, predicted at (%.2f, %.2f) +- %.2f m: sweep +-%.2f rad" % (
             self.target_id, estimate.x_m, estimate.y_m, estimate.sigma_m, amplitude)
         return clamp(aim_angle(point, self.hardware) + offset, *self.limits_rad)

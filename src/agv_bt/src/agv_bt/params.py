@@ -97,6 +97,8 @@ class BtParams:
     robot_lost_timeout_s: float = _positive("s", "tracked robot unseen this long: lost", 1.0)
     detection_memory_s: float = _positive("s", "a sighting makes Robot Detected this long (>= lost timeout)", 10.0)
     reacquire_timeout_s: float = _positive("s", "time to find a remembered robot again", 2.0)
+    track_switch_dwell_s: float = _positive("s", "risk: least time on a target before switching", 1.5)
+    track_switch_margin_m: float = _nonnegative("m", "risk: score lead that makes the tracking switch target", 0.2)
     landmark_max_distance_m: float = _positive("m", "landmark candidates: farthest", 5.0)
     landmark_max_view_angle_rad: float = ranged("rad", 0.0, math.pi / 2.0, "landmark candidates: most oblique",
                                                 min_open=True, max_open=True, default=1.05)

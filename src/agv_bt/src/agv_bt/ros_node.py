@@ -5,7 +5,8 @@ Subscribes ``ekf/odom`` (pose, its covariance, its twist), ``aruco/devices``, ``
 ``/experiment/start`` (std_msgs/Time, latched: when this robot's virtual leader leaves, for the risk
 policy's own plan) and writes them to the tree's blackboard; ticks the tree at ``~tick_rate_hz`` and
 publishes ``platform/goal_angle`` (std_msgs/Float32, every tick), ``bt/active``
-(std_msgs/String, latched, on change), ``bt/tree`` (std_msgs/String, latched: the tree drawn by
+(std_msgs/String, latched, on change), ``bt/tracked_robot`` (std_msgs/Int32, latched, on change: the robot
+the tracking action follows, -1 while none), ``bt/tree`` (std_msgs/String, latched: the tree drawn by
 py_trees with each node's status, on change while subscribed) and /diagnostics (diagnostic_updater, ``robotN/bt: tree``:
 the active branch, tick and input rates, stale inputs, rejected inputs by reason). Reads
 ``/scenario`` (landmarks, robot ids, this robot's
@@ -31,7 +32,7 @@ from dynamic_reconfigure.server import Server as ReconfigureServer
 from agv_msgs.msg import DeviceDetectionArray
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float32, String
+from std_msgs.msg import Float32, Int32, String
 from std_msgs.msg import Time as TimeMsg
 
 from agv_common import diagnostics, platform_joint
@@ -49,6 +50,7 @@ from agv_common.config import ConfigError, pop_frames, robot_from_dict, scenario
 from agv_common.transforms import compose2d, pose3_covariance, yaw_from_quaternion
 
 LOG_THROTTLE_S = 5.0     # at most one warning per reason this often
+NO_TARGET = -1           # bt/tracked_robot while no robot is followed
 
 
 class BtNode:
@@ -86,6 +88,8 @@ class BtNode:
         rospy.Timer(rospy.Duration(1.0), lambda _e: self.updater.force_update())
         self.goal_pub = rospy.Publisher("platform/goal_angle", Float32, queue_size=1)
         self.active_pub = rospy.Publisher("bt/active", String, queue_size=1, latch=True)
+        self.target_pub = rospy.Publisher("bt/tracked_robot", Int32, queue_size=1, latch=True)
+        self.last_target = None
         self.snapshot_pub = rospy.Publisher("bt/tree", String, queue_size=1, latch=True)
         self.last_snapshot = None
         rospy.Subscriber("ekf/odom", Odometry, self.on_odom, queue_size=1)
@@ -233,6 +237,7 @@ class BtNode:
         try:
             with self.lock:
                 goal, active = self.tree.tick(rospy.get_time())
+                target = self.tree.tracked_robot()
         except Exception as err:  # a node never dies on input: log, count, keep ticking
             self.reject("tick_error", repr(err))
             return
@@ -243,6 +248,10 @@ class BtNode:
         if active and active != self.last_active:
             self.active_pub.publish(String(active))
             self.last_active = active
+        target = NO_TARGET if target is None else int(target)
+        if target != self.last_target:
+            self.target_pub.publish(Int32(target))
+            self.last_target = target
         self.publish_snapshot()
 
     def publish_snapshot(self):

@@ -91,6 +91,11 @@ class PerceptionTree:
             if hasattr(behaviour, "retune"):
                 behaviour.retune(params)
 
+    def tracked_robot(self):
+        """The robot "Look towards Closest Robot" follows now (its id), or None when another action runs."""
+        tip = self.root.tip()
+        return tip.target_id if isinstance(tip, behaviours.LookTowardsClosestRobot) else None
+
     def restart(self):
         """Time went back (a simulation restarted, a bag looped): stop every behaviour so the
         next tick starts the cycle afresh, and forget the sightings stamped in the old timeline."""

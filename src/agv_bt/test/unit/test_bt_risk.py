@@ -239,3 +239,33 @@ def test_risk_reacquires_by_sweeping_across_the_predictions_uncertainty():
     assert b.triangle_wave(4.25, 1.0) == pytest.approx(0.25) and b.triangle_wave(3.0, 0.0) == 0.0
     assert b.sweep_amplitude_rad(10.0, 1.0, PARAMS.reacquire) == PARAMS.reacquire.sweep_max_rad
     assert b.sweep_amplitude_rad(0.0, 1.0, PARAMS.reacquire) == 0.0
+
+
+def follow(policy, seconds=12.0):
+    """Robots 2 (ahead, left) and 3 (ahead, right) approach; both are seen in the first second, then the camera
+    sees only the robot the tracking follows (a narrow view): the target at each tick of the tracking phases,
+    and the times of the ticks that switched."""
+    tree = tree_with(policy, search=False)
+    where = {2: lambda t: (1.6 - 0.1 * t, 0.4), 3: lambda t: (2.0 - 0.1 * t, -0.6)}
+    targets, switches = [], []
+    for k in range(int(seconds * 10)):
+        t = 0.1 * k
+        for robot_id, xy in where.items():
+            if t < 1.0 or robot_id == tree.tracked_robot():
+                sight(tree, robot_id, xy(t), t)
+        _, active = servo_tick(tree, t)
+        if active == b.LOOK_CLOSEST_ROBOT:
+            if targets and targets[-1][0] == round(t - 0.1, 1) and targets[-1][1] != tree.tracked_robot():
+                switches.append(round(t, 1))                     # another target within the same phase
+            targets.append((round(t, 1), tree.tracked_robot()))
+    return targets, switches
+
+
+def test_risk_tracking_switches_to_a_second_threat_gone_stale_after_the_dwell():
+    targets, switches = follow("risk")
+    assert switches and {r for _, r in targets} == {2, 3}       # the camera takes turns on the two threats
+    starts = [targets[0][0]] + switches
+    assert all(b2 - a >= PARAMS.track_switch_dwell_s - 1e-6 for a, b2 in zip(starts, starts[1:]))
+    py_trees.blackboard.Blackboard.clear()
+    targets, switches = follow("closest")
+    assert not switches                                         # the paper's tree keeps its target for the phase

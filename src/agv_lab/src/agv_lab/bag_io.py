@@ -2,7 +2,8 @@
 
 Works on any bag with the topics of INTERFACES.md: from the simulator or from real robots with
 OptiTrack. Per robot N it reads ``/robotN/ekf/odom``, ``/robotN/virtual_robot/pose``,
-``/robotN/control/state``, ``/robotN/aruco/landmarks``, ``/robotN/aruco/devices``, ``/robotN/bt/active``
+``/robotN/control/state``, ``/robotN/aruco/landmarks``, ``/robotN/aruco/devices``, ``/robotN/bt/active``,
+``/robotN/bt/tracked_robot``
 and the ground truth ``/vrpn_client_node/robotN/pose``; ``/experiment/start`` gives the start (else the first message).
 Message stamps are used where the message has a header, the bag's receive time otherwise.
 """
@@ -14,7 +15,7 @@ from agv_common.transforms import yaw_from_quaternion
 from agv_lab.evaluation import Frames, PoseSeries, RobotRun, RunData, Series
 
 ROBOT_TOPIC = re.compile(r"^/robot(\d+)/(ekf/odom|virtual_robot/pose|control/state|aruco/landmarks|aruco/devices"
-                         r"|bt/active)$")
+                         r"|bt/active|bt/tracked_robot)$")
 TRUTH_TOPIC = re.compile(r"^/vrpn_client_node/robot(\d+)/pose$")
 START_TOPIC = "/experiment/start"
 SIM_CONTACTS_TOPIC = "/sim/contact_count"     # the simulator's own contact counter (absent on real robots)
@@ -35,7 +36,7 @@ def _pose_row(t, pose):
 
 def _empty_rows():
     return {"truth": [], "ekf": [], "virtual": [], "control": [], "landmarks": [], "devices": [],
-            "landmark_frames": [], "device_frames": [], "bt": []}
+            "landmark_frames": [], "device_frames": [], "bt": [], "bt_targets": []}
 
 
 def _add_robot_message(rows, kind, t, msg):
@@ -54,6 +55,8 @@ def _add_robot_message(rows, kind, t, msg):
         rows["device_frames"].append((t, [d.robot_id for d in msg.detections]))
     elif kind == "bt/active":
         rows["bt"].append((t, str(msg.data)))
+    elif kind == "bt/tracked_robot":
+        rows["bt_targets"].append((t, int(msg.data)))
 
 
 def read_rows(bag):
@@ -95,7 +98,8 @@ def run_from_rows(rows, start, first, last, scenario):
             PoseSeries.from_rows(r["ekf"]), PoseSeries.from_rows(r["virtual"]),
             Series.from_rows(CONTROL_FIELDS, r["control"]), Series.from_rows(("id",), r["landmarks"]),
             Series.from_rows(("id",), r["devices"]), Frames.from_rows(r.get("landmark_frames", [])),
-            Frames.from_rows(r.get("device_frames", [])), sorted(r.get("bt", []), key=lambda c: c[0]))
+            Frames.from_rows(r.get("device_frames", [])), sorted(r.get("bt", []), key=lambda c: c[0]),
+            sorted(r.get("bt_targets", []), key=lambda c: c[0]))
     if first is None:
         raise ValueError("the bag holds no message")
     start = start if start is not None else first

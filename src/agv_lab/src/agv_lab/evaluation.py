@@ -99,6 +99,8 @@ class RobotRun:
     """Everything recorded about one robot. Detection series: t (s) and a count per message.
 
     bt_active: the behaviour tree's ``bt/active`` messages as (t, action name), in time order.
+    bt_targets: its ``bt/tracked_robot`` messages as (t, robot id; -1 none), in time order (empty in bags
+    of trees that did not publish it: the tracked robot is then reconstructed).
     """
     robot_id: int
     moving: bool
@@ -111,6 +113,7 @@ class RobotRun:
     landmark_frames: Frames = field(default_factory=_no_frames)
     device_frames: Frames = field(default_factory=_no_frames)
     bt_active: List[Tuple[float, str]] = field(default_factory=list)
+    bt_targets: List[Tuple[float, int]] = field(default_factory=list)
 
 
 @dataclass
@@ -460,6 +463,22 @@ def _phase_frames(frames, phase, t0, t1, settle_s):
     return [i for i, t in enumerate(frames.t) if lo <= t < hi]
 
 
+TARGET_PUBLISH_SLACK_S = 0.1   # bt/tracked_robot is published right after bt/active in the same tick
+
+
+def target_segments(phase, changes):
+    """[(Phase, robot id)] of a tracking phase split where ``bt/tracked_robot`` changed inside it (the robot
+    the tree followed in each part; parts without a target, -1, are left out); [] without any message."""
+    if not changes:
+        return []
+    def value_at(t):
+        before = [rid for tc, rid in changes if tc <= t + TARGET_PUBLISH_SLACK_S]
+        return before[-1] if before else -1
+    cuts = [phase.t0] + [tc for tc, _ in changes if phase.t0 + TARGET_PUBLISH_SLACK_S < tc < phase.t1] + [phase.t1]
+    parts = [(Phase(phase.name, a, b), value_at(a)) for a, b in zip(cuts, cuts[1:]) if b > a]
+    return [(part, rid) for part, rid in parts if rid >= 0]
+
+
 def perception_metrics(run, robot, perception):
     """Issue 7 in the run: landmark detections during the landmark phases, detections of the tracked
     (closest) robot during the tracking phases, over the evaluated window.
@@ -483,6 +502,14 @@ def perception_metrics(run, robot, perception):
         fixes += sum(1 for i in idx if robot.landmark_frames.ids[i])
     hits, n_tr, targets = 0, 0, []
     for p in (p for p in phases if p.name == perception.tracking):
+        parts = target_segments(p, robot.bt_targets)
+        if parts:           # the tree said whom it followed (a risk tree may switch within a phase)
+            for part, target in parts:
+                idx = _phase_frames(robot.device_frames, part, t0, t1, perception.settle_s)
+                targets.append(target)
+                n_tr += len(idx)
+                hits += sum(1 for i in idx if target in robot.device_frames.ids[i])
+            continue
         idx = _phase_frames(robot.device_frames, p, t0, t1, perception.settle_s)
         tied = most_seen_robots(robot.device_frames, idx) if perception.policy == "risk" else set()
         # a tie (two robots in every image: one behind the other, seen together) is broken among the tied

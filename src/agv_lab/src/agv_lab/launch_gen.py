@@ -26,7 +26,8 @@ RVIZ_TEMPLATE = os.path.join(PKG_DIR, "rviz", "agv.rviz")
 
 # What the evaluation reads of each robot (agv_lab.bag_io), relative to /robotN.
 ROBOT_TOPICS = ("ekf/odom", "virtual_robot/pose", "control/state", "aruco/landmarks", "aruco/devices",
-                "platform/joint_states", "platform/goal_angle", "bt/active", "cmd_vel", "wheel_ticks")
+                "platform/joint_states", "platform/goal_angle", "bt/active", "bt/tracked_robot", "cmd_vel",
+                "wheel_ticks")
 GLOBAL_TOPICS = ("/vrpn_client_node/.*", "/experiment/start", "/sim/contact_count", "/sim/contacts", "/tf_static")
 
 

@@ -36,8 +36,11 @@ def _truth_xy(rid, t):
     return {1: (0.5 + s, 1.2, 0.0), 2: (3.5 - s, 1.9, math.pi), 3: (2.7, 2.4, math.pi), 4: (1.3, 0.7, 0.0)}[rid]
 
 
-def write_bag(path, duration_s=20.0):
+def write_bag(path, duration_s=20.0, targets=()):
+    """``targets``: robot 1's bt/tracked_robot messages (t, id) (none: a tree that did not publish it)."""
     with rosbag.Bag(path, "w") as bag:
+        for t, rid in targets:
+            bag.write("/robot1/bt/tracked_robot", Int32(rid), rospy.Time.from_sec(t))
         start = Time(data=rospy.Time.from_sec(START_S))
         bag.write("/experiment/start", start, rospy.Time.from_sec(START_S))
         bag.write("/sim/contact_count", Int32(2), rospy.Time.from_sec(0.1))
@@ -162,3 +165,15 @@ def test_figures_count_time_from_the_start_signal(bag_path):
     assert shifted.robots[1].truth.t[0] == pytest.approx(-START_S)
     assert shifted.robots[1].truth.x[0] == run.robots[1].truth.x[0]
     assert run.robots[1].truth.t[0] == 0.0          # the original is untouched
+
+
+def test_the_trees_own_targets_split_its_tracking_phases(tmp_path):
+    path = str(tmp_path / "targets.bag")
+    write_bag(path, targets=((0.1, -1), (5.22, 3), (7.5, 4), (10.22, -1), (15.22, 3)))
+    paths = config.default_paths()
+    metrics, _ = report.evaluate_bag(path, str(tmp_path), paths["scenario"], paths["robot"])
+    r1 = metrics["robots"]["robot1"]
+    # [5.2, 7.5) on 3, [7.5, 10.2) on 4 (settle from 8.0), [15.2, 19.95] on 3: 18 - 2 images less than unsplit
+    assert r1["tracked_robots"] == [3, 4, 3]
+    assert r1["tracking_phase_frames"] == 35 - 2
+    assert r1["tracking_target_fraction"] == pytest.approx(1.0)        # 3 and 4 are in every image

@@ -326,3 +326,12 @@ def test_a_leader_still_on_its_way_at_the_end_is_named_in_the_final_error_check(
                                                                                 leader_final_speed_m_s=0.04)}}, bounds)
         text = [c[2] for c in checks if c[0] == "robot1 final tracking error"][0]
         assert ("still moving" in text) == says
+
+
+def test_a_tracking_phase_is_split_where_the_tree_switched_its_target():
+    phase = evaluation.Phase("Look towards Closest Robot", 10.0, 15.0)
+    changes = [(2.0, -1), (10.02, 3), (12.0, 7), (15.01, -1)]
+    parts = evaluation.target_segments(phase, changes)
+    assert [(p.t0, p.t1, rid) for p, rid in parts] == [(10.0, 12.0, 3), (12.0, 15.0, 7)]
+    assert evaluation.target_segments(phase, []) == []
+    assert evaluation.target_segments(phase, [(1.0, -1)]) == []        # nobody followed: no part
