@@ -36,6 +36,7 @@ def test_far_devices_are_found_with_the_bit_margin(params, hardware, scenario, f
     and no marker is read with an id that is not in the frame."""
     renderer = fresh_renderer
     assert params.detector.bit_margin_per_cell >= 0.25
+    params = run_bench.without_roi(params)      # unrelated frames: each scanned whole, as in the bench
     pipes = {"yaml": VisionPipeline(params, 1, hardware, scenario),
              "opencv": VisionPipeline(_with_detector(params, bit_margin_per_cell=0.13), 1, hardware, scenario)}
     own = {f.marker_id for f in device_faces(OTHER, hardware)}
@@ -64,7 +65,7 @@ def test_far_landmark_fixes_under_another_camera_response_are_inside_their_2_sig
     covariance's 2-sigma region (3-DOF NEES below the chi-square 95.45 % point) with aruco.yaml's
     covariance.landmark.inflation."""
     renderer = fresh_renderer
-    pipe = VisionPipeline(params, 1, hardware, scenario)
+    pipe = VisionPipeline(run_bench.without_roi(params), 1, hardware, scenario)
     rng = np.random.default_rng(19)
     nees, frames = [], 0
     while frames < 150:
