@@ -249,8 +249,8 @@ class LookTowardsClosestRobot(_Action):
         if sighting is not None and now - sighting.stamp_s <= self.params.robot_lost_timeout_s:
             self.acquired = True
             self.publish(self._track(sighting))
-        elif sighting is not None and not self.acquired and now - self.target_since_s <= self.params.reacquire_timeout_s \
-                and self._can_aim(sighting):
+        elif sighting is not None and not self.acquired \
+                and now - self.target_since_s <= self.params.reacquire_timeout_s and self._can_aim(sighting):
             self.pid.reset()
             self.publish(self._reacquire(sighting))
         else:
