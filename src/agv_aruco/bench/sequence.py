@@ -16,7 +16,10 @@ Keys (``vision.roi.*``; ``<mode>`` = ``roi`` | ``full``):
   diamond's four inner corners in the image 0.3-3 m away;
 - ``device_pos_err_{median,p90}_m.<mode>``, ``fix_pos_err_{median,p90}_m.<mode>``: errors of those;
 - ``markers_missed``: markers the full-frame scan found and the ROI pipeline did not, per full-frame
-  marker; ``corner_max_diff_px``: the largest difference of one corner found by both (0 = identical);
+  marker; ``corner_max_diff_px``: the largest difference of one corner found by both (0 = identical),
+  ``markers_differing``: markers found by both with a corner more than 1e-6 px apart, per full-frame
+  marker (OpenCV keeps one of several candidate contours of a marker; with other pixels around it may
+  keep another, whose sub-pixel corners end a few thousandths of a pixel away);
 - ``pipeline_over_detect.<mode>.{median,p90}``: per frame, the pipeline's CPU time over the bare
   single-thread detection's on that frame (paired; ``time.thread_time``: this thread's CPU, robust to a
   loaded machine, the unit of issue 18); ``mean_cost_over_detect.<mode>``: their sums' ratio;
@@ -95,7 +98,8 @@ def bench_roi(params, hw, scenario, renderer, detect_bare, rng, sequences, frame
     off = dataclasses.replace(params, roi=dataclasses.replace(params.roi, enabled=False))
     K, D = renderer.K, renderer.D
     res = {m: {"dev_err": [], "fix_err": [], "devices": 0, "fixes": 0, "ratio": [], "time": 0.0} for m in MODES}
-    res.update(device_cases=0, fix_cases=0, markers_full=0, markers_missed=0, corner_diff=0.0, detect_time=0.0,
+    res.update(device_cases=0, fix_cases=0, markers_full=0, markers_missed=0, markers_differing=0, corner_diff=0.0,
+               detect_time=0.0,
                frames=0, scans={})
     for _ in range(sequences):
         pipes = {"roi": VisionPipeline(on, OBSERVER, hw, scenario), "full": VisionPipeline(off, OBSERVER, hw, scenario)}
@@ -147,7 +151,9 @@ def bench_roi(params, hw, scenario, renderer, detect_bare, rng, sequences, frame
             res["markers_full"] += len(full)
             res["markers_missed"] += len(set(full) - set(roi))
             for m in set(full) & set(roi):
-                res["corner_diff"] = max(res["corner_diff"], float(np.abs(full[m] - roi[m]).max()))
+                diff = float(np.abs(full[m] - roi[m]).max())
+                res["corner_diff"] = max(res["corner_diff"], diff)
+                res["markers_differing"] += int(diff > 1e-6)
         for scan, n in pipes["roi"].scans.items():
             res["scans"][scan] = res["scans"].get(scan, 0) + n
     return res
@@ -174,6 +180,7 @@ def roi_keys(out, res, median, p90):
         out["vision.roi.mean_cost_over_detect.%s" % mode] = r["time"] / max(res["detect_time"], 1e-12)
     out["vision.roi.markers_missed"] = res["markers_missed"] / float(max(res["markers_full"], 1))
     out["vision.roi.corner_max_diff_px"] = res["corner_diff"]
+    out["vision.roi.markers_differing"] = res["markers_differing"] / float(max(res["markers_full"], 1))
     frames = float(max(res["frames"], 1))
     out["vision.roi.full_scan_fraction"] = res["scans"].get("full", 0) / frames
     out["vision.roi.fallback_fraction"] = res["scans"].get("fallback", 0) / frames
