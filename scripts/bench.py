@@ -90,10 +90,12 @@ def benches():
     """(name, script) of every benchmark: each package's bench/run_bench.py, then the whole system's
     (agv_lab/bench/run_system_bench.py, named ``system``: it runs the simulated team) and the
     calibration end to end (agv_lab/bench/run_calibration_e2e.py, named ``calibration_e2e``:
-    three simulated runs and a calibration session, issue 17)."""
+    three simulated runs and a calibration session, issue 17), and the device calibration and heading
+    in process (agv_lab/bench/run_device_heading.py, named ``device_heading``)."""
     found = [(s.parent.parent.name, s) for s in sorted(ROOT.glob("src/*/bench/run_bench.py"))]
     return found + [("system", ROOT / "src" / "agv_lab" / "bench" / "run_system_bench.py"),
-                    ("calibration_e2e", ROOT / "src" / "agv_lab" / "bench" / "run_calibration_e2e.py")]
+                    ("calibration_e2e", ROOT / "src" / "agv_lab" / "bench" / "run_calibration_e2e.py"),
+                    ("device_heading", ROOT / "src" / "agv_lab" / "bench" / "run_device_heading.py")]
 
 
 def main():

@@ -74,13 +74,17 @@ def set_bit_reading(det, detector):
 
 
 class VisionPipeline:
-    """Detector state for one observing robot ``robot_id`` (its own markers are ignored)."""
+    """Detector state for one observing robot ``robot_id`` (its own markers are ignored); the devices
+    of the scenario's robots are detected (of ``robot_ids`` instead, when given). ``scenario`` None:
+    no landmarks (devices only, ``robot_ids`` needed)."""
 
-    def __init__(self, params, robot_id, hardware, scenario):
+    def __init__(self, params, robot_id, hardware, scenario, robot_ids=None):
         self.params = params
         self.robot_id = int(robot_id)
         self.hardware = hardware
-        self.landmarks = scenario.landmarks
+        if scenario is None and robot_ids is None:
+            raise ValueError("VisionPipeline without a scenario needs robot_ids")
+        self.landmarks = scenario.landmarks if scenario is not None else None
         # OpenCV's sub-pixel step stays on before the edge-line refinement (starting that from
         # CORNER_REFINE_NONE corners saved ~0.3 ms but made the paper heading's covariance over-confident);
         # it runs here on the full image (roi.subpix_corners, OpenCV's own rule), so that markers found in
@@ -97,10 +101,10 @@ class VisionPipeline:
         self.scans = collections.Counter()             # frames by how their markers were found (FULL, ROI, FALLBACK)
         self._dlt_cache = {}
         self.faces = {}
-        for spec in scenario.robots:
-            for face in device_faces(spec.id, hardware):
+        for rid in (robot_ids if robot_ids is not None else [spec.id for spec in scenario.robots]):
+            for face in device_faces(int(rid), hardware):
                 self.faces[face.marker_id] = face
-        self.landmark_marker_ids = {m for lm in self.landmarks.items for m in lm.marker_ids}
+        self.landmark_marker_ids = {m for lm in (self.landmarks.items if self.landmarks else ()) for m in lm.marker_ids}
         self.counters = collections.Counter()
 
     def detect(self, gray, K=None, theta_p_rad=None, ekf_pose=None, stamp_s=None):
@@ -141,6 +145,18 @@ class VisionPipeline:
         if ids is None:
             return [], []
         return [np.asarray(c, dtype=float).reshape(4, 2) for c in corners], [int(i) for i in ids.reshape(-1)]
+
+    def marker_corners(self, gray):
+        """The markers of one image with the pipeline's corners (OpenCV's sub-pixel corners, then the
+        edge-line and pattern refinement), before any pose: ({robot id: [(marker id, corners (4, 2))]}
+        of the other robots' device markers, {marker id: corners} of the landmarks' markers), the
+        same filters as ``process`` (own, unknown, too small markers dropped; not counted). For the
+        calibration tools, which fit their models to the corners the detector will see. The whole
+        image is scanned (no region of interest: the views need not follow each other)."""
+        corners, ids, _ = self.detect(gray)
+        device_markers, landmark_markers = self._sort(corners, ids, collections.Counter())
+        self._refine(gray, device_markers, landmark_markers)
+        return dict(device_markers), landmark_markers
 
     def process(self, gray, K, D, theta_p_rad, ekf_pose=None, method=None, theta_p_sigma_rad=0.0, stamp_s=None):
         """Run the whole pipeline on one grey image. ``ekf_pose`` (x, y, theta) in map or None;

@@ -5,7 +5,9 @@ import runpy
 
 import numpy as np
 
-from agv_common import config
+from agv_common import config, device
+from agv_common.angles import wrap_angle
+from agv_common.transforms import T_from_pose2d, inv_T
 
 from agv_sim import imperfections
 from agv_sim.hardware import SimRobot
@@ -207,3 +209,87 @@ def device_views(block, target_id, target_pose, distances_m, bearings_rad, targe
                 others[t] = [(target_id, angle, target_pose)]
                 t += 1.0
     return views, others, observer
+
+
+def exact_chain(truth, nominal=HW):
+    """``nominal`` with the camera (K, D, mount) and the servo zero of ``truth`` (RobotTruth): a
+    robot whose own chain is calibrated exactly."""
+    import dataclasses
+    return dataclasses.replace(nominal, camera=truth.hardware.camera,
+                               servo=dataclasses.replace(nominal.servo, zero_offset_rad=truth.servo_zero_rad))
+
+
+def device_detection_views(block, target_id, target_pose, distances_m, bearings_rad, observer_id=1, scenario=None,
+                           seed=3):
+    """[(image, reported platform angle, T_observer_target 4x4 truth)] of robot ``target_id``'s device
+    seen by robot ``observer_id`` from each distance and bearing, the observer's body turned so that
+    its platform, at a random reported angle (+-0.5 rad), faces the target; the target's platform at
+    a random angle (+-1 rad)."""
+    obs = SimRobot(observer_id, HW, scenario or SCENARIO, SimParams(), imperfections=block)
+    rng = np.random.default_rng(seed)
+    out = []
+    tx, ty, _ = target_pose
+    for d in distances_m:
+        for b in bearings_rad:
+            angle = rng.uniform(-0.5, 0.5)
+            pose = (tx + d * math.cos(b), ty + d * math.sin(b), wrap_angle(b + math.pi - angle))
+            obs.drive.pose, obs.servo.theta_rad = pose, angle
+            target_angle = rng.uniform(-1.0, 1.0)
+            image = obs.renderer.render(obs.T_map_camera(), [(target_id, target_pose, target_angle)], obs.rng_camera)
+            out.append((image, angle, inv_T(T_from_pose2d(pose)) @ T_from_pose2d(target_pose)))
+    return out
+
+
+def device_estimate_errors(views, hardware, target_id, method, observer_id=1, scenario=None):
+    """(heading errors rad, xy errors m) of agv_aruco's estimates of robot ``target_id`` over ``views``
+    (device_detection_views), the detector knowing ``hardware`` (its robot.yaml); every frame scanned
+    whole (the views do not follow each other: no region of interest)."""
+    import dataclasses
+    from agv_aruco.params import load_params
+    from agv_aruco.pipeline import VisionPipeline
+    params = load_params()
+    params = dataclasses.replace(params, roi=dataclasses.replace(params.roi, enabled=False))
+    pipeline = VisionPipeline(params, observer_id, hardware, scenario or SCENARIO)
+    K, D = device.camera_matrix(hardware.camera)
+    heading, xy = [], []
+    for image, angle, rel in views:
+        for est in pipeline.process(image, K, D, angle, method=method).devices:
+            if est.robot_id != target_id:
+                continue
+            xy.append(math.hypot(est.relative[0] - rel[0, 3], est.relative[1] - rel[1, 3]))
+            if est.heading_valid:
+                heading.append(abs(wrap_angle(est.relative[2] - math.atan2(rel[1, 0], rel[0, 0]))))
+    return np.array(heading), np.array(xy)
+
+
+def calibrated_offsets(block, target_id, target_pose, observer_id=1, scenario=None):
+    """The device calibration core on views of ``target_id`` from 0.45 and 0.6 m every 30 deg, its
+    platform at -0.9, 0, 0.9 rad (and its true servo zero), the observer's chain exact: ([MarkerOffset]
+    relative to the measured servo zero, ServoZero or None)."""
+    from agv_lab.calibration import device_markers, survey
+    views, others, observer = device_views(block, target_id, target_pose, (0.45, 0.6),
+                                           np.radians(np.arange(0.0, 360.0, 30.0)), (-0.9, 0.0, 0.9),
+                                           observer_id=observer_id, scenario=scenario, servo_zero=True)
+    hw = exact_chain(observer.truth)
+    K, D = device.camera_matrix(hw.camera)
+    seen = [(survey.camera_pose(p, 0.0, hw), img, others[t][0][2], others[t][0][1]) for t, img, _, p in views]
+    offsets = device_markers.calibrate_markers(seen, target_id, hw, K, D)
+    zero = device_markers.servo_zero(offsets, target_id, HW)
+    if zero is not None:
+        offsets = device_markers.relative_to_zero(offsets, target_id, HW, zero.zero_offset_rad)
+    return offsets, zero
+
+
+def marker_pose_errors(offsets, truth_hw, target_id):
+    """[(marker id, part, position error m, rotation about the face's vertical rad)] of the
+    calibrated marker poses (``offsets``, [MarkerOffset]) against ``truth_hw``'s."""
+    import dataclasses
+    hw = dataclasses.replace(HW, marker_offsets=tuple((m.marker_id, m.offset) for m in offsets))
+    truth = {f.marker_id: f for f in device.device_faces(target_id, truth_hw)}
+    rows = []
+    for face in device.device_faces(target_id, hw):
+        if face.T_face_marker is None:
+            continue
+        d = inv_T(truth[face.marker_id].T_part_face) @ face.T_part_face
+        rows.append((face.marker_id, face.part, float(np.linalg.norm(d[:3, 3])), math.atan2(d[0, 2], d[2, 2])))
+    return rows

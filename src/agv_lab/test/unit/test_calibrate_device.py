@@ -1,10 +1,13 @@
 """calibrate_device on a simulated bag with known marker placement errors recovers them, and the
 detector's geometry (device_faces) then matches the truth; with a servo zero error injected it
 measures the zero from the cube's common rotation and writes it into the device robot's file."""
+import dataclasses
 import math
+import os
 
 import numpy as np
 
+import calibration_sim as sim
 from calibration_sim import HW, device_views, lab, script_main, write_view_bag
 
 from agv_common import config, device
@@ -13,9 +16,13 @@ from agv_common.transforms import make_T, rot_z
 from agv_lab.calibration import io
 from agv_sim import imperfections
 
-OFFSET_BOUND_M = 0.002        # each marker's centre on its face within 2 mm of the truth
+OFFSET_BOUND_M = 0.0025       # each marker's centre on its face within 2.5 mm of the truth (marker 14: next to
+                              # marker 15, drawn 4 mm inside its face, whose white face the renderer paints over
+                              # marker 14's border; docs/BENCHMARKS.md "Device heading in process") ...
+OFFSET_MEDIAN_BOUND_M = 0.0003  # ... and 0.3 mm in the median over the ten (measured 0.07 mm)
 ROTATION_MEDIAN_BOUND_RAD = 0.012   # the markers' rotations within 0.7 deg (median over the ten) ...
-ROTATION_MAX_BOUND_RAD = 0.045      # ... and 2.6 deg (the worst: see the README, two faces fit at 0.9-1.6 px)
+ROTATION_MAX_BOUND_RAD = 0.05       # ... and 2.9 deg (the worst, marker 11, fits at 1.0 px: 2 mm inside its face
+                                    # next to a neighbour the renderer paints over its border; BENCHMARKS "Device heading")
 CAMERA_PERFECT = dict(distortion_mean=(0.0,) * 5, distortion_std=(0.0,) * 5, focal_std_frac=0.0,
                       principal_point_std_px=0.0, mount_xyz_std_m=0.0, mount_rpy_std_rad=0.0, servo_zero_std_rad=0.0,
                       landmark_xyz_std_m=0.0, landmark_yaw_std_rad=0.0)
@@ -43,14 +50,16 @@ def test_recovers_injected_marker_offsets_from_a_bag(tmp_path):
     truth = {f.marker_id: f for f in device.device_faces(2, observer.renderer._hardware_by_robot[2])}
     nominal = {f.marker_id: f for f in device.device_faces(2, HW)}
     got = {f.marker_id: f for f in device.device_faces(2, calibrated)}
-    assert max(_face_error(nominal[m], truth[m])[0] for m in truth) > 2.5 * OFFSET_BOUND_M   # the errors are real
-    rotations = []
+    assert max(_face_error(nominal[m], truth[m])[0] for m in truth) > 0.005   # the errors are real (5 mm)
+    rotations, positions = [], []
     for mid in truth:
         assert calibrated.marker_offset(mid) is not None, "marker %d not calibrated" % mid
         position, rotation = _face_error(got[mid], truth[mid])
         print(mid, position, rotation, _face_error(nominal[mid], truth[mid]))
         assert position < OFFSET_BOUND_M, "marker %d: %.2f mm off" % (mid, 1000 * position)
         rotations.append(rotation)
+        positions.append(position)
+    assert np.median(positions) < OFFSET_MEDIAN_BOUND_M, positions
     assert np.median(rotations) < ROTATION_MEDIAN_BOUND_RAD and max(rotations) < ROTATION_MAX_BOUND_RAD, rotations
     _loads_as_ros_parameters(tmp_path, out)
 
@@ -107,3 +116,53 @@ def test_measures_the_servo_zero_from_the_cube(tmp_path):
                                         truth[mid])
             assert position_z < OFFSET_BOUND_M and rotation < ROTATION_MAX_BOUND_RAD, (mid, position, rotation)
     assert config.load_robot(out).servo.zero_offset_rad == observer.truth.servo_zero_rad   # the observer's kept
+
+
+# the calibrated device heading against the perfect lab's on the same views (bench/run_device_heading.py,
+# docs/BENCHMARKS.md "Device heading in process": lab seeds 17-20, paper median 1.0-2.7x, rigid 1.5-3.7x;
+# the closed form's heading without the camera chain: 4.4x on this lab)
+HEADING_MEDIAN_FACTOR = 2.0
+HEXAGON_ROTATION_MEDIAN_BOUND_RAD = 0.0052  # 0.3 deg (measured 0.13-0.19 deg over lab seeds 17-20)
+HEXAGON_ROTATION_MAX_BOUND_RAD = 0.035      # 2 deg (measured 0.8-1.7 deg: a marker 0.5 mm from its face's edge)
+MARKER_POSITION_MAX_BOUND_M = 0.0015        # (measured 0.56-1.29 mm)
+
+
+def test_calibrated_markers_bring_the_device_heading_back_to_the_perfect_lab():
+    """The imperfect lab of imperfect_lab_calibration (its seed 17; camera intrinsics exact): robot
+    5, whose camera sits 1.3 deg turned on its platform (mount yaw + servo zero), looks at robot 2's
+    device. The calibration core recovers robot 2's hexagon markers' rotations about their faces'
+    vertical (what Eq. 18 reads) within the bounds above, and the detector's heading (paper and
+    rigid) with the recovered offsets and robot 5's calibrated chain comes within a stated factor of
+    the perfect lab's, on the same rendered views."""
+    raw = config.load_yaml(os.path.join(os.path.dirname(__file__), "..", "..", "config",
+                                        "imperfect_lab_calibration.yaml"))
+    scenario = config.scenario_from_dict(raw)
+    block = dict(raw["imperfections"], spreads=dict(raw["imperfections"]["spreads"], **{
+        k: v for k, v in CAMERA_PERFECT.items() if k.startswith(("distortion", "focal", "principal"))}))
+    block = imperfections.imperfections_from_scenario({"imperfections": block})
+    observer, target, pose = 5, 2, (2.0, 1.5, 0.3)
+    truth = imperfections.draw_robot(block, target, HW)
+    offsets, _ = sim.calibrated_offsets(block, target, pose, observer, scenario)
+    rows = sim.marker_pose_errors(offsets, truth.hardware, target)
+    rotations = [abs(r[3]) for r in rows if r[1] == device.HEXAGON]
+    print("hexagon markers' rotation errors (deg):", np.round(np.degrees(rotations), 2))
+    assert len(rows) == 10 and max(r[2] for r in rows) < MARKER_POSITION_MAX_BOUND_M
+    assert np.median(rotations) < HEXAGON_ROTATION_MEDIAN_BOUND_RAD and max(rotations) < HEXAGON_ROTATION_MAX_BOUND_RAD
+
+    bearings = np.radians(np.arange(0.0, 360.0, 20.0))
+    distances = (0.6, 0.9, 1.2, 1.5)
+    calibrated = dataclasses.replace(sim.exact_chain(imperfections.draw_robot(block, observer, HW)),
+                                     marker_offsets=tuple((m.marker_id, m.offset) for m in offsets))
+    views = {name: sim.device_detection_views(b, target, pose, distances, bearings, observer, scenario)
+             for name, b in (("perfect", imperfections.Imperfections()), ("imperfect", block))}
+    for method in ("paper", "rigid"):
+        errors = {}
+        for name, frames, hw in (("perfect", views["perfect"], HW), ("nominal", views["imperfect"], HW),
+                                 ("calibrated", views["imperfect"], calibrated)):
+            errors[name] = sim.device_estimate_errors(frames, hw, target, method, observer, scenario)[0]
+            print("%s %s: heading error median %.2f p90 %.2f deg (%d)" % (
+                method, name, np.degrees(np.median(errors[name])), np.degrees(np.percentile(errors[name], 90)),
+                len(errors[name])))
+        assert all(len(e) >= 60 for e in errors.values())
+        assert np.median(errors["nominal"]) > 3.0 * np.median(errors["perfect"])           # the errors are real
+        assert np.median(errors["calibrated"]) < HEADING_MEDIAN_FACTOR * np.median(errors["perfect"])

@@ -5,8 +5,11 @@ The observer's camera pose comes from OptiTrack and its calibrated chain, the de
 from OptiTrack and its platform angle from its servo. A marker's corners X_k (its own frame) are
 seen at T_cam_map T_map_face(nominal, device.device_faces without offsets) T_offset(q) X_k;
 q = (dx, dy, dz, roll, pitch, yaw) in the nominal face frame minimises the reprojection error
-over every view of that marker (Gauss-Newton from zero). The offsets are written to robot.yaml's
-``device.marker_offsets``, which agv_common.device.device_faces applies for the detector.
+over every view of that marker (Gauss-Newton from zero), on the corners agv_aruco's pipeline
+refines (``corner_detector``: the detector's own corners; OpenCV's sub-pixel corners alone left
+the offsets 0.1-0.2 mm and up to 1.3 deg further off, docs/BENCHMARKS.md). The offsets are
+written to robot.yaml's ``device.marker_offsets``, which agv_common.device.device_faces applies
+for the detector.
 
 Servo zero (``servo_zero``): the cube turns with the platform, at the reported angle plus the
 servo's zero error delta, so every cube marker's fitted offset carries the same rotation by delta
@@ -25,7 +28,7 @@ import numpy as np
 from agv_common import device
 from agv_common.transforms import T_from_pose2d, inv_T, make_T, rot_z, rpy_of
 
-from agv_lab.calibration import lsq, survey
+from agv_lab.calibration import lsq
 
 
 @dataclass(frozen=True)
@@ -48,19 +51,29 @@ def _nominal_faces(robot_id, hardware):
     return {f.marker_id: f for f in device.device_faces(robot_id, bare_hardware(hardware))}
 
 
-def marker_observations(views, robot_id, hardware, dictionary_name="DICT_5X5_1000"):
+def corner_detector(robot_id, hardware, aruco_params=None):
+    """agv_aruco's VisionPipeline for robot ``robot_id``'s device markers alone (no landmarks, no
+    observer of its own): its ``marker_corners`` are the corners the detector estimates from (OpenCV's
+    sub-pixel corners, then the edge-line and pattern refinement of aruco.yaml's detector.*), so the
+    offsets are fitted to what the detector will see. ``aruco_params``: agv_aruco.params (default:
+    agv_aruco's aruco.yaml)."""
+    from agv_aruco.params import load_params
+    from agv_aruco.pipeline import VisionPipeline
+    return VisionPipeline(aruco_params or load_params(), 0, bare_hardware(hardware), None, robot_ids=(robot_id,))
+
+
+def marker_observations(views, robot_id, hardware, aruco_params=None):
     """{marker id: [(T_cam_face nominal, image corners (4, 2))]} from ``views``: [(T_map_camera of
-    the observer, gray image, device robot pose2d in map, its platform angle rad)]."""
-    det = survey.detector(dictionary_name)
+    the observer, gray image, device robot pose2d in map, its platform angle rad)]; the corners are
+    the detector's (``corner_detector``)."""
+    det = corner_detector(robot_id, hardware, aruco_params)
     faces = _nominal_faces(robot_id, hardware)
     bare = bare_hardware(hardware)
     out = {mid: [] for mid in faces}
     for T_map_camera, image, pose2d, theta_p in views:
-        corners, ids, _ = det.detectMarkers(image)
-        if ids is None:
-            continue
+        seen = det.marker_corners(image)[0].get(robot_id, ())
         T_cam_base = inv_T(np.asarray(T_map_camera, dtype=float)) @ T_from_pose2d(pose2d)
-        for c, mid in zip(corners, ids.ravel()):
+        for mid, c in seen:
             face = faces.get(int(mid))
             if face is not None:
                 out[face.marker_id].append((T_cam_base @ device.T_base_face(face, theta_p, bare),
@@ -82,13 +95,15 @@ def _view_rms(q, seen, corners, K, D):
                      for T_cam_face, img in seen])
 
 
-def calibrate_markers(views, robot_id, hardware, K, D, min_views=3, outlier_px=1.0, outlier_ratio=3.0):
-    """[MarkerOffset] of every marker of robot ``robot_id`` seen in at least ``min_views`` views.
+def calibrate_markers(views, robot_id, hardware, K, D, min_views=3, outlier_px=1.0, outlier_ratio=3.0,
+                      aruco_params=None):
+    """[MarkerOffset] of every marker of robot ``robot_id`` seen in at least ``min_views`` views
+    (corners of agv_aruco's pipeline with ``aruco_params``, ``corner_detector``).
 
     Views whose corners fit worse than ``outlier_ratio`` times the median view and ``outlier_px``
     after a first fit (a corner cut by an edge-on view or a partial occlusion) are dropped once
     and the marker is fitted again."""
-    obs = marker_observations(views, robot_id, hardware)
+    obs = marker_observations(views, robot_id, hardware, aruco_params)
     out = []
     for mid, seen in sorted(obs.items()):
         if len(seen) < min_views:
