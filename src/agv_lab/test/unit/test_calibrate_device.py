@@ -22,7 +22,7 @@ OFFSET_BOUND_M = 0.0025       # each marker's centre on its face within 2.5 mm o
 OFFSET_MEDIAN_BOUND_M = 0.0003  # ... and 0.3 mm in the median over the ten (measured 0.07 mm)
 ROTATION_MEDIAN_BOUND_RAD = 0.012   # the markers' rotations within 0.7 deg (median over the ten) ...
 ROTATION_MAX_BOUND_RAD = 0.05       # ... and 2.9 deg (the worst, marker 11, fits at 1.0 px: 2 mm inside its face
-                                    # next to a neighbour the renderer paints over its border; BENCHMARKS "Device heading")
+                                    # by a neighbour the renderer paints over its border; BENCHMARKS "Device heading")
 CAMERA_PERFECT = dict(distortion_mean=(0.0,) * 5, distortion_std=(0.0,) * 5, focal_std_frac=0.0,
                       principal_point_std_px=0.0, mount_xyz_std_m=0.0, mount_rpy_std_rad=0.0, servo_zero_std_rad=0.0,
                       landmark_xyz_std_m=0.0, landmark_yaw_std_rad=0.0)
