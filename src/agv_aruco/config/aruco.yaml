@@ -64,6 +64,8 @@ roi:                          # region-of-interest detection (agv_aruco.roi, REA
                               # the shift along the side it turns away from is searched too: markers entering the
                               # view (a 64 px strip holds a 45 px marker and the margin) (px); 0 = off
   max_gap_s: 0.5              # both frames stamped and further apart than this: full-frame scan (s)
+  memory_frames: 2            # a marker lost at most this many frames ago keeps its crop (moved with the camera's yaw),
+                              # not expected in it: far markers at the detection limit come and go (frames); 0 = off
   lost_scan_same_frame: false # a crop lost a marker it was expected to hold (predicted inside the image): true = the
                               # same frame is scanned whole at once (the fallback), false = the next frame is. false:
                               # on the bench's sequences none of those same-frame scans found the marker again (it had

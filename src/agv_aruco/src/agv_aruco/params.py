@@ -136,6 +136,8 @@ class RoiParams:
     entry_strip_px: float = _nonneg("px", "while the camera yaws: a strip this wide plus the shift along the image "
                                     "side it turns away from is searched too (0: off)")
     max_gap_s: float = _pos("s", "more time than this since the last frame (both stamped): full-frame scan")
+    memory_frames: int = integer("frames", 0, 100, "a marker lost this many frames ago or fewer keeps its crop "
+                                 "(not expected in it)")
     lost_scan_same_frame: bool = flag("a crop lost an expected marker: the same frame is scanned whole again "
                                       "(false: the next frame is)")
     crops: str = choice(ROI_CROPS, "separate: one crop per marker, overlapping ones merged; union: one box")

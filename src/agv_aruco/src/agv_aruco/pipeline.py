@@ -131,7 +131,7 @@ class VisionPipeline:
             if lost & set(ids):
                 self.scans["fallback_recovered"] += 1      # the full scan found a marker the crops had lost
         corners = subpix_corners(gray, corners, self.subpix_params, self.modules)
-        self.roi.update(gray.shape, corners, ids, theta_p_rad, ekf_pose, stamp_s, full=scan != ROI)
+        self.roi.update(gray.shape, corners, ids, theta_p_rad, ekf_pose, stamp_s, full=scan != ROI, K=K)
         self.scans[scan] += 1
         return corners, ids, scan
 

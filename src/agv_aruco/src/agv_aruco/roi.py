@@ -102,6 +102,7 @@ class RoiTracker:
 
     def reset(self):
         self.boxes = {}            # marker id -> (x0, y0, x1, y1) float px of its corners, last frame
+        self.remembered = {}       # marker id -> (box moved to the last frame's view, frames since seen): lost ones
         self.shape = None
         self.theta_p = None
         self.heading = None
@@ -131,9 +132,11 @@ class RoiTracker:
         dpsi = self.camera_yaw_change(theta_p, ekf_pose)
         h, w = shape[:2]
         crops, expected = [], set()
-        for marker_id, (x0, y0, x1, y1) in self.boxes.items():
+        boxes = [(marker_id, box, True) for marker_id, box in self.boxes.items()]
+        boxes += [(marker_id, box, False) for marker_id, (box, _age) in self.remembered.items()]
+        for marker_id, (x0, y0, x1, y1), seen in boxes:
             du = yaw_shift_px(np.array([x0, x1]), K, dpsi)
-            if x0 + float(du[0]) >= BORDER_PX and x1 + float(du[1]) <= w - 1 - BORDER_PX:
+            if seen and x0 + float(du[0]) >= BORDER_PX and x1 + float(du[1]) <= w - 1 - BORDER_PX:
                 expected.add(marker_id)         # predicted inside the image: losing it calls for the fallback
             side = max(x1 - x0, y1 - y0)
             grow = (roi.margin_px + roi.margin_side_fraction * side
@@ -153,14 +156,25 @@ class RoiTracker:
         crops = union_box(crops) if roi.crops == "union" else merge_boxes(crops)
         return crops, expected
 
-    def update(self, shape, corners, ids, theta_p=None, ekf_pose=None, stamp=None, full=True):
-        """Remember this frame's markers (finite corners only) and the state the next prediction starts from."""
+    def update(self, shape, corners, ids, theta_p=None, ekf_pose=None, stamp=None, full=True, K=None):
+        """Remember this frame's markers (finite corners only) and the state the next prediction starts from;
+        markers not found in this frame but within ``roi.memory_frames`` of their last sighting keep their
+        box (moved by the camera's yaw change, with ``K``) as a crop that is not expected to hold them."""
+        dpsi = self.camera_yaw_change(theta_p, ekf_pose) if K is not None else 0.0
+        lost = {m: (box, 0) for m, box in self.boxes.items()}
+        lost.update(self.remembered)
         self.boxes = {}
+        self.remembered = {}
         for c, marker_id in zip(corners, ids):
             c = np.asarray(c, dtype=float)
             if np.isfinite(c).all():
                 lo, hi = c.min(axis=0), c.max(axis=0)
                 self.boxes[int(marker_id)] = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
+        for marker_id, ((x0, y0, x1, y1), age) in lost.items():
+            if marker_id in self.boxes or age + 1 > self.roi.memory_frames or self.shape != tuple(shape):
+                continue
+            du = yaw_shift_px(np.array([x0, x1]), K, dpsi) if K is not None else np.zeros(2)
+            self.remembered[marker_id] = ((x0 + float(du[0]), y0, x1 + float(du[1]), y1), age + 1)
         self.shape = tuple(shape)
         self.theta_p = theta_p if theta_p is not None and math.isfinite(theta_p) else None
         self.heading = None if ekf_pose is None or not math.isfinite(float(ekf_pose[2])) else float(ekf_pose[2])

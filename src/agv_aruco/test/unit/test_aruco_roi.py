@@ -145,3 +145,19 @@ def test_a_marker_entering_the_view_is_found_in_the_entry_strip(params, hardware
         assert result.scan in (ROI, FALLBACK)
         assert set(result.marker_ids) >= set(reference.marker_ids)
     assert set(result.marker_ids) - seen_before         # new markers came in on the way
+
+
+@pytest.mark.parametrize("memory", [0, 2])
+def test_a_marker_back_after_two_frames_is_found_in_its_remembered_crop(params, hardware, scenario, renderer, memory):
+    """Robot 3 hidden for two frames (the first a crop frame that loses it, the second the full scan that
+    follows), then back: with roi.memory_frames 2 its old crops are searched and it is found without a full
+    scan; without the memory only the next full scan would find it."""
+    roi = _pipe(params, hardware, scenario, enabled=True, full_scan_every=100, memory_frames=memory)
+    both, only_2 = ROBOTS, ROBOTS[:1]
+    scans = []
+    for robots, seed in ((both, 3), (only_2, 4), (only_2, 5), (both, 6)):
+        result = roi.process(_frame(renderer, robots=robots, seed=seed), renderer.K, renderer.D, THETA_P, OBS)
+        scans.append(result.scan)
+    assert scans == [FULL, ROI, FULL, ROI]
+    assert (estimate_for(result, 3) is not None) == (memory == 2)
+    assert estimate_for(result, 2) is not None
