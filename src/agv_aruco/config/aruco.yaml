@@ -53,7 +53,8 @@ roi:                          # region-of-interest detection (agv_aruco.roi, REA
                               # a full-frame scan's (refined on the full image)
   enabled: true               # false: every frame is scanned whole
   full_scan_every: 5          # a full-frame scan at least every this many frames (new markers are found there;
-                              # frames); also on no prior, a lost expected marker (same frame again) and max_gap_s
+                              # frames); also with no prior, after a lost expected marker (lost_scan_same_frame) and
+                              # after max_gap_s
   margin_px: 16.0             # each crop reaches this far beyond its marker's box, each side (px; >= 12: the
                               # adaptive threshold's 23 px window must see the same pixels as in the full frame)
   margin_side_fraction: 0.5   # plus this x the marker's side (px/px): robots moving relative to each other move near
