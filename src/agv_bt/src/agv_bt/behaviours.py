@@ -199,6 +199,7 @@ class LookTowardsClosestRobot(_Action):
         self.acquired = False      # seen (fresh) since this action started: from then on, no reacquiring
         self.sweep_amplitude_rad = None   # risk: the reacquiring sweep's half-width, set at its first tick
         self.target_since_s = None        # when the current target was chosen (the phase start, or a switch)
+        self.sweep_start_s = None         # risk: when the platform first reached the prediction (the sweep's start)
 
     def initialise(self):
         super().initialise()
@@ -218,6 +219,7 @@ class LookTowardsClosestRobot(_Action):
         self.pid.reset()
         self.acquired = False
         self.sweep_amplitude_rad = None
+        self.sweep_start_s = None
         self.target_since_s = self.bb.get(inputs.NOW)
         if robot_id is not None:
             self.target_id = robot_id
@@ -284,15 +286,24 @@ class LookTowardsClosestRobot(_Action):
             self.feedback_message = "turning to robot %d, last seen at (%.2f, %.2f)" % (self.target_id, x, y)
             return clamp(aim_angle(point, self.hardware), *self.limits_rad)
         point = point_in_base(pose, (estimate.x_m, estimate.y_m, self.device_height_m))
-        if self.sweep_amplitude_rad is None:      # fixed for the phase: a growing one would make the wave jump
+        centre = clamp(aim_angle(point, self.hardware), *self.limits_rad)
+        now, theta_now = self.bb.get(inputs.NOW), self.bb.get(inputs.PLATFORM_ANGLE)
+        if self.sweep_start_s is None:
+            # the sweep starts once the platform is on the prediction: a wave started during the slew from the
+            # landmarks would pull the goal away before the camera ever looked where the robot most likely is
+            if theta_now is None or abs(angle_diff(theta_now, centre)) > self.params.landmark_on_target_rad:
+                self.feedback_message = "turning to robot %d, predicted at (%.2f, %.2f)" % (
+                    self.target_id, estimate.x_m, estimate.y_m)
+                return centre
+            self.sweep_start_s = now
+            # fixed for the sweep: a growing half-width would make the wave jump
             self.sweep_amplitude_rad = sweep_amplitude_rad(estimate.sigma_m, math.hypot(point[0], point[1]),
                                                            self.params.reacquire)
-        amplitude = self.sweep_amplitude_rad
-        offset = triangle_wave((self.bb.get(inputs.NOW) - self.target_since_s) * self.params.reacquire.sweep_rate_rad_s,
-                               amplitude)
+        offset = triangle_wave((now - self.sweep_start_s) * self.params.reacquire.sweep_rate_rad_s,
+                               self.sweep_amplitude_rad)
         self.feedback_message = "turning to robot %d, predicted at (%.2f, %.2f) +- %.2f m: sweep +-%.2f rad" % (
-            self.target_id, estimate.x_m, estimate.y_m, estimate.sigma_m, amplitude)
-        return clamp(aim_angle(point, self.hardware) + offset, *self.limits_rad)
+            self.target_id, estimate.x_m, estimate.y_m, estimate.sigma_m, self.sweep_amplitude_rad)
+        return clamp(centre + offset, *self.limits_rad)
 
     def terminate(self, new_status):
         self.pid.reset()
