@@ -15,10 +15,12 @@ detection_memory_s: 10.0      # "Robot Detected = 1" while another robot was see
                               # decision); >= robot_lost_timeout_s
 reacquire_timeout_s: 2.0      # a remembered robot out of view: the tracking first turns to where it was seen (its map
                               # position from the EKF pose) and fails if it is not seen again within this long; > 0
-track_switch_dwell_s: 1.5     # target_policy risk: after this long on its target (s, > 0) the tracking switches to
-track_switch_margin_m: 0.2    # another remembered robot whose risk score is this much higher (m, >= 0; a second
-                              # threat whose prediction grew stale meanwhile: six_robots' robot 11 held robot 7 for 5 s
-                              # while robot 3 came within R unseen); the new target is turned to as a remembered one
+track_switching: false        # target_policy risk: true = after track_switch_dwell_s on its target (s, > 0) the
+track_switch_dwell_s: 1.5     # tracking switches to another remembered robot whose risk score is track_switch_margin_m
+track_switch_margin_m: 0.2    # higher (m, >= 0; a second threat gone stale meanwhile: six_robots' robot 11 held robot 7
+                              # for 5 s while robot 3 came within R unseen). Off: in the kinematic suite it left
+                              # six_robots' robots 0.66-0.77 m off their leaders at the end (0.01-0.07 m without) and
+                              # one 0.438 m from a static robot (docs/BENCHMARKS.md "Paper mode")
 reacquire:                    # target_policy risk: turn to the tree's tracker's prediction of that robot instead and
                               # sweep across its uncertainty (a robot that turned while unseen is off its constant-
                               # velocity prediction: head_on, 0.4 m at 0.7 m after a 3 s landmark phase, out of view)

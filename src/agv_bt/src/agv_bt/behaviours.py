@@ -225,12 +225,12 @@ class LookTowardsClosestRobot(_Action):
             self.target_id = robot_id
 
     def _switch(self):
-        """Risk policy: after ``track_switch_dwell_s`` on the target, switch to another remembered robot whose
-        risk score is at least ``track_switch_margin_m`` above the target's (a second threat whose prediction
-        grew stale while the camera held the first; the margin and dwell keep two about equal ones from
-        taking turns every tick). Returns the new target's id or None."""
+        """Risk policy with ``track_switching``: after ``track_switch_dwell_s`` on the target, switch to another
+        remembered robot whose risk score is at least ``track_switch_margin_m`` above the target's (a second
+        threat whose prediction grew stale while the camera held the first; the margin and dwell keep two
+        about equal ones from taking turns every tick). Returns the new target's id or None."""
         p = self.params
-        if p.target_policy != "risk" or not self.acquired \
+        if p.target_policy != "risk" or not p.track_switching or not self.acquired \
                 or self.bb.get(inputs.NOW) - self.target_since_s < p.track_switch_dwell_s - TIME_EPSILON_S:
             return None
         scores = remembered_scores(self.bb, p)

@@ -97,6 +97,7 @@ class BtParams:
     robot_lost_timeout_s: float = _positive("s", "tracked robot unseen this long: lost", 1.0)
     detection_memory_s: float = _positive("s", "a sighting makes Robot Detected this long (>= lost timeout)", 10.0)
     reacquire_timeout_s: float = _positive("s", "time to find a remembered robot again", 2.0)
+    track_switching: bool = flag("risk: the tracking may switch target within a phase", default=False)
     track_switch_dwell_s: float = _positive("s", "risk: least time on a target before switching", 1.5)
     track_switch_margin_m: float = _nonnegative("m", "risk: score lead that makes the tracking switch target", 0.2)
     landmark_max_distance_m: float = _positive("m", "landmark candidates: farthest", 5.0)

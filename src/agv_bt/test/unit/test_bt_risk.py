@@ -245,7 +245,7 @@ def follow(policy, seconds=12.0):
     """Robots 2 (ahead, left) and 3 (ahead, right) approach; both are seen in the first second, then the camera
     sees only the robot the tracking follows (a narrow view): the target at each tick of the tracking phases,
     and the times of the ticks that switched."""
-    tree = tree_with(policy, search=False)
+    tree = tree_with(policy, search=False, track_switching=True)
     where = {2: lambda t: (1.6 - 0.1 * t, 0.4), 3: lambda t: (2.0 - 0.1 * t, -0.6)}
     targets, switches = [], []
     for k in range(int(seconds * 10)):
