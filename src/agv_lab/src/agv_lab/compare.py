@@ -3,7 +3,8 @@
 The suites are labelled (e.g. ``risk=results/suite-A/summary.json closest=results/suite-B/summary.json``,
 agv_bt's ``target_policy`` of each) and matched by (scenario, seed): issue 22's "closest against risk on the
 same runs". Per run and label: the smallest centre distance of any pair and of two moving robots, the
-robot-robot contact events, each moving robot's final distance to its virtual robot and EKF position RMSE,
+robot-robot contact events, each moving robot's final distance to its virtual robot, its tracking RMSE and its EKF
+position RMSE,
 how long before each moving pair came within R each robot had last detected the other (``seen_before_R_s``;
 never = not within the BT's memory before), the share of the evaluated time each moving robot spent on
 robots / landmarks / searching (agv_bt's actions), and the acceptance checks. A per-label total follows,
@@ -58,6 +59,7 @@ def run_figures(run):
             "contacts": sum(int(r.get("contacts", 0)) for r in robots.values()) // 2,
             "moving": moving,
             "final_m": [robots[n].get("track_final_m") for n in moving],
+            "track_rmse_m": [robots[n].get("track_rmse_m") for n in moving],
             "ekf_rmse_m": [robots[n].get("ekf_rmse_xy_m") for n in moving],
             "seen": [(n, o, seen[n][o]) for n, o in encounters],
             "share": [[(robots[n].get("phase_time_share") or {}).get(action, 0.0) for _, action in SHARE_ACTIONS]
@@ -87,10 +89,11 @@ def _seen_cell(seen):
 
 def row(scenario, seed, label, f):
     if f is None:
-        return "| %s | %d | %s | did not run | | | | | | | | |" % (scenario, seed, label)
-    return "| %s | %d | %s | %s | %s | %d | %s | %s | %s | %s | %d/%d | %s |" % (
+        return "| %s | %d | %s | did not run | | | | | | | | | |" % (scenario, seed, label)
+    return "| %s | %d | %s | %s | %s | %d | %s | %s | %s | %s | %s | %d/%d | %s |" % (
         scenario, seed, label, _fmt(f["min_any_m"]), _fmt(f["min_moving_m"]), f["contacts"],
         " / ".join(_fmt(v, 100.0, 1) for v in f["final_m"]) or "-",
+        " / ".join(_fmt(v, 100.0, 1) for v in f["track_rmse_m"]) or "-",
         " / ".join(_fmt(v, 100.0, 1) for v in f["ekf_rmse_m"]) or "-", _seen_cell(f["seen"]),
         " / ".join(", ".join("%.2f" % s for s in share) for share in f["share"]) or "-",
         f["checks_passed"], f["checks"], "; ".join(f["failing"]) or "-")
@@ -132,8 +135,8 @@ def compare_markdown(labelled):
         keys += [k for k in runs if k not in keys]
     keys.sort()
     lines = ["| scenario | seed | policy | min any pair [m] | moving pair [m] | contacts | final error [cm] | "
-             "EKF RMSE [cm] | saw the other before R | share robots, landmarks, search | checks | failing |",
-             "|" + "---|" * 12]
+             "tracking RMSE [cm] | EKF RMSE [cm] | saw the other before R | share robots, landmarks, search | checks | "
+             "failing |", "|" + "---|" * 13]
     per_label = {label: [] for label, _ in indexed}
     for scenario, seed in keys:
         for label, runs in indexed:

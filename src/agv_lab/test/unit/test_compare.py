@@ -49,6 +49,7 @@ def test_runs_are_matched_and_the_moving_pair_is_apart_from_any_pair():
     assert cells[3] == "0.520" and cells[4] == "0.580"                       # static robot 4 is the closest
     assert "1->3 0.2 s" in rows[0] and "3->1 0.0 s" in rows[0]
     assert "1->3 **never**" in rows[1] and rows[1].split(" | ")[5] == "2"    # a pair event counted once
+    assert cells[7] == "- / -" and cells[6] == "1.0 / 2.0"               # no tracking RMSE in these metrics
     assert "| six_robots | 1 | risk | did not run" in text
 
 
