@@ -29,12 +29,11 @@ import numpy as np
 from agv_aruco.params import load_params as load_aruco_params
 from agv_aruco.pipeline import FrameResult, VisionPipeline
 from agv_bt import behaviours
-from agv_bt.aiming import diamond_side_m
 from agv_bt.inputs import DeviceSighting
 from agv_bt.params import load_params
 from agv_bt.tree import PerceptionTree
 from agv_common.config import default_paths, load_robot, load_scenario
-from agv_common.device import camera_matrix
+from agv_common.device import camera_matrix, diamond_side_m
 from agv_common.transforms import compose2d
 from agv_sim.render import CameraRenderer
 

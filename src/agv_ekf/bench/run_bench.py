@@ -32,7 +32,8 @@ from agv_apf_control.params import params_from_dict as control_params_from_dict 
 from agv_apf_control.virtual_robot import VirtualRobot  # noqa: E402
 from agv_aruco.params import load_params as load_aruco_params  # noqa: E402
 from agv_aruco.pipeline import VisionPipeline  # noqa: E402
-from agv_bt.aiming import candidate_aims, diamond_side_m  # noqa: E402
+from agv_bt.aiming import candidate_aims  # noqa: E402
+from agv_common.device import diamond_side_m  # noqa: E402
 from agv_bt.params import load_params as load_bt_params  # noqa: E402
 from agv_common.angles import angle_diff  # noqa: E402
 from agv_common.config import default_paths, load_robot, load_scenario, load_yaml  # noqa: E402

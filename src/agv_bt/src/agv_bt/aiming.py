@@ -16,11 +16,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from agv_common.angles import angle_diff, wrap_angle
-from agv_common.device import T_base_camera
+from agv_common.device import T_base_camera, T_map_landmark
 from agv_common.transforms import T_from_pose2d, inv_T
 
 AIM_ITERATIONS = 6  # fixed-point steps of aim_angle; the mount offset is centimetres, 3 already reach 1e-6 rad
-DIAMOND_SQUARES = 3  # a ChArUco diamond is 3 x 3 squares of the scenario's square_length_m (agv_common.textures)
 
 
 @dataclass(frozen=True)
@@ -71,19 +70,12 @@ def landmark_aim(pose, landmark, hardware):
     return LandmarkAim(landmark.id, theta_p, float(np.linalg.norm(to_camera)), view)
 
 
-def diamond_side_m(landmark_set):
-    """The side (m) of the diamonds of an ``agv_common.config.LandmarkSet``."""
-    return DIAMOND_SQUARES * landmark_set.square_length_m
-
-
 def diamond_corners_map(landmark, side_m):
-    """The four outer corners (4, 3) of a diamond of side ``side_m`` (m) centred on ``landmark`` in its wall
-    plane (the wall runs perpendicular to ``normal_yaw``; the diamond's edges are horizontal and vertical)."""
-    along = np.array([-math.sin(landmark.normal_yaw), math.cos(landmark.normal_yaw), 0.0])
-    up = np.array([0.0, 0.0, 1.0])
-    centre = np.array([landmark.x, landmark.y, landmark.z])
+    """The four outer corners (4, 3) of a diamond of side ``side_m`` (m) in map: its frame
+    (agv_common.device.T_map_landmark: z out of the face, y up) at +-side/2 in x and y."""
     h = 0.5 * side_m
-    return np.array([centre + a * h * along + b * h * up for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))])
+    local = np.array([[-h, -h, 0.0, 1.0], [h, -h, 0.0, 1.0], [h, h, 0.0, 1.0], [-h, h, 0.0, 1.0]])
+    return (T_map_landmark(landmark) @ local.T).T[:, :3]
 
 
 def diamond_fits(pose, landmark, theta_p_rad, hardware, side_m, margin_px):

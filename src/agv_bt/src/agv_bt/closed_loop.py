@@ -29,12 +29,13 @@ from agv_apf_control.controller import Controller
 from agv_apf_control.obstacles import static_obstacles, tracked_obstacles
 from agv_apf_control.robot_tracker import RobotTracker, tracker_params
 from agv_apf_control.virtual_robot import VirtualRobot, unicycle_motion
-from agv_bt.aiming import camera_bearing, diamond_side_m, point_in_base
+from agv_bt.aiming import camera_bearing, point_in_base
 from agv_bt.inputs import DeviceSighting
 from agv_bt.risk import OwnMotion
 from agv_bt.search import half_fov_rad
 from agv_bt.tree import PerceptionTree
 from agv_common.angles import wrap_angle
+from agv_common.device import diamond_side_m
 from agv_common.transforms import compose2d
 
 BASE_RATE_HZ = 60.0     # integration step: the control (20 Hz), camera (15 Hz) and tick (10 Hz) rates divide it

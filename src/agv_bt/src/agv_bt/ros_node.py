@@ -37,7 +37,6 @@ from std_msgs.msg import Time as TimeMsg
 
 from agv_common import diagnostics, platform_joint
 
-from agv_bt.aiming import diamond_side_m
 from agv_bt.inputs import AngleHistory, DeviceSighting
 from agv_apf_control.robot_tracker import compose_covariance, largest_sigma_m
 from agv_apf_control.virtual_robot import VirtualRobot
@@ -47,6 +46,7 @@ from agv_bt.risk import OwnMotion
 from agv_bt.tree import PerceptionTree
 from agv_common import plausibility
 from agv_common.config import ConfigError, pop_frames, robot_from_dict, scenario_from_dict
+from agv_common.device import diamond_side_m
 from agv_common.transforms import compose2d, pose3_covariance, yaw_from_quaternion
 
 LOG_THROTTLE_S = 5.0     # at most one warning per reason this often

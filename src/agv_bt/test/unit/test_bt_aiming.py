@@ -76,7 +76,8 @@ def test_out_of_servo_range_and_far_landmarks_are_not_candidates():
 
 
 def test_a_diamond_too_close_to_fit_the_image_is_not_a_candidate():
-    from agv_bt.aiming import diamond_corners_map, diamond_fits, diamond_side_m
+    from agv_bt.aiming import diamond_corners_map, diamond_fits
+    from agv_common.device import diamond_side_m
     side = diamond_side_m(load_scenario(default_paths()["scenario"]).landmarks)
     lm3 = [lm for lm in LANDMARKS if lm.id == 3][0]                    # (2.0, 3.0), facing -y
     corners = diamond_corners_map(lm3, side)
